@@ -1,0 +1,13 @@
+"""Numpy core of ratmotion_ros: rational spline motions through keyframes, no ROS needed.
+
+Quaternions at this boundary are ``quat_xyzw`` (ROS and scipy order); internally the core
+uses the paper's scalar-first ``quat_wxyz``.
+"""
+
+from .errors import MotionInputError
+from .hermite_data import HermiteData
+from .interpolate import interpolate_motion, SCHEMES
+from .spline_motion import MotionReport, SplineMotion
+
+__all__ = ['HermiteData', 'interpolate_motion', 'MotionInputError', 'MotionReport', 'SCHEMES',
+           'SplineMotion']

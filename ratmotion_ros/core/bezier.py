@@ -1,0 +1,135 @@
+"""Bernstein-Bézier polynomials: stacks of control points, one polynomial per segment.
+
+Control points are stored as ``(S, n + 1, dim)``: S segments, degree n, local parameter
+``t in [0, 1]``.
+"""
+
+from math import comb
+
+import numpy as np
+
+
+def bernstein_basis(degree, t):
+    """Bernstein basis ``(M, degree + 1)`` of the given degree at parameters ``t (M,)``."""
+    t = np.asarray(t, dtype=float)[:, None]
+    j = np.arange(degree + 1)
+    binom = np.array([comb(degree, k) for k in j], dtype=float)
+    return binom * t ** j * (1.0 - t) ** (degree - j)
+
+
+def derivative_ctrl(ctrl, order):
+    """Control points ``(S, n + 1 - order, dim)`` of the ``order``-th derivative."""
+    degree = ctrl.shape[-2] - 1
+    if order > degree:
+        return np.zeros(ctrl.shape[:-2] + (1, ctrl.shape[-1]))
+    factor = float(np.prod(np.arange(degree - order + 1, degree + 1)))
+    return factor * np.diff(ctrl, n=order, axis=-2)
+
+
+def end_derivatives(ctrl):
+    """Values, first and second derivatives at ``t = 0`` and ``t = 1``.
+
+    Parameters
+    ----------
+    ctrl : ndarray, shape (S, n + 1, dim)
+        Control points, ``n >= 2``.
+
+    Returns
+    -------
+    ndarray, shape (S, 2, 3, dim)
+        ``[:, end, order]`` with ``end`` 0 for ``t = 0`` and 1 for ``t = 1``.
+
+    """
+    n = ctrl.shape[-2] - 1
+    start = np.stack([ctrl[:, 0],
+                      n * (ctrl[:, 1] - ctrl[:, 0]),
+                      n * (n - 1) * (ctrl[:, 2] - 2.0 * ctrl[:, 1] + ctrl[:, 0])], axis=1)
+    end = np.stack([ctrl[:, -1],
+                    n * (ctrl[:, -1] - ctrl[:, -2]),
+                    n * (n - 1) * (ctrl[:, -1] - 2.0 * ctrl[:, -2] + ctrl[:, -3])], axis=1)
+    return np.stack([start, end], axis=1)
+
+
+def quintic_hermite_ctrl(start, end):
+    """Quintic control points ``(S, 6, dim)`` matching value, first and second derivative.
+
+    Parameters
+    ----------
+    start, end : ndarray, shape (S, 3, dim)
+        ``[:, order]`` value, first and second derivative at ``t = 0`` and ``t = 1``.
+
+    """
+    p0, d0, dd0 = start[:, 0], start[:, 1], start[:, 2]
+    p5, d5, dd5 = end[:, 0], end[:, 1], end[:, 2]
+    p1 = p0 + d0 / 5.0
+    p2 = dd0 / 20.0 + 2.0 * p1 - p0
+    p4 = p5 - d5 / 5.0
+    p3 = dd5 / 20.0 + 2.0 * p4 - p5
+    return np.stack([p0, p1, p2, p3, p4, p5], axis=1)
+
+
+def elevation_matrix(degree, target):
+    """Matrix ``(target + 1, degree + 1)`` raising Bernstein coefficients to ``target``."""
+    e = np.zeros((target + 1, degree + 1))
+    for i in range(target + 1):
+        for j in range(max(0, i - target + degree), min(degree, i) + 1):
+            e[i, j] = comb(degree, j) * comb(target - degree, i - j) / comb(target, i)
+    return e
+
+
+def elevate(ctrl, target):
+    """Control points ``(S, target + 1, dim)`` of the same polynomials at a higher degree."""
+    degree = ctrl.shape[-2] - 1
+    if degree == target:
+        return ctrl
+    return np.einsum('ij,sjd->sid', elevation_matrix(degree, target), ctrl)
+
+
+def product_weights(degree):
+    """Tensor ``(n + 1, n + 1, 2n + 1)`` mapping pairs of degree-n coefficients to products.
+
+    ``B^n_i B^n_j = C(n, i) C(n, j) / C(2n, i + j) B^{2n}_{i + j}``.
+    """
+    w = np.zeros((degree + 1, degree + 1, 2 * degree + 1))
+    for i in range(degree + 1):
+        for j in range(degree + 1):
+            w[i, j, i + j] = comb(degree, i) * comb(degree, j) / comb(2 * degree, i + j)
+    return w
+
+
+def to_monomial(ctrl):
+    """Monomial coefficients ``(S, n + 1, dim)``, ``p(t) = sum_k a_k t^k``."""
+    n = ctrl.shape[-2] - 1
+    m = np.zeros((n + 1, n + 1))
+    for k in range(n + 1):
+        for j in range(k + 1):
+            m[k, j] = comb(n, k) * comb(k, j) * (-1.0) ** (k - j)
+    return np.einsum('kj,sjd->skd', m, ctrl)
+
+
+def horner(coeffs, t, order=0):
+    """Evaluate monomial polynomials or their derivatives sample-wise.
+
+    Parameters
+    ----------
+    coeffs : ndarray, shape (M, n + 1, dim)
+        Coefficients per sample (already gathered by segment).
+    t : ndarray, shape (M,)
+        Local parameters.
+    order : int
+        Derivative order (0, 1 or 2).
+
+    Returns
+    -------
+    ndarray, shape (M, dim)
+
+    """
+    n = coeffs.shape[1] - 1
+    t = t[:, None]
+    if order > n:
+        return np.zeros((coeffs.shape[0], coeffs.shape[2]))
+    factors = [float(np.prod(np.arange(k - order + 1, k + 1))) for k in range(order, n + 1)]
+    result = factors[-1] * coeffs[:, n]
+    for k in range(n - 1, order - 1, -1):
+        result = result * t + factors[k - order] * coeffs[:, k]
+    return result

@@ -1,0 +1,81 @@
+"""The G2 sextic scheme: perturb, solve every cubic at once, guard, fall back where needed."""
+
+import numpy as np
+
+from .c2_quintic import quintic_group, UNIT_PHI
+from .g2_cubic import cramer_ratios, g2_cubic_ctrl, g2_parameters, solvable
+from .perturbation import perturb_curvatures
+from .segments import SegmentGroup, SegmentTable
+from .shape_guard import check_shape
+from .translation import translation_ctrl
+
+
+def build_g2(knot_data):
+    """G2 rational motion of degree 6 through all knots (Theorem 5, SPEC sections 3-5, 7).
+
+    Parameters
+    ----------
+    knot_data : KnotData
+
+    Returns
+    -------
+    groups : tuple of SegmentGroup
+        Cubic segments and, where any, quintic fallback segments.
+    table : SegmentTable
+    knot_data : KnotData
+        The data the motion interpolates, curvature quaternions perturbed.
+    perturbations : Perturbations
+
+    """
+    n_seg = len(knot_data.knots) - 1
+    before = knot_data.local()
+    degenerate = cramer_ratios(before.q0, before.q1, before.u0, before.u1,
+                               before.v0, before.v1).degenerate
+    v_new, perturbations = perturb_curvatures(knot_data.q, knot_data.u, knot_data.v,
+                                              knot_data.h, degenerate)
+    knot_data = knot_data.with_curvature(v_new)
+    local = knot_data.local()
+    ratios = cramer_ratios(local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
+    cubic = np.flatnonzero(solvable(ratios))
+    phi1, lam1, phi2, lam2 = g2_parameters(ratios.d[cubic])
+    q_ctrl = g2_cubic_ctrl(local.q0[cubic], local.q1[cubic], local.u0[cubic],
+                           local.u1[cubic], phi1, lam1)
+    shape = check_shape(q_ctrl)
+    keep = shape.passed
+
+    reason = np.where(ratios.degenerate, 'degenerate', 'unsolvable').astype('<U10')
+    reason[cubic] = np.where(keep, '', 'shape')
+    cubic, q_ctrl, shape = cubic[keep], q_ctrl[keep], _take(shape, keep)
+    phi1, lam1, phi2, lam2 = phi1[keep], lam1[keep], phi2[keep], lam2[keep]
+    w_ctrl = translation_ctrl(q_ctrl, phi1, phi2, local.c[cubic], local.t[cubic],
+                              local.f[cubic])
+    groups = [SegmentGroup(index=cubic, q_ctrl=q_ctrl, w_ctrl=w_ctrl)]
+
+    scheme = np.full(n_seg, 'c2_fallback', dtype='<U11')
+    scheme[cubic] = 'g2'
+    degree = np.full(n_seg, 10)
+    degree[cubic] = 6
+    phi = np.tile(UNIT_PHI, (n_seg, 1))
+    phi[cubic] = np.concatenate([phi1, phi2], axis=1)
+    lam = np.zeros((n_seg, 4))
+    lam[cubic] = np.concatenate([lam1, lam2], axis=1)
+    min_norm, excursion, bound = np.empty(n_seg), np.empty(n_seg), np.empty(n_seg)
+    min_norm[cubic], excursion[cubic], bound[cubic] = shape.min_norm, shape.excursion, shape.bound
+
+    fallback = np.flatnonzero(scheme != 'g2')
+    if len(fallback):
+        group, fb_shape = quintic_group(local, fallback)
+        groups.append(group)
+        min_norm[fallback] = fb_shape.min_norm
+        excursion[fallback] = fb_shape.excursion
+        bound[fallback] = fb_shape.bound
+    table = SegmentTable(scheme=scheme, degree=degree, phi=phi, lam=lam,
+                         fallback_reason=reason, min_norm=min_norm, excursion=excursion,
+                         excursion_bound=bound)
+    return tuple(g for g in groups if len(g.index)), table, knot_data, perturbations
+
+
+def _take(shape, mask):
+    """Rows of a ShapeCheck."""
+    return type(shape)(min_norm=shape.min_norm[mask], excursion=shape.excursion[mask],
+                       bound=shape.bound[mask])

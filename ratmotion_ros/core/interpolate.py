@@ -1,0 +1,149 @@
+"""``interpolate_motion``: the public entry point, with validation at the boundary."""
+
+import numpy as np
+
+from .c2_quintic import build_c2
+from .errors import MotionInputError
+from .estimation import local_polynomial_derivatives
+from .g2_scheme import build_g2
+from .hermite_data import HermiteData
+from .knot_data import KnotData
+from .perturbation import Perturbations
+from .quaternion import hemisphere_signs, xyzw_to_wxyz
+from .spline_motion import SplineMotion
+
+SCHEMES = ('g2', 'c2')
+# Quaternions shorter than this are taken for zero: no rotation can be read from them.
+MIN_QUAT_NORM = 1e-12
+# Neighbouring rotations at least this far apart (rad) are reported: near 180 degrees the
+# shorter way round is decided by noise, for any interpolator.
+AMBIGUOUS_ANGLE = np.deg2rad(175.0)
+
+
+def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite=None):
+    """Rational spline motion through keyframe poses.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N + 1, 3)
+        Keyframe positions of the body origin, ``N >= 1``.
+    quat_xyzw : array_like, shape (N + 1, 4)
+        Keyframe rotations; normalised here, and ``q`` and ``-q`` give the same motion.
+    times : array_like, shape (N + 1,), optional
+        Strictly increasing knots (e.g. stamps in seconds); default ``0, 1, ..., N``.
+    scheme : str
+        ``'g2'`` (degree-6 G2 motion, the default) or ``'c2'`` (degree-10 C2 motion).
+    hermite : HermiteData, optional
+        Derivatives at the keyframes with respect to the knot parameter; missing fields
+        are estimated by local quartic fits.
+
+    Returns
+    -------
+    SplineMotion
+
+    Raises
+    ------
+    MotionInputError
+        For wrong shapes, NaN or inf, zero quaternions, non-increasing times, fewer than two
+        keyframes, identical consecutive keyframes or an unknown scheme.
+
+    """
+    positions = _finite_array('positions', positions, 3)
+    n_knots = len(positions)
+    if n_knots < 2:
+        raise MotionInputError(f'positions must hold at least 2 keyframes, got {n_knots}')
+    quat_xyzw = _finite_array('quat_xyzw', quat_xyzw, 4, n_knots)
+    if scheme not in SCHEMES:
+        raise MotionInputError(f'scheme must be one of {SCHEMES}, got {scheme!r}')
+    knots = _knots(times, n_knots)
+    if hermite is None:
+        hermite = HermiteData()
+    if not isinstance(hermite, HermiteData):
+        raise MotionInputError(f'hermite must be a HermiteData, got {type(hermite).__name__}')
+    given = {name: None if getattr(hermite, name) is None else
+             _finite_array(f'hermite.{name}', getattr(hermite, name), width, n_knots)
+             for name, width in (('T', 3), ('F', 3), ('U', 4), ('V', 4))}
+
+    norms = np.linalg.norm(quat_xyzw, axis=1)
+    zero = np.flatnonzero(norms < MIN_QUAT_NORM)
+    if len(zero):
+        raise MotionInputError(f'quat_xyzw[{zero[0]}] is a zero quaternion')
+    q = xyzw_to_wxyz(quat_xyzw) / norms[:, None]
+    signs = hemisphere_signs(q)
+    q = q * signs[:, None]
+    dots = np.einsum('ij,ij->i', q[:-1], q[1:])
+    same = np.flatnonzero(np.all(positions[:-1] == positions[1:], axis=1) & (dots > 1 - 1e-15))
+    if len(same):
+        raise MotionInputError(
+            f'keyframes {same[0]} and {same[0] + 1} of positions/quat_xyzw are identical; '
+            'remove the duplicate')
+    warnings = [f'keyframes {i} and {i + 1}: rotations {np.degrees(a):.1f} degrees apart, '
+                'the direction of turn is ambiguous'
+                for i, a in zip(*_ambiguous(dots))]
+
+    # Derivatives of the normalised quaternion representative: the same constant scaling
+    # and sign as applied to Q keep U and V derivatives of one curve.
+    scale = (signs / norms)[:, None]
+    u = None if given['U'] is None else xyzw_to_wxyz(given['U']) * scale
+    v = None if given['V'] is None else xyzw_to_wxyz(given['V']) * scale
+    t, f = given['T'], given['F']
+    if t is None or f is None:
+        est_t, est_f = local_polynomial_derivatives(knots, positions)
+        t = est_t if t is None else t
+        f = est_f if f is None else f
+    if u is None or v is None:
+        est_u, est_v = local_polynomial_derivatives(knots, q)
+        u = est_u if u is None else u
+        v = est_v if v is None else v
+    knot_data = KnotData(knots=knots, c=positions, t=t, f=f, q=q, u=u, v=v)
+
+    if scheme == 'g2':
+        groups, table, knot_data, perturbations = build_g2(knot_data)
+    else:
+        groups, table = build_c2(knot_data)
+        perturbations = Perturbations(knots=np.zeros(0, dtype=int), rules=np.zeros(0, str),
+                                      v_old_wxyz=np.zeros((0, 4)), v_new_wxyz=np.zeros((0, 4)))
+    return SplineMotion(knot_data, groups, table, perturbations, warnings)
+
+
+def _finite_array(name, value, width, length=None):
+    """``value`` as a finite float array ``(length, width)``, or MotionInputError."""
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise MotionInputError(f'{name} must be a numeric array: {exc}') from None
+    expected = f'({"N + 1" if length is None else length}, {width})'
+    if array.ndim != 2 or array.shape[1] != width or (length is not None and
+                                                       array.shape[0] != length):
+        raise MotionInputError(f'{name} must have shape {expected}, got {array.shape}')
+    bad = np.flatnonzero(~np.all(np.isfinite(array), axis=1))
+    if len(bad):
+        raise MotionInputError(f'{name}[{bad[0]}] contains NaN or inf')
+    return array
+
+
+def _knots(times, n_knots):
+    """Validated knots ``(n_knots,)``: ``times`` or ``0 .. N``."""
+    if times is None:
+        return np.arange(n_knots, dtype=float)
+    try:
+        knots = np.asarray(times, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise MotionInputError(f'times must be a numeric array: {exc}') from None
+    if knots.shape != (n_knots,):
+        raise MotionInputError(f'times must have shape ({n_knots},), got {knots.shape}')
+    if not np.all(np.isfinite(knots)):
+        raise MotionInputError('times contains NaN or inf')
+    step = np.flatnonzero(np.diff(knots) <= 0.0)
+    if len(step):
+        raise MotionInputError(
+            f'times must be strictly increasing: times[{step[0]}] = {knots[step[0]]} and '
+            f'times[{step[0] + 1}] = {knots[step[0] + 1]}')
+    return knots
+
+
+def _ambiguous(dots):
+    """Indices and angles (rad) of neighbouring rotations at least AMBIGUOUS_ANGLE apart."""
+    angles = 2.0 * np.arccos(np.clip(dots, -1.0, 1.0))
+    idx = np.flatnonzero(angles >= AMBIGUOUS_ANGLE)
+    return idx, angles[idx]

@@ -1,0 +1,129 @@
+"""Curvature-data perturbation that makes every G2 segment solvable (Remark 6, SPEC section 4).
+
+Knot ``k`` sees two conditions on its curvature quaternion ``V_k``: the left one
+``D^L_{1,4}(V_k) > 0`` from segment ``k - 1`` and the right one ``D^R_{0,4}(V_k) < 0`` from
+segment ``k``. Both are sign conditions on ``<n, V_k>`` for a hyperplane normal ``n``, so the
+scale of the local parameter does not matter. End knots and knots next to a degenerate segment
+carry one condition only.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .g2_cubic import c1_cubic_second_derivatives
+
+RULES = ('negate', 'c1_cubic_left', 'c1_cubic_right', 'hyperplane')
+
+
+@dataclass(frozen=True)
+class Perturbations:
+    """Every change made to the curvature data, one row per perturbed knot.
+
+    Attributes
+    ----------
+    knots : ndarray of int, shape (K,)
+        Indices of the perturbed knots, increasing.
+    rules : ndarray of str, shape (K,)
+        Which construction gave the new value (one of ``RULES``).
+    v_old_wxyz, v_new_wxyz : ndarray, shape (K, 4)
+        Curvature quaternion before and after, in the knot parameter.
+
+    """
+
+    knots: np.ndarray
+    rules: np.ndarray
+    v_old_wxyz: np.ndarray
+    v_new_wxyz: np.ndarray
+
+
+def hyperplane_normals(a, b, c):
+    """Normals ``(S, 4)`` with ``det(a, b, c, x) = <n, x>`` for column stacks ``(S, 4)``."""
+    m = np.stack([a, b, c], axis=-1)
+    rows = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]]
+    minors = np.stack([np.linalg.det(m[:, r, :]) for r in rows], axis=-1)
+    return minors * np.array([-1.0, 1.0, -1.0, 1.0])
+
+
+def perturb_curvatures(q, u, v, h, degenerate):
+    """Change ``V`` where Theorem 5's conditions fail, locally per knot.
+
+    Parameters
+    ----------
+    q, u, v : ndarray, shape (N + 1, 4)
+        Hemisphere-aligned unit quaternions and their first and second derivatives with
+        respect to the knot parameter (``quat_wxyz``).
+    h : ndarray, shape (N,)
+        Segment lengths in the knot parameter.
+    degenerate : ndarray of bool, shape (N,)
+        Segments that will use the fallback whatever ``V`` is; their conditions are ignored.
+
+    Returns
+    -------
+    v_new : ndarray, shape (N + 1, 4)
+    perturbations : Perturbations
+
+    """
+    n_knots = q.shape[0]
+    # Left condition of knot k lives on segment k - 1, right condition on segment k.
+    normal_left = np.zeros((n_knots, 4))
+    normal_right = np.zeros((n_knots, 4))
+    normal_left[1:] = hyperplane_normals(q[1:], q[:-1], u[1:])
+    normal_right[:-1] = hyperplane_normals(q[:-1], q[1:], u[:-1])
+    num_left = np.zeros(n_knots)
+    num_right = np.zeros(n_knots)
+    num_left[1:] = np.einsum('ij,ij->i', normal_left[1:], u[:-1])
+    num_right[:-1] = np.einsum('ij,ij->i', normal_right[:-1], u[1:])
+    need_left = np.concatenate(([False], ~degenerate))
+    need_right = np.concatenate((~degenerate, [False]))
+
+    def left_ok(x):
+        return ~need_left | (num_left * np.einsum('ij,ij->i', normal_left, x) > 0.0)
+
+    def right_ok(x):
+        return ~need_right | (num_right * np.einsum('ij,ij->i', normal_right, x) < 0.0)
+
+    ok_l, ok_r = left_ok(v), right_ok(v)
+    # The C1 cubic's second derivative at the knot meets the condition of its own segment.
+    cubic_l = np.zeros_like(v)
+    cubic_r = np.zeros_like(v)
+    r_dd = c1_cubic_second_derivatives(q[:-1], q[1:], u[:-1] * h[:, None], u[1:] * h[:, None])
+    cubic_l[1:] = r_dd[:, 1] / h[:, None] ** 2
+    cubic_r[:-1] = r_dd[:, 0] / h[:, None] ** 2
+
+    negate = ~ok_l & ~ok_r & need_left & need_right
+    fix_left = ~ok_l & ~negate
+    fix_right = ~ok_r & ~negate
+    candidate = np.where(fix_left[:, None], cubic_l, cubic_r)
+    direct = (fix_left | fix_right) & left_ok(candidate) & right_ok(candidate)
+    hyper = (fix_left | fix_right) & ~direct
+
+    v_pi = _hyperplane_choice(v, candidate, normal_left, normal_right)
+    flip = ~(left_ok(v_pi) & right_ok(v_pi))
+    v_pi = np.where(flip[:, None], -v_pi, v_pi)
+
+    v_new = v.copy()
+    v_new[negate] = -v[negate]
+    v_new[direct] = candidate[direct]
+    v_new[hyper] = v_pi[hyper]
+
+    rule = np.full(n_knots, '', dtype=object)
+    rule[negate] = 'negate'
+    rule[direct & fix_left] = 'c1_cubic_left'
+    rule[direct & fix_right] = 'c1_cubic_right'
+    rule[hyper] = 'hyperplane'
+    knots = np.flatnonzero(rule != '')
+    return v_new, Perturbations(knots=knots, rules=rule[knots].astype(str),
+                                v_old_wxyz=v[knots], v_new_wxyz=v_new[knots])
+
+
+def _hyperplane_choice(v, target, normal_left, normal_right):
+    """``V_Pi``: the midpoint of where the segment ``v -> target`` crosses both hyperplanes."""
+    gl0 = np.einsum('ij,ij->i', normal_left, v)
+    gl1 = np.einsum('ij,ij->i', normal_left, target)
+    gr0 = np.einsum('ij,ij->i', normal_right, v)
+    gr1 = np.einsum('ij,ij->i', normal_right, target)
+    # Knots outside the hyperplane case give 0 / 0 here; their values are not used.
+    with np.errstate(divide='ignore', invalid='ignore'):
+        s = 0.5 * (gl0 / (gl0 - gl1) + gr0 / (gr0 - gr1))
+    return v + s[:, None] * (target - v)

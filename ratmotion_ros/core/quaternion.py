@@ -1,0 +1,86 @@
+"""Quaternion conventions: storage order, hemisphere alignment and the kinematic mapping.
+
+Internally the core uses the paper's order ``quat_wxyz`` (scalar first); ROS messages and
+scipy use ``quat_xyzw``. Every array is named by its order.
+"""
+
+import numpy as np
+
+_XYZW_TO_WXYZ = [3, 0, 1, 2]
+_WXYZ_TO_XYZW = [1, 2, 3, 0]
+
+
+def xyzw_to_wxyz(quat_xyzw):
+    """Reorder ``(..., 4)`` quaternions from (x, y, z, w) to (w, x, y, z)."""
+    return np.asarray(quat_xyzw)[..., _XYZW_TO_WXYZ]
+
+
+def wxyz_to_xyzw(quat_wxyz):
+    """Reorder ``(..., 4)`` quaternions from (w, x, y, z) to (x, y, z, w)."""
+    return np.asarray(quat_wxyz)[..., _WXYZ_TO_XYZW]
+
+
+def hemisphere_signs(quat):
+    """Signs ``(N,)`` that put consecutive quaternions on one hemisphere.
+
+    Parameters
+    ----------
+    quat : ndarray, shape (N, 4)
+        Quaternions in any order convention.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        +1 or -1 per quaternion, the first one +1, such that
+        ``<s_i Q_i, s_{i+1} Q_{i+1}> >= 0``.
+
+    """
+    dots = np.einsum('ij,ij->i', quat[:-1], quat[1:])
+    flips = np.where(dots < 0.0, -1.0, 1.0)
+    return np.concatenate(([1.0], np.cumprod(flips)))
+
+
+def _rotation_tensor():
+    """Symmetric ``G (3, 3, 4, 4)`` with ``M(q)[r, c] = q^T G[r, c] q`` (paper Section 2)."""
+    g = np.zeros((3, 3, 4, 4))
+
+    def cross(r, c, a, b, value):
+        g[r, c, a, b] += value / 2.0
+        g[r, c, b, a] += value / 2.0
+
+    for r, signs in enumerate(((1, 1, -1, -1), (1, -1, 1, -1), (1, -1, -1, 1))):
+        for a in range(4):
+            g[r, r, a, a] = signs[a]
+    cross(0, 1, 1, 2, 2.0)
+    cross(0, 1, 0, 3, -2.0)
+    cross(0, 2, 1, 3, 2.0)
+    cross(0, 2, 0, 2, 2.0)
+    cross(1, 0, 1, 2, 2.0)
+    cross(1, 0, 0, 3, 2.0)
+    cross(1, 2, 2, 3, 2.0)
+    cross(1, 2, 0, 1, -2.0)
+    cross(2, 0, 1, 3, 2.0)
+    cross(2, 0, 0, 2, -2.0)
+    cross(2, 1, 2, 3, 2.0)
+    cross(2, 1, 0, 1, 2.0)
+    return g
+
+
+ROTATION_TENSOR = _rotation_tensor()
+
+
+def kinematic_bilinear(a_wxyz, b_wxyz):
+    """Symmetric bilinear form of the kinematic mapping, ``M(a, b)`` with ``M(q, q) = M(q)``.
+
+    Parameters
+    ----------
+    a_wxyz, b_wxyz : ndarray, shape (..., 4)
+        Quaternions (not necessarily unit), broadcast against each other.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        ``M(a, b)``; for a unit quaternion ``M(q, q)`` is its rotation matrix.
+
+    """
+    return np.einsum('rcab,...a,...b->...rc', ROTATION_TENSOR, a_wxyz, b_wxyz)

@@ -1,0 +1,262 @@
+"""The result of an interpolation: a piecewise rational motion and what was done to get it."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .bezier import elevate, horner, product_weights, to_monomial
+from .errors import MotionInputError
+from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
+
+
+@dataclass(frozen=True)
+class MotionReport:
+    """What the interpolation changed or noticed.
+
+    Attributes
+    ----------
+    perturbed_knots : ndarray of int
+        Knots whose curvature data were changed (SPEC section 4).
+    fallback_segments : ndarray of int
+        Segments that do not use the requested scheme's own construction.
+    shape_guard_segments : ndarray of int
+        Fallback segments whose G2 cubic the shape guard rejected.
+    warnings : tuple of str
+        Notes on the input, e.g. neighbouring rotations close to 180 degrees apart.
+
+    """
+
+    perturbed_knots: np.ndarray
+    fallback_segments: np.ndarray
+    shape_guard_segments: np.ndarray
+    warnings: tuple
+
+
+class SplineMotion:
+    """A rational spline motion: quaternion Bézier segments and the origin's ``w / r``.
+
+    Built by ``interpolate_motion``; the knot parameter ``u`` runs over ``knots``.
+
+    Attributes
+    ----------
+    knots : ndarray, shape (N + 1,)
+    segments : SegmentTable
+        One record per segment (``len``, indexing, iteration, or whole columns).
+    perturbations : Perturbations
+        Knot, rule, old and new curvature quaternion of every perturbed knot.
+    perturbed_knots : ndarray of int
+    report : MotionReport
+
+    """
+
+    def __init__(self, knot_data, groups, segments, perturbations, warnings):
+        self.knots = knot_data.knots
+        self.knot_data = knot_data
+        self.segments = segments
+        self.perturbations = perturbations
+        self._groups = groups
+        self._h = knot_data.h
+        n_seg = len(self._h)
+        q_deg = max(g.q_ctrl.shape[1] for g in groups)
+        w_deg = max(g.w_ctrl.shape[1] for g in groups)
+        # Monomial coefficients zero-padded to one degree let every segment share one Horner
+        # evaluation, whatever its native degree.
+        self._q_mono = np.zeros((n_seg, q_deg, 4))
+        self._w_mono = np.zeros((n_seg, w_deg, 3))
+        for g in groups:
+            self._q_mono[g.index, :g.q_ctrl.shape[1]] = to_monomial(g.q_ctrl)
+            self._w_mono[g.index, :g.w_ctrl.shape[1]] = to_monomial(g.w_ctrl)
+        fallback = np.flatnonzero(segments.fallback_reason != '')
+        self.report = MotionReport(
+            perturbed_knots=perturbations.knots,
+            fallback_segments=fallback,
+            shape_guard_segments=np.flatnonzero(segments.fallback_reason == 'shape'),
+            warnings=tuple(warnings))
+
+    @property
+    def perturbed_knots(self):
+        """Indices of knots whose curvature data were changed, ``(K,)`` int."""
+        return self.perturbations.knots
+
+    def _locate(self, u):
+        """Segment index and local parameter of each ``u (M,)``, validated."""
+        u = np.asarray(u, dtype=float)
+        if u.ndim != 1:
+            raise MotionInputError(f'u must be a 1-D array, got shape {u.shape}')
+        if not np.all(np.isfinite(u)):
+            raise MotionInputError('u contains NaN or inf')
+        if len(u) and (u.min() < self.knots[0] or u.max() > self.knots[-1]):
+            raise MotionInputError(
+                f'u must lie in [{self.knots[0]}, {self.knots[-1]}], the knot range; got '
+                f'values in [{u.min()}, {u.max()}]')
+        seg = np.clip(np.searchsorted(self.knots, u, side='right') - 1, 0, len(self._h) - 1)
+        return seg, (u - self.knots[seg]) / self._h[seg]
+
+    def evaluate(self, u):
+        """Pose of the body at parameters ``u``.
+
+        Parameters
+        ----------
+        u : array_like, shape (M,)
+            Parameters within the knot range.
+
+        Returns
+        -------
+        positions : ndarray, shape (M, 3)
+            Trajectory of the body origin.
+        quat_xyzw : ndarray, shape (M, 4)
+            Unit quaternions of the body rotation.
+
+        """
+        seg, t = self._locate(u)
+        q = horner(self._q_mono[seg], t)
+        w = horner(self._w_mono[seg], t)
+        return self._pose(q, w)
+
+    @staticmethod
+    def _pose(q, w):
+        r = np.einsum('...d,...d->...', q, q)[..., None]
+        return w / r, wxyz_to_xyzw(q / np.sqrt(r))
+
+    def sample(self, samples_per_segment):
+        """Dense samples, ``samples_per_segment`` per segment and every knot exactly once.
+
+        Parameters
+        ----------
+        samples_per_segment : int
+            At least 1; samples are uniform in each segment's local parameter.
+
+        Returns
+        -------
+        u : ndarray, shape (N * samples_per_segment + 1,)
+        positions : ndarray, shape (N * samples_per_segment + 1, 3)
+        quat_xyzw : ndarray, shape (N * samples_per_segment + 1, 4)
+
+        """
+        if isinstance(samples_per_segment, bool) or int(samples_per_segment) != \
+                samples_per_segment or samples_per_segment < 1:
+            raise MotionInputError(
+                f'samples_per_segment must be an integer >= 1, got {samples_per_segment!r}')
+        k = int(samples_per_segment)
+        t = np.arange(k) / k
+        # Every segment shares the local parameters, so one product per coefficient array
+        # evaluates all segments at once, without gathering per sample.
+        q = np.einsum('kj,sjd->skd', t[:, None] ** np.arange(self._q_mono.shape[1]),
+                      self._q_mono).reshape(-1, 4)
+        w = np.einsum('kj,sjd->skd', t[:, None] ** np.arange(self._w_mono.shape[1]),
+                      self._w_mono).reshape(-1, 3)
+        q_end = self._q_mono[-1].sum(axis=0)
+        w_end = self._w_mono[-1].sum(axis=0)
+        positions, quat_xyzw = self._pose(np.vstack([q, q_end]), np.vstack([w, w_end]))
+        u = np.append(self.knots[:-1, None] + self._h[:, None] * t, self.knots[-1])
+        return u, positions, quat_xyzw
+
+    def point(self, p_hat, u, order=0):
+        """Trajectory of a body point, or its derivative with respect to ``u``.
+
+        Parameters
+        ----------
+        p_hat : array_like, shape (3,)
+            The point in the body frame.
+        u : array_like, shape (M,)
+            Parameters within the knot range; a knot belongs to the segment it starts.
+        order : int
+            0, 1 or 2.
+
+        Returns
+        -------
+        ndarray, shape (M, 3)
+
+        """
+        seg, t = self._locate(u)
+        return self._point(p_hat, seg, t, order)
+
+    def point_on_segment(self, p_hat, segment, t, order=0):
+        """Like ``point`` at local parameters ``t`` of chosen segments (ends included).
+
+        Lets a knot be approached from either side: segment ``i - 1`` at ``t = 1`` or
+        segment ``i`` at ``t = 0``.
+
+        Parameters
+        ----------
+        p_hat : array_like, shape (3,)
+        segment : array_like of int, shape (M,)
+        t : array_like, shape (M,)
+            Local parameters in [0, 1].
+        order : int
+            0, 1 or 2; derivatives are taken with respect to the knot parameter ``u``.
+
+        Returns
+        -------
+        ndarray, shape (M, 3)
+
+        """
+        segment = np.asarray(segment)
+        if not np.all((segment >= 0) & (segment < len(self._h))):
+            raise MotionInputError(f'segment indices must lie in [0, {len(self._h) - 1}]')
+        t = np.asarray(t, dtype=float)
+        if not np.all((t >= 0.0) & (t <= 1.0)):
+            raise MotionInputError('t must lie in [0, 1]')
+        return self._point(p_hat, segment, t, order)
+
+    def _point(self, p_hat, seg, t, order):
+        p_hat = np.asarray(p_hat, dtype=float)
+        if p_hat.shape != (3,) or not np.all(np.isfinite(p_hat)):
+            raise MotionInputError(f'p_hat must be a finite (3,) vector, got {p_hat!r}')
+        if order not in (0, 1, 2):
+            raise MotionInputError(f'order must be 0, 1 or 2, got {order!r}')
+        g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
+        qm, wm = self._q_mono[seg], self._w_mono[seg]
+        q = [horner(qm, t, k) for k in range(order + 1)]
+        w = [horner(wm, t, k) for k in range(order + 1)]
+
+        def rot(a, b):
+            return np.einsum('rab,ma,mb->mr', g, a, b)
+
+        def dot(a, b):
+            return np.einsum('md,md->m', a, b)[:, None]
+
+        r = dot(q[0], q[0])
+        p = (w[0] + rot(q[0], q[0])) / r
+        if order == 0:
+            return p
+        dr = 2.0 * dot(q[0], q[1])
+        dp = (w[1] + 2.0 * rot(q[0], q[1]) - p * dr) / r
+        h = self._h[seg][:, None]
+        if order == 1:
+            return dp / h
+        ddr = 2.0 * (dot(q[1], q[1]) + dot(q[0], q[2]))
+        ddn = w[2] + 2.0 * rot(q[1], q[1]) + 2.0 * rot(q[0], q[2])
+        return (ddn - 2.0 * dp * dr - p * ddr) / r / h ** 2
+
+    def point_bezier(self, p_hat):
+        """Exact rational Bézier form of a body point's trajectory, one array per segment.
+
+        Parameters
+        ----------
+        p_hat : array_like, shape (3,)
+            The point in the body frame.
+
+        Returns
+        -------
+        list of ndarray, shape (d + 1, 4)
+            Homogeneous control points ``(w x, w y, w z, w)`` of segment ``i`` in its local
+            parameter ``t in [0, 1]``; ``d`` is ``segments[i].degree`` (6 for G2 segments).
+
+        """
+        p_hat = np.asarray(p_hat, dtype=float)
+        if p_hat.shape != (3,) or not np.all(np.isfinite(p_hat)):
+            raise MotionInputError(f'p_hat must be a finite (3,) vector, got {p_hat!r}')
+        g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
+        out = [None] * len(self._h)
+        for group in self._groups:
+            q = group.q_ctrl
+            n = q.shape[1] - 1
+            weights = product_weights(n)
+            rot = np.einsum('ijm,rab,kia,kjb->kmr', weights, g, q, q)
+            r = np.einsum('ijm,kia,kja->km', weights, q, q)
+            num = elevate(group.w_ctrl, 2 * n) + rot
+            homogeneous = np.concatenate([num, r[..., None]], axis=-1)
+            for i, ctrl in zip(group.index, homogeneous):
+                out[i] = ctrl
+        return out
