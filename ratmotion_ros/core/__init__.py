@@ -1,4 +1,5 @@
-"""Numpy core of ratmotion_ros: rational spline motions through keyframes, no ROS needed.
+"""
+Numpy core of ratmotion_ros: rational spline motions through keyframes, no ROS needed.
 
 Quaternions at this boundary are ``quat_xyzw`` (ROS and scipy order); internally the core
 uses the paper's scalar-first ``quat_wxyz``.

@@ -20,7 +20,8 @@ def body_point(positions, quat_xyzw, p_hat):
 
 
 def parametric_distance(motion, reference, p_hat, samples_per_segment=64):
-    """Distance of a body point's trajectory to the same point moved by a reference motion.
+    """
+    Distance of a body point's trajectory to the same point moved by a reference motion.
 
     The maximum over dense samples of the motion of the distance to the nearest point of
     the reference trajectory, foot points refined by Newton's method: a tight lower bound of
@@ -29,11 +30,14 @@ def parametric_distance(motion, reference, p_hat, samples_per_segment=64):
     Parameters
     ----------
     motion : SplineMotion
+        The motion to measure.
     reference : callable
         ``reference(s) -> (positions (M, 3), quat_xyzw (M, 4))`` over the same parameter
         range as ``motion.knots``.
     p_hat : array_like, shape (3,)
+        The body point, in the body frame.
     samples_per_segment : int
+        Density of the samples of ``motion``.
 
     Returns
     -------

@@ -1,4 +1,5 @@
-"""Bernstein-Bézier polynomials: stacks of control points, one polynomial per segment.
+"""
+Bernstein-Bézier polynomials: stacks of control points, one polynomial per segment.
 
 Control points are stored as ``(S, n + 1, dim)``: S segments, degree n, local parameter
 ``t in [0, 1]``.
@@ -27,7 +28,8 @@ def derivative_ctrl(ctrl, order):
 
 
 def end_derivatives(ctrl):
-    """Values, first and second derivatives at ``t = 0`` and ``t = 1``.
+    """
+    Values, first and second derivatives at ``t = 0`` and ``t = 1``.
 
     Parameters
     ----------
@@ -51,7 +53,8 @@ def end_derivatives(ctrl):
 
 
 def quintic_hermite_ctrl(start, end):
-    """Quintic control points ``(S, 6, dim)`` matching value, first and second derivative.
+    """
+    Quintic control points ``(S, 6, dim)`` matching value, first and second derivative.
 
     Parameters
     ----------
@@ -86,7 +89,8 @@ def elevate(ctrl, target):
 
 
 def product_weights(degree):
-    """Tensor ``(n + 1, n + 1, 2n + 1)`` mapping pairs of degree-n coefficients to products.
+    """
+    Tensor ``(n + 1, n + 1, 2n + 1)`` mapping pairs of degree-n coefficients to products.
 
     ``B^n_i B^n_j = C(n, i) C(n, j) / C(2n, i + j) B^{2n}_{i + j}``.
     """
@@ -108,7 +112,8 @@ def to_monomial(ctrl):
 
 
 def horner(coeffs, t, order=0):
-    """Evaluate monomial polynomials or their derivatives sample-wise.
+    """
+    Evaluate monomial polynomials or their derivatives sample-wise.
 
     Parameters
     ----------

@@ -1,4 +1,5 @@
-"""The standard C2 Hermite motion of degree 10 (SPEC section 9; the paper's Fig. 6 baseline).
+"""
+The standard C2 Hermite motion of degree 10 (SPEC section 9; the paper's Fig. 6 baseline).
 
 Each segment's quaternion is the quintic with ``q = Q, q' = U, q'' = V`` at both ends. With
 ``lambda' = lambda'' = 0, phi' = 1, phi'' = 0`` it also meets the G2 conditions (9)-(10), which
@@ -16,13 +17,15 @@ UNIT_PHI = np.array([1.0, 1.0, 0.0, 0.0])
 
 
 def quintic_group(local, index):
-    """Quintic segments for the selected ``index`` of the local data, and their shape check.
+    """
+    Quintic segments for the selected ``index`` of the local data, and their shape check.
 
     Parameters
     ----------
     local : LocalData
         Segment-local Hermite data of all segments.
     index : ndarray of int, shape (K,)
+        Which segments to build.
 
     Returns
     -------
@@ -39,7 +42,8 @@ def quintic_group(local, index):
 
 
 def build_c2(knot_data):
-    """C2 quintic quaternion segments through all knots.
+    """
+    C2 quintic quaternion segments through all knots.
 
     Returns
     -------
@@ -52,5 +56,6 @@ def build_c2(knot_data):
     table = SegmentTable(scheme=np.full(n_seg, 'c2'), degree=np.full(n_seg, 10),
                          phi=np.tile(UNIT_PHI, (n_seg, 1)), lam=np.zeros((n_seg, 4)),
                          fallback_reason=np.full(n_seg, ''), min_norm=shape.min_norm,
-                         excursion=shape.excursion, excursion_bound=shape.bound)
+                         max_norm=shape.max_norm, excursion=shape.excursion,
+                         excursion_bound=shape.bound)
     return (group,), table

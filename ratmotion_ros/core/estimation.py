@@ -6,7 +6,8 @@ WINDOW = 5
 
 
 def local_polynomial_derivatives(knots, values):
-    """First and second derivatives of the local quartic through five consecutive keyframes.
+    """
+    First and second derivatives of the local quartic through five consecutive keyframes.
 
     The window is centred at each knot where possible and the first or last five keyframes
     at the ends; with fewer than five keyframes the polynomial through all of them is used.

@@ -1,4 +1,5 @@
-"""G2 cubic quaternion segments: the closed form of Theorem 5 (paper Section 6, SPEC section 3).
+"""
+G2 cubic quaternion segments: the closed form of Theorem 5 (paper Section 6, SPEC section 3).
 
 All functions take segment-local data (derivatives with respect to ``t in [0, 1]``) as
 ``(S, 4)`` stacks of ``quat_wxyz`` and work on all S segments at once.
@@ -18,7 +19,8 @@ DEGENERATE_RATIO = 1e-6
 
 @dataclass(frozen=True)
 class CramerRatios:
-    """The ratios ``D_{i,j}`` of SPEC section 3 and the conditioning of ``A_0, A_1``.
+    """
+    The ratios ``D_{i,j}`` of SPEC section 3 and the conditioning of ``A_0, A_1``.
 
     Attributes
     ----------
@@ -34,7 +36,8 @@ class CramerRatios:
 
 
 def independence(columns):
-    """Smallest relative orthogonal part of the columns of ``(S, 4, 4)`` matrices, ``(S,)``.
+    """
+    Smallest relative orthogonal part of the columns of ``(S, 4, 4)`` matrices, ``(S,)``.
 
     Gram-Schmidt in column order: ``min_j |a_j - proj(a_j)| / |a_j|`` with ``proj`` onto the
     span of the earlier columns; 0 for a zero column, 1 for orthogonal columns.
@@ -56,7 +59,8 @@ def independence(columns):
 
 
 def cramer_ratios(q0, q1, u0, u1, v0, v1):
-    """``D_{i,j} = det A_i^(j)(U_{1-i}) / det A_i`` with ``A_i = (Q_i, Q_{1-i}, U_i, V_i)``.
+    """
+    ``D_{i,j} = det A_i^(j)(U_{1-i}) / det A_i`` with ``A_i = (Q_i, Q_{1-i}, U_i, V_i)``.
 
     Parameters
     ----------
@@ -86,7 +90,8 @@ def solvable(ratios):
 
 
 def g2_parameters(d):
-    """Reparameterization and scaling derivatives of the unique G2 cubic (SPEC section 3).
+    """
+    Reparameterization and scaling derivatives of the unique G2 cubic (SPEC section 3).
 
     Parameters
     ----------
@@ -118,7 +123,8 @@ def g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1):
 
 
 def c1_cubic_second_derivatives(q0, q1, u0, u1):
-    """``r''(0)`` and ``r''(1)`` of the C1 cubic (20) through ``Q0, Q1`` with ``U0, U1``.
+    """
+    ``r''(0)`` and ``r''(1)`` of the C1 cubic (20) through ``Q0, Q1`` with ``U0, U1``.
 
     Returns
     -------

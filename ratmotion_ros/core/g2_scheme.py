@@ -11,11 +11,13 @@ from .translation import translation_ctrl
 
 
 def build_g2(knot_data):
-    """G2 rational motion of degree 6 through all knots (Theorem 5, SPEC sections 3-5, 7).
+    """
+    G2 rational motion of degree 6 through all knots (Theorem 5, SPEC sections 3-5, 7).
 
     Parameters
     ----------
     knot_data : KnotData
+        Consistent Hermite data at all knots.
 
     Returns
     -------
@@ -59,23 +61,28 @@ def build_g2(knot_data):
     phi[cubic] = np.concatenate([phi1, phi2], axis=1)
     lam = np.zeros((n_seg, 4))
     lam[cubic] = np.concatenate([lam1, lam2], axis=1)
-    min_norm, excursion, bound = np.empty(n_seg), np.empty(n_seg), np.empty(n_seg)
-    min_norm[cubic], excursion[cubic], bound[cubic] = shape.min_norm, shape.excursion, shape.bound
+    min_norm, max_norm = np.empty(n_seg), np.empty(n_seg)
+    excursion, bound = np.empty(n_seg), np.empty(n_seg)
+    min_norm[cubic], max_norm[cubic] = shape.min_norm, shape.max_norm
+    excursion[cubic], bound[cubic] = shape.excursion, shape.bound
 
     fallback = np.flatnonzero(scheme != 'g2')
     if len(fallback):
         group, fb_shape = quintic_group(local, fallback)
         groups.append(group)
         min_norm[fallback] = fb_shape.min_norm
+        max_norm[fallback] = fb_shape.max_norm
         excursion[fallback] = fb_shape.excursion
         bound[fallback] = fb_shape.bound
     table = SegmentTable(scheme=scheme, degree=degree, phi=phi, lam=lam,
-                         fallback_reason=reason, min_norm=min_norm, excursion=excursion,
+                         fallback_reason=reason, min_norm=min_norm, max_norm=max_norm,
+                         excursion=excursion,
                          excursion_bound=bound)
     return tuple(g for g in groups if len(g.index)), table, knot_data, perturbations
 
 
 def _take(shape, mask):
     """Rows of a ShapeCheck."""
-    return type(shape)(min_norm=shape.min_norm[mask], excursion=shape.excursion[mask],
+    return type(shape)(min_norm=shape.min_norm[mask], max_norm=shape.max_norm[mask],
+                       excursion=shape.excursion[mask],
                        bound=shape.bound[mask])

@@ -7,7 +7,8 @@ import numpy as np
 
 @dataclass(frozen=True)
 class HermiteData:
-    """First and second derivatives at every keyframe, in one parameter (SPEC section 2).
+    """
+    First and second derivatives at every keyframe, in one parameter (SPEC section 2).
 
     Any field may be None: missing derivatives are estimated from the keyframes.
 

@@ -21,7 +21,8 @@ AMBIGUOUS_ANGLE = np.deg2rad(175.0)
 
 
 def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite=None):
-    """Rational spline motion through keyframe poses.
+    """
+    Rational spline motion through keyframe poses.
 
     Parameters
     ----------
@@ -113,8 +114,8 @@ def _finite_array(name, value, width, length=None):
     except (TypeError, ValueError) as exc:
         raise MotionInputError(f'{name} must be a numeric array: {exc}') from None
     expected = f'({"N + 1" if length is None else length}, {width})'
-    if array.ndim != 2 or array.shape[1] != width or (length is not None and
-                                                       array.shape[0] != length):
+    wrong_length = length is not None and array.shape[:1] != (length,)
+    if array.ndim != 2 or array.shape[1] != width or wrong_length:
         raise MotionInputError(f'{name} must have shape {expected}, got {array.shape}')
     bad = np.flatnonzero(~np.all(np.isfinite(array), axis=1))
     if len(bad):
@@ -123,7 +124,7 @@ def _finite_array(name, value, width, length=None):
 
 
 def _knots(times, n_knots):
-    """Validated knots ``(n_knots,)``: ``times`` or ``0 .. N``."""
+    """Return the validated knots ``(n_knots,)``: ``times`` or ``0 .. N``."""
     if times is None:
         return np.arange(n_knots, dtype=float)
     try:
@@ -143,7 +144,7 @@ def _knots(times, n_knots):
 
 
 def _ambiguous(dots):
-    """Indices and angles (rad) of neighbouring rotations at least AMBIGUOUS_ANGLE apart."""
+    """Find indices and angles (rad) of neighbouring rotations at least AMBIGUOUS_ANGLE apart."""
     angles = 2.0 * np.arccos(np.clip(dots, -1.0, 1.0))
     idx = np.flatnonzero(angles >= AMBIGUOUS_ANGLE)
     return idx, angles[idx]

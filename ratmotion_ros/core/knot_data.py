@@ -7,7 +7,8 @@ import numpy as np
 
 @dataclass(frozen=True)
 class KnotData:
-    """Positions, unit quaternions and their derivatives with respect to the knot parameter.
+    """
+    Positions, unit quaternions and their derivatives with respect to the knot parameter.
 
     Attributes
     ----------
@@ -38,7 +39,8 @@ class KnotData:
         return replace(self, v=v)
 
     def local(self):
-        """Segment-local data, ``t in [0, 1]``: ``h U``, ``h^2 V``, ``h T``, ``h^2 F``.
+        """
+        Segment-local data, ``t in [0, 1]``: ``h U``, ``h^2 V``, ``h T``, ``h^2 F``.
 
         Returns
         -------
@@ -56,7 +58,8 @@ class KnotData:
 
 @dataclass(frozen=True)
 class LocalData:
-    """Hermite data of every segment in its local parameter ``t in [0, 1]``.
+    """
+    Hermite data of every segment in its local parameter ``t in [0, 1]``.
 
     Attributes
     ----------

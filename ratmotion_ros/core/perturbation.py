@@ -1,4 +1,5 @@
-"""Curvature-data perturbation that makes every G2 segment solvable (Remark 6, SPEC section 4).
+"""
+Curvature-data perturbation that makes every G2 segment solvable (Remark 6, SPEC section 4).
 
 Knot ``k`` sees two conditions on its curvature quaternion ``V_k``: the left one
 ``D^L_{1,4}(V_k) > 0`` from segment ``k - 1`` and the right one ``D^R_{0,4}(V_k) < 0`` from
@@ -18,7 +19,8 @@ RULES = ('negate', 'c1_cubic_left', 'c1_cubic_right', 'hyperplane')
 
 @dataclass(frozen=True)
 class Perturbations:
-    """Every change made to the curvature data, one row per perturbed knot.
+    """
+    Every change made to the curvature data, one row per perturbed knot.
 
     Attributes
     ----------
@@ -38,7 +40,7 @@ class Perturbations:
 
 
 def hyperplane_normals(a, b, c):
-    """Normals ``(S, 4)`` with ``det(a, b, c, x) = <n, x>`` for column stacks ``(S, 4)``."""
+    """Return normals ``(S, 4)`` with ``det(a, b, c, x) = <n, x>`` for column stacks ``(S, 4)``."""
     m = np.stack([a, b, c], axis=-1)
     rows = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]]
     minors = np.stack([np.linalg.det(m[:, r, :]) for r in rows], axis=-1)
@@ -46,7 +48,8 @@ def hyperplane_normals(a, b, c):
 
 
 def perturb_curvatures(q, u, v, h, degenerate):
-    """Change ``V`` where Theorem 5's conditions fail, locally per knot.
+    """
+    Change ``V`` where Theorem 5's conditions fail, locally per knot.
 
     Parameters
     ----------

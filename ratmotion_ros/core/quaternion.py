@@ -1,4 +1,5 @@
-"""Quaternion conventions: storage order, hemisphere alignment and the kinematic mapping.
+"""
+Quaternion conventions: storage order, hemisphere alignment and the kinematic mapping.
 
 Internally the core uses the paper's order ``quat_wxyz`` (scalar first); ROS messages and
 scipy use ``quat_xyzw``. Every array is named by its order.
@@ -21,7 +22,8 @@ def wxyz_to_xyzw(quat_wxyz):
 
 
 def hemisphere_signs(quat):
-    """Signs ``(N,)`` that put consecutive quaternions on one hemisphere.
+    """
+    Signs ``(N,)`` that put consecutive quaternions on one hemisphere.
 
     Parameters
     ----------
@@ -70,7 +72,8 @@ ROTATION_TENSOR = _rotation_tensor()
 
 
 def kinematic_bilinear(a_wxyz, b_wxyz):
-    """Symmetric bilinear form of the kinematic mapping, ``M(a, b)`` with ``M(q, q) = M(q)``.
+    """
+    Symmetric bilinear form of the kinematic mapping, ``M(a, b)`` with ``M(q, q) = M(q)``.
 
     Parameters
     ----------

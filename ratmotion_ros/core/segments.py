@@ -7,7 +7,8 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Segment:
-    """One segment of a motion, as reported by ``SplineMotion.segments[i]``.
+    """
+    One segment of a motion, as reported by ``SplineMotion.segments[i]``.
 
     Attributes
     ----------
@@ -25,8 +26,8 @@ class Segment:
     fallback_reason : str
         Empty, or why the G2 cubic was not used: ``'degenerate'``, ``'unsolvable'`` or
         ``'shape'``.
-    min_norm : float
-        Smallest ``|q(t)|`` seen by the shape guard.
+    min_norm, max_norm : float
+        Smallest and largest ``|q(t)|`` seen by the shape guard.
     excursion : float
         Largest rotation angle (rad) between the motion and the shortest arc between the
         keyframe rotations.
@@ -42,20 +43,22 @@ class Segment:
     lam: tuple
     fallback_reason: str
     min_norm: float
+    max_norm: float
     excursion: float
     excursion_bound: float
 
 
 @dataclass(frozen=True)
 class SegmentTable:
-    """All segments as arrays, with one ``Segment`` record per index on demand.
+    """
+    All segments as arrays, with one ``Segment`` record per index on demand.
 
     Attributes
     ----------
     scheme, fallback_reason : ndarray of str, shape (S,)
     degree : ndarray of int, shape (S,)
     phi, lam : ndarray, shape (S, 4)
-    min_norm, excursion, excursion_bound : ndarray, shape (S,)
+    min_norm, max_norm, excursion, excursion_bound : ndarray, shape (S,)
 
     """
 
@@ -65,6 +68,7 @@ class SegmentTable:
     lam: np.ndarray
     fallback_reason: np.ndarray
     min_norm: np.ndarray
+    max_norm: np.ndarray
     excursion: np.ndarray
     excursion_bound: np.ndarray
 
@@ -79,7 +83,8 @@ class SegmentTable:
                        phi=tuple(float(x) for x in self.phi[i]),
                        lam=tuple(float(x) for x in self.lam[i]),
                        fallback_reason=str(self.fallback_reason[i]),
-                       min_norm=float(self.min_norm[i]), excursion=float(self.excursion[i]),
+                       min_norm=float(self.min_norm[i]), max_norm=float(self.max_norm[i]),
+                       excursion=float(self.excursion[i]),
                        excursion_bound=float(self.excursion_bound[i]))
 
     def __iter__(self):
@@ -89,7 +94,8 @@ class SegmentTable:
 
 @dataclass(frozen=True)
 class SegmentGroup:
-    """Segments that share one quaternion degree, with their native control points.
+    """
+    Segments that share one quaternion degree, with their native control points.
 
     Attributes
     ----------

@@ -11,7 +11,8 @@ from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
 
 @dataclass(frozen=True)
 class MotionReport:
-    """What the interpolation changed or noticed.
+    """
+    What the interpolation changed or noticed.
 
     Attributes
     ----------
@@ -33,7 +34,8 @@ class MotionReport:
 
 
 class SplineMotion:
-    """A rational spline motion: quaternion Bézier segments and the origin's ``w / r``.
+    """
+    A rational spline motion: quaternion Bézier segments and the origin's ``w / r``.
 
     Built by ``interpolate_motion``; the knot parameter ``u`` runs over ``knots``.
 
@@ -75,7 +77,7 @@ class SplineMotion:
 
     @property
     def perturbed_knots(self):
-        """Indices of knots whose curvature data were changed, ``(K,)`` int."""
+        """Return the knots whose curvature data were changed, ``(K,)`` int."""
         return self.perturbations.knots
 
     def _locate(self, u):
@@ -93,7 +95,8 @@ class SplineMotion:
         return seg, (u - self.knots[seg]) / self._h[seg]
 
     def evaluate(self, u):
-        """Pose of the body at parameters ``u``.
+        """
+        Pose of the body at parameters ``u``.
 
         Parameters
         ----------
@@ -119,7 +122,8 @@ class SplineMotion:
         return w / r, wxyz_to_xyzw(q / np.sqrt(r))
 
     def sample(self, samples_per_segment):
-        """Dense samples, ``samples_per_segment`` per segment and every knot exactly once.
+        """
+        Dense samples, ``samples_per_segment`` per segment and every knot exactly once.
 
         Parameters
         ----------
@@ -152,7 +156,8 @@ class SplineMotion:
         return u, positions, quat_xyzw
 
     def point(self, p_hat, u, order=0):
-        """Trajectory of a body point, or its derivative with respect to ``u``.
+        """
+        Trajectory of a body point, or its derivative with respect to ``u``.
 
         Parameters
         ----------
@@ -172,7 +177,8 @@ class SplineMotion:
         return self._point(p_hat, seg, t, order)
 
     def point_on_segment(self, p_hat, segment, t, order=0):
-        """Like ``point`` at local parameters ``t`` of chosen segments (ends included).
+        """
+        Like ``point`` at local parameters ``t`` of chosen segments (ends included).
 
         Lets a knot be approached from either side: segment ``i - 1`` at ``t = 1`` or
         segment ``i`` at ``t = 0``.
@@ -180,7 +186,9 @@ class SplineMotion:
         Parameters
         ----------
         p_hat : array_like, shape (3,)
+            The point in the body frame.
         segment : array_like of int, shape (M,)
+            Segment of each sample.
         t : array_like, shape (M,)
             Local parameters in [0, 1].
         order : int
@@ -230,7 +238,8 @@ class SplineMotion:
         return (ddn - 2.0 * dp * dr - p * ddr) / r / h ** 2
 
     def point_bezier(self, p_hat):
-        """Exact rational Bézier form of a body point's trajectory, one array per segment.
+        """
+        Exact rational Bézier form of a body point's trajectory, one array per segment.
 
         Parameters
         ----------

@@ -1,4 +1,5 @@
-"""Translational part of a rational motion (paper Section 7, SPEC section 7).
+"""
+Translational part of a rational motion (paper Section 7, SPEC section 7).
 
 The origin moves on ``c = w / r`` with ``r = |q|^2``; ``w`` is the quintic that carries the
 position data through the reparameterization ``phi`` found in the rotational part.
@@ -20,7 +21,8 @@ def weight_end_derivatives(q_ctrl):
 
 
 def translation_ctrl(q_ctrl, phi1, phi2, c, t, f):
-    """Quintic ``w`` control points ``(S, 6, 3)`` of every segment.
+    """
+    Quintic ``w`` control points ``(S, 6, 3)`` of every segment.
 
     Parameters
     ----------
