@@ -89,7 +89,7 @@ def test_near_half_turn_neighbours_warn_but_do_not_fail():
     (lambda m: m.sample(True), 'samples_per_segment must be an integer'),
     (lambda m: m.point([0.0, 0.0], [0.5]), r'p_hat must be a finite \(3,\) vector'),
     (lambda m: m.point([0.0, 0.0, np.nan], [0.5]), 'p_hat must be a finite'),
-    (lambda m: m.point([0.0, 0.0, 0.0], [0.5], order=3), 'order must be 0, 1 or 2'),
+    (lambda m: m.point([0.0, 0.0, 0.0], [0.5], order=4), 'order must be 0, 1, 2 or 3'),
     (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [3], [0.5]), r'segment indices .*\[0, 2\]'),
     (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [0], [1.5]), r't must lie in \[0, 1\]'),
     (lambda m: m.point_bezier([1.0]), 'p_hat must be a finite'),

@@ -5,6 +5,7 @@ Control points are stored as ``(S, n + 1, dim)``: S segments, degree n, local pa
 ``t in [0, 1]``.
 """
 
+import functools
 from math import comb
 
 import numpy as np
@@ -101,14 +102,18 @@ def product_weights(degree):
     return w
 
 
-def to_monomial(ctrl):
-    """Monomial coefficients ``(S, n + 1, dim)``, ``p(t) = sum_k a_k t^k``."""
-    n = ctrl.shape[-2] - 1
+@functools.lru_cache(maxsize=None)
+def _monomial_matrix(n):
     m = np.zeros((n + 1, n + 1))
     for k in range(n + 1):
         for j in range(k + 1):
             m[k, j] = comb(n, k) * comb(k, j) * (-1.0) ** (k - j)
-    return np.einsum('kj,sjd->skd', m, ctrl)
+    return m
+
+
+def to_monomial(ctrl):
+    """Monomial coefficients ``(S, n + 1, dim)``, ``p(t) = sum_k a_k t^k``."""
+    return np.matmul(_monomial_matrix(ctrl.shape[-2] - 1), ctrl)
 
 
 def horner(coeffs, t, order=0):

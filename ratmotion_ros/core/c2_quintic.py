@@ -11,7 +11,7 @@ import numpy as np
 from .bezier import quintic_hermite_ctrl
 from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape
-from .translation import translation_ctrl
+from .translation import hermite_weight_derivatives, translation_ctrl
 
 UNIT_PHI = np.array([1.0, 1.0, 0.0, 0.0])
 
@@ -35,9 +35,10 @@ def quintic_group(local, index):
     """
     start, end = local.quaternion_ends()
     q_ctrl = quintic_hermite_ctrl(start[index], end[index])
-    ones = np.ones((len(index), 2))
-    w_ctrl = translation_ctrl(q_ctrl, ones, 0.0 * ones, local.c[index], local.t[index],
-                              local.f[index])
+    ones, zeros = np.ones((len(index), 2)), np.zeros((len(index), 2))
+    qu, uu, qv = (x[index] for x in local.quaternion_dots())
+    rd = hermite_weight_derivatives(ones, zeros, zeros, zeros, qu, uu, qv)
+    w_ctrl = translation_ctrl(rd, ones, zeros, local.c[index], local.t[index], local.f[index])
     return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_ctrl), check_shape(q_ctrl)
 
 

@@ -9,9 +9,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .chunking import by_chunks
+
 # Columns of A_i that are nearly dependent make the closed form amplify rounding and noise
-# (SPEC section 5). Each column's part orthogonal to the columns before it, relative to the
-# column's length, measures this independently of the segment length: consistent data
+# (SPEC section 5). Each column's part orthogonal to the columns before it (Gram-Schmidt in
+# the order Q_i, Q_{1-i}, U_i, V_i), relative to the column's length, measures this
+# independently of the segment length: consistent data
 # sampled at h = 1/128 keep it above 1e-4, while rotation about one axis or constant
 # orientation with 1e-9 noise give 1e-8 and below.
 DEGENERATE_RATIO = 1e-6
@@ -28,39 +31,76 @@ class CramerRatios:
         ``d[:, i, j - 1] = D_{i,j}``; NaN where ``degenerate``.
     degenerate : ndarray of bool, shape (S,)
         ``A_0`` or ``A_1`` is singular or ill-conditioned.
+    normal : ndarray, shape (S, 2, 4)
+        Unit normal of the hyperplane spanned by ``Q_i, Q_{1-i}, U_i``: the curvature
+        condition of end ``i`` is a sign condition on ``<normal, V_i>`` (Remark 6).
 
     """
 
     d: np.ndarray
     degenerate: np.ndarray
+    normal: np.ndarray
+
+
+def gram_schmidt(cols, rhs=None):
+    """
+    Orthonormalise columns given component-major, ``cols[j]`` of shape ``(4, M)``.
+
+    Modified Gram-Schmidt; a right-hand side is swept along with the columns (Björck's
+    augmented form), which keeps ``R x = y`` accurate when columns are nearly parallel.
+
+    Parameters
+    ----------
+    cols : list of ndarray, shape (4, M)
+        The columns, in order.
+    rhs : ndarray, shape (4, M), optional
+        Right-hand side to transform.
+
+    Returns
+    -------
+    basis : list of ndarray, shape (4, M)
+        Orthonormal directions (NaN where a column depends on the earlier ones).
+    r : dict
+        ``r[i, j]``, ``(M,)``, the upper triangular factor of ``A = basis @ R``.
+    independence : ndarray, shape (M,)
+        ``min_j r[j, j] / |a_j|``; 0 for a zero column, 1 for orthogonal columns.
+    y : list of ndarray, shape (M,)
+        ``Q^T rhs`` (only if ``rhs`` is given).
+
+    """
+    basis, r = [], {}
+    worst = np.ones(cols[0].shape[1])
+    with np.errstate(divide='ignore', invalid='ignore'):
+        for j, col in enumerate(cols):
+            rest = col
+            for i, e in enumerate(basis):
+                r[i, j] = np.einsum('ds,ds->s', e, rest)
+                rest = rest - r[i, j] * e
+            r[j, j] = np.sqrt(np.einsum('ds,ds->s', rest, rest))
+            length = np.sqrt(np.einsum('ds,ds->s', col, col))
+            worst = np.minimum(worst, np.where(length > 0.0, r[j, j] / length, 0.0))
+            basis.append(rest / r[j, j])
+        if rhs is None:
+            return basis, r, worst
+        y = []
+        for e in basis:
+            y.append(np.einsum('ds,ds->s', e, rhs))
+            rhs = rhs - y[-1] * e
+    return basis, r, worst, y
 
 
 def independence(columns):
-    """
-    Smallest relative orthogonal part of the columns of ``(S, 4, 4)`` matrices, ``(S,)``.
-
-    Gram-Schmidt in column order: ``min_j |a_j - proj(a_j)| / |a_j|`` with ``proj`` onto the
-    span of the earlier columns; 0 for a zero column, 1 for orthogonal columns.
-    """
-    basis = []
-    worst = np.ones(columns.shape[:-2])
-    for j in range(columns.shape[-1]):
-        col = columns[..., :, j]
-        length = np.linalg.norm(col, axis=-1)
-        rest = col
-        for e in basis:
-            rest = rest - np.einsum('...d,...d->...', rest, e)[..., None] * e
-        part = np.linalg.norm(rest, axis=-1)
-        with np.errstate(divide='ignore', invalid='ignore'):
-            rel = np.where(length > 0.0, part / np.where(length > 0.0, length, 1.0), 0.0)
-        worst = np.minimum(worst, rel)
-        basis.append(rest / np.where(part > 0.0, part, 1.0)[..., None])
-    return worst
+    """Measure how independent the columns of ``(S, 4, 4)`` matrices are (``gram_schmidt``)."""
+    return gram_schmidt([columns[..., j].T for j in range(columns.shape[-1])])[2]
 
 
+@by_chunks
 def cramer_ratios(q0, q1, u0, u1, v0, v1):
     """
-    ``D_{i,j} = det A_i^(j)(U_{1-i}) / det A_i`` with ``A_i = (Q_i, Q_{1-i}, U_i, V_i)``.
+    Solve ``A_i x = U_{1-i}`` with ``A_i = (Q_i, Q_{1-i}, U_i, V_i)``, so ``x = D_{i,:}``.
+
+    One Gram-Schmidt pass over the columns gives the conditioning, the hyperplane normal and,
+    by back-substitution, Cramer's ratios.
 
     Parameters
     ----------
@@ -72,16 +112,20 @@ def cramer_ratios(q0, q1, u0, u1, v0, v1):
     CramerRatios
 
     """
-    a = np.stack([np.stack([q0, q1, u0, v0], axis=-1),
-                  np.stack([q1, q0, u1, v1], axis=-1)], axis=1)
-    rhs = np.stack([u1, u0], axis=1)
-    degenerate = np.any(~(independence(a) >= DEGENERATE_RATIO), axis=1)
-    # Degenerate systems are solved against the identity so that one singular segment does
-    # not abort the batched solve; their ratios are masked to NaN below.
-    safe = np.where(degenerate[:, None, None, None], np.eye(4), a)
-    d = np.linalg.solve(safe, rhs[..., None])[..., 0]
+    # Component-major (4, 2S): end 0 in the first S columns, end 1 in the last S.
+    cols = [np.concatenate([a, b]).T for a, b in ((q0, q1), (q1, q0), (u0, u1), (v0, v1))]
+    rhs = np.concatenate([u1, u0]).T
+    basis, r, worst, y = gram_schmidt(cols, rhs)
+    x = [None] * 4
+    with np.errstate(divide='ignore', invalid='ignore'):
+        for j in (3, 2, 1, 0):
+            x[j] = (y[j] - sum(r[j, k] * x[k] for k in range(j + 1, 4))) / r[j, j]
+    n_seg = len(q0)
+    degenerate = np.any(~(worst >= DEGENERATE_RATIO).reshape(2, n_seg), axis=0)
+    d = np.stack(x, axis=-1).reshape(2, n_seg, 4).transpose(1, 0, 2)
     d[degenerate] = np.nan
-    return CramerRatios(d=d, degenerate=degenerate)
+    normal = basis[3].T.reshape(2, n_seg, 4).transpose(1, 0, 2)
+    return CramerRatios(d=d, degenerate=degenerate, normal=normal)
 
 
 def solvable(ratios):
@@ -89,6 +133,7 @@ def solvable(ratios):
     return ~ratios.degenerate & (ratios.d[:, 0, 3] < 0.0) & (ratios.d[:, 1, 3] > 0.0)
 
 
+@by_chunks
 def g2_parameters(d):
     """
     Reparameterization and scaling derivatives of the unique G2 cubic (SPEC section 3).
@@ -115,6 +160,7 @@ def g2_parameters(d):
     return phi1, lam1, phi2, lam2
 
 
+@by_chunks
 def g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1):
     """Cubic control quaternions ``(S, 4, 4)`` from (22): ``B0 = Q0 ... B3 = Q1``."""
     b1 = q0 + (lam1[:, :1] * q0 + phi1[:, :1] * u0) / 3.0

@@ -7,7 +7,7 @@ from .g2_cubic import cramer_ratios, g2_cubic_ctrl, g2_parameters, solvable
 from .perturbation import perturb_curvatures
 from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape
-from .translation import translation_ctrl
+from .translation import hermite_weight_derivatives, translation_ctrl
 
 
 def build_g2(knot_data):
@@ -30,14 +30,20 @@ def build_g2(knot_data):
 
     """
     n_seg = len(knot_data.knots) - 1
-    before = knot_data.local()
-    degenerate = cramer_ratios(before.q0, before.q1, before.u0, before.u1,
-                               before.v0, before.v1).degenerate
-    v_new, perturbations = perturb_curvatures(knot_data.q, knot_data.u, knot_data.v,
-                                              knot_data.h, degenerate)
-    knot_data = knot_data.with_curvature(v_new)
     local = knot_data.local()
     ratios = cramer_ratios(local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
+    v_new, perturbations = perturb_curvatures(knot_data.q, knot_data.u, knot_data.v,
+                                              knot_data.h, ratios)
+    if len(perturbations.knots):
+        knot_data = knot_data.with_curvature(v_new)
+        local = knot_data.local()
+        # A knot's curvature enters only the two segments that share it.
+        touched = np.unique(np.concatenate([perturbations.knots - 1, perturbations.knots]))
+        touched = touched[(touched >= 0) & (touched < n_seg)]
+        redo = cramer_ratios(local.q0[touched], local.q1[touched], local.u0[touched],
+                             local.u1[touched], local.v0[touched], local.v1[touched])
+        for field in ('d', 'degenerate', 'normal'):
+            getattr(ratios, field)[touched] = getattr(redo, field)
     cubic = np.flatnonzero(solvable(ratios))
     phi1, lam1, phi2, lam2 = g2_parameters(ratios.d[cubic])
     q_ctrl = g2_cubic_ctrl(local.q0[cubic], local.q1[cubic], local.u0[cubic],
@@ -49,8 +55,9 @@ def build_g2(knot_data):
     reason[cubic] = np.where(keep, '', 'shape')
     cubic, q_ctrl, shape = cubic[keep], q_ctrl[keep], _take(shape, keep)
     phi1, lam1, phi2, lam2 = phi1[keep], lam1[keep], phi2[keep], lam2[keep]
-    w_ctrl = translation_ctrl(q_ctrl, phi1, phi2, local.c[cubic], local.t[cubic],
-                              local.f[cubic])
+    qu, uu, qv = (x[cubic] for x in local.quaternion_dots())
+    rd = hermite_weight_derivatives(phi1, lam1, phi2, lam2, qu, uu, qv)
+    w_ctrl = translation_ctrl(rd, phi1, phi2, local.c[cubic], local.t[cubic], local.f[cubic])
     groups = [SegmentGroup(index=cubic, q_ctrl=q_ctrl, w_ctrl=w_ctrl)]
 
     scheme = np.full(n_seg, 'c2_fallback', dtype='<U11')

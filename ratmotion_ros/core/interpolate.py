@@ -5,6 +5,7 @@ import numpy as np
 from .c2_quintic import build_c2
 from .errors import MotionInputError
 from .estimation import local_polynomial_derivatives
+from .g1_quartic import build_g1, INSERTED
 from .g2_scheme import build_g2
 from .hermite_data import HermiteData
 from .knot_data import KnotData
@@ -12,7 +13,7 @@ from .perturbation import Perturbations
 from .quaternion import hemisphere_signs, xyzw_to_wxyz
 from .spline_motion import SplineMotion
 
-SCHEMES = ('g2', 'c2')
+SCHEMES = ('g2', 'g1', 'c2')
 # Quaternions shorter than this are taken for zero: no rotation can be read from them.
 MIN_QUAT_NORM = 1e-12
 # Neighbouring rotations at least this far apart (rad) are reported: near 180 degrees the
@@ -20,7 +21,8 @@ MIN_QUAT_NORM = 1e-12
 AMBIGUOUS_ANGLE = np.deg2rad(175.0)
 
 
-def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite=None):
+def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite=None,
+                       g1_phi=None, g1_inserted=None):
     """
     Rational spline motion through keyframe poses.
 
@@ -33,10 +35,18 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
     times : array_like, shape (N + 1,), optional
         Strictly increasing knots (e.g. stamps in seconds); default ``0, 1, ..., N``.
     scheme : str
-        ``'g2'`` (degree-6 G2 motion, the default) or ``'c2'`` (degree-10 C2 motion).
+        ``'g2'`` (degree-6 G2 motion, the default), ``'g1'`` (degree-4 G1 motion, two
+        pieces per interval: see ``g1_quartic``) or ``'c2'`` (degree-10 C2 motion).
     hermite : HermiteData, optional
         Derivatives at the keyframes with respect to the knot parameter; missing fields
         are estimated by local quartic fits.
+    g1_phi : array_like, shape (2,) or (M, 2), optional
+        ``'g1'`` only: shape parameters ``phi_0', phi_1' > 0`` of every interval or of each
+        of the M intervals; default 1.
+    g1_inserted : str, optional
+        ``'g1'`` only: ``'auto'`` (default; every keyframe ends an interval and the inserted
+        points are chosen by Remark 4) or ``'keyframes'`` (keyframes ``2i + 1`` are the
+        inserted points, the paper's choice; needs an odd number of keyframes).
 
     Returns
     -------
@@ -46,7 +56,8 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
     ------
     MotionInputError
         For wrong shapes, NaN or inf, zero quaternions, non-increasing times, fewer than two
-        keyframes, identical consecutive keyframes or an unknown scheme.
+        keyframes, identical consecutive keyframes, an unknown scheme or G1 options that do
+        not fit.
 
     """
     positions = _finite_array('positions', positions, 3)
@@ -56,6 +67,7 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
     quat_xyzw = _finite_array('quat_xyzw', quat_xyzw, 4, n_knots)
     if scheme not in SCHEMES:
         raise MotionInputError(f'scheme must be one of {SCHEMES}, got {scheme!r}')
+    g1_phi, g1_inserted = _g1_options(scheme, g1_phi, g1_inserted, n_knots)
     knots = _knots(times, n_knots)
     if hermite is None:
         hermite = HermiteData()
@@ -101,7 +113,11 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
     if scheme == 'g2':
         groups, table, knot_data, perturbations = build_g2(knot_data)
     else:
-        groups, table = build_c2(knot_data)
+        if scheme == 'c2':
+            groups, table = build_c2(knot_data)
+        else:
+            groups, table, knot_data, missed = build_g1(knot_data, g1_phi, g1_inserted)
+            warnings += missed
         perturbations = Perturbations(knots=np.zeros(0, dtype=int), rules=np.zeros(0, str),
                                       v_old_wxyz=np.zeros((0, 4)), v_new_wxyz=np.zeros((0, 4)))
     return SplineMotion(knot_data, groups, table, perturbations, warnings)
@@ -121,6 +137,34 @@ def _finite_array(name, value, width, length=None):
     if len(bad):
         raise MotionInputError(f'{name}[{bad[0]}] contains NaN or inf')
     return array
+
+
+def _g1_options(scheme, phi, inserted, n_knots):
+    """Validate the G1 options: ``(phi (M, 2), inserted)`` for ``'g1'``, else ``(None, None)``."""
+    if scheme != 'g1':
+        for name, value in (('g1_phi', phi), ('g1_inserted', inserted)):
+            if value is not None:
+                raise MotionInputError(f"{name} applies to scheme='g1' only, got scheme "
+                                       f'{scheme!r}')
+        return None, None
+    inserted = INSERTED[0] if inserted is None else inserted
+    if inserted not in INSERTED:
+        raise MotionInputError(f'g1_inserted must be one of {INSERTED}, got {inserted!r}')
+    n_int = n_knots - 1
+    if inserted == 'keyframes':
+        if n_knots % 2 == 0:
+            raise MotionInputError("g1_inserted='keyframes' needs an odd number (>= 3) of "
+                                   f'keyframes, got {n_knots}')
+        n_int //= 2
+    try:
+        phi = np.asarray((1.0, 1.0) if phi is None else phi, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise MotionInputError(f'g1_phi must be a numeric array: {exc}') from None
+    if phi.shape not in ((2,), (n_int, 2)):
+        raise MotionInputError(f'g1_phi must have shape (2,) or ({n_int}, 2), got {phi.shape}')
+    if not np.all(np.isfinite(phi) & (phi > 0.0)):
+        raise MotionInputError('g1_phi must be finite and positive')
+    return np.broadcast_to(phi, (n_int, 2)), inserted
 
 
 def _knots(times, n_knots):

@@ -80,6 +80,14 @@ class LocalData:
     t: np.ndarray
     f: np.ndarray
 
+    def quaternion_dots(self):
+        """``<Q, U>``, ``<U, U>``, ``<Q, V>`` at both ends, each ``(S, 2)``."""
+        def dots(a0, a1, b0, b1):
+            return np.stack([np.einsum('sd,sd->s', a0, b0), np.einsum('sd,sd->s', a1, b1)], 1)
+
+        return (dots(self.q0, self.q1, self.u0, self.u1), dots(self.u0, self.u1, self.u0, self.u1),
+                dots(self.q0, self.q1, self.v0, self.v1))
+
     def quaternion_ends(self):
         """``(S, 3, 4)`` stacks ``[q, q', q'']`` at the start and at the end."""
         return (np.stack([self.q0, self.u0, self.v0], axis=1),

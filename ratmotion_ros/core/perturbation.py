@@ -39,15 +39,7 @@ class Perturbations:
     v_new_wxyz: np.ndarray
 
 
-def hyperplane_normals(a, b, c):
-    """Return normals ``(S, 4)`` with ``det(a, b, c, x) = <n, x>`` for column stacks ``(S, 4)``."""
-    m = np.stack([a, b, c], axis=-1)
-    rows = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]]
-    minors = np.stack([np.linalg.det(m[:, r, :]) for r in rows], axis=-1)
-    return minors * np.array([-1.0, 1.0, -1.0, 1.0])
-
-
-def perturb_curvatures(q, u, v, h, degenerate):
+def perturb_curvatures(q, u, v, h, ratios):
     """
     Change ``V`` where Theorem 5's conditions fail, locally per knot.
 
@@ -58,8 +50,9 @@ def perturb_curvatures(q, u, v, h, degenerate):
         respect to the knot parameter (``quat_wxyz``).
     h : ndarray, shape (N,)
         Segment lengths in the knot parameter.
-    degenerate : ndarray of bool, shape (N,)
-        Segments that will use the fallback whatever ``V`` is; their conditions are ignored.
+    ratios : CramerRatios
+        Of the unperturbed data: hyperplane normals, and the degenerate segments, which will
+        use the fallback whatever ``V`` is and whose conditions are therefore ignored.
 
     Returns
     -------
@@ -68,17 +61,18 @@ def perturb_curvatures(q, u, v, h, degenerate):
 
     """
     n_knots = q.shape[0]
-    # Left condition of knot k lives on segment k - 1, right condition on segment k.
+    # Left condition of knot k lives on end 1 of segment k - 1, right condition on end 0 of
+    # segment k; ``num`` is <normal, U> at the segment's other end.
     normal_left = np.zeros((n_knots, 4))
     normal_right = np.zeros((n_knots, 4))
-    normal_left[1:] = hyperplane_normals(q[1:], q[:-1], u[1:])
-    normal_right[:-1] = hyperplane_normals(q[:-1], q[1:], u[:-1])
+    normal_left[1:] = ratios.normal[:, 1]
+    normal_right[:-1] = ratios.normal[:, 0]
     num_left = np.zeros(n_knots)
     num_right = np.zeros(n_knots)
     num_left[1:] = np.einsum('ij,ij->i', normal_left[1:], u[:-1])
     num_right[:-1] = np.einsum('ij,ij->i', normal_right[:-1], u[1:])
-    need_left = np.concatenate(([False], ~degenerate))
-    need_right = np.concatenate((~degenerate, [False]))
+    need_left = np.concatenate(([False], ~ratios.degenerate))
+    need_right = np.concatenate((~ratios.degenerate, [False]))
 
     def left_ok(x):
         return ~need_left | (num_left * np.einsum('ij,ij->i', normal_left, x) > 0.0)
@@ -129,4 +123,4 @@ def _hyperplane_choice(v, target, normal_left, normal_right):
     # Knots outside the hyperplane case give 0 / 0 here; their values are not used.
     with np.errstate(divide='ignore', invalid='ignore'):
         s = 0.5 * (gl0 / (gl0 - gl1) + gr0 / (gr0 - gr1))
-    return v + s[:, None] * (target - v)
+        return v + s[:, None] * (target - v)

@@ -6,13 +6,17 @@ near the shortest great-circle arc between them on S^3, and while ``|q(t)|`` sta
 factor ``NORM_RANGE`` of the unit ends. Distances are reported as rotation
 angles (twice the angle on S^3), so that a curve through ``-Q0`` (a full turn of the body)
 counts as far away even though it is the same rotation as ``Q0``.
+
+Most segments of smooth motions are certified from their control polygon alone (the curve is
+a convex combination of its control points); only the others are sampled.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from .bezier import bernstein_basis
+from .bezier import bernstein_basis, product_weights
+from .chunking import by_chunks
 
 # Allowed excursion from the arc: this many radians, or the arc's own angle if larger.
 MIN_EXCURSION_BOUND = 0.5
@@ -31,9 +35,11 @@ class ShapeCheck:
     Attributes
     ----------
     min_norm, max_norm : ndarray, shape (S,)
-        Smallest and largest ``|q(t)|`` over the samples.
+        Smallest and largest ``|q(t)|`` over the samples, or for certified segments a lower
+        and an upper bound of them.
     excursion : ndarray, shape (S,)
-        Largest rotation angle (rad) from the shortest arc between the end rotations.
+        Largest rotation angle (rad) from the shortest arc between the end rotations over the
+        samples, or for certified segments an upper bound of it.
     bound : ndarray, shape (S,)
         ``max(MIN_EXCURSION_BOUND, angle between the end rotations)``.
 
@@ -51,9 +57,10 @@ class ShapeCheck:
                 & (self.min_norm >= 1.0 / NORM_RANGE))
 
 
+@by_chunks
 def check_shape(ctrl_wxyz):
     """
-    Sample each segment and measure how far it strays from its shortest arc.
+    Measure how far each segment strays from its shortest arc and from the unit sphere.
 
     Parameters
     ----------
@@ -65,27 +72,55 @@ def check_shape(ctrl_wxyz):
     ShapeCheck
 
     """
-    degree = ctrl_wxyz.shape[1] - 1
-    t = np.linspace(0.0, 1.0, SAMPLES + 1)[1:-1]
-    q = np.einsum('kj,sjd->skd', bernstein_basis(degree, t), ctrl_wxyz)
-    norm = np.linalg.norm(q, axis=-1)
-    x = q / np.where(norm > 0.0, norm, 1.0)[..., None]
     start, end = ctrl_wxyz[:, 0], ctrl_wxyz[:, -1]
     cos_arc = np.clip(np.einsum('sd,sd->s', start, end), -1.0, 1.0)
-    arc = np.arccos(cos_arc)
+    bound = np.maximum(MIN_EXCURSION_BOUND, 2.0 * np.arccos(cos_arc))
+    # Every point of the curve lies within ``dev`` of the chord Q0 Q1, whose points have
+    # norms in [cos(arc / 2), 1] and directions on the arc.
+    chord = end - start
+    chord2 = np.einsum('sd,sd->s', chord, chord)
+    offset = ctrl_wxyz[:, 1:-1] - start[:, None]
+    with np.errstate(divide='ignore', invalid='ignore'):
+        along = np.clip(np.einsum('sjd,sd->sj', offset, chord) / chord2[:, None], 0.0, 1.0)
+    along = np.where(chord2[:, None] > 0.0, along, 0.0)
+    dev = np.linalg.norm(offset - along[..., None] * chord[:, None], axis=-1).max(axis=1)
+    nearest = np.sqrt((1.0 + cos_arc) / 2.0)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        excursion = 2.0 * np.arcsin(np.minimum(1.0, dev / nearest))
+    min_norm, max_norm = nearest - dev, 1.0 + dev
+    check = ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion, bound=bound)
+    sampled = np.flatnonzero(~check.passed)
+    if len(sampled):
+        exact = _sampled_shape(ctrl_wxyz[sampled], cos_arc[sampled])
+        for name, value in zip(('min_norm', 'max_norm', 'excursion'), exact):
+            getattr(check, name)[sampled] = value
+    return check
+
+
+def _sampled_shape(ctrl_wxyz, cos_arc):
+    """Sample ``min |q|, max |q|`` and the excursion of ``(S, n + 1, 4)`` segments."""
+    degree = ctrl_wxyz.shape[1] - 1
+    t = np.linspace(0.0, 1.0, SAMPLES + 1)[1:-1]
+    start, end = ctrl_wxyz[:, 0], ctrl_wxyz[:, -1]
+    sin_arc = np.sqrt(1.0 - cos_arc ** 2)
     ortho = end - cos_arc[:, None] * start
-    ortho_norm = np.linalg.norm(ortho, axis=-1)
     # Where the arc is a point, any unit vector orthogonal to it works: the in-arc test fails.
-    e2 = ortho / np.where(ortho_norm > 0.0, ortho_norm, 1.0)[:, None]
-    a = np.einsum('skd,sd->sk', x, start)
-    b = np.einsum('skd,sd->sk', x, e2)
-    theta = np.arctan2(b, a)
-    inside = (theta >= 0.0) & (theta <= arc[:, None]) & (ortho_norm[:, None] > 0.0)
-    to_plane = np.arccos(np.clip(np.hypot(a, b), -1.0, 1.0))
-    to_start = np.arccos(np.clip(a, -1.0, 1.0))
-    to_end = np.arccos(np.clip(np.einsum('skd,sd->sk', x, end), -1.0, 1.0))
-    dist = np.where(inside, to_plane, np.minimum(to_start, to_end))
-    dist = np.where(norm > 0.0, dist, np.pi)
-    return ShapeCheck(min_norm=norm.min(axis=1), max_norm=norm.max(axis=1),
-                      excursion=2.0 * dist.max(axis=1),
-                      bound=np.maximum(MIN_EXCURSION_BOUND, 2.0 * arc))
+    e2 = ortho / np.where(sin_arc > 0.0, sin_arc, 1.0)[:, None]
+    # Only scalar polynomials are sampled: |q|^2 and the coordinates of q in the arc's plane,
+    # from dot products of the control points, so no (S, K, 4) array is formed.
+    gram = ctrl_wxyz @ ctrl_wxyz.transpose(0, 2, 1)
+    weights = product_weights(degree)
+    norm2 = bernstein_basis(2 * degree, t) @ np.einsum('ijm,sij->ms', weights, gram)
+    basis = bernstein_basis(degree, t)
+    a = basis @ np.einsum('sjd,sd->js', ctrl_wxyz, start)
+    b = basis @ np.einsum('sjd,sd->js', ctrl_wxyz, e2)
+    norm = np.sqrt(np.maximum(norm2, 0.0))
+    # Cosine of the S^3 distance from q / |q| to the arc: to the arc's great circle where the
+    # point projects inside the arc, else to the nearer end.
+    inside = (b >= 0.0) & (a * sin_arc - b * cos_arc >= 0.0) & (sin_arc > 0.0)
+    to_end = a * cos_arc + b * sin_arc
+    cos_dist = np.where(inside, np.hypot(a, b), np.maximum(a, to_end))
+    with np.errstate(divide='ignore', invalid='ignore'):
+        cos_dist = np.where(norm > 0.0, cos_dist / norm, -1.0)
+    return (norm.min(axis=0), norm.max(axis=0),
+            2.0 * np.arccos(np.clip(cos_dist.min(axis=0), -1.0, 1.0)))

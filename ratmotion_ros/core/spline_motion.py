@@ -1,6 +1,7 @@
 """The result of an interpolation: a piecewise rational motion and what was done to get it."""
 
 from dataclasses import dataclass
+from math import comb
 
 import numpy as np
 
@@ -63,11 +64,15 @@ class SplineMotion:
         w_deg = max(g.w_ctrl.shape[1] for g in groups)
         # Monomial coefficients zero-padded to one degree let every segment share one Horner
         # evaluation, whatever its native degree.
-        self._q_mono = np.zeros((n_seg, q_deg, 4))
-        self._w_mono = np.zeros((n_seg, w_deg, 3))
-        for g in groups:
-            self._q_mono[g.index, :g.q_ctrl.shape[1]] = to_monomial(g.q_ctrl)
-            self._w_mono[g.index, :g.w_ctrl.shape[1]] = to_monomial(g.w_ctrl)
+        if len(groups) == 1:
+            self._q_mono = to_monomial(groups[0].q_ctrl)
+            self._w_mono = to_monomial(groups[0].w_ctrl)
+        else:
+            self._q_mono = np.zeros((n_seg, q_deg, 4))
+            self._w_mono = np.zeros((n_seg, w_deg, 3))
+            for g in groups:
+                self._q_mono[g.index, :g.q_ctrl.shape[1]] = to_monomial(g.q_ctrl)
+                self._w_mono[g.index, :g.w_ctrl.shape[1]] = to_monomial(g.w_ctrl)
         fallback = np.flatnonzero(segments.fallback_reason != '')
         self.report = MotionReport(
             perturbed_knots=perturbations.knots,
@@ -142,18 +147,18 @@ class SplineMotion:
             raise MotionInputError(
                 f'samples_per_segment must be an integer >= 1, got {samples_per_segment!r}')
         k = int(samples_per_segment)
+        n_seg = len(self._h)
         t = np.arange(k) / k
-        # Every segment shares the local parameters, so one product per coefficient array
-        # evaluates all segments at once, without gathering per sample.
-        q = np.einsum('kj,sjd->skd', t[:, None] ** np.arange(self._q_mono.shape[1]),
-                      self._q_mono).reshape(-1, 4)
-        w = np.einsum('kj,sjd->skd', t[:, None] ** np.arange(self._w_mono.shape[1]),
-                      self._w_mono).reshape(-1, 3)
-        q_end = self._q_mono[-1].sum(axis=0)
-        w_end = self._w_mono[-1].sum(axis=0)
-        positions, quat_xyzw = self._pose(np.vstack([q, q_end]), np.vstack([w, w_end]))
+        # Every segment shares the local parameters: one batched product per coefficient
+        # array evaluates all segments without gathering per sample. Poses are written into
+        # one (M, 7) buffer laid out as geometry_msgs/Pose (x y z, qx qy qz qw).
+        poses = np.empty((n_seg * k + 1, 7))
+        q = np.matmul(t[:, None] ** np.arange(self._q_mono.shape[1]), self._q_mono)
+        w = np.matmul(t[:, None] ** np.arange(self._w_mono.shape[1]), self._w_mono)
+        _write_poses(q, w, poses[:-1].reshape(n_seg, k, 7))
+        _write_poses(self._q_mono[-1].sum(axis=0), self._w_mono[-1].sum(axis=0), poses[-1])
         u = np.append(self.knots[:-1, None] + self._h[:, None] * t, self.knots[-1])
-        return u, positions, quat_xyzw
+        return u, poses[:, :3], poses[:, 3:]
 
     def point(self, p_hat, u, order=0):
         """
@@ -166,7 +171,7 @@ class SplineMotion:
         u : array_like, shape (M,)
             Parameters within the knot range; a knot belongs to the segment it starts.
         order : int
-            0, 1 or 2.
+            0, 1, 2 or 3.
 
         Returns
         -------
@@ -192,7 +197,7 @@ class SplineMotion:
         t : array_like, shape (M,)
             Local parameters in [0, 1].
         order : int
-            0, 1 or 2; derivatives are taken with respect to the knot parameter ``u``.
+            0, 1, 2 or 3; derivatives are taken with respect to the knot parameter ``u``.
 
         Returns
         -------
@@ -211,8 +216,8 @@ class SplineMotion:
         p_hat = np.asarray(p_hat, dtype=float)
         if p_hat.shape != (3,) or not np.all(np.isfinite(p_hat)):
             raise MotionInputError(f'p_hat must be a finite (3,) vector, got {p_hat!r}')
-        if order not in (0, 1, 2):
-            raise MotionInputError(f'order must be 0, 1 or 2, got {order!r}')
+        if order not in (0, 1, 2, 3):
+            raise MotionInputError(f'order must be 0, 1, 2 or 3, got {order!r}')
         g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
         qm, wm = self._q_mono[seg], self._w_mono[seg]
         q = [horner(qm, t, k) for k in range(order + 1)]
@@ -224,18 +229,15 @@ class SplineMotion:
         def dot(a, b):
             return np.einsum('md,md->m', a, b)[:, None]
 
-        r = dot(q[0], q[0])
-        p = (w[0] + rot(q[0], q[0])) / r
-        if order == 0:
-            return p
-        dr = 2.0 * dot(q[0], q[1])
-        dp = (w[1] + 2.0 * rot(q[0], q[1]) - p * dr) / r
-        h = self._h[seg][:, None]
-        if order == 1:
-            return dp / h
-        ddr = 2.0 * (dot(q[1], q[1]) + dot(q[0], q[2]))
-        ddn = w[2] + 2.0 * rot(q[1], q[1]) + 2.0 * rot(q[0], q[2])
-        return (ddn - 2.0 * dp * dr - p * ddr) / r / h ** 2
+        # Leibniz rule on r p = w + M(q) p_hat, r = |q|^2: the k-th derivative of p follows
+        # from those of r and the numerator and the lower derivatives of p.
+        r, p = [], []
+        for k in range(order + 1):
+            r.append(sum(comb(k, j) * dot(q[j], q[k - j]) for j in range(k + 1)))
+            num = w[k] + sum(comb(k, j) * rot(q[j], q[k - j]) for j in range(k + 1))
+            lower = sum(comb(k, j) * p[j] * r[k - j] for j in range(k))
+            p.append((num - lower) / r[0])
+        return p[order] / self._h[seg][:, None] ** order
 
     def point_bezier(self, p_hat):
         """
@@ -269,3 +271,12 @@ class SplineMotion:
             for i, ctrl in zip(group.index, homogeneous):
                 out[i] = ctrl
         return out
+
+
+def _write_poses(q_wxyz, w, out):
+    """Write positions ``w / |q|^2`` and unit ``quat_xyzw`` into ``out (..., 7)``."""
+    r = np.einsum('...d,...d->...', q_wxyz, q_wxyz)[..., None]
+    np.divide(w, r, out=out[..., :3])
+    inv = 1.0 / np.sqrt(r)
+    np.multiply(q_wxyz[..., 1:], inv, out=out[..., 3:6])
+    np.multiply(q_wxyz[..., :1], inv, out=out[..., 6:])

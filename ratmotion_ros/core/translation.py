@@ -7,7 +7,8 @@ position data through the reparameterization ``phi`` found in the rotational par
 
 import numpy as np
 
-from .bezier import end_derivatives, quintic_hermite_ctrl
+from .bezier import end_derivatives
+from .chunking import by_chunks
 
 
 def weight_end_derivatives(q_ctrl):
@@ -20,14 +21,42 @@ def weight_end_derivatives(q_ctrl):
     return np.stack([r, dr, ddr], axis=-1)
 
 
-def translation_ctrl(q_ctrl, phi1, phi2, c, t, f):
+@by_chunks
+def hermite_weight_derivatives(phi1, lam1, phi2, lam2, qu, uu, qv):
+    """
+    ``r, r', r''`` of ``r = |q|^2`` at both ends, from the G2 conditions (9)-(10).
+
+    With unit ``Q``, ``q' = lambda' Q + phi' U`` and
+    ``q'' = lambda'' Q + (2 lambda' phi' + phi'') U + phi'^2 V`` at each end, so ``r`` needs
+    only three dot products of the knot data, not the control points.
+
+    Parameters
+    ----------
+    phi1, lam1, phi2, lam2 : ndarray, shape (S, 2)
+        ``phi'``, ``lambda'``, ``phi''``, ``lambda''`` at ``t = 0, 1``.
+    qu, uu, qv : ndarray, shape (S, 2)
+        ``<Q, U>``, ``<U, U>``, ``<Q, V>`` of the segment-local data at both ends.
+
+    Returns
+    -------
+    ndarray, shape (S, 2, 3)
+
+    """
+    dq2 = lam1 ** 2 + 2.0 * lam1 * phi1 * qu + phi1 ** 2 * uu
+    dr = 2.0 * (lam1 + phi1 * qu)
+    ddr = 2.0 * (dq2 + lam2 + (2.0 * lam1 * phi1 + phi2) * qu + phi1 ** 2 * qv)
+    return np.stack([np.ones_like(dr), dr, ddr], axis=-1)
+
+
+@by_chunks
+def translation_ctrl(rd, phi1, phi2, c, t, f):
     """
     Quintic ``w`` control points ``(S, 6, 3)`` of every segment.
 
     Parameters
     ----------
-    q_ctrl : ndarray, shape (S, n + 1, 4)
-        Control quaternions of the rotational part (standard form: unit at both ends).
+    rd : ndarray, shape (S, 2, 3)
+        ``r, r', r''`` at ``t = 0, 1`` (``weight_end_derivatives``).
     phi1, phi2 : ndarray, shape (S, 2)
         ``phi'`` and ``phi''`` at ``t = 0, 1``.
     c, t, f : ndarray, shape (S, 2, 3)
@@ -35,11 +64,19 @@ def translation_ctrl(q_ctrl, phi1, phi2, c, t, f):
         at the start and end of each segment.
 
     """
-    rd = weight_end_derivatives(q_ctrl)
-    r, dr, ddr = rd[..., 0:1], rd[..., 1:2], rd[..., 2:3]
-    p1, p2 = phi1[..., None], phi2[..., None]
+    n_seg = len(rd)
+    # Component-major (3, 2S) views: the scalar factors then broadcast along whole rows,
+    # which numpy does several times faster than along a trailing axis of length 3.
+    r, dr, ddr = (rd[..., i].reshape(-1) for i in range(3))
+    p1, p2 = phi1.reshape(-1), phi2.reshape(-1)
+    c, t, f = (x.reshape(-1, 3).T for x in (c, t, f))
     w = r * c
     dw = dr * c + p1 * t
-    ddw = ddr * c + 2.0 * dr * p1 * t + p2 * t + p1 ** 2 * f
-    data = np.stack([w, dw, ddw], axis=2)
-    return quintic_hermite_ctrl(data[:, 0], data[:, 1])
+    ddw = ddr * c + (2.0 * dr * p1 + p2) * t + p1 ** 2 * f
+    ctrl = np.empty((6, 3, n_seg))
+    ctrl[0], ctrl[5] = w[:, 0::2], w[:, 1::2]
+    ctrl[1] = ctrl[0] + dw[:, 0::2] / 5.0
+    ctrl[4] = ctrl[5] - dw[:, 1::2] / 5.0
+    ctrl[2] = ddw[:, 0::2] / 20.0 + 2.0 * ctrl[1] - ctrl[0]
+    ctrl[3] = ddw[:, 1::2] / 20.0 + 2.0 * ctrl[4] - ctrl[5]
+    return ctrl.transpose(2, 0, 1)

@@ -1,0 +1,90 @@
+"""
+Benchmark of the numpy core against scipy's splines, same keyframes, same run.
+
+Run by hand: ``.venv/bin/python benchmarks/bench_core.py``. For 1e3, 1e4 and 1e5 keyframes
+it times
+
+- fitting from given Hermite data (of a smooth motion, as planners and animation keyframes
+  give) (``interpolate_motion(..., hermite=...)``) and from
+  keyframes alone (estimation plus fitting), against the construction of
+  ``scipy.spatial.transform.RotationSpline`` plus ``scipy.interpolate.CubicSpline``;
+- evaluation throughput (poses/s) at 100 sorted parameters per segment, by ``evaluate(u)`` and
+  by ``sample(100)``, against evaluating both scipy splines at the same parameters;
+- the peak memory of a fit (tracemalloc), per keyframe, to show it is linear in N.
+
+Each timing is the best of several repeats. Ratios are scipy time / our time.
+"""
+
+import argparse
+import time
+import tracemalloc
+
+import numpy as np
+from ratmotion_ros.core import HermiteData, interpolate_motion
+from ratmotion_ros.core.estimation import local_polynomial_derivatives
+from ratmotion_ros.core.quaternion import hemisphere_signs
+from scipy.interpolate import CubicSpline
+from scipy.spatial.transform import Rotation, RotationSpline
+
+
+def _best(func, repeats):
+    best = np.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        func()
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def _keyframes(n, rng):
+    """Keyframes of a smooth motion (sums of sinusoids) and consistent Hermite data."""
+    u = np.arange(n, dtype=float)
+    freq = rng.uniform(0.01, 0.1, (2, 3, 3))
+    phase = rng.uniform(0.0, 2.0 * np.pi, (2, 3, 3))
+    waves = np.sin(u[:, None, None, None] * freq + phase).sum(axis=-1)
+    quat = Rotation.from_rotvec(0.8 * waves[:, 0]).as_quat()
+    pos = 2.0 * waves[:, 1] + 0.1 * u[:, None]
+    t, f = local_polynomial_derivatives(u, pos)
+    quat *= hemisphere_signs(quat)[:, None]
+    dq, ddq = local_polynomial_derivatives(u, quat)
+    return u, pos, quat, HermiteData(T=t, F=f, U=dq, V=ddq)
+
+
+def main(argv=None):
+    """Print the benchmark table."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--sizes', type=int, nargs='+', default=[1000, 10000, 100000])
+    parser.add_argument('--repeats', type=int, default=5)
+    args = parser.parse_args(argv)
+    rng = np.random.default_rng(0)
+    print(f'{"N":>7} {"scipy fit":>10} {"g2 fit":>10} {"ratio":>6} {"est+fit":>10} {"ratio":>6}'
+          f' {"scipy ev/s":>11} {"evaluate/s":>11} {"ratio":>6} {"sample/s":>11} {"ratio":>6}'
+          f' {"peak B/kf":>9}')
+    for n in args.sizes:
+        u, pos, quat, herm = _keyframes(n, rng)
+        rot = Rotation.from_quat(quat)
+        repeats = args.repeats if n < 100000 else max(2, args.repeats // 2)
+        t_scipy = _best(lambda: (RotationSpline(u, rot), CubicSpline(u, pos)), repeats)
+        t_fit = _best(lambda: interpolate_motion(pos, quat, hermite=herm), repeats)
+        t_est = _best(lambda: interpolate_motion(pos, quat), repeats)
+        motion = interpolate_motion(pos, quat, hermite=herm)
+        spline, cubic = RotationSpline(u, rot), CubicSpline(u, pos)
+        samples = np.linspace(0.0, n - 1.0, (n - 1) * 100 + 1)
+        e_scipy = _best(lambda: (spline(samples).as_quat(), cubic(samples)), repeats)
+        e_ours = _best(lambda: motion.evaluate(samples), repeats)
+        e_sample = _best(lambda: motion.sample(100), repeats)
+        tracemalloc.start()
+        interpolate_motion(pos, quat, hermite=herm)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        m = len(samples)
+        print(f'{n:>7} {t_scipy / n * 1e6:>8.2f}us {t_fit / n * 1e6:>8.2f}us '
+              f'{t_scipy / t_fit:>6.1f} {t_est / n * 1e6:>8.2f}us {t_scipy / t_est:>6.1f} '
+              f'{m / e_scipy:>11.3g} {m / e_ours:>11.3g} {e_scipy / e_ours:>6.1f} '
+              f'{m / e_sample:>11.3g} {e_scipy / e_sample:>6.1f} {peak / n:>9.0f}')
+    print('fit times are per keyframe; ev/s are poses per second; ratio = scipy / ours')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,257 @@
+# Copyright 2026 ratmotion_ros developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License").
+
+"""
+Latency of the ratmotion node: keyframes published here, trajectory received here.
+
+The node runs in its own process and answers a 1,000-keyframe PoseArray with a ~100,000-pose
+trajectory. The node (raw CDR bytes in and out, numpy codecs) is measured against a baseline
+built the naive way: the same core behind message-object subscriptions and publishers. Both
+receive the same pre-encoded input bytes and are timed by the same raw subscription here, from
+just before ``publish`` to the trajectory callback. Run by hand (DDS stays on loopback)::
+
+    .venv/bin/python benchmarks/bench_node.py [--runs 30] [--keyframes 1000] [--samples 100]
+"""
+
+import argparse
+import importlib.util
+import os
+import subprocess
+import sys
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseArray
+from nav_msgs.msg import Path
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SPEC = importlib.util.spec_from_file_location(
+    'ros_env', os.path.join(ROOT, 'test', 'ros_env.py'))
+ros_env = importlib.util.module_from_spec(SPEC)
+SPEC.loader.exec_module(ros_env)
+
+WARMUP_RUNS = 2
+RUN_TIMEOUT_S = 30.0
+HANDSHAKE_S = 5.0
+
+
+def keyframes(count, seed=0):
+    """
+    Return a smooth random walk of poses: positions ``(count, 3)``, ``quat_xyzw (count, 4)``.
+
+    :param count: number of keyframes.
+    :param seed: random seed.
+    """
+    from scipy.spatial.transform import Rotation
+
+    rng = np.random.default_rng(seed)
+    positions = np.cumsum(rng.normal(size=(count, 3)), axis=0)
+    rotations = Rotation.from_rotvec(np.cumsum(rng.normal(scale=0.2, size=(count, 3)), axis=0))
+    return positions, rotations.as_quat()
+
+
+def naive_node_class():
+    """Return the baseline node class: the same core, message objects in and out."""
+    from msg_adapters import rclpy_msgs
+    from rclpy.node import Node
+    from rclpy.qos import DurabilityPolicy
+    from rclpy.qos import QoSProfile
+    from rclpy.qos import ReliabilityPolicy
+    from ratmotion_ros.core import interpolate_motion
+    from ratmotion_ros.node_diagnostics import diagnostic_array
+    from ratmotion_ros.node_diagnostics import InputReport
+
+    class NaiveRatMotionNode(Node):
+        """Baseline: rclpy deserialises into objects, numpy arrays are built from them."""
+
+        def __init__(self):
+            super().__init__('ratmotion')
+            self.declare_parameter('samples_per_segment', 20)
+            self.declare_parameter('publish_path', True)
+            qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+            self._trajectory = self.create_publisher(PoseArray, 'trajectory', qos)
+            self._path = self.create_publisher(Path, 'trajectory_path', qos)
+            self._diagnostics = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+            self.create_subscription(PoseArray, 'keyframes', self._on_keyframes, 10)
+
+        def _on_keyframes(self, msg):
+            start = time.perf_counter()
+            samples = self.get_parameter('samples_per_segment').value
+            data = rclpy_msgs.pose_array_to_numpy(msg)
+            motion = interpolate_motion(data.positions, data.quat_xyzw)
+            u, positions, quat_xyzw = motion.sample(samples)
+            self._trajectory.publish(
+                rclpy_msgs.numpy_to_pose_array(positions, quat_xyzw, data.header))
+            if self.get_parameter('publish_path').value:
+                stamps = np.full(len(u), data.header.stamp_ns, dtype=np.int64)
+                self._path.publish(
+                    rclpy_msgs.numpy_to_path(positions, quat_xyzw, stamps, data.header))
+            self._diagnostics.publish(diagnostic_array(
+                InputReport('keyframes', len(data.positions), segments=len(motion.segments),
+                            output_poses=len(u),
+                            processing_ms=(time.perf_counter() - start) * 1e3),
+                'ratmotion: keyframes', self.get_fully_qualified_name(),
+                self.get_clock().now().to_msg()))
+
+    return NaiveRatMotionNode
+
+
+def serve(variant, ros_args):
+    """
+    Run one node variant until interrupted (the child process of :func:`measure`).
+
+    :param variant: ``'fast'`` (the ratmotion node) or ``'naive'`` (the baseline).
+    :param ros_args: arguments after ``--ros-args``.
+    """
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    ros_env.check_loopback_env(os.environ)
+    rclpy.init(args=['bench_node', '--ros-args'] + ros_args)
+    if variant == 'fast':
+        from ratmotion_ros.node import RatMotionNode
+        node = RatMotionNode()
+    else:
+        node = naive_node_class()()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def measure(variant, ros_args, payload, expected_poses, runs, log_dir):
+    """
+    Start a node variant in its own process and time ``runs`` round trips.
+
+    :param variant: ``'fast'`` or ``'naive'``.
+    :param ros_args: parameters for the node process.
+    :param payload: CDR bytes of the keyframe PoseArray.
+    :param expected_poses: poses every trajectory must hold.
+    :param runs: timed round trips, after ``WARMUP_RUNS`` untimed ones.
+    :param log_dir: directory for the node's log.
+    :return: round-trip times in milliseconds, ``(runs,)``.
+    """
+    import rclpy
+    from msg_adapters import cdr
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile
+    from rclpy.qos import ReliabilityPolicy
+
+    env = dict(os.environ, PYTHONPATH=ROOT)
+    ros_env.check_loopback_env(env)
+    log = open(os.path.join(log_dir, 'bench_node_%s.log' % variant), 'wb')
+    node_process = subprocess.Popen(
+        [sys.executable, os.path.abspath(__file__), '--serve', variant, '--'] + ros_args,
+        env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT)
+    context = ros_env.init_rclpy()
+    try:
+        node = Node('bench_probe', context=context)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        received = []
+        subscription = node.create_subscription(
+            PoseArray, 'trajectory', lambda raw: received.append((time.perf_counter(), raw)),
+            QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE), raw=True)
+        publisher = node.create_publisher(PoseArray, 'keyframes', 10)
+        spin_until(executor, lambda: publisher.get_subscription_count() > 0
+                   and subscription.get_publisher_count() > 0, RUN_TIMEOUT_S, node_process)
+        # Our side having matched does not mean the node's has: repeat the first input until
+        # it is answered, after which both directions are matched.
+        while not received:
+            publisher.publish(payload)
+            try:
+                spin_until(executor, lambda: received, HANDSHAKE_S, node_process)
+            except TimeoutError:
+                continue
+        times = []
+        for run in range(WARMUP_RUNS + runs):
+            received.clear()
+            start = time.perf_counter()
+            publisher.publish(payload)
+            spin_until(executor, lambda: received, RUN_TIMEOUT_S, node_process)
+            stop, raw = received[0]
+            if run == 0 and len(cdr.pose_array_to_numpy(raw).positions) != expected_poses:
+                raise RuntimeError('%s node answered with the wrong number of poses' % variant)
+            if run >= WARMUP_RUNS:
+                times.append((stop - start) * 1e3)
+        executor.shutdown()
+        node.destroy_node()
+        return np.array(times)
+    finally:
+        rclpy.try_shutdown(context=context)
+        node_process.send_signal(2)
+        node_process.wait(10)
+        log.close()
+
+
+def spin_until(executor, condition, timeout, process):
+    """
+    Spin ``executor`` until ``condition()`` holds; raise if the node dies or time runs out.
+
+    :param executor: rclpy executor of the probe node.
+    :param condition: callable returning a truthy value when done.
+    :param timeout: seconds.
+    :param process: the node's ``Popen``.
+    """
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if process.poll() is not None:
+            raise RuntimeError('node process exited with %d' % process.returncode)
+        if time.monotonic() > deadline:
+            raise TimeoutError('no answer from the node within %.0f s' % timeout)
+        executor.spin_once(timeout_sec=0.01)
+
+
+def main():
+    """Measure both variants with and without trajectory_path and print a table."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--runs', type=int, default=30)
+    parser.add_argument('--naive-runs', type=int, default=10)
+    parser.add_argument('--keyframes', type=int, default=1000)
+    parser.add_argument('--samples', type=int, default=100, help='samples per segment')
+    parser.add_argument('--serve', choices=('fast', 'naive'), help=argparse.SUPPRESS)
+    parser.add_argument('ros_args', nargs='*', help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    # Run as a script from anywhere: the package is imported from this source tree.
+    sys.path.insert(0, ROOT)
+    if args.serve:
+        serve(args.serve, args.ros_args)
+        return
+    from msg_adapters import cdr
+    from msg_adapters import Header
+
+    os.environ.update(ros_env.loopback_env())
+    positions, quat_xyzw = keyframes(args.keyframes)
+    payload = cdr.numpy_to_pose_array(positions, quat_xyzw, Header(1, 0, 'map'))
+    poses = (args.keyframes - 1) * args.samples + 1
+    log_dir = os.path.join(ROOT, 'build', 'bench_node')
+    os.makedirs(log_dir, exist_ok=True)
+    print('%d keyframes -> %d poses, ROS_DOMAIN_ID=%s, medians over runs after %d warm-up'
+          % (args.keyframes, poses, os.environ['ROS_DOMAIN_ID'], WARMUP_RUNS))
+    print('| variant | publish_path | runs | median ms | p90 ms | min ms | naive / node |')
+    print('|---|---|---|---|---|---|---|')
+    for publish_path in ('false', 'true'):
+        ros_args = ['-p', 'samples_per_segment:=%d' % args.samples,
+                    '-p', 'publish_path:=%s' % publish_path]
+        results = {}
+        for variant, runs in (('fast', args.runs), ('naive', args.naive_runs)):
+            results[variant] = measure(variant, ros_args, payload, poses, runs, log_dir)
+        ratio = np.median(results['naive']) / np.median(results['fast'])
+        for variant, label in (('fast', 'node (raw CDR + numpy)'),
+                               ('naive', 'naive (message objects)')):
+            times = results[variant]
+            print('| %s | %s | %d | %.1f | %.1f | %.1f | %s |' % (
+                label, publish_path, len(times), np.median(times),
+                np.percentile(times, 90), times.min(),
+                '%.1fx' % ratio if variant == 'naive' else '1.0x'))
+
+
+if __name__ == '__main__':
+    main()

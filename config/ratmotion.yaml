@@ -1,0 +1,15 @@
+# Parameters of ratmotion_node (node name `ratmotion`); every one can be changed at runtime.
+#   ros2 run ratmotion_ros ratmotion_node --ros-args \
+#     --params-file $(ros2 pkg prefix ratmotion_ros)/share/ratmotion_ros/config/ratmotion.yaml
+ratmotion:
+  ros__parameters:
+    # Interpolation scheme of the output motion ('g2').
+    scheme: g2
+    # Samples per segment (>= 1): N + 1 keyframes give N * samples_per_segment + 1 poses.
+    samples_per_segment: 20
+    # Also publish trajectory_path (nav_msgs/Path) for RViz.
+    publish_path: true
+    # History depth of the reliable, transient-local outputs (1..1000).
+    qos_depth: 1
+    # Inputs whose trajectory would be longer are rejected before computing (2..50000000).
+    max_output_poses: 3000000

@@ -1,0 +1,525 @@
+"""
+Raw CDR bytes of pose messages <-> numpy, as rosbag2 stores them and ``raw=True`` delivers.
+
+A serialized ROS 2 message starts with a 4-byte encapsulation header: ``00 01`` for little-endian
+CDR, ``00 00`` for big-endian, then two option bytes. Decoding honours either byte order;
+encoding writes little-endian with zero padding. Alignment is counted from the byte after the
+encapsulation header: 4 for the int32/uint32 fields and string lengths, 8 for float64.
+
+Pose arrays are read and written as whole numpy blocks. A ``nav_msgs/msg/Path`` repeats a header
+with a variable-length frame id per pose; when every frame id has the same length (the usual
+case) the poses form a fixed-stride record array, read or written in one numpy call, and the
+code falls back to pose-by-pose otherwise.
+"""
+
+import struct
+
+from msg_adapters.errors import AdapterError
+from msg_adapters.errors import CdrError
+from msg_adapters.header import Header
+from msg_adapters.pose_data import PathData
+from msg_adapters.pose_data import PoseArrayData
+from msg_adapters.pose_data import PoseStampedData
+import numpy as np
+
+_ENCAPSULATION_LE = b'\x00\x01\x00\x00'
+_BYTE_ORDERS = {0: '>', 1: '<'}
+# rosbags accepts up to 3 bytes past the last field: DDS pads messages to a multiple of 4.
+_MAX_TRAILING = 3
+_POSE_DOUBLES = 7
+_POSE_SIZE = 8 * _POSE_DOUBLES
+# sec, nanosec, frame id length: the fixed part of a header before the frame id bytes.
+_HEADER_FIXED = 12
+
+_POSE = 'geometry_msgs/msg/Pose'
+_POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
+_POSE_ARRAY = 'geometry_msgs/msg/PoseArray'
+_PATH = 'nav_msgs/msg/Path'
+
+
+def _pad(offset, alignment):
+    return -offset % alignment
+
+
+class _Reader:
+    """Cursor over one serialized message; offsets are absolute byte positions in ``data``."""
+
+    def __init__(self, data, typename):
+        try:
+            self.buffer = memoryview(data).cast('B')
+        except TypeError:
+            raise CdrError(f'{typename}: expected bytes-like CDR data, got '
+                           f'{type(data).__name__}') from None
+        self.typename = typename
+        if len(self.buffer) < 4:
+            raise CdrError(f'{typename}: {len(self.buffer)} bytes is shorter than the 4-byte '
+                           'CDR encapsulation header')
+        kind = bytes(self.buffer[:2])
+        if kind[0] != 0 or kind[1] not in _BYTE_ORDERS:
+            raise CdrError(f'{typename}: unsupported CDR encapsulation 0x{kind.hex()} (expected '
+                           '0x0000 big-endian or 0x0001 little-endian plain CDR)')
+        self.order = _BYTE_ORDERS[kind[1]]
+        self.pos = 4
+
+    def fail(self, what, size):
+        raise CdrError(f'{self.typename}: truncated at byte {self.pos} reading {what}: needs '
+                       f'{size} bytes, {len(self.buffer) - self.pos} left')
+
+    def align(self, alignment):
+        self.pos += _pad(self.pos - 4, alignment)
+
+    def scalar(self, code, what):
+        self.align(4)
+        if self.pos + 4 > len(self.buffer):
+            self.fail(what, 4)
+        value, = struct.unpack_from(self.order + code, self.buffer, self.pos)
+        self.pos += 4
+        return value
+
+    def string(self, what):
+        length = self.scalar('I', what + ' length')
+        if length == 0:
+            raise CdrError(f'{self.typename}: {what} at byte {self.pos - 4} has length 0; a CDR '
+                           'string counts its terminating NUL')
+        if self.pos + length > len(self.buffer):
+            self.fail(what, length)
+        raw = bytes(self.buffer[self.pos:self.pos + length])
+        if raw[-1] != 0:
+            raise CdrError(f'{self.typename}: {what} at byte {self.pos} lacks its NUL terminator')
+        self.pos += length
+        try:
+            return raw[:-1].decode('utf-8')
+        except UnicodeDecodeError as exc:
+            raise CdrError(f'{self.typename}: {what} is not UTF-8: {exc}') from None
+
+    def header(self, what='header'):
+        sec = self.scalar('i', what + '.stamp.sec')
+        nanosec = self.scalar('I', what + '.stamp.nanosec')
+        return Header(sec, nanosec, self.string(what + '.frame_id'))
+
+    def poses(self, count, what):
+        """Read ``count`` poses as a ``(count, 7)`` native float64 array."""
+        if count:
+            self.align(8)
+        size = count * _POSE_SIZE
+        if self.pos + size > len(self.buffer):
+            self.fail(what, size)
+        values = np.frombuffer(self.buffer, self.order + 'f8', count * _POSE_DOUBLES, self.pos)
+        self.pos += size
+        return values.reshape(count, _POSE_DOUBLES)
+
+    def finish(self):
+        trailing = len(self.buffer) - self.pos
+        if trailing > _MAX_TRAILING:
+            raise CdrError(f'{self.typename}: {trailing} bytes left after the last field at byte '
+                           f'{self.pos}; the data is not a {self.typename}')
+
+
+class _Writer:
+    """Little-endian CDR serializer collecting byte blocks."""
+
+    def __init__(self):
+        self.parts = [_ENCAPSULATION_LE]
+        self.size = 0
+
+    def raw(self, block):
+        self.parts.append(block)
+        self.size += len(block)
+
+    def align(self, alignment):
+        padding = _pad(self.size, alignment)
+        if padding:
+            self.raw(bytes(padding))
+
+    def scalar(self, code, value):
+        self.align(4)
+        self.raw(struct.pack('<' + code, value))
+
+    def string(self, encoded):
+        self.scalar('I', len(encoded) + 1)
+        self.raw(encoded + b'\x00')
+
+    def header(self, header):
+        self.scalar('i', header.sec)
+        self.scalar('I', header.nanosec)
+        self.string(header.frame_id.encode('utf-8'))
+
+    def poses(self, values):
+        if len(values):
+            self.align(8)
+        self.raw(np.ascontiguousarray(values, '<f8').tobytes())
+
+    def getvalue(self):
+        return b''.join(self.parts)
+
+
+def _split(values):
+    return values[:, :3], values[:, 3:]
+
+
+def _joined(positions, quat_xyzw):
+    return np.concatenate((positions, quat_xyzw), axis=1)
+
+
+def _stamped_pose_dtype(order, string_length, start):
+    """
+    Record of one PoseStamped in a Path whose frame id (with NUL) is ``string_length`` long.
+
+    ``start`` is the record's offset from the end of the encapsulation header; the padding
+    before the pose depends on it modulo 8.
+    """
+    pose_offset = _HEADER_FIXED + string_length
+    pose_offset += _pad(start + pose_offset, 8)
+    return np.dtype({
+        'names': ['sec', 'nanosec', 'length', 'frame_id', 'pose'],
+        'formats': [order + 'i4', order + 'u4', order + 'u4', ('u1', (string_length,)),
+                    (order + 'f8', (_POSE_DOUBLES,))],
+        'offsets': [0, 4, 8, _HEADER_FIXED, pose_offset],
+        'itemsize': pose_offset + _POSE_SIZE,
+    })
+
+
+def _decode_frame_ids(rows, reader):
+    """Decode ``(N, L)`` NUL-stripped frame id bytes, each distinct value once."""
+    if rows.shape[1] == 0:
+        return ('',) * len(rows)
+    if np.all(rows == rows[0]):
+        # One frame for the whole path, the usual case: nothing to sort.
+        unique, inverse = rows[:1], np.zeros(len(rows), np.intp)
+    else:
+        unique, inverse = np.unique(
+            np.ascontiguousarray(rows).view('V%d' % rows.shape[1]).ravel(), return_inverse=True)
+    try:
+        texts = [value.tobytes().decode('utf-8') for value in unique]
+    except UnicodeDecodeError as exc:
+        raise CdrError(f'{reader.typename}: a pose frame_id is not UTF-8: {exc}') from None
+    return tuple(np.array(texts, dtype=object)[inverse.ravel()].tolist())
+
+
+def _read_stamped_poses_uniform(reader, count):
+    """
+    Read ``count`` PoseStamped records in one block, or return None if they differ in size.
+
+    The guess that every frame id is as long as the first is checked on every record's length
+    field: if all agree, each record starts where the guess put it, by induction.
+    """
+    start = reader.pos
+    if start + _HEADER_FIXED > len(reader.buffer):
+        return None
+    length, = struct.unpack_from(reader.order + 'I', reader.buffer, start + 8)
+    if length == 0:
+        return None
+    record = _stamped_pose_dtype(reader.order, length, start - 4)
+    if start + count * record.itemsize > len(reader.buffer):
+        return None
+    records = np.frombuffer(reader.buffer, record, count, start)
+    if np.any(records['length'] != length) or np.any(records['frame_id'][:, -1] != 0):
+        return None
+    reader.pos = start + count * record.itemsize
+    frame_ids = _decode_frame_ids(records['frame_id'][:, :-1], reader)
+    stamps = records['sec'].astype(np.int64) * 1_000_000_000 + records['nanosec']
+    return stamps, frame_ids, records['pose']
+
+
+def _read_stamped_poses(reader, count, first):
+    """Read ``count`` PoseStamped records one by one, the first being pose ``first``."""
+    stamps = np.empty(count, np.int64)
+    frame_ids = []
+    values = np.empty((count, _POSE_DOUBLES))
+    for index in range(count):
+        header = reader.header(f'poses[{first + index}].header')
+        stamps[index] = header.stamp_ns
+        frame_ids.append(header.frame_id)
+        values[index] = reader.poses(1, f'poses[{first + index}].pose')[0]
+    return stamps, tuple(frame_ids), values
+
+
+def pose_to_numpy(data):
+    """
+    Decode a serialized ``geometry_msgs/msg/Pose``.
+
+    Parameters
+    ----------
+    data : bytes-like
+        CDR data with its encapsulation header, either byte order.
+
+    Returns
+    -------
+    position : ndarray, shape (3,)
+        Position (x, y, z).
+    quat_xyzw : ndarray, shape (4,)
+        Orientation (x, y, z, w).
+
+    Raises
+    ------
+    CdrError
+        Truncated or malformed data.
+
+    """
+    reader = _Reader(data, _POSE)
+    values = reader.poses(1, 'pose')
+    reader.finish()
+    return values[0, :3].astype(np.float64), values[0, 3:].astype(np.float64)
+
+
+def pose_stamped_to_numpy(data):
+    """
+    Decode a serialized ``geometry_msgs/msg/PoseStamped``.
+
+    Parameters
+    ----------
+    data : bytes-like
+        CDR data with its encapsulation header, either byte order.
+
+    Returns
+    -------
+    PoseStampedData
+        Header, position and orientation.
+
+    Raises
+    ------
+    CdrError
+        Truncated or malformed data.
+
+    """
+    reader = _Reader(data, _POSE_STAMPED)
+    header = reader.header()
+    values = reader.poses(1, 'pose')
+    reader.finish()
+    return PoseStampedData(header, values[0, :3], values[0, 3:])
+
+
+def pose_array_to_numpy(data):
+    """
+    Decode a serialized ``geometry_msgs/msg/PoseArray``.
+
+    Parameters
+    ----------
+    data : bytes-like
+        CDR data with its encapsulation header, either byte order.
+
+    Returns
+    -------
+    PoseArrayData
+        Header, positions ``(N, 3)`` and orientations ``(N, 4)``.
+
+    Raises
+    ------
+    CdrError
+        Truncated or malformed data.
+
+    """
+    reader = _Reader(data, _POSE_ARRAY)
+    header = reader.header()
+    count = reader.scalar('I', 'poses length')
+    values = reader.poses(count, 'poses')
+    reader.finish()
+    return PoseArrayData(header, *_split(values))
+
+
+def path_to_numpy(data):
+    """
+    Decode a serialized ``nav_msgs/msg/Path``.
+
+    Parameters
+    ----------
+    data : bytes-like
+        CDR data with its encapsulation header, either byte order.
+
+    Returns
+    -------
+    PathData
+        Path header, positions ``(N, 3)``, orientations ``(N, 4)``, and every pose's stamp
+        and frame id.
+
+    Raises
+    ------
+    CdrError
+        Truncated or malformed data.
+
+    """
+    reader = _Reader(data, _PATH)
+    header = reader.header()
+    count = reader.scalar('I', 'poses length')
+    # The first record may start 4 bytes off the 8-byte grid that all later ones share, so its
+    # padding can differ: it is read on its own, the rest in one block when they allow it.
+    first = _read_stamped_poses(reader, min(count, 1), 0)
+    rest = _read_stamped_poses_uniform(reader, count - 1) if count > 1 else None
+    if rest is None:
+        rest = _read_stamped_poses(reader, max(count - 1, 0), 1)
+    reader.finish()
+    stamps = np.concatenate((first[0], rest[0]))
+    values = np.concatenate((first[2], rest[2]))
+    return PathData(header, *_split(values), stamps, first[1] + rest[1])
+
+
+def numpy_to_pose(position, quat_xyzw):
+    """
+    Encode a ``geometry_msgs/msg/Pose`` as little-endian CDR.
+
+    Parameters
+    ----------
+    position : array_like, shape (3,)
+        Position (x, y, z).
+    quat_xyzw : array_like, shape (4,)
+        Orientation (x, y, z, w), written as given.
+
+    Returns
+    -------
+    bytes
+        CDR data with its encapsulation header.
+
+    Raises
+    ------
+    AdapterError
+        Arrays of the wrong shape or not numeric.
+
+    """
+    pose = PoseStampedData(Header(), position, quat_xyzw)
+    writer = _Writer()
+    writer.poses(np.concatenate((pose.position, pose.quat_xyzw))[None])
+    return writer.getvalue()
+
+
+def numpy_to_pose_stamped(position, quat_xyzw, header=None):
+    """
+    Encode a ``geometry_msgs/msg/PoseStamped`` as little-endian CDR.
+
+    Parameters
+    ----------
+    position : array_like, shape (3,)
+        Position (x, y, z).
+    quat_xyzw : array_like, shape (4,)
+        Orientation (x, y, z, w), written as given.
+    header : Header, optional
+        Message header; stamp 0 and an empty frame id if omitted.
+
+    Returns
+    -------
+    bytes
+        CDR data with its encapsulation header.
+
+    Raises
+    ------
+    AdapterError
+        Arrays of the wrong shape or not numeric, or a header that is not a Header.
+
+    """
+    pose = PoseStampedData(Header() if header is None else header, position, quat_xyzw)
+    writer = _Writer()
+    writer.header(pose.header)
+    writer.poses(np.concatenate((pose.position, pose.quat_xyzw))[None])
+    return writer.getvalue()
+
+
+def numpy_to_pose_array(positions, quat_xyzw, header=None):
+    """
+    Encode a ``geometry_msgs/msg/PoseArray`` as little-endian CDR.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, 3)
+        Positions (x, y, z).
+    quat_xyzw : array_like, shape (N, 4)
+        Orientations (x, y, z, w), written as given.
+    header : Header, optional
+        Message header; stamp 0 and an empty frame id if omitted.
+
+    Returns
+    -------
+    bytes
+        CDR data with its encapsulation header.
+
+    Raises
+    ------
+    AdapterError
+        Arrays of the wrong shape or length or not numeric, or a header that is not a Header.
+
+    """
+    poses = PoseArrayData(Header() if header is None else header, positions, quat_xyzw)
+    writer = _Writer()
+    writer.header(poses.header)
+    writer.scalar('I', len(poses.positions))
+    writer.poses(_joined(poses.positions, poses.quat_xyzw))
+    return writer.getvalue()
+
+
+def _write_stamped_poses(writer, sec, nanosec, encoded, values):
+    for index in range(len(values)):
+        writer.scalar('i', sec[index])
+        writer.scalar('I', nanosec[index])
+        writer.string(encoded[index])
+        writer.poses(values[index:index + 1])
+
+
+def _write_stamped_poses_uniform(writer, sec, nanosec, frame_rows, values):
+    """Write PoseStamped records whose frame ids all have the same byte length, in one block."""
+    record = _stamped_pose_dtype('<', frame_rows.shape[1] + 1, writer.size)
+    records = np.zeros(len(values), record)
+    records['sec'] = sec
+    records['nanosec'] = nanosec
+    records['length'] = frame_rows.shape[1] + 1
+    records['frame_id'][:, :-1] = frame_rows
+    records['pose'] = values
+    writer.raw(records.tobytes())
+
+
+def numpy_to_path(positions, quat_xyzw, stamps_ns, header=None, frame_ids=None):
+    """
+    Encode a ``nav_msgs/msg/Path`` as little-endian CDR.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, 3)
+        Positions (x, y, z).
+    quat_xyzw : array_like, shape (N, 4)
+        Orientations (x, y, z, w), written as given.
+    stamps_ns : array_like of int, shape (N,)
+        Stamp of every pose in nanoseconds.
+    header : Header, optional
+        Header of the path; stamp 0 and an empty frame id if omitted.
+    frame_ids : str or sequence of str, optional
+        Frame id of every pose, or one for all; the path header's frame id if omitted.
+
+    Returns
+    -------
+    bytes
+        CDR data with its encapsulation header.
+
+    Raises
+    ------
+    AdapterError
+        Arrays of the wrong shape or length or type, or a header that is not a Header.
+
+    """
+    header = Header() if header is None else header
+    if not isinstance(header, Header):
+        raise AdapterError(f'header must be a Header, got {type(header).__name__}')
+    path = PathData(header, positions, quat_xyzw, stamps_ns,
+                    header.frame_id if frame_ids is None else frame_ids)
+    writer = _Writer()
+    writer.header(path.header)
+    count = len(path.positions)
+    writer.scalar('I', count)
+    if not count:
+        return writer.getvalue()
+    sec, nanosec = path.stamps_sec_nanosec
+    values = _joined(path.positions, path.quat_xyzw)
+    # Each distinct frame id is encoded once and the poses index into them; dict.fromkeys and
+    # map over a bound dict method run in C, not as a Python loop over the poses.
+    distinct = list(dict.fromkeys(path.frame_ids))
+    if len(distinct) == 1:
+        inverse = np.zeros(count, np.intp)
+    else:
+        position = {text: index for index, text in enumerate(distinct)}
+        inverse = np.fromiter(map(position.__getitem__, path.frame_ids), np.intp, count)
+    encoded = [text.encode('utf-8') for text in distinct]
+    _write_stamped_poses(writer, sec[:1], nanosec[:1], [encoded[inverse[0]]], values[:1])
+    if len({len(block) for block in encoded}) == 1:
+        table = np.frombuffer(b''.join(encoded), np.uint8).reshape(len(encoded), -1)
+        _write_stamped_poses_uniform(writer, sec[1:], nanosec[1:], table[inverse[1:]],
+                                     values[1:])
+    else:
+        _write_stamped_poses(writer, sec[1:], nanosec[1:],
+                             [encoded[index] for index in inverse[1:].tolist()], values[1:])
+    return writer.getvalue()

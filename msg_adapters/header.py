@@ -1,0 +1,80 @@
+"""The ``std_msgs/msg/Header`` value: a stamp and a frame id."""
+
+from dataclasses import dataclass
+import numbers
+
+from msg_adapters.errors import AdapterError
+
+_INT32_MIN = -2 ** 31
+_INT32_MAX = 2 ** 31 - 1
+_UINT32_MAX = 2 ** 32 - 1
+_NS_PER_S = 1_000_000_000
+
+
+def _as_int(value, name, low, high):
+    # bool is an Integral, but a True stamp is a caller's mistake, not a time.
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise AdapterError(f'{name} must be an integer, got {type(value).__name__} {value!r}')
+    if not low <= value <= high:
+        raise AdapterError(f'{name} must lie in [{low}, {high}], got {value}')
+    return int(value)
+
+
+@dataclass(frozen=True)
+class Header:
+    """
+    Message header: stamp (``sec``, ``nanosec``) and ``frame_id``, as stored in a message.
+
+    Attributes
+    ----------
+    sec : int
+        Seconds of the stamp, int32 as in ``builtin_interfaces/msg/Time``.
+    nanosec : int
+        Nanoseconds of the stamp, uint32. Kept as stored (not normalised), so that a header read
+        from a message is written back unchanged.
+    frame_id : str
+        Coordinate frame of the message.
+
+    """
+
+    sec: int = 0
+    nanosec: int = 0
+    frame_id: str = ''
+
+    def __post_init__(self):
+        """Check the field ranges and store plain Python ints."""
+        # The dataclass is frozen; normalising numpy integers needs object.__setattr__.
+        object.__setattr__(self, 'sec', _as_int(self.sec, 'sec', _INT32_MIN, _INT32_MAX))
+        object.__setattr__(self, 'nanosec', _as_int(self.nanosec, 'nanosec', 0, _UINT32_MAX))
+        if not isinstance(self.frame_id, str):
+            raise AdapterError(
+                f'frame_id must be a str, got {type(self.frame_id).__name__} {self.frame_id!r}')
+
+    @property
+    def stamp_ns(self):
+        """Stamp in integer nanoseconds, ``sec * 10**9 + nanosec``."""
+        return self.sec * _NS_PER_S + self.nanosec
+
+    @classmethod
+    def from_stamp_ns(cls, stamp_ns, frame_id=''):
+        """
+        Build a header from a stamp in integer nanoseconds.
+
+        Parameters
+        ----------
+        stamp_ns : int
+            Stamp in nanoseconds; ``sec`` is its floor in seconds, ``nanosec`` the remainder.
+        frame_id : str
+            Coordinate frame.
+
+        Returns
+        -------
+        Header
+            The header, ``nanosec`` in ``[0, 10**9)``.
+
+        """
+        if isinstance(stamp_ns, bool) or not isinstance(stamp_ns, numbers.Integral):
+            raise AdapterError(
+                f'stamp_ns must be an integer, got {type(stamp_ns).__name__} {stamp_ns!r}')
+        sec, nanosec = divmod(int(stamp_ns), _NS_PER_S)
+        return cls(sec, nanosec, frame_id)

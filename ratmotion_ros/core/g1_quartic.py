@@ -1,0 +1,363 @@
+"""
+G1 quartic motions: two parabolic quaternion pieces per interval (paper Section 5, Theorem 2).
+
+An interval ``[u_a, u_b]`` between two keyframes is split at an inserted quaternion ``Q_A``:
+the parabolas ``(Q_a, B_0, Q_A)`` and ``(Q_A, B_1, Q_b)`` of (13) join G1 there. Each parabola
+is one segment of the motion, so ``SplineMotion.knots`` holds the keyframe knots and, between
+them, the parameters of the inserted points. Where the inserted points come from:
+
+- ``'keyframes'`` (the paper's Fig. 2): keyframes ``2i`` and ``2i + 2`` bound interval ``i`` and
+  keyframe ``2i + 1`` is its inserted point, so the knots are the keyframe knots.
+- ``'auto'``: neighbouring keyframes bound each interval and ``Q_A = r(t*)`` on the C1 cubic
+  ``r`` of (20), ``t*`` by Remark 4 with the target the geodesic midpoint of ``Q_a`` and
+  ``Q_b``; the inserted point sits at ``u_a + t* h``, so keyframe ``i`` is knot ``2i``.
+
+An inserted keyframe with ``D_4 <= 0`` has no Theorem 2 solution; Remark 4 then replaces its
+rotation by ``r(t*)`` with the keyframe as target (``D_4 > 0`` follows), and a warning says by
+how much the motion misses that keyframe's rotation. ``Q_A`` is normalised: ``D_4`` does not
+depend on its scale, and unit end quaternions keep every piece in standard form.
+
+Each piece has its own local parameter, so the data enter as ``h_0 U_a`` and ``h_1 U_b`` with
+``h_0 = u_A - u_a``, ``h_1 = u_b - u_A``; the shape parameters ``phi_0' = phi_1' = 1`` then
+start and end each interval at the speed of the data.
+
+Degenerate intervals (``A = (Q_a, Q_A, Q_b, U_b)`` singular or ill-conditioned: constant
+orientation, rotation about one axis) take ``lambda' = 0``, ``B_0 = Q_a + phi_0' U_a / 2``,
+``B_1 = Q_b - phi_1' U_b / 2`` and ``Q_A`` on the segment ``B_0 B_1``, at the point whose
+direction is nearest the inserted rotation (left unnormalised, on the segment);
+``q_0'(1) = s / (1 - s) q_1'(0)`` makes the join G1 whatever the data. On exactly planar
+data (one fixed axis) that point has the inserted rotation itself. Intervals whose Theorem 2
+pair fails the shape guard take the same construction. Measured on rough rotation walks
+(30 walks of 35 keyframes, steps of about 0.4 rad per axis, estimated data): with every
+second keyframe inserted 63 of 1020 Theorem 2 pieces failed the guard and 1 did after the
+replacement; with ``'auto'`` none of 2040 failed.
+
+Translation (SPEC section 9): a cubic ``w`` per piece with ``c' = phi' T`` at the interval
+ends and, at the inserted point, ``c_0'(1) = phi_A' c_1'(0)`` along the tangent ``T_A``. The
+split ``c_1'(0) = sqrt(h_0 h_1 / phi_A') T_A`` treats both pieces alike and equals the data's
+speed ``h_1 T_A`` when ``phi_A' = h_0 / h_1``. (Matching it instead to the speed of the second
+piece's rotation changed the paper example's distances by at most 1.6%.)
+"""
+
+import numpy as np
+
+from .bezier import bernstein_basis, derivative_ctrl, product_weights
+from .g2_cubic import DEGENERATE_RATIO
+from .knot_data import KnotData
+from .segments import SegmentGroup, SegmentTable
+from .shape_guard import check_shape
+from .translation import weight_end_derivatives
+
+INSERTED = ('auto', 'keyframes')
+# t* (and the degenerate construction's s) stay this far from the interval ends: a piece
+# much shorter than its partner makes phi_A' extreme and the join visibly sharp.
+T_STAR_MARGIN = 0.05
+REMARK4_SAMPLES = 64
+REMARK4_NEWTON_STEPS = 4
+# An inserted keyframe whose rotation the motion misses by more than this (rad) is reported.
+MISSED_ANGLE = 1e-9
+
+
+def c1_cubic_ctrl(p0, p1, d0, d1):
+    """
+    Cubic Bézier ``(S, 4, dim)`` with ``p(0) = p0, p(1) = p1, p'(0) = d0, p'(1) = d1``.
+
+    With quaternion data this is ``r`` of (20).
+    """
+    return np.stack([p0, p0 + d0 / 3.0, p1 - d1 / 3.0, p1], axis=1)
+
+
+def bezier_at(ctrl, t):
+    """Evaluate curve ``s`` of the Bézier stack ``ctrl`` at its own ``t[s]``, ``(S, dim)``."""
+    return np.einsum('sj,sjd->sd', bernstein_basis(ctrl.shape[1] - 1, t), ctrl)
+
+
+def _dot(a, b):
+    return np.einsum('sd,sd->s', a, b)
+
+
+def _unit(x):
+    return x / np.linalg.norm(x, axis=-1, keepdims=True)
+
+
+def remark4_parameter(r_ctrl, target):
+    """
+    Find ``t*`` minimising ``|target - r(t)|`` (Remark 4) over the admissible range.
+
+    Parameters
+    ----------
+    r_ctrl : ndarray, shape (S, 4, 4)
+        Control quaternions of the C1 cubic ``r`` of (20).
+    target : ndarray, shape (S, 4)
+        The quaternion ``r(t*)`` should come closest to.
+
+    Returns
+    -------
+    ndarray, shape (S,)
+        ``t*`` in ``[T_STAR_MARGIN, 1 - T_STAR_MARGIN]``.
+
+    """
+    lo, hi = T_STAR_MARGIN, 1.0 - T_STAR_MARGIN
+    grid = np.linspace(lo, hi, REMARK4_SAMPLES)
+    # |r(t) - target|^2 in the Bernstein basis of degree 6, from the Gram matrix of the
+    # control points' offsets: one small product per segment instead of one per sample.
+    diff = r_ctrl - target[:, None]
+    gram = np.einsum('sid,sjd->sij', diff, diff)
+    dist_sq = np.einsum('ijm,sij->sm', product_weights(3), gram) @ bernstein_basis(6, grid).T
+    t = grid[np.argmin(dist_sq, axis=1)]
+    d1, d2 = derivative_ctrl(r_ctrl, 1), derivative_ctrl(r_ctrl, 2)
+    spacing = grid[1] - grid[0]
+    for _ in range(REMARK4_NEWTON_STEPS):
+        e, r1, r2 = bezier_at(r_ctrl, t) - target, bezier_at(d1, t), bezier_at(d2, t)
+        grad, curv = _dot(e, r1), _dot(r1, r1) + _dot(e, r2)
+        # Newton on the stationarity condition, towards minima only and within one grid
+        # spacing, so that it refines the sampled minimum instead of leaving for another.
+        step = np.where(curv > 0.0, grad / np.where(curv > 0.0, curv, 1.0), 0.0)
+        t = np.clip(t - np.clip(step, -spacing, spacing), lo, hi)
+    return t
+
+
+def theorem2_ratios(q0, qa, q1, u0, u1):
+    """
+    Solve ``A x = U_0`` with ``A = (Q_0, Q_A, Q_1, U_1)``: ``x_i = D_i`` of Section 5.
+
+    Parameters
+    ----------
+    q0, qa, q1 : ndarray, shape (S, 4)
+        Start, inserted and end quaternions of each interval.
+    u0, u1 : ndarray, shape (S, 4)
+        Derivatives at the start and end, in the local parameters of their pieces.
+
+    Returns
+    -------
+    d : ndarray, shape (S, 4)
+        ``d[:, i - 1] = D_i = det A^(i)(U_0) / det A``; NaN where ``degenerate``.
+    degenerate : ndarray of bool, shape (S,)
+        ``A`` is singular or ill-conditioned.
+
+    """
+    a = np.stack([q0, qa, q1, u1], axis=-1)
+    # |R_jj| of A = QR is the part of column j orthogonal to the columns before it; relative
+    # to the column's length it is the conditioning measure of the G2 scheme.
+    length = np.linalg.norm(a, axis=-2)
+    part = np.abs(np.diagonal(np.linalg.qr(a)[1], axis1=-2, axis2=-1))
+    degenerate = ~np.all((part >= DEGENERATE_RATIO * length) & (length > 0.0), axis=-1)
+    # Solved against the identity where degenerate, so one bad interval does not abort the
+    # batch; those ratios are masked below.
+    safe = np.where(degenerate[:, None, None], np.eye(4), a)
+    d = np.linalg.solve(safe, u0[..., None])[..., 0]
+    d[degenerate] = np.nan
+    return d, degenerate
+
+
+def theorem2_pair(q0, qa, q1, u0, u1, phi, d):
+    """
+    Build the parabola pair of Theorem 2 from (14), (15) and (17).
+
+    Parameters
+    ----------
+    q0, qa, q1 : ndarray, shape (S, 4)
+        Start, inserted and end quaternions.
+    u0, u1 : ndarray, shape (S, 4)
+        Piece-local derivatives at the start and end.
+    phi : ndarray, shape (S, 2)
+        ``phi_0', phi_1' > 0``.
+    d : ndarray, shape (S, 4)
+        ``D_1 .. D_4`` with ``D_4 > 0``.
+
+    Returns
+    -------
+    ctrl : ndarray, shape (S, 2, 3, 4)
+        Control quaternions of ``q_0`` and ``q_1``.
+    phi_a : ndarray, shape (S,)
+        ``phi_A'`` of ``q_0'(1) = lambda_A' Q_A + phi_A' q_1'(0)``.
+    lam : ndarray, shape (S, 3)
+        ``lambda_0', lambda_A', lambda_1'``.
+
+    """
+    p0, p1 = phi[:, 0], phi[:, 1]
+    phi_a = p0 * d[:, 3] / p1
+    lam0 = -2.0 - p0 * d[:, 0]
+    lam1 = 2.0 + p1 * d[:, 2] / d[:, 3]
+    lam_a = 2.0 + 2.0 * phi_a - p0 * d[:, 1]
+    b0 = q0 + (lam0[:, None] * q0 + p0[:, None] * u0) / 2.0
+    b1 = q1 - (lam1[:, None] * q1 + p1[:, None] * u1) / 2.0
+    ctrl = np.stack([np.stack([q0, b0, qa], axis=1), np.stack([qa, b1, q1], axis=1)], axis=1)
+    return ctrl, phi_a, np.stack([lam0, lam_a, lam1], axis=1)
+
+
+def collinear_pair(q0, q1, u0, u1, phi, target):
+    """
+    Build a parabola pair joined on the segment ``B_0 B_1``, for degenerate intervals.
+
+    Parameters
+    ----------
+    q0, q1 : ndarray, shape (S, 4)
+        Start and end quaternions.
+    u0, u1 : ndarray, shape (S, 4)
+        Piece-local derivatives at the start and end.
+    phi : ndarray, shape (S, 2)
+        ``phi_0', phi_1' > 0``.
+    target : ndarray, shape (S, 4)
+        The rotation the inserted point should have.
+
+    Returns
+    -------
+    ctrl : ndarray, shape (S, 2, 3, 4)
+        Control quaternions of ``q_0`` and ``q_1``.
+    phi_a : ndarray, shape (S,)
+        ``s / (1 - s)`` for ``Q_A = (1 - s) B_0 + s B_1``; every ``lambda'`` is zero.
+
+    """
+    b0 = q0 + phi[:, :1] * u0 / 2.0
+    b1 = q1 - phi[:, 1:] * u1 / 2.0
+    d = b1 - b0
+    # Least squares |b0 + s d - alpha target| over (s, alpha), by the 2 x 2 normal equations.
+    dd, dt, tt = _dot(d, d), _dot(d, target), _dot(target, target)
+    bd, bt = _dot(b0, d), _dot(b0, target)
+    det = dd * tt - dt ** 2
+    # A line along the target, or no line at all (b0 = b1): any s serves, the middle is kept.
+    ok = det > 1e-12 * dd * tt
+    s = np.where(ok, (dt * bt - bd * tt) / np.where(ok, det, 1.0), 0.5)
+    s = np.clip(s, T_STAR_MARGIN, 1.0 - T_STAR_MARGIN)
+    qa = b0 + s[:, None] * d
+    ctrl = np.stack([np.stack([q0, b0, qa], axis=1), np.stack([qa, b1, q1], axis=1)], axis=1)
+    return ctrl, s / (1.0 - s)
+
+
+def _inserted_points(kd, a, b, inserted, r_ctrl):
+    """Rotation, knot, position and tangent of every inserted point."""
+    if inserted == 'keyframes':
+        m = a + 1
+        return kd.q[m], kd.knots[m], kd.c[m], kd.t[m]
+    h = (kd.knots[b] - kd.knots[a])[:, None]
+    t_star = remark4_parameter(r_ctrl, _unit(kd.q[a] + kd.q[b]))
+    pos_ctrl = c1_cubic_ctrl(kd.c[a], kd.c[b], h * kd.t[a], h * kd.t[b])
+    return (_unit(bezier_at(r_ctrl, t_star)), kd.knots[a] + t_star * h[:, 0],
+            bezier_at(pos_ctrl, t_star), bezier_at(derivative_ctrl(pos_ctrl, 1), t_star) / h)
+
+
+def _w_ctrl(q_ctrl, c, vel):
+    """Cubic ``w (S, 4, 3)`` of ``c = w / r`` with end positions and velocities ``(S, 2, 3)``."""
+    rd = weight_end_derivatives(q_ctrl)
+    r, dr = rd[..., 0:1], rd[..., 1:2]
+    w, dw = r * c, dr * c + r * vel
+    return c1_cubic_ctrl(w[:, 0], w[:, 1], dw[:, 0], dw[:, 1])
+
+
+def build_g1(knot_data, phi, inserted):
+    """
+    Build the G1 rational motion of degree 4 through the keyframes (Theorem 2, SPEC 9).
+
+    Parameters
+    ----------
+    knot_data : KnotData
+        Keyframe data; ``inserted='keyframes'`` needs an odd number of keyframes.
+    phi : ndarray, shape (M, 2)
+        ``phi_0', phi_1' > 0`` of every interval.
+    inserted : str
+        ``'auto'`` or ``'keyframes'`` (see the module docstring).
+
+    Returns
+    -------
+    groups : tuple of SegmentGroup
+        One group of parabolic pieces, two per interval.
+    table : SegmentTable
+        One record per piece; ``fallback_reason`` ``'degenerate'`` or ``'shape'`` marks
+        the pieces of intervals joined on ``B_0 B_1``. ``phi`` and ``lam`` hold
+        ``(phi', phi', 0, 0)`` and ``(lambda', lambda', 0, 0)`` at the piece's start and
+        end: ``phi_0'`` and ``phi_A'`` for the first piece, ``1`` and ``phi_1'`` for the
+        second, whose start is the reference of ``phi_A'``; the ``lambda'`` likewise, ``0``
+        at the second piece's start.
+    knot_data : KnotData
+        The data at the motion's knots. At auto-inserted points ``c``, ``t`` and ``q`` are
+        the position, tangent and rotation the motion passes with; ``u``, ``f`` and ``v``
+        are NaN there, the scheme uses none of them.
+    warnings : list of str
+        Inserted keyframes whose rotation the motion misses.
+
+    """
+    kd = knot_data
+    step = 2 if inserted == 'keyframes' else 1
+    a = np.arange(0, len(kd.knots) - 1, step)
+    b = a + step
+    n_int = len(a)
+    h = kd.knots[b] - kd.knots[a]
+    q0, q1 = kd.q[a], kd.q[b]
+    r_ctrl = c1_cubic_ctrl(q0, q1, h[:, None] * kd.u[a], h[:, None] * kd.u[b])
+    target, u_mid, c_mid, t_mid = _inserted_points(kd, a, b, inserted, r_ctrl)
+    h0, h1 = u_mid - kd.knots[a], kd.knots[b] - u_mid
+    u0, u1 = h0[:, None] * kd.u[a], h1[:, None] * kd.u[b]
+    qa = target.copy()
+    d, degenerate = theorem2_ratios(q0, qa, q1, u0, u1)
+    replace = ~degenerate & ~(d[:, 3] > 0.0)
+    if np.any(replace):
+        qa[replace] = _unit(bezier_at(r_ctrl[replace],
+                                      remark4_parameter(r_ctrl[replace], target[replace])))
+        d, degenerate = theorem2_ratios(q0, qa, q1, u0, u1)
+    # D_4 > 0 holds now in exact arithmetic; a rounding-level D_4 means A is too close to
+    # singular for the conditioning test, and the construction that needs no A serves.
+    reason = np.where(degenerate | ~(d[:, 3] > 0.0), 'degenerate', '').astype('<U10')
+    ok = np.flatnonzero(reason == '')
+
+    ctrl = np.empty((n_int, 2, 3, 4))
+    phi_a = np.empty(n_int)
+    lam = np.zeros((n_int, 3))
+    ctrl[ok], phi_a[ok], lam[ok] = theorem2_pair(q0[ok], qa[ok], q1[ok], u0[ok], u1[ok],
+                                                 phi[ok], d[ok])
+    passed = check_shape(ctrl[ok].reshape(-1, 3, 4)).passed.reshape(-1, 2).all(axis=1)
+    reason[ok[~passed]] = 'shape'
+    line = reason != ''
+    lam[line] = 0.0
+    ctrl[line], phi_a[line] = collinear_pair(q0[line], q1[line], u0[line], u1[line], phi[line],
+                                             target[line])
+    q_mid = _unit(ctrl[:, 0, 2])
+    q_ctrl = ctrl.reshape(2 * n_int, 3, 4)
+
+    speed = np.sqrt(h0 * h1 / phi_a)[:, None]
+    pos = np.stack([np.stack([kd.c[a], c_mid], 1), np.stack([c_mid, kd.c[b]], 1)], 1)
+    vel = np.stack([np.stack([phi[:, :1] * h0[:, None] * kd.t[a],
+                              phi_a[:, None] * speed * t_mid], 1),
+                    np.stack([speed * t_mid, phi[:, 1:] * h1[:, None] * kd.t[b]], 1)], 1)
+    w_ctrl = _w_ctrl(q_ctrl, pos.reshape(-1, 2, 3), vel.reshape(-1, 2, 3))
+
+    n_pieces = 2 * n_int
+    phi_table = np.zeros((n_int, 2, 4))
+    phi_table[:, 0, 0], phi_table[:, 0, 1] = phi[:, 0], phi_a
+    phi_table[:, 1, 0], phi_table[:, 1, 1] = 1.0, phi[:, 1]
+    lam_table = np.zeros((n_int, 2, 4))
+    lam_table[:, 0, 0], lam_table[:, 0, 1], lam_table[:, 1, 1] = lam[:, 0], lam[:, 1], lam[:, 2]
+    shape = check_shape(q_ctrl)
+    table = SegmentTable(scheme=np.full(n_pieces, 'g1'), degree=np.full(n_pieces, 4),
+                         phi=phi_table.reshape(n_pieces, 4), lam=lam_table.reshape(n_pieces, 4),
+                         fallback_reason=np.repeat(reason, 2),
+                         min_norm=shape.min_norm, max_norm=shape.max_norm,
+                         excursion=shape.excursion, excursion_bound=shape.bound)
+    group = SegmentGroup(index=np.arange(n_pieces), q_ctrl=q_ctrl, w_ctrl=w_ctrl)
+
+    def interleave(at_a, mid, last):
+        return np.concatenate([np.stack([at_a, mid], axis=1).reshape(-1, *last.shape), [last]])
+
+    keyframes = inserted == 'keyframes'
+    nan = np.full((n_int, 4), np.nan)
+    u_data, f_data, v_data = ((kd.u[a + 1], kd.f[a + 1], kd.v[a + 1]) if keyframes else
+                              (nan, nan[:, :3], nan))
+    pieces = KnotData(knots=interleave(kd.knots[a], u_mid, kd.knots[-1]),
+                      c=interleave(kd.c[a], c_mid, kd.c[-1]),
+                      t=interleave(kd.t[a], t_mid, kd.t[-1]),
+                      f=interleave(kd.f[a], f_data, kd.f[-1]),
+                      q=interleave(q0, q_mid, kd.q[-1]),
+                      u=interleave(kd.u[a], u_data, kd.u[-1]),
+                      v=interleave(kd.v[a], v_data, kd.v[-1]))
+    missed = []
+    if keyframes:
+        # Rotation angle between unit quaternions, accurate also for tiny angles.
+        aligned = q_mid * np.sign(_dot(target, q_mid))[:, None]
+        angle = 4.0 * np.arctan2(np.linalg.norm(target - aligned, axis=-1),
+                                 np.linalg.norm(target + aligned, axis=-1))
+        why = {'': 'D_4 <= 0, replaced by r(t*) of Remark 4', 'degenerate': 'degenerate interval',
+               'shape': 'the Theorem 2 pair failed the shape guard'}
+        missed = [f'keyframe {k}: the G1 motion misses its rotation by {np.degrees(x):.3g} '
+                  f'degrees ({why[r]})' for k, x, r in zip(a + 1, angle, reason)
+                  if x > MISSED_ANGLE]
+    return (group,), table, pieces, missed

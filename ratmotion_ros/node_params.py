@@ -1,0 +1,110 @@
+"""Parameters of the ratmotion node: descriptors, declaration and validation."""
+
+from dataclasses import dataclass
+
+from rcl_interfaces.msg import IntegerRange
+from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import ParameterType
+from rcl_interfaces.msg import SetParametersResult
+
+from .core import SCHEMES
+
+# A trajectory this long is already ~170 MB as a PoseArray; the range caps what one
+# parameter change can make the node allocate.
+MAX_OUTPUT_POSES_LIMIT = 50_000_000
+
+
+@dataclass(frozen=True)
+class NodeSettings:
+    """
+    Values of the node's parameters that one input is served with.
+
+    Attributes
+    ----------
+    scheme : str
+        Interpolation scheme passed to the core, one of ``SCHEMES``.
+    samples_per_segment : int
+        Samples per segment of the output trajectory.
+    publish_path : bool
+        Whether ``trajectory_path`` is published as well.
+    qos_depth : int
+        History depth of the reliable, transient-local output topics.
+    max_output_poses : int
+        Largest trajectory the node builds; larger inputs are rejected before computing.
+
+    """
+
+    scheme: str = 'g2'
+    samples_per_segment: int = 20
+    publish_path: bool = True
+    qos_depth: int = 1
+    max_output_poses: int = 3_000_000
+
+
+def _int_range(low, high):
+    return [IntegerRange(from_value=low, to_value=high, step=1)]
+
+
+DESCRIPTORS = {
+    'scheme': ParameterDescriptor(
+        type=ParameterType.PARAMETER_STRING,
+        description='Interpolation scheme of the output motion.',
+        additional_constraints='One of: ' + ', '.join(SCHEMES) + '.'),
+    'samples_per_segment': ParameterDescriptor(
+        type=ParameterType.PARAMETER_INTEGER,
+        description='Samples per segment; the trajectory has N * S + 1 poses for N + 1 '
+                    'keyframes and passes through every keyframe.',
+        integer_range=_int_range(1, 1_000_000)),
+    'publish_path': ParameterDescriptor(
+        type=ParameterType.PARAMETER_BOOL,
+        description='Also publish trajectory_path (nav_msgs/Path) for RViz.'),
+    'qos_depth': ParameterDescriptor(
+        type=ParameterType.PARAMETER_INTEGER,
+        description='History depth of the reliable, transient-local output topics; a change '
+                    'recreates the publishers and republishes the last trajectory.',
+        integer_range=_int_range(1, 1000)),
+    'max_output_poses': ParameterDescriptor(
+        type=ParameterType.PARAMETER_INTEGER,
+        description='Inputs whose trajectory would have more poses are rejected before '
+                    'computing (protects memory).',
+        integer_range=_int_range(2, MAX_OUTPUT_POSES_LIMIT)),
+}
+
+
+def declare_node_parameters(node):
+    """
+    Declare every parameter of ``NodeSettings`` on ``node`` with its descriptor.
+
+    :param node: the rclpy node.
+    :return: the :class:`NodeSettings` from the declared values (overrides applied).
+    """
+    defaults = NodeSettings()
+    for name, descriptor in DESCRIPTORS.items():
+        node.declare_parameter(name, getattr(defaults, name), descriptor)
+    return settings_of(node)
+
+
+def settings_of(node):
+    """
+    Return the node's current parameter values as :class:`NodeSettings`.
+
+    :param node: the rclpy node the parameters are declared on.
+    """
+    return NodeSettings(**{name: node.get_parameter(name).value for name in DESCRIPTORS})
+
+
+def check_parameters(parameters):
+    """
+    Validate what the descriptors cannot express; a rejection keeps the old values.
+
+    Types and integer ranges are enforced by rclpy from ``DESCRIPTORS`` before this runs.
+
+    :param parameters: list of ``rclpy.parameter.Parameter`` about to be set.
+    :return: ``SetParametersResult`` with the reason of a rejection.
+    """
+    for parameter in parameters:
+        if parameter.name == 'scheme' and parameter.value not in SCHEMES:
+            return SetParametersResult(
+                successful=False,
+                reason='scheme %r is not one of %s' % (parameter.value, ', '.join(SCHEMES)))
+    return SetParametersResult(successful=True)

@@ -1,0 +1,96 @@
+"""The C2 Hermite motion of degree 10 (the paper's Fig. 6 baseline): continuity, degree, order."""
+
+from math import comb
+
+from core_checks import rotation_walk
+import numpy as np
+from ratmotion_ros.core import HermiteData, interpolate_motion, paper_example
+from ratmotion_ros.core.analysis import continuity_report, parametric_distance
+from ratmotion_ros.core.bezier import end_derivatives
+from ratmotion_ros.core.c2_quintic import build_c2
+from ratmotion_ros.core.knot_data import KnotData
+from ratmotion_ros.report import unit_curve_hermite
+
+# The origin and the unit axes: C2 trajectories of these make c and R, hence the motion, C2.
+POINTS = np.vstack([np.zeros(3), np.eye(3), [[0.3, -0.2, 0.5]]])
+
+
+def _assert_c2(motion, rtol=1e-11):
+    report = continuity_report(motion, POINTS)
+    _, pos, _ = motion.sample(4)
+    size = max(1.0, np.abs(pos).max())
+    assert report.position_jump.max() < rtol * size
+    # Derivative scales of the motion itself, from the right-hand limits at the knots.
+    for jump, order in ((report.velocity_jump, 1), (report.acceleration_jump, 2)):
+        scale = max(1.0, max(np.abs(motion.point(p, motion.knots[1:-1], order)).max()
+                             for p in POINTS))
+        assert jump.max() < rtol * scale, (order, jump.max(), scale)
+    assert report.tangent_jump.max() < rtol * 10 and report.curvature_jump.max() < 1e-9
+    return report
+
+
+def test_paper_example_is_c2_at_every_knot():
+    times, c, q, herm = paper_example.keyframes(0.5)
+    motion = interpolate_motion(c, q, times=times, hermite=herm, scheme='c2')
+    report = _assert_c2(motion)
+    assert np.array_equal(report.knots, np.arange(1, len(times) - 1))
+    assert set(motion.segments.scheme) == {'c2'} and set(motion.segments.degree) == {10}
+    pos, _ = motion.evaluate(times)
+    assert np.allclose(pos, c, atol=1e-12)
+
+
+def test_estimated_data_on_rotation_walks_is_c2():
+    rng = np.random.default_rng(8)
+    for _ in range(4):
+        quat, pos = rotation_walk(rng, 15)
+        motion = interpolate_motion(pos, quat, times=np.cumsum(rng.uniform(0.5, 2.0, 15)),
+                                    scheme='c2')
+        _assert_c2(motion, rtol=1e-10)
+
+
+def test_quaternion_is_c2_and_meets_the_data():
+    rng = np.random.default_rng(9)
+    n = 7
+    knots = np.cumsum(rng.uniform(0.3, 1.5, n))
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    kd = KnotData(knots=knots, c=rng.normal(size=(n, 3)), t=rng.normal(size=(n, 3)),
+                  f=rng.normal(size=(n, 3)), q=q, u=rng.normal(size=(n, 4)),
+                  v=rng.normal(size=(n, 4)))
+    (group,), table = build_c2(kd)
+    assert np.array_equal(group.index, np.arange(n - 1)) and group.q_ctrl.shape[1:] == (6, 4)
+    h = np.diff(knots)[:, None, None]
+    # Derivatives in u: the local parameter's by h^k.
+    ends = end_derivatives(group.q_ctrl) / h[..., None] ** np.arange(3)[:, None]
+    data = np.stack([q, kd.u, kd.v], axis=1)
+    assert np.allclose(ends[:, 0], data[:-1], atol=1e-12)
+    assert np.allclose(ends[:, 1], data[1:], atol=1e-12)
+    assert np.all(table.degree == 10) and np.all(table.phi[:, :2] == 1.0)
+
+
+def test_point_bezier_has_degree_10():
+    times, c, q, herm = paper_example.keyframes(1.0)
+    motion = interpolate_motion(c, q, times=times, hermite=herm, scheme='c2')
+    t = np.linspace(0.0, 1.0, 7)
+    basis = np.array([[comb(10, j) * x ** j * (1 - x) ** (10 - j) for j in range(11)]
+                      for x in t])
+    for i, ctrl in enumerate(motion.point_bezier(POINTS[4])):
+        assert ctrl.shape == (11, 4)
+        hom = basis @ ctrl
+        expected = motion.point_on_segment(POINTS[4], np.full(len(t), i), t)
+        assert np.max(np.abs(hom[:, :3] / hom[:, 3:] - expected)) < 1e-11
+
+
+def test_order_six_on_derivatives_of_the_unit_curve():
+    distances = []
+    for h in (0.5, 0.25, 0.125):
+        times, c, q, herm = paper_example.keyframes(h)
+        unit, d_unit, dd_unit = unit_curve_hermite(q, herm.U, herm.V)
+        motion = interpolate_motion(c, unit, times=times, scheme='c2',
+                                    hermite=HermiteData(T=herm.T, F=herm.F, U=d_unit,
+                                                        V=dd_unit))
+        distances.append(parametric_distance(motion, paper_example.pose,
+                                             [0.05, -0.05, 0.05], 16))
+    exponents = np.log2(np.array(distances[:-1]) / distances[1:])
+    # Measured 4.82 and 5.47 (approaching 6 as for G2's Table 1).
+    assert np.all(exponents > 4.5), exponents
