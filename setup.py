@@ -39,6 +39,7 @@ setup(
         'console_scripts': [
             'ratmotion_node = ratmotion_ros.node:main',
             'ratmotion_bag = ratmotion_ros.bag_tool:main',
+            'ratmotion_report = ratmotion_ros.report:main',
         ],
     },
 )

@@ -90,37 +90,12 @@ def _parser():
     return parser
 
 
-def unit_curve_hermite(q, dq, ddq):
-    """
-    Differentiate ``q / |q|`` given the derivatives of a quaternion curve ``q``.
-
-    Parameters
-    ----------
-    q, dq, ddq : ndarray, shape (N, 4)
-        A curve and its first and second derivatives, in either storage order.
-
-    Returns
-    -------
-    unit, d_unit, dd_unit : ndarray, shape (N, 4)
-        ``q / |q|`` and its first and second derivatives, in the same order.
-
-    """
-    norm = np.linalg.norm(q, axis=1, keepdims=True)
-    unit = q / norm
-    # a = |q|' / |q| and b = (|q|^2)'' / (2 |q|^2), from |q|^2 = <q, q>.
-    a = np.sum(unit * dq, axis=1, keepdims=True) / norm
-    b = (np.sum(dq * dq, axis=1, keepdims=True) + np.sum(q * ddq, axis=1, keepdims=True)) \
-        / norm ** 2
-    return unit, dq / norm - a * unit, ddq / norm - 2.0 * a * dq / norm - (b - 3.0 * a ** 2) * unit
-
-
-def _unit_data(h, stride=1):
-    """Every ``stride``-th keyframe of the example with derivatives of the unit curve."""
+def _example_data(h, stride=1):
+    """Every ``stride``-th keyframe of the example with its exact Hermite data."""
     times, c, q, herm = paper_example.keyframes(h)
     pick = slice(None, None, stride)
-    unit, d_unit, dd_unit = unit_curve_hermite(q[pick], herm.U[pick], herm.V[pick])
-    return times[pick], c[pick], unit, HermiteData(T=herm.T[pick], F=herm.F[pick], U=d_unit,
-                                                   V=dd_unit)
+    return times[pick], c[pick], q[pick], HermiteData(T=herm.T[pick], F=herm.F[pick],
+                                                      U=herm.U[pick], V=herm.V[pick])
 
 
 def table1(rows, samples):
@@ -144,7 +119,7 @@ def table1(rows, samples):
         times, c, q, herm = paper_example.keyframes(h)
         g2 = interpolate_motion(c, q, times=times, hermite=herm)
         g1 = interpolate_motion(c, q, times=times, hermite=herm, scheme='g1')
-        u_times, u_c, u_q, u_herm = _unit_data(h)
+        u_times, u_c, u_q, u_herm = _example_data(h)
         c2 = interpolate_motion(u_c, u_q, times=u_times, hermite=u_herm, scheme='c2')
         g2_d, g1_d, c2_d = (parametric_distance(m, paper_example.pose, P_HAT, samples)
                             for m in (g2, g1, c2))
@@ -185,7 +160,7 @@ def continuity_markdown():
     lines = ['| scheme | knots | position | unit tangent | curvature vector | dp/du | '
              'd2p/du2 |', '|---|---|---|---|---|---|---|']
     for scheme in ('g1', 'g2', 'c2'):
-        data = (times, c, q, herm) if scheme != 'c2' else _unit_data(1.0)
+        data = (times, c, q, herm) if scheme != 'c2' else _example_data(1.0)
         motion = interpolate_motion(data[1], data[2], times=data[0], hermite=data[3],
                                     scheme=scheme)
         report = continuity_report(motion, points)
@@ -355,7 +330,7 @@ def fig5(path, dpi, between):
 
 def fig6(path, dpi, between):
     """Draw C2 (degree 10) against G2 (degree 6) on every second keyframe, spherical parts."""
-    times, _, q, herm = _unit_data(1.0, stride=2)
+    times, _, q, herm = _example_data(1.0, stride=2)
     zeros = np.zeros((len(times), 3))
     spherical = HermiteData(T=zeros, F=zeros, U=herm.U, V=herm.V)
     fig = Figure(figsize=(11, 4.8))

@@ -4,12 +4,11 @@ from math import comb
 
 from core_checks import rotation_walk
 import numpy as np
-from ratmotion_ros.core import HermiteData, interpolate_motion, paper_example
+from ratmotion_ros.core import interpolate_motion, paper_example
 from ratmotion_ros.core.analysis import continuity_report, parametric_distance
 from ratmotion_ros.core.bezier import end_derivatives
 from ratmotion_ros.core.c2_quintic import build_c2
 from ratmotion_ros.core.knot_data import KnotData
-from ratmotion_ros.report import unit_curve_hermite
 
 # The origin and the unit axes: C2 trajectories of these make c and R, hence the motion, C2.
 POINTS = np.vstack([np.zeros(3), np.eye(3), [[0.3, -0.2, 0.5]]])
@@ -85,10 +84,8 @@ def test_order_six_on_derivatives_of_the_unit_curve():
     distances = []
     for h in (0.5, 0.25, 0.125):
         times, c, q, herm = paper_example.keyframes(h)
-        unit, d_unit, dd_unit = unit_curve_hermite(q, herm.U, herm.V)
-        motion = interpolate_motion(c, unit, times=times, scheme='c2',
-                                    hermite=HermiteData(T=herm.T, F=herm.F, U=d_unit,
-                                                        V=dd_unit))
+        # Raw derivatives of the non-unit q: the core converts them to the unit curve's.
+        motion = interpolate_motion(c, q, times=times, scheme='c2', hermite=herm)
         distances.append(parametric_distance(motion, paper_example.pose,
                                              [0.05, -0.05, 0.05], 16))
     exponents = np.log2(np.array(distances[:-1]) / distances[1:])

@@ -7,6 +7,7 @@ import pytest
 
 from ratmotion_ros import report
 from ratmotion_ros.core import paper_example
+from ratmotion_ros.core.quaternion import unit_curve_derivatives
 
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 
@@ -85,12 +86,12 @@ def test_table1_rows_reproduce_the_paper():
     assert markdown.splitlines()[2].startswith('| 1 | 4.19949e-03 |')
 
 
-def test_unit_curve_hermite_matches_finite_differences():
+def test_unit_curve_derivatives_match_finite_differences():
     t = np.array([0.3, 2.0, 6.5])
     step = 1e-4
-    unit = [report.unit_curve_hermite(*paper_example.quaternion(x))[0]
+    unit = [unit_curve_derivatives(*paper_example.quaternion(x))[0]
             for x in (t - step, t, t + step)]
-    q, d_q, dd_q = report.unit_curve_hermite(*paper_example.quaternion(t))
+    q, d_q, dd_q = unit_curve_derivatives(*paper_example.quaternion(t))
     assert np.allclose(q, unit[1]) and np.allclose(np.linalg.norm(q, axis=1), 1.0)
     assert np.allclose(d_q, (unit[2] - unit[0]) / (2 * step), atol=1e-8)
     assert np.allclose(dd_q, (unit[2] - 2 * unit[1] + unit[0]) / step ** 2, atol=1e-6)

@@ -10,7 +10,7 @@ from .g2_scheme import build_g2
 from .hermite_data import HermiteData
 from .knot_data import KnotData
 from .perturbation import Perturbations
-from .quaternion import hemisphere_signs, xyzw_to_wxyz
+from .quaternion import hemisphere_signs, unit_curve_derivatives, xyzw_to_wxyz
 from .spline_motion import SplineMotion
 
 SCHEMES = ('g2', 'g1', 'c2')
@@ -94,11 +94,20 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
                 'the direction of turn is ambiguous'
                 for i, a in zip(*_ambiguous(dots))]
 
-    # Derivatives of the normalised quaternion representative: the same constant scaling
-    # and sign as applied to Q keep U and V derivatives of one curve.
-    scale = (signs / norms)[:, None]
-    u = None if given['U'] is None else xyzw_to_wxyz(given['U']) * scale
-    v = None if given['V'] is None else xyzw_to_wxyz(given['V']) * scale
+    # Given derivatives may belong to any representative curve through the keyframes;
+    # those of the unit curve q / |q| are the ones the C2 scheme (no scaling freedom) needs,
+    # and G2 is indifferent. Signs follow the hemisphere flips of Q.
+    u = v = None
+    if given['U'] is not None:
+        raw = xyzw_to_wxyz(quat_xyzw)
+        du = xyzw_to_wxyz(given['U'])
+        # Without V only the first derivative can be converted; V alone is just rescaled.
+        dv = np.zeros_like(du) if given['V'] is None else xyzw_to_wxyz(given['V'])
+        _, u, v = unit_curve_derivatives(raw, du, dv)
+        u = u * signs[:, None]
+        v = None if given['V'] is None else v * signs[:, None]
+    elif given['V'] is not None:
+        v = xyzw_to_wxyz(given['V']) * (signs / norms)[:, None]
     t, f = given['T'], given['F']
     if t is None or f is None:
         est_t, est_f = local_polynomial_derivatives(knots, positions)

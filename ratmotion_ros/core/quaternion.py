@@ -87,3 +87,27 @@ def kinematic_bilinear(a_wxyz, b_wxyz):
 
     """
     return np.einsum('rcab,...a,...b->...rc', ROTATION_TENSOR, a_wxyz, b_wxyz)
+
+
+def unit_curve_derivatives(q, dq, ddq):
+    """
+    Differentiate ``q / |q|`` given the derivatives of a quaternion curve ``q``.
+
+    Parameters
+    ----------
+    q, dq, ddq : ndarray, shape (N, 4)
+        A curve and its first and second derivatives, in either storage order.
+
+    Returns
+    -------
+    unit, d_unit, dd_unit : ndarray, shape (N, 4)
+        ``q / |q|`` and its first and second derivatives, in the same order.
+
+    """
+    norm = np.linalg.norm(q, axis=1, keepdims=True)
+    unit = q / norm
+    # a = |q|' / |q| and b = (|q|^2)'' / (2 |q|^2), from |q|^2 = <q, q>.
+    a = np.sum(unit * dq, axis=1, keepdims=True) / norm
+    b = (np.sum(dq * dq, axis=1, keepdims=True) + np.sum(q * ddq, axis=1, keepdims=True)) \
+        / norm ** 2
+    return unit, dq / norm - a * unit, ddq / norm - 2.0 * a * dq / norm - (b - 3.0 * a ** 2) * unit
