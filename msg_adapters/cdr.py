@@ -17,9 +17,12 @@ import struct
 from msg_adapters.errors import AdapterError
 from msg_adapters.errors import CdrError
 from msg_adapters.header import Header
+from msg_adapters.pose_data import checked_path
+from msg_adapters.pose_data import checked_poses
 from msg_adapters.pose_data import PathData
 from msg_adapters.pose_data import PoseArrayData
 from msg_adapters.pose_data import PoseStampedData
+from msg_adapters.pose_data import split_stamps
 import numpy as np
 
 _ENCAPSULATION_LE = b'\x00\x01\x00\x00'
@@ -436,11 +439,14 @@ def numpy_to_pose_array(positions, quat_xyzw, header=None):
         Arrays of the wrong shape or length or not numeric, or a header that is not a Header.
 
     """
-    poses = PoseArrayData(Header() if header is None else header, positions, quat_xyzw)
+    header = Header() if header is None else header
+    if not isinstance(header, Header):
+        raise AdapterError(f'header must be a Header, got {type(header).__name__}')
+    positions, quat_xyzw = checked_poses(positions, quat_xyzw)
     writer = _Writer()
-    writer.header(poses.header)
-    writer.scalar('I', len(poses.positions))
-    writer.poses(_joined(poses.positions, poses.quat_xyzw))
+    writer.header(header)
+    writer.scalar('I', len(positions))
+    writer.poses(_joined(positions, quat_xyzw))
     return writer.getvalue()
 
 
@@ -452,16 +458,33 @@ def _write_stamped_poses(writer, sec, nanosec, encoded, values):
         writer.poses(values[index:index + 1])
 
 
-def _write_stamped_poses_uniform(writer, sec, nanosec, frame_rows, values):
-    """Write PoseStamped records whose frame ids all have the same byte length, in one block."""
-    record = _stamped_pose_dtype('<', frame_rows.shape[1] + 1, writer.size)
-    records = np.zeros(len(values), record)
-    records['sec'] = sec
-    records['nanosec'] = nanosec
-    records['length'] = frame_rows.shape[1] + 1
-    records['frame_id'][:, :-1] = frame_rows
-    records['pose'] = values
-    writer.raw(records.tobytes())
+def _uniform_path_bytes(prefix, stamps_ns, positions, quat_xyzw, frame_rows):
+    """
+    Serialize a Path whose pose frame ids all have one byte length into one buffer.
+
+    ``prefix`` is the CDR of the path header and pose count; ``frame_rows`` broadcasts to
+    ``(N, L)`` NUL-less frame id bytes. The first record may start 4 bytes off the 8-byte grid
+    that all later ones share, so it gets its own record layout; the others are one strided
+    record array written field by field.
+    """
+    count = len(positions)
+    string_length = frame_rows.shape[-1] + 1
+    first = _stamped_pose_dtype('<', string_length, len(prefix) - 4)
+    rest = _stamped_pose_dtype('<', string_length, len(prefix) - 4 + first.itemsize)
+    split = len(prefix) + first.itemsize
+    # Zeros are the padding.
+    message = np.zeros(split + (count - 1) * rest.itemsize, np.uint8)
+    message[:len(prefix)] = np.frombuffer(prefix, np.uint8)
+    sec, nanosec = split_stamps(stamps_ns)
+    for records, rows in ((message[len(prefix):split].view(first), slice(0, 1)),
+                          (message[split:].view(rest), slice(1, None))):
+        records['sec'] = sec[rows]
+        records['nanosec'] = nanosec[rows]
+        records['length'] = string_length
+        records['frame_id'][:, :-1] = frame_rows[rows] if frame_rows.ndim == 2 else frame_rows
+        records['pose'][:, :3] = positions[rows]
+        records['pose'][:, 3:] = quat_xyzw[rows]
+    return message.tobytes()
 
 
 def numpy_to_path(positions, quat_xyzw, stamps_ns, header=None, frame_ids=None):
@@ -495,31 +518,30 @@ def numpy_to_path(positions, quat_xyzw, stamps_ns, header=None, frame_ids=None):
     header = Header() if header is None else header
     if not isinstance(header, Header):
         raise AdapterError(f'header must be a Header, got {type(header).__name__}')
-    path = PathData(header, positions, quat_xyzw, stamps_ns,
-                    header.frame_id if frame_ids is None else frame_ids)
+    # The fields are checked without copies: the encoder only reads them.
+    positions, quat_xyzw, stamps_ns, frame_ids = checked_path(
+        positions, quat_xyzw, stamps_ns, header.frame_id if frame_ids is None else frame_ids)
     writer = _Writer()
-    writer.header(path.header)
-    count = len(path.positions)
+    writer.header(header)
+    count = len(positions)
     writer.scalar('I', count)
     if not count:
         return writer.getvalue()
-    sec, nanosec = path.stamps_sec_nanosec
-    values = _joined(path.positions, path.quat_xyzw)
+    if frame_ids.count(frame_ids[0]) == count:
+        # One frame for the whole path, the node's and bag tool's case: nothing to index.
+        row = np.frombuffer(frame_ids[0].encode('utf-8'), np.uint8)
+        return _uniform_path_bytes(writer.getvalue(), stamps_ns, positions, quat_xyzw, row)
     # Each distinct frame id is encoded once and the poses index into them; dict.fromkeys and
     # map over a bound dict method run in C, not as a Python loop over the poses.
-    distinct = list(dict.fromkeys(path.frame_ids))
-    if len(distinct) == 1:
-        inverse = np.zeros(count, np.intp)
-    else:
-        position = {text: index for index, text in enumerate(distinct)}
-        inverse = np.fromiter(map(position.__getitem__, path.frame_ids), np.intp, count)
+    distinct = list(dict.fromkeys(frame_ids))
+    position = {text: index for index, text in enumerate(distinct)}
+    inverse = np.fromiter(map(position.__getitem__, frame_ids), np.intp, count)
     encoded = [text.encode('utf-8') for text in distinct]
-    _write_stamped_poses(writer, sec[:1], nanosec[:1], [encoded[inverse[0]]], values[:1])
     if len({len(block) for block in encoded}) == 1:
         table = np.frombuffer(b''.join(encoded), np.uint8).reshape(len(encoded), -1)
-        _write_stamped_poses_uniform(writer, sec[1:], nanosec[1:], table[inverse[1:]],
-                                     values[1:])
-    else:
-        _write_stamped_poses(writer, sec[1:], nanosec[1:],
-                             [encoded[index] for index in inverse[1:].tolist()], values[1:])
+        return _uniform_path_bytes(writer.getvalue(), stamps_ns, positions, quat_xyzw,
+                                   table[inverse])
+    sec, nanosec = split_stamps(stamps_ns)
+    _write_stamped_poses(writer, sec, nanosec, [encoded[index] for index in inverse.tolist()],
+                         _joined(positions, quat_xyzw))
     return writer.getvalue()

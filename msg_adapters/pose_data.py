@@ -17,10 +17,15 @@ _INT32_MIN = -2 ** 31
 _INT32_MAX = 2 ** 31 - 1
 
 
-def _frozen_float_array(value, name, shape):
-    """Copy ``value`` into a read-only float64 array of ``shape`` (``-1``: any length)."""
+def _float_array(value, name, shape, copy):
+    """
+    Check ``value`` as a float64 array of ``shape`` (``-1``: any length).
+
+    With ``copy`` the result is a read-only copy; without, it is ``value`` itself when that is
+    already a float64 array, for callers that only read it (the encoders).
+    """
     try:
-        array = np.array(value, dtype=np.float64)
+        array = np.array(value, dtype=np.float64, copy=True if copy else None)
     except (TypeError, ValueError) as exc:
         raise AdapterError(f'{name} must be numeric, got {exc}') from None
     if shape[0] == -1 and array.ndim == 1 and array.size == 0:
@@ -30,7 +35,8 @@ def _frozen_float_array(value, name, shape):
             want not in (-1, got) for want, got in zip(shape, array.shape)):
         wanted = '(N, %d)' % shape[1] if shape[0] == -1 else str(shape)
         raise AdapterError(f'{name} must have shape {wanted}, got {array.shape}')
-    array.setflags(write=False)
+    if copy:
+        array.setflags(write=False)
     return array
 
 
@@ -44,14 +50,130 @@ def _set(instance, name, value):
     object.__setattr__(instance, name, value)
 
 
-def _set_poses(instance, positions, quat_xyzw):
-    positions = _frozen_float_array(positions, 'positions', (-1, 3))
-    quat_xyzw = _frozen_float_array(quat_xyzw, 'quat_xyzw', (-1, 4))
+def checked_poses(positions, quat_xyzw, copy=False):
+    """
+    Validate the pose arrays of a PoseArray or Path.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, 3)
+        Positions (x, y, z).
+    quat_xyzw : array_like, shape (N, 4)
+        Orientations (x, y, z, w).
+    copy : bool
+        Return read-only copies; otherwise the inputs themselves where they are float64 arrays.
+
+    Returns
+    -------
+    positions : ndarray of float64, shape (N, 3)
+        The positions.
+    quat_xyzw : ndarray of float64, shape (N, 4)
+        The orientations.
+
+    Raises
+    ------
+    AdapterError
+        Arrays of the wrong shape or length or not numeric.
+
+    """
+    positions = _float_array(positions, 'positions', (-1, 3), copy)
+    quat_xyzw = _float_array(quat_xyzw, 'quat_xyzw', (-1, 4), copy)
     if len(positions) != len(quat_xyzw):
         raise AdapterError(f'positions and quat_xyzw must have the same length, got '
                            f'{len(positions)} and {len(quat_xyzw)}')
-    _set(instance, 'positions', positions)
-    _set(instance, 'quat_xyzw', quat_xyzw)
+    return positions, quat_xyzw
+
+
+def checked_path(positions, quat_xyzw, stamps_ns, frame_ids, copy=False):
+    """
+    Validate the per-pose fields of a Path.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, 3)
+        Positions (x, y, z).
+    quat_xyzw : array_like, shape (N, 4)
+        Orientations (x, y, z, w).
+    stamps_ns : array_like of int, shape (N,)
+        Stamp of every pose in nanoseconds.
+    frame_ids : str or sequence of str
+        Frame id of every pose, or one for all.
+    copy : bool
+        Return read-only arrays of their own; otherwise the inputs themselves where they
+        already have the right dtype.
+
+    Returns
+    -------
+    positions : ndarray of float64, shape (N, 3)
+        The positions.
+    quat_xyzw : ndarray of float64, shape (N, 4)
+        The orientations.
+    stamps_ns : ndarray of int64, shape (N,)
+        The stamps.
+    frame_ids : tuple of str, length N
+        The frame ids.
+
+    Raises
+    ------
+    AdapterError
+        Arrays of the wrong shape, length or dtype, stamps outside the int32 seconds range, or
+        frame ids that are not str.
+
+    """
+    positions, quat_xyzw = checked_poses(positions, quat_xyzw, copy)
+    count = len(positions)
+    stamps = np.asarray(stamps_ns)
+    if stamps.size == 0:
+        stamps = stamps.reshape(0).astype(np.int64)
+    if stamps.dtype.kind not in 'iu':
+        raise AdapterError(f'stamps_ns must hold integer nanoseconds, got dtype {stamps.dtype}')
+    if stamps.shape != (count,):
+        raise AdapterError(f'stamps_ns must have shape ({count},), got {stamps.shape}')
+    if count and (stamps.min() < _INT32_MIN * _NS_PER_S
+                  or stamps.max() >= (_INT32_MAX + 1) * _NS_PER_S):
+        raise AdapterError('stamps_ns must fit an int32 sec field, got values in '
+                           f'[{stamps.min()}, {stamps.max()}]')
+    stamps = stamps.astype(np.int64, copy=copy)
+    if copy:
+        stamps.setflags(write=False)
+    return positions, quat_xyzw, stamps, _checked_frame_ids(frame_ids, count)
+
+
+def _checked_frame_ids(frame_ids, count):
+    if isinstance(frame_ids, str):
+        # One frame for every pose needs no per-pose check.
+        return (frame_ids,) * count
+    try:
+        checked = tuple(frame_ids)
+    except TypeError:
+        raise AdapterError('frame_ids must be a str or a sequence of str, got '
+                           f'{type(frame_ids).__name__}') from None
+    if len(checked) != count:
+        raise AdapterError(f'frame_ids must hold {count} frame ids, got {len(checked)}')
+    # map(type, ...) runs in C: no Python-level loop over the poses.
+    if set(map(type, checked)) - {str}:
+        raise AdapterError('frame_ids must all be str')
+    return checked
+
+
+def split_stamps(stamps_ns):
+    """
+    Split nanosecond stamps as the messages store them.
+
+    Parameters
+    ----------
+    stamps_ns : ndarray of int64, shape (N,)
+        Stamps in nanoseconds.
+
+    Returns
+    -------
+    sec : ndarray of int64, shape (N,)
+        Floor of the stamps in seconds.
+    nanosec : ndarray of int64, shape (N,)
+        Remainders in ``[0, 10**9)``.
+
+    """
+    return np.divmod(stamps_ns, _NS_PER_S)
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,8 +199,8 @@ class PoseStampedData:
     def __post_init__(self):
         """Validate the header and copy the arrays read-only."""
         _check_header(self.header)
-        _set(self, 'position', _frozen_float_array(self.position, 'position', (3,)))
-        _set(self, 'quat_xyzw', _frozen_float_array(self.quat_xyzw, 'quat_xyzw', (4,)))
+        _set(self, 'position', _float_array(self.position, 'position', (3,), True))
+        _set(self, 'quat_xyzw', _float_array(self.quat_xyzw, 'quat_xyzw', (4,), True))
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,7 +226,9 @@ class PoseArrayData:
     def __post_init__(self):
         """Validate the header and copy the arrays read-only."""
         _check_header(self.header)
-        _set_poses(self, self.positions, self.quat_xyzw)
+        positions, quat_xyzw = checked_poses(self.positions, self.quat_xyzw, copy=True)
+        _set(self, 'positions', positions)
+        _set(self, 'quat_xyzw', quat_xyzw)
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,39 +260,12 @@ class PathData:
     def __post_init__(self):
         """Validate every field and copy the arrays read-only."""
         _check_header(self.header)
-        _set_poses(self, self.positions, self.quat_xyzw)
-        count = len(self.positions)
-        stamps = np.asarray(self.stamps_ns)
-        if stamps.size == 0:
-            stamps = stamps.reshape(0).astype(np.int64)
-        if stamps.dtype.kind not in 'iu':
-            raise AdapterError(
-                f'stamps_ns must hold integer nanoseconds, got dtype {stamps.dtype}')
-        if stamps.shape != (count,):
-            raise AdapterError(f'stamps_ns must have shape ({count},), got {stamps.shape}')
-        if count and (stamps.min() < _INT32_MIN * _NS_PER_S
-                      or stamps.max() >= (_INT32_MAX + 1) * _NS_PER_S):
-            raise AdapterError('stamps_ns must fit an int32 sec field, got values in '
-                               f'[{stamps.min()}, {stamps.max()}]')
-        stamps = stamps.astype(np.int64)
-        stamps.setflags(write=False)
-        _set(self, 'stamps_ns', stamps)
-        frame_ids = self.frame_ids
-        if isinstance(frame_ids, str):
-            frame_ids = (frame_ids,) * count
-        try:
-            frame_ids = tuple(frame_ids)
-        except TypeError:
-            raise AdapterError('frame_ids must be a str or a sequence of str, got '
-                               f'{type(self.frame_ids).__name__}') from None
-        if len(frame_ids) != count:
-            raise AdapterError(f'frame_ids must hold {count} frame ids, got {len(frame_ids)}')
-        # map(type, ...) runs in C: no Python-level loop over the poses.
-        if set(map(type, frame_ids)) - {str}:
-            raise AdapterError('frame_ids must all be str')
-        _set(self, 'frame_ids', frame_ids)
+        fields = checked_path(self.positions, self.quat_xyzw, self.stamps_ns, self.frame_ids,
+                              copy=True)
+        for name, value in zip(('positions', 'quat_xyzw', 'stamps_ns', 'frame_ids'), fields):
+            _set(self, name, value)
 
     @property
     def stamps_sec_nanosec(self):
         """Stamps split as the messages store them: ``(sec int64 (N,), nanosec int64 (N,))``."""
-        return np.divmod(self.stamps_ns, _NS_PER_S)
+        return split_stamps(self.stamps_ns)

@@ -7,8 +7,8 @@ uses the paper's scalar-first ``quat_wxyz``.
 
 from .errors import MotionInputError
 from .hermite_data import HermiteData
-from .interpolate import interpolate_motion, SCHEMES
+from .interpolate import interpolate_motion, interpolate_motions, SCHEMES
 from .spline_motion import MotionReport, SplineMotion
 
-__all__ = ['HermiteData', 'interpolate_motion', 'MotionInputError', 'MotionReport', 'SCHEMES',
-           'SplineMotion']
+__all__ = ['HermiteData', 'interpolate_motion', 'interpolate_motions', 'MotionInputError',
+           'MotionReport', 'SCHEMES', 'SplineMotion']

@@ -33,8 +33,7 @@ def quintic_group(local, index):
     ShapeCheck
 
     """
-    start, end = local.quaternion_ends()
-    q_ctrl = quintic_hermite_ctrl(start[index], end[index])
+    q_ctrl = quintic_hermite_ctrl(*local.quaternion_ends(index))
     ones, zeros = np.ones((len(index), 2)), np.zeros((len(index), 2))
     qu, uu, qv = (x[index] for x in local.quaternion_dots())
     rd = hermite_weight_derivatives(ones, zeros, zeros, zeros, qu, uu, qv)

@@ -5,7 +5,7 @@ import numpy as np
 WINDOW = 5
 
 
-def local_polynomial_derivatives(knots, values):
+def local_polynomial_derivatives(knots, values, starts=None):
     """
     First and second derivatives of the local quartic through five consecutive keyframes.
 
@@ -18,6 +18,9 @@ def local_polynomial_derivatives(knots, values):
         Strictly increasing knot parameters.
     values : ndarray, shape (N + 1, k)
         Samples at the knots.
+    starts : ndarray of int, shape (B,), optional
+        Increasing first indices of independent keyframe sequences stored one after the
+        other (``starts[0] == 0``); windows never reach across them. Default: one sequence.
 
     Returns
     -------
@@ -25,16 +28,26 @@ def local_polynomial_derivatives(knots, values):
         ``p'(u_i)`` and ``p''(u_i)``, not normalised.
 
     """
-    n_pts = min(WINDOW, len(knots))
-    start = np.clip(np.arange(len(knots)) - WINDOW // 2, 0, len(knots) - n_pts)
-    idx = start[:, None] + np.arange(n_pts)
-    # Offsets scaled by the window width keep the weights well scaled whatever the units.
-    scale = knots[idx[:, -1]] - knots[idx[:, 0]]
-    x = (knots[idx] - knots[:, None]) / scale[:, None]
-    w1, w2 = _lagrange_derivative_weights(x, np.arange(len(knots)) - start)
-    window = values[idx]
-    first = np.einsum('im,imk->ik', w1, window) / scale[:, None]
-    second = np.einsum('im,imk->ik', w2, window) / scale[:, None] ** 2
+    n_knots = len(knots)
+    index = np.arange(n_knots)
+    bounds = np.append(np.zeros(1, dtype=int) if starts is None else starts, n_knots)
+    seq = np.searchsorted(bounds, index, side='right') - 1
+    lo, hi = bounds[seq], bounds[seq + 1]
+    n_pts = np.minimum(WINDOW, hi - lo)
+    first = np.empty(values.shape)
+    second = np.empty(values.shape)
+    # Sequences shorter than the window use smaller windows: one pass per window size.
+    for size in np.unique(n_pts):
+        rows = np.flatnonzero(n_pts == size)
+        start = np.clip(rows - WINDOW // 2, lo[rows], hi[rows] - size)
+        idx = start[:, None] + np.arange(size)
+        # Offsets scaled by the window width keep the weights well scaled whatever the units.
+        scale = knots[idx[:, -1]] - knots[idx[:, 0]]
+        x = (knots[idx] - knots[rows, None]) / scale[:, None]
+        w1, w2 = _lagrange_derivative_weights(x, rows - start)
+        window = values[idx]
+        first[rows] = np.einsum('im,imk->ik', w1, window) / scale[:, None]
+        second[rows] = np.einsum('im,imk->ik', w2, window) / scale[:, None] ** 2
     return first, second
 
 

@@ -10,7 +10,7 @@ from .shape_guard import check_shape
 from .translation import hermite_weight_derivatives, translation_ctrl
 
 
-def build_g2(knot_data):
+def build_g2(knot_data, bridges=None):
     """
     G2 rational motion of degree 6 through all knots (Theorem 5, SPEC sections 3-5, 7).
 
@@ -18,6 +18,9 @@ def build_g2(knot_data):
     ----------
     knot_data : KnotData
         Consistent Hermite data at all knots.
+    bridges : ndarray of bool, shape (N,), optional
+        Segments joining independent motions stored one after the other: solved as
+        degenerate, so that no condition of theirs changes the knot data.
 
     Returns
     -------
@@ -32,6 +35,8 @@ def build_g2(knot_data):
     n_seg = len(knot_data.knots) - 1
     local = knot_data.local()
     ratios = cramer_ratios(local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
+    if bridges is not None:
+        ratios.degenerate[bridges] = True
     v_new, perturbations = perturb_curvatures(knot_data.q, knot_data.u, knot_data.v,
                                               knot_data.h, ratios)
     if len(perturbations.knots):
@@ -44,6 +49,8 @@ def build_g2(knot_data):
                              local.u1[touched], local.v0[touched], local.v1[touched])
         for field in ('d', 'degenerate', 'normal'):
             getattr(ratios, field)[touched] = getattr(redo, field)
+        if bridges is not None:
+            ratios.degenerate[bridges] = True
     cubic = np.flatnonzero(solvable(ratios))
     phi1, lam1, phi2, lam2 = g2_parameters(ratios.d[cubic])
     q_ctrl = g2_cubic_ctrl(local.q0[cubic], local.q1[cubic], local.u0[cubic],

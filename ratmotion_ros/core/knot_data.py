@@ -88,7 +88,7 @@ class LocalData:
         return (dots(self.q0, self.q1, self.u0, self.u1), dots(self.u0, self.u1, self.u0, self.u1),
                 dots(self.q0, self.q1, self.v0, self.v1))
 
-    def quaternion_ends(self):
-        """``(S, 3, 4)`` stacks ``[q, q', q'']`` at the start and at the end."""
-        return (np.stack([self.q0, self.u0, self.v0], axis=1),
-                np.stack([self.q1, self.u1, self.v1], axis=1))
+    def quaternion_ends(self, index):
+        """``(K, 3, 4)`` stacks ``[q, q', q'']`` at the start and end of segments ``index``."""
+        return (np.stack([self.q0[index], self.u0[index], self.v0[index]], axis=1),
+                np.stack([self.q1[index], self.u1[index], self.v1[index]], axis=1))

@@ -1,6 +1,6 @@
 """Per-segment records of a spline motion and the control points they carry."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -71,6 +71,10 @@ class SegmentTable:
     max_norm: np.ndarray
     excursion: np.ndarray
     excursion_bound: np.ndarray
+
+    def take(self, index):
+        """Return the table of the segments selected by ``index`` (a slice or indices)."""
+        return SegmentTable(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
 
     def __len__(self):
         """Return the number of segments."""

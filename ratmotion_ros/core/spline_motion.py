@@ -1,6 +1,6 @@
 """The result of an interpolation: a piecewise rational motion and what was done to get it."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from math import comb
 
 import numpy as np
@@ -8,6 +8,7 @@ import numpy as np
 from .bezier import elevate, horner, product_weights, to_monomial
 from .errors import MotionInputError
 from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
+from .segments import SegmentGroup
 
 
 @dataclass(frozen=True)
@@ -52,33 +53,61 @@ class SplineMotion:
 
     """
 
-    def __init__(self, knot_data, groups, segments, perturbations, warnings):
+    def __init__(self, knot_data, groups, segments, perturbations, warnings, monomials=None):
         self.knots = knot_data.knots
         self.knot_data = knot_data
         self.segments = segments
         self.perturbations = perturbations
         self._groups = groups
         self._h = knot_data.h
-        n_seg = len(self._h)
-        q_deg = max(g.q_ctrl.shape[1] for g in groups)
-        w_deg = max(g.w_ctrl.shape[1] for g in groups)
-        # Monomial coefficients zero-padded to one degree let every segment share one Horner
-        # evaluation, whatever its native degree.
-        if len(groups) == 1:
-            self._q_mono = to_monomial(groups[0].q_ctrl)
-            self._w_mono = to_monomial(groups[0].w_ctrl)
-        else:
-            self._q_mono = np.zeros((n_seg, q_deg, 4))
-            self._w_mono = np.zeros((n_seg, w_deg, 3))
-            for g in groups:
-                self._q_mono[g.index, :g.q_ctrl.shape[1]] = to_monomial(g.q_ctrl)
-                self._w_mono[g.index, :g.w_ctrl.shape[1]] = to_monomial(g.w_ctrl)
+        self._q_mono, self._w_mono = (segment_monomials(groups, len(self._h))
+                                      if monomials is None else monomials)
         fallback = np.flatnonzero(segments.fallback_reason != '')
         self.report = MotionReport(
             perturbed_knots=perturbations.knots,
             fallback_segments=fallback,
             shape_guard_segments=np.flatnonzero(segments.fallback_reason == 'shape'),
             warnings=tuple(warnings))
+
+    @classmethod
+    def from_part(cls, knot_data, groups, segments, perturbations, monomials, start, size,
+                  knots, warnings):
+        """
+        Cut one motion out of several solved together (``interpolate_motions``).
+
+        Parameters
+        ----------
+        knot_data, groups, segments, perturbations, monomials
+            The joint solution; ``monomials`` from ``segment_monomials``.
+        start, size : int
+            First knot and number of knots of this motion in the joint knot sequence.
+        knots : ndarray, shape (size,)
+            This motion's own knots.
+        warnings : list of str
+            Its input warnings.
+
+        Returns
+        -------
+        SplineMotion
+
+        """
+        seg = slice(start, start + size - 1)
+        part = {f.name: getattr(knot_data, f.name)[start:start + size]
+                for f in fields(knot_data)}
+        part['knots'] = knots
+        own = []
+        for g in groups:
+            lo, hi = np.searchsorted(g.index, [start, start + size - 1])
+            if hi > lo:
+                own.append(SegmentGroup(index=g.index[lo:hi] - start, q_ctrl=g.q_ctrl[lo:hi],
+                                        w_ctrl=g.w_ctrl[lo:hi]))
+        lo, hi = np.searchsorted(perturbations.knots, [start, start + size])
+        mine = type(perturbations)(knots=perturbations.knots[lo:hi] - start,
+                                   rules=perturbations.rules[lo:hi],
+                                   v_old_wxyz=perturbations.v_old_wxyz[lo:hi],
+                                   v_new_wxyz=perturbations.v_new_wxyz[lo:hi])
+        return cls(type(knot_data)(**part), tuple(own), segments.take(seg), mine, warnings,
+                   monomials=(monomials[0][seg], monomials[1][seg]))
 
     @property
     def perturbed_knots(self):
@@ -280,3 +309,33 @@ def _write_poses(q_wxyz, w, out):
     inv = 1.0 / np.sqrt(r)
     np.multiply(q_wxyz[..., 1:], inv, out=out[..., 3:6])
     np.multiply(q_wxyz[..., :1], inv, out=out[..., 6:])
+
+
+def segment_monomials(groups, n_seg):
+    """
+    Monomial coefficients of every segment, zero-padded to one degree.
+
+    One padded layout lets every segment share one Horner evaluation, whatever its native
+    degree.
+
+    Parameters
+    ----------
+    groups : tuple of SegmentGroup
+        Partition of the segments.
+    n_seg : int
+        Number of segments.
+
+    Returns
+    -------
+    q_mono : ndarray, shape (S, n + 1, 4)
+    w_mono : ndarray, shape (S, m + 1, 3)
+
+    """
+    if len(groups) == 1:
+        return to_monomial(groups[0].q_ctrl), to_monomial(groups[0].w_ctrl)
+    q_mono = np.zeros((n_seg, max(g.q_ctrl.shape[1] for g in groups), 4))
+    w_mono = np.zeros((n_seg, max(g.w_ctrl.shape[1] for g in groups), 3))
+    for g in groups:
+        q_mono[g.index, :g.q_ctrl.shape[1]] = to_monomial(g.q_ctrl)
+        w_mono[g.index, :g.w_ctrl.shape[1]] = to_monomial(g.w_ctrl)
+    return q_mono, w_mono
