@@ -3,7 +3,9 @@ Numpy views of pose messages: validated, read-only arrays next to the message he
 
 ``PoseStampedData``, ``PoseArrayData`` and ``PathData`` are what the ``*_to_numpy`` functions
 return and what the ``numpy_to_*`` functions build from, whichever message representation
-(rclpy objects, rosbags objects or CDR bytes) is on the other side.
+(rclpy objects, rosbags objects or CDR bytes) is on the other side. The CDR encoders of
+PoseArray and Path only read the arrays: they run the same validation through
+``checked_poses`` and ``checked_path``, without the copies.
 """
 
 from dataclasses import dataclass

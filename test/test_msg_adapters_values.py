@@ -57,6 +57,28 @@ def test_containers_copy_into_read_only_arrays():
     assert data.positions[0, 0] == 0.0
 
 
+def test_path_data_copies_into_read_only_arrays():
+    stamps = np.arange(2, dtype=np.int64)
+    data = PathData(Header(), np.zeros((2, 3)), np.ones((2, 4)), stamps, 'map')
+    assert stamps.flags.writeable and not data.stamps_ns.flags.writeable
+    stamps[0] = 9
+    assert data.stamps_ns[0] == 0
+    assert data.frame_ids == ('map', 'map')
+
+
+def test_encoders_read_the_callers_arrays_without_freezing_them():
+    positions, quat_xyzw = np.zeros((2, 3)), np.ones((2, 4))
+    stamps = np.arange(2, dtype=np.int64)
+    pose_array = cdr.numpy_to_pose_array(positions, quat_xyzw)
+    path = cdr.numpy_to_path(positions, quat_xyzw, stamps)
+    assert positions.flags.writeable and quat_xyzw.flags.writeable and stamps.flags.writeable
+    # Lists, int32 stamps and float32 poses are converted to the same bytes.
+    assert cdr.numpy_to_pose_array(positions.tolist(), quat_xyzw.astype(np.float32)) == \
+        pose_array
+    assert cdr.numpy_to_path(positions.tolist(), quat_xyzw.astype(np.float32),
+                             stamps.astype(np.int32)) == path
+
+
 def test_empty_lists_are_zero_poses():
     data = PathData(Header(), [], [], [], ())
     assert data.positions.shape == (0, 3) and data.quat_xyzw.shape == (0, 4)
@@ -115,6 +137,8 @@ def test_path_stamps_at_the_int32_limits_are_accepted():
     np.testing.assert_array_equal(decoded.stamps_ns, stamps)
 
 
-def test_path_encoder_rejects_a_header_that_is_not_a_header():
+def test_encoders_reject_a_header_that_is_not_a_header():
     with pytest.raises(AdapterError, match='header must be a Header, got str'):
         cdr.numpy_to_path(np.zeros((1, 3)), np.ones((1, 4)), [0], 'map')
+    with pytest.raises(AdapterError, match='header must be a Header, got str'):
+        cdr.numpy_to_pose_array(np.zeros((1, 3)), np.ones((1, 4)), 'map')
