@@ -1,5 +1,5 @@
 """
-One keyframe message to one trajectory message, CDR bytes in and out.
+Keyframe messages to trajectory messages, CDR bytes in and out, many messages per core call.
 
 A ``geometry_msgs/msg/PoseArray`` gives untimed keyframes at knots ``0, 1, ..., N`` and becomes
 a PoseArray of the dense samples. A ``nav_msgs/msg/Path`` gives timed keyframes: the knots are
@@ -7,15 +7,21 @@ the pose stamps in seconds relative to the first pose's stamp (epoch seconds in 
 keep only about a quarter of a microsecond), and it becomes a Path whose pose stamps are the
 first stamp plus each sample's knot parameter, all in the path header's frame. Either output
 keeps the input's header. The rules are the node's, so the tool and the node agree.
+
+The core's per-call overhead dominates for the short keyframe sequences a bag holds, so
+:func:`convert_messages` decodes a batch of messages, solves all of them in one
+``interpolate_motions`` call, and then samples and encodes them one at a time.
 """
 
 from dataclasses import dataclass
+from typing import Callable
+from typing import NamedTuple
 
 from msg_adapters import cdr
 from msg_adapters import CdrError
 import numpy as np
 
-from .core import interpolate_motion
+from .core import interpolate_motions
 from .core import MotionInputError
 
 POSE_ARRAY = 'geometry_msgs/msg/PoseArray'
@@ -53,78 +59,97 @@ class Conversion:
     warnings: tuple = ()
 
 
-def _motion(positions, quat_xyzw, times, scheme, samples_per_segment):
-    motion = interpolate_motion(positions, quat_xyzw, times=times, scheme=scheme)
-    return motion.report, motion.sample(samples_per_segment)
-
-
-def _converted(data, report, output_poses):
-    return Conversion(data=data, output_poses=output_poses,
-                      perturbed_knots=tuple(report.perturbed_knots.tolist()),
-                      fallback_segments=tuple(report.fallback_segments.tolist()),
-                      warnings=report.warnings)
-
-
-def convert_pose_array(data, scheme, samples_per_segment):
+class Codec(NamedTuple):
     """
-    Interpolate a serialized PoseArray of keyframes into a serialized PoseArray trajectory.
+    How one message type is read into keyframes and written from samples.
+
+    Attributes
+    ----------
+    decode : callable
+        ``decode(data) -> (message, times)``: the decoded message (``PoseArrayData`` or
+        ``PathData``) and its knot times (None for knots ``0..N``); raises ``CdrError``.
+    encode : callable
+        ``encode(message, u, positions, quat_xyzw) -> bytes``: the trajectory message of the
+        samples at knot parameters ``u``, keeping the input message's header.
+
+    """
+
+    decode: Callable
+    encode: Callable
+
+
+def _decode_pose_array(data):
+    return cdr.pose_array_to_numpy(data), None
+
+
+def _encode_pose_array(keyframes, u, positions, quat_xyzw):
+    return cdr.numpy_to_pose_array(positions, quat_xyzw, keyframes.header)
+
+
+def _decode_path(data):
+    keyframes = cdr.path_to_numpy(data)
+    stamps_ns = keyframes.stamps_ns
+    return keyframes, (stamps_ns - stamps_ns[:1]) / NS_PER_S
+
+
+def _encode_path(keyframes, u, positions, quat_xyzw):
+    stamps = keyframes.stamps_ns[0] + np.rint(u * NS_PER_S).astype(np.int64)
+    return cdr.numpy_to_path(positions, quat_xyzw, stamps, keyframes.header)
+
+
+CODECS = {POSE_ARRAY: Codec(_decode_pose_array, _encode_pose_array),
+          PATH: Codec(_decode_path, _encode_path)}
+
+
+def _decoded(codec, data):
+    try:
+        return codec.decode(data)
+    except CdrError as error:
+        return error
+
+
+def convert_messages(msgtype, messages, scheme, samples_per_segment):
+    """
+    Interpolate serialized keyframe messages of one type into serialized trajectories.
+
+    All messages are decoded and solved together when the first result is asked for; the
+    trajectories are then sampled and encoded one per result, so only one is held at a time.
 
     Parameters
     ----------
-    data : bytes-like
-        CDR of a ``geometry_msgs/msg/PoseArray``.
+    msgtype : str
+        One of ``CODECS``: ``geometry_msgs/msg/PoseArray`` or ``nav_msgs/msg/Path`` (whose
+        pose stamps must increase strictly).
+    messages : sequence of bytes-like
+        CDR of the messages.
     scheme : str
         Interpolation scheme, one of the core's ``SCHEMES``.
     samples_per_segment : int
         Samples per segment, at least 1.
 
-    Returns
-    -------
+    Yields
+    ------
     Conversion
-        The trajectory and the core's report, or the reason the input was skipped (not CDR of
-        the type, or keyframes the core rejects: NaN, zero quaternion, fewer than two poses).
+        Per message, in order: the trajectory and the core's report, or the reason the message
+        was skipped (not CDR of the type, or keyframes the core rejects: NaN, zero quaternion,
+        fewer than two poses, times not increasing).
 
     """
-    try:
-        keyframes = cdr.pose_array_to_numpy(data)
-        report, (u, positions, quat_xyzw) = _motion(
-            keyframes.positions, keyframes.quat_xyzw, None, scheme, samples_per_segment)
-    except (CdrError, MotionInputError) as error:
-        return Conversion(skip_reason=str(error))
-    return _converted(cdr.numpy_to_pose_array(positions, quat_xyzw, keyframes.header), report,
-                      len(u))
-
-
-def convert_path(data, scheme, samples_per_segment):
-    """
-    Interpolate a serialized Path of timed keyframes into a serialized Path trajectory.
-
-    Parameters
-    ----------
-    data : bytes-like
-        CDR of a ``nav_msgs/msg/Path``; its pose stamps must increase strictly.
-    scheme : str
-        Interpolation scheme, one of the core's ``SCHEMES``.
-    samples_per_segment : int
-        Samples per segment, at least 1.
-
-    Returns
-    -------
-    Conversion
-        The trajectory and the core's report, or the reason the input was skipped.
-
-    """
-    try:
-        keyframes = cdr.path_to_numpy(data)
-        stamps_ns = keyframes.stamps_ns
-        report, (u, positions, quat_xyzw) = _motion(
-            keyframes.positions, keyframes.quat_xyzw, (stamps_ns - stamps_ns[:1]) / NS_PER_S,
-            scheme, samples_per_segment)
-    except (CdrError, MotionInputError) as error:
-        return Conversion(skip_reason=str(error))
-    stamps = stamps_ns[0] + np.rint(u * NS_PER_S).astype(np.int64)
-    return _converted(cdr.numpy_to_path(positions, quat_xyzw, stamps, keyframes.header),
-                      report, len(u))
-
-
-CONVERTERS = {POSE_ARRAY: convert_pose_array, PATH: convert_path}
+    codec = CODECS[msgtype]
+    decoded = [_decoded(codec, data) for data in messages]
+    valid = [item for item in decoded if not isinstance(item, CdrError)]
+    motions = iter(interpolate_motions(
+        [(keyframes.positions, keyframes.quat_xyzw, times) for keyframes, times in valid],
+        scheme=scheme))
+    for item in decoded:
+        motion = item if isinstance(item, CdrError) else next(motions)
+        if isinstance(motion, (CdrError, MotionInputError)):
+            yield Conversion(skip_reason=str(motion))
+            continue
+        u, positions, quat_xyzw = motion.sample(samples_per_segment)
+        report = motion.report
+        yield Conversion(data=codec.encode(item[0], u, positions, quat_xyzw),
+                         output_poses=len(u),
+                         perturbed_knots=tuple(report.perturbed_knots.tolist()),
+                         fallback_segments=tuple(report.fallback_segments.tolist()),
+                         warnings=report.warnings)

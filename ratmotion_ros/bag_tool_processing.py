@@ -26,10 +26,15 @@ from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2 import WriterError
 
-from .bag_tool_conversion import CONVERTERS
+from .bag_tool_conversion import CODECS
+from .bag_tool_conversion import convert_messages
 from .core import SCHEMES
 
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
+# Messages are read in batches of at most this many (of every selected topic) or, past the
+# message that crosses it, this many bytes: one core call per batch, bounded memory.
+BATCH_MESSAGES = 256
+BATCH_BYTES = 4 << 20
 # rosbag2 metadata version 9 is the one ROS 2 Jazzy writes.
 BAG_VERSION = 9
 # A fully qualified ROS 2 topic name: '/'-separated tokens that do not start with a digit.
@@ -143,9 +148,9 @@ def _input_connections(reader, input_bag, topic):
         available = ', '.join(f'{c.topic} ({c.msgtype})' for c in reader.connections) or 'none'
         raise BagToolError(f'topic {topic} is not in {input_bag}; its topics: {available}')
     msgtypes = sorted({c.msgtype for c in connections})
-    if len(msgtypes) > 1 or msgtypes[0] not in CONVERTERS:
+    if len(msgtypes) > 1 or msgtypes[0] not in CODECS:
         raise BagToolError(f'topic {topic} has type {" and ".join(msgtypes)}; supported: '
-                           f'{" or ".join(CONVERTERS)}')
+                           f'{" or ".join(CODECS)}')
     return connections
 
 
@@ -202,8 +207,49 @@ class _Tally:
         self.warnings.extend(f'message {index}: {text}' for text in conversion.warnings)
 
 
+class _BatchWriter:
+    """
+    Messages in read order, held until a batch is full, then converted and written in order.
+
+    The keyframe messages of a batch go through one ``convert_messages`` call; the other
+    topics' messages are held with them so that the output is written in the input's order.
+    """
+
+    def __init__(self, writer, output, inputs, copies, options, progress, total):
+        self.writer, self.output, self.copies = writer, output, copies
+        self.msgtype = inputs[0].msgtype
+        self.input_ids = {c.id for c in inputs}
+        self.options, self.progress, self.total = options, progress, total
+        self.tally = _Tally()
+        self.held = []
+        self.held_bytes = 0
+        self.done = 0
+
+    def add(self, connection, timestamp, data):
+        self.held.append((connection.id in self.input_ids, connection.id, timestamp, data))
+        self.held_bytes += len(data)
+        if len(self.held) >= BATCH_MESSAGES or self.held_bytes >= BATCH_BYTES:
+            self.flush()
+
+    def flush(self):
+        held, self.held, self.held_bytes = self.held, [], 0
+        conversions = convert_messages(
+            self.msgtype, [data for is_input, _, _, data in held if is_input], *self.options)
+        for is_input, connection_id, timestamp, data in held:
+            if is_input:
+                conversion = next(conversions)
+                self.tally.add(conversion, timestamp)
+                if conversion.data is not None:
+                    self.writer.write(self.output, timestamp, conversion.data)
+            else:
+                self.writer.write(self.copies[connection_id], timestamp, data)
+                self.tally.copied += 1
+            self.done += 1
+            if self.progress is not None:
+                self.progress(self.done, self.total)
+
+
 def _write(reader, writer, inputs, copy_other_topics, output_topic, options, progress):
-    convert = CONVERTERS[inputs[0].msgtype]
     input_ids = {c.id for c in inputs}
     output = writer.add_connection(output_topic, inputs[0].msgtype, typestore=TYPESTORE,
                                    offered_qos_profiles=inputs[0].ext.offered_qos_profiles)
@@ -221,20 +267,12 @@ def _write(reader, writer, inputs, copy_other_topics, output_topic, options, pro
                 serialization_format=connection.ext.serialization_format,
                 offered_qos_profiles=connection.ext.offered_qos_profiles)
     selected = [c for c in reader.connections if c.id in input_ids or c.id in copies]
-    total = sum(c.msgcount for c in selected)
-    tally = _Tally()
-    for done, (connection, timestamp, data) in enumerate(reader.messages(selected), 1):
-        if connection.id in input_ids:
-            conversion = convert(data, *options)
-            tally.add(conversion, timestamp)
-            if conversion.data is not None:
-                writer.write(output, timestamp, conversion.data)
-        else:
-            writer.write(copies[connection.id], timestamp, data)
-            tally.copied += 1
-        if progress is not None:
-            progress(done, total)
-    return tally
+    batches = _BatchWriter(writer, output, inputs, copies, options, progress,
+                           sum(c.msgcount for c in selected))
+    for connection, timestamp, data in reader.messages(selected):
+        batches.add(connection, timestamp, data)
+    batches.flush()
+    return batches.tally
 
 
 def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/trajectory',
@@ -264,7 +302,7 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
         Also copy every other topic's messages byte for byte, with their types, definitions
         and QoS profiles (the keyframe topic itself is not copied).
     progress : callable, optional
-        Called as ``progress(done, total)`` after every message read.
+        Called as ``progress(done, total)`` after every message written, copied or skipped.
 
     Returns
     -------

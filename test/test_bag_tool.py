@@ -12,6 +12,7 @@ from msg_adapters import cdr
 import numpy as np
 import pytest
 from ratmotion_ros import bag_tool
+from ratmotion_ros import bag_tool_conversion
 from ratmotion_ros import bag_tool_processing
 from ratmotion_ros.bag_tool_processing import BagToolError
 from ratmotion_ros.bag_tool_processing import process_bag
@@ -365,19 +366,69 @@ def test_interrupted_run_leaves_no_bag(tmp_path, storage, error):
 
 def test_failing_conversion_leaves_no_bag(tmp_path, monkeypatch):
     source = _keyframe_bag(tmp_path / 'in', messages=3)
+    codec = bag_tool_conversion.CODECS[bags.POSE_ARRAY]
     calls = []
 
-    def failing(data, scheme, samples_per_segment):
-        calls.append(data)
+    def failing(*args):
+        calls.append(args)
         if len(calls) == 2:
             raise MemoryError('out of memory in the middle')
-        return bag_tool_processing.CONVERTERS[bags.PATH](data, scheme, samples_per_segment)
+        return codec.encode(*args)
 
-    monkeypatch.setitem(bag_tool_processing.CONVERTERS, bags.POSE_ARRAY, failing)
+    monkeypatch.setitem(bag_tool_conversion.CODECS, bags.POSE_ARRAY,
+                        codec._replace(encode=failing))
     with pytest.raises(MemoryError):
         process_bag(source, tmp_path / 'out')
     assert len(calls) == 2
     assert _listing(tmp_path) == ['in']
+
+
+def _mixed_bag(path):
+    """Keyframes, undecodable and rejected keyframe messages and copied notes, interleaved."""
+    positions, quat_xyzw = bags.keyframes(6)
+    keyframes = [(STAMP + 10 * i, bags.pose_array(5 + i % 4, shift=0.25 * i)) for i in range(9)]
+    keyframes[2] = (STAMP + 20, b'\x00\x01\x00\x00\x01')
+    keyframes[3] = (STAMP + 30, cdr.numpy_to_pose_array(positions[:1], quat_xyzw[:1]))
+    keyframes[7] = (STAMP + 70, b'\x00\x01')
+    notes = [(STAMP + 10 * i + 5, bags.string('note %d' % i)) for i in (0, 2, 3, 4, 8)]
+    notes += [(STAMP + 61, bags.string('x' * 300)), (STAMP + 62, bags.string('y'))]
+    return bags.write_bag(path, [('/keyframes', bags.POSE_ARRAY, keyframes, []),
+                                 ('/notes', bags.STRING, notes, [])])
+
+
+def _outcome(summary):
+    return (summary.processed, summary.written, summary.skipped, summary.output_poses,
+            summary.perturbed_knots, summary.fallback_segments, summary.adjusted_messages,
+            summary.warnings, summary.copied)
+
+
+@pytest.mark.parametrize('limit', [('BATCH_MESSAGES', 1), ('BATCH_MESSAGES', 2),
+                                   ('BATCH_MESSAGES', 3), ('BATCH_BYTES', 1),
+                                   ('BATCH_BYTES', 400)])
+def test_batches_give_the_bag_of_one_batch(tmp_path, monkeypatch, limit):
+    source = _mixed_bag(tmp_path / 'in')
+    (tmp_path / 'whole').mkdir()
+    (tmp_path / 'batched').mkdir()
+    whole = process_bag(source, tmp_path / 'whole' / 'out', copy_other_topics=True)
+    assert _outcome(whole)[:3] == (9, 6, (
+        bag_tool_processing.SkippedMessage(2, STAMP + 20, whole.skipped[0].reason),
+        bag_tool_processing.SkippedMessage(3, STAMP + 30,
+                                           'positions must hold at least 2 keyframes, got 1'),
+        bag_tool_processing.SkippedMessage(7, STAMP + 70, whole.skipped[2].reason)))
+    assert whole.skipped[0].reason.startswith('geometry_msgs/msg/PoseArray: truncated')
+    assert whole.skipped[2].reason.startswith('geometry_msgs/msg/PoseArray: 2 bytes')
+    monkeypatch.setattr(bag_tool_processing, *limit)
+    progress = []
+    batched = process_bag(source, tmp_path / 'batched' / 'out', copy_other_topics=True,
+                          progress=lambda done, total: progress.append((done, total)))
+    assert _outcome(batched) == _outcome(whole)
+    assert progress == [(done, 16) for done in range(1, 17)]
+    # The same messages written in the same order: the same files, byte for byte.
+    for name in ('out.db3', 'metadata.yaml'):
+        assert (tmp_path / 'batched' / 'out' / name).read_bytes() == \
+            (tmp_path / 'whole' / 'out' / name).read_bytes()
+    assert bags.read_bag(tmp_path / 'whole' / 'out')['/notes'][1] == \
+        bags.read_bag(source)['/notes'][1]
 
 
 def test_ctrl_c_in_the_cli(tmp_path, capsys, monkeypatch):

@@ -255,8 +255,8 @@ def _finite_array(name, value, width, length=None):
     wrong_length = length is not None and array.shape[:1] != (length,)
     if array.ndim != 2 or array.shape[1] != width or wrong_length:
         raise MotionInputError(f'{name} must have shape {expected}, got {array.shape}')
-    bad = np.flatnonzero(~np.all(np.isfinite(array), axis=1))
-    if len(bad):
+    if not np.isfinite(array).all():
+        bad = np.flatnonzero(~np.all(np.isfinite(array), axis=1))
         raise MotionInputError(f'{name}[{bad[0]}] contains NaN or inf')
     return array
 

@@ -74,44 +74,41 @@ def perturb_curvatures(q, u, v, h, ratios):
     need_left = np.concatenate(([False], ~ratios.degenerate))
     need_right = np.concatenate((~ratios.degenerate, [False]))
 
-    def left_ok(x):
-        return ~need_left | (num_left * np.einsum('ij,ij->i', normal_left, x) > 0.0)
+    def left_ok(k, x):
+        return ~need_left[k] | (num_left[k] * np.einsum('ij,ij->i', normal_left[k], x) > 0.0)
 
-    def right_ok(x):
-        return ~need_right | (num_right * np.einsum('ij,ij->i', normal_right, x) < 0.0)
+    def right_ok(k, x):
+        return ~need_right[k] | (num_right[k] * np.einsum('ij,ij->i', normal_right[k], x) < 0.0)
 
-    ok_l, ok_r = left_ok(v), right_ok(v)
-    # The C1 cubic's second derivative at the knot meets the condition of its own segment.
-    cubic_l = np.zeros_like(v)
-    cubic_r = np.zeros_like(v)
-    r_dd = c1_cubic_second_derivatives(q[:-1], q[1:], u[:-1] * h[:, None], u[1:] * h[:, None])
-    cubic_l[1:] = r_dd[:, 1] / h[:, None] ** 2
-    cubic_r[:-1] = r_dd[:, 0] / h[:, None] ** 2
-
-    negate = ~ok_l & ~ok_r & need_left & need_right
+    every = slice(None)
+    ok_l, ok_r = left_ok(every, v), right_ok(every, v)
+    # Only the failing knots (a few percent on smooth data) are worked on from here.
+    k = np.flatnonzero(~(ok_l & ok_r))
+    ok_l, ok_r = ok_l[k], ok_r[k]
+    negate = ~ok_l & ~ok_r & need_left[k] & need_right[k]
     fix_left = ~ok_l & ~negate
     fix_right = ~ok_r & ~negate
-    candidate = np.where(fix_left[:, None], cubic_l, cubic_r)
-    direct = (fix_left | fix_right) & left_ok(candidate) & right_ok(candidate)
+    # The C1 cubic's second derivative at the knot meets the condition of its own segment:
+    # the left segment's end for a failing left condition, else the right segment's start.
+    seg = np.where(fix_left, k - 1, k)
+    hs = h[seg][:, None]
+    r_dd = c1_cubic_second_derivatives(q[seg], q[seg + 1], u[seg] * hs, u[seg + 1] * hs)
+    candidate = np.where(fix_left[:, None], r_dd[:, 1], r_dd[:, 0]) / hs ** 2
+    direct = (fix_left | fix_right) & left_ok(k, candidate) & right_ok(k, candidate)
     hyper = (fix_left | fix_right) & ~direct
 
-    v_pi = _hyperplane_choice(v, candidate, normal_left, normal_right)
-    flip = ~(left_ok(v_pi) & right_ok(v_pi))
+    v_k = v[k]
+    v_pi = _hyperplane_choice(v_k, candidate, normal_left[k], normal_right[k])
+    flip = ~(left_ok(k, v_pi) & right_ok(k, v_pi))
     v_pi = np.where(flip[:, None], -v_pi, v_pi)
+    new = np.where(negate[:, None], -v_k, np.where(direct[:, None], candidate, v_pi))
 
+    rule = np.where(negate, 'negate', np.where(
+        direct, np.where(fix_left, 'c1_cubic_left', 'c1_cubic_right'), 'hyperplane'))
     v_new = v.copy()
-    v_new[negate] = -v[negate]
-    v_new[direct] = candidate[direct]
-    v_new[hyper] = v_pi[hyper]
-
-    rule = np.full(n_knots, '', dtype=object)
-    rule[negate] = 'negate'
-    rule[direct & fix_left] = 'c1_cubic_left'
-    rule[direct & fix_right] = 'c1_cubic_right'
-    rule[hyper] = 'hyperplane'
-    knots = np.flatnonzero(rule != '')
-    return v_new, Perturbations(knots=knots, rules=rule[knots].astype(str),
-                                v_old_wxyz=v[knots], v_new_wxyz=v_new[knots])
+    v_new[k] = new
+    return v_new, Perturbations(knots=k, rules=rule.astype(str), v_old_wxyz=v_k,
+                                v_new_wxyz=new)
 
 
 def _hyperplane_choice(v, target, normal_left, normal_right):

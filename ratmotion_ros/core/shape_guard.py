@@ -77,13 +77,18 @@ def check_shape(ctrl_wxyz):
     bound = np.maximum(MIN_EXCURSION_BOUND, 2.0 * np.arccos(cos_arc))
     # Every point of the curve lies within ``dev`` of the chord Q0 Q1, whose points have
     # norms in [cos(arc / 2), 1] and directions on the arc.
-    chord = end - start
-    chord2 = np.einsum('sd,sd->s', chord, chord)
-    offset = ctrl_wxyz[:, 1:-1] - start[:, None]
+    # Distances of the inner control points B to the chord, from dot products only:
+    # |B - Q0 - a (Q1 - Q0)|^2 with a the clipped projection parameter.
+    chord2 = 2.0 - 2.0 * cos_arc
+    inner = ctrl_wxyz[:, 1:-1]
+    b_start = np.einsum('sjd,sd->sj', inner, start)
+    along_chord = np.einsum('sjd,sd->sj', inner, end) - b_start - (cos_arc - 1.0)[:, None]
+    offset2 = np.einsum('sjd,sjd->sj', inner, inner) - 2.0 * b_start + 1.0
     with np.errstate(divide='ignore', invalid='ignore'):
-        along = np.clip(np.einsum('sjd,sd->sj', offset, chord) / chord2[:, None], 0.0, 1.0)
+        along = np.clip(along_chord / chord2[:, None], 0.0, 1.0)
     along = np.where(chord2[:, None] > 0.0, along, 0.0)
-    dev = np.linalg.norm(offset - along[..., None] * chord[:, None], axis=-1).max(axis=1)
+    dev2 = offset2 - 2.0 * along * along_chord + along ** 2 * chord2[:, None]
+    dev = np.sqrt(np.maximum(dev2, 0.0)).max(axis=1)
     nearest = np.sqrt((1.0 + cos_arc) / 2.0)
     with np.errstate(divide='ignore', invalid='ignore'):
         excursion = 2.0 * np.arcsin(np.minimum(1.0, dev / nearest))
