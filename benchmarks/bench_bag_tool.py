@@ -12,7 +12,9 @@ bag of the same messages sizes, so the ratios compare only what differs:
 - ``ratmotion_bag``: :func:`process_bag`, CDR via msg_adapters;
 - ``rosbags objects``: the same interpolation, with messages decoded by
   ``typestore.deserialize_cdr`` and encoded from message objects by ``serialize_cdr``;
-- ``core only``: the interpolation and sampling alone, on arrays decoded beforehand;
+- ``core only``: the interpolation and sampling alone, on arrays decoded beforehand, one
+  ``interpolate_motion`` call per message;
+- ``core batched``: the same through ``interpolate_motions``, in the tool's batches;
 - ``cdr, no core`` and ``objects, no core``: the two message paths with the interpolation
   replaced by a pre-computed trajectory, which isolates what the adapters cost.
 
@@ -32,9 +34,11 @@ from msg_adapters import Header  # noqa: E402
 from msg_adapters import rosbags_msgs  # noqa: E402
 from msg_adapters.rosbags_msgs import TYPESTORE  # noqa: E402
 import numpy as np  # noqa: E402
+from ratmotion_ros.bag_tool_processing import BATCH_MESSAGES  # noqa: E402
 from ratmotion_ros.bag_tool_processing import process_bag  # noqa: E402
 from ratmotion_ros.bag_tool_processing import STORAGES  # noqa: E402
 from ratmotion_ros.core import interpolate_motion  # noqa: E402
+from ratmotion_ros.core import interpolate_motions  # noqa: E402
 from ratmotion_ros.core import paper_example  # noqa: E402
 from rosbags.rosbag2 import Reader  # noqa: E402
 from rosbags.rosbag2 import Writer  # noqa: E402
@@ -120,6 +124,15 @@ def core_only(arrays, samples_per_segment):
         interpolate_motion(positions, quat_xyzw).sample(samples_per_segment)
 
 
+def core_batched(arrays, samples_per_segment):
+    """Interpolate every message's keyframes batch by batch, as the tool does, and sample."""
+    for start in range(0, len(arrays), BATCH_MESSAGES):
+        batch = [(positions, quat_xyzw, None)
+                 for positions, quat_xyzw in arrays[start:start + BATCH_MESSAGES]]
+        for motion in interpolate_motions(batch):
+            motion.sample(samples_per_segment)
+
+
 def _best(run, repeat, workdir):
     times = []
     for _ in range(repeat):
@@ -158,6 +171,8 @@ def main():
                                                                  samples),
                                      args.repeat, workdir),
             'core only': _best(lambda out: core_only(arrays, samples), args.repeat, workdir),
+            'core batched': _best(lambda out: core_batched(arrays, samples), args.repeat,
+                                  workdir),
         }
         dense = interpolate_motion(*arrays[0]).sample(samples)[1:]
         rows['cdr, no core'] = _best(
@@ -180,6 +195,7 @@ def main():
     print(f'objects, no core / cdr, no core = '
           f'{rows["objects, no core"] / rows["cdr, no core"]:.2f}')
     print(f'core only / ratmotion_bag       = {rows["core only"] / tool:.2f}')
+    print(f'core batched / ratmotion_bag    = {rows["core batched"] / tool:.2f}')
 
 
 if __name__ == '__main__':

@@ -40,10 +40,11 @@ def _distance(h, jitter=None):
     return parametric_distance(motion, paper_example.pose, P_HAT, 16), (times, c, q)
 
 
+@pytest.mark.parametrize('uniform', [False, True])
 @pytest.mark.parametrize('n_pts', [2, 3, 4, 5, 9])
-def test_local_fits_are_exact_on_polynomials_they_can_hold(n_pts):
+def test_local_fits_are_exact_on_polynomials_they_can_hold(n_pts, uniform):
     rng = np.random.default_rng(n_pts)
-    knots = np.cumsum(rng.uniform(0.2, 1.5, n_pts))
+    knots = 0.5 * np.arange(n_pts) if uniform else np.cumsum(rng.uniform(0.2, 1.5, n_pts))
     degree = min(4, n_pts - 1)
     coeffs = rng.normal(size=(degree + 1, 2))
     values = np.stack([np.polyval(coeffs[:, j], knots) for j in range(2)], axis=1)

@@ -36,6 +36,8 @@ def local_polynomial_derivatives(knots, values, starts=None):
     n_pts = np.minimum(WINDOW, hi - lo)
     first = np.empty(values.shape)
     second = np.empty(values.shape)
+    step = np.diff(knots)
+    uniform = len(step) > 0 and np.all(step == step[0])
     # Sequences shorter than the window use smaller windows: one pass per window size.
     for size in np.unique(n_pts):
         rows = np.flatnonzero(n_pts == size)
@@ -43,8 +45,16 @@ def local_polynomial_derivatives(knots, values, starts=None):
         idx = start[:, None] + np.arange(size)
         # Offsets scaled by the window width keep the weights well scaled whatever the units.
         scale = knots[idx[:, -1]] - knots[idx[:, 0]]
-        x = (knots[idx] - knots[rows, None]) / scale[:, None]
-        w1, w2 = _lagrange_derivative_weights(x, rows - start)
+        centre = rows - start
+        if uniform:
+            # Equally spaced knots (PoseArray keyframes) have one window shape per position
+            # of the knot in its window.
+            pos = np.arange(size)
+            x = (pos - pos[:, None]) / (size - 1.0)
+            w1, w2 = (w[centre] for w in _lagrange_derivative_weights(x, pos))
+        else:
+            x = (knots[idx] - knots[rows, None]) / scale[:, None]
+            w1, w2 = _lagrange_derivative_weights(x, centre)
         window = values[idx]
         first[rows] = np.einsum('im,imk->ik', w1, window) / scale[:, None]
         second[rows] = np.einsum('im,imk->ik', w2, window) / scale[:, None] ** 2

@@ -1,5 +1,7 @@
 """The G2 sextic scheme: perturb, solve every cubic at once, guard, fall back where needed."""
 
+from dataclasses import replace
+
 import numpy as np
 
 from .c2_quintic import quintic_group, UNIT_PHI
@@ -41,7 +43,8 @@ def build_g2(knot_data, bridges=None):
                                               knot_data.h, ratios)
     if len(perturbations.knots):
         knot_data = knot_data.with_curvature(v_new)
-        local = knot_data.local()
+        h2 = knot_data.h[:, None] ** 2
+        local = replace(local, v0=h2 * v_new[:-1], v1=h2 * v_new[1:])
         # A knot's curvature enters only the two segments that share it.
         touched = np.unique(np.concatenate([perturbations.knots - 1, perturbations.knots]))
         touched = touched[(touched >= 0) & (touched < n_seg)]
@@ -52,19 +55,23 @@ def build_g2(knot_data, bridges=None):
         if bridges is not None:
             ratios.degenerate[bridges] = True
     cubic = np.flatnonzero(solvable(ratios))
-    phi1, lam1, phi2, lam2 = g2_parameters(ratios.d[cubic])
-    q_ctrl = g2_cubic_ctrl(local.q0[cubic], local.q1[cubic], local.u0[cubic],
-                           local.u1[cubic], phi1, lam1)
+    # Views rather than copies where every segment is kept (the common case).
+    sel = slice(None) if len(cubic) == n_seg else cubic
+    phi1, lam1, phi2, lam2 = g2_parameters(ratios.d[sel])
+    q_ctrl = g2_cubic_ctrl(local.q0[sel], local.q1[sel], local.u0[sel], local.u1[sel],
+                           phi1, lam1)
     shape = check_shape(q_ctrl)
     keep = shape.passed
 
     reason = np.where(ratios.degenerate, 'degenerate', 'unsolvable').astype('<U10')
     reason[cubic] = np.where(keep, '', 'shape')
-    cubic, q_ctrl, shape = cubic[keep], q_ctrl[keep], _take(shape, keep)
-    phi1, lam1, phi2, lam2 = phi1[keep], lam1[keep], phi2[keep], lam2[keep]
-    qu, uu, qv = (x[cubic] for x in local.quaternion_dots())
+    if not keep.all():
+        cubic, q_ctrl, shape = cubic[keep], q_ctrl[keep], _take(shape, keep)
+        phi1, lam1, phi2, lam2 = phi1[keep], lam1[keep], phi2[keep], lam2[keep]
+        sel = cubic
+    qu, uu, qv = (x[sel] for x in local.quaternion_dots())
     rd = hermite_weight_derivatives(phi1, lam1, phi2, lam2, qu, uu, qv)
-    w_ctrl = translation_ctrl(rd, phi1, phi2, local.c[cubic], local.t[cubic], local.f[cubic])
+    w_ctrl = translation_ctrl(rd, phi1, phi2, local.c[sel], local.t[sel], local.f[sel])
     groups = [SegmentGroup(index=cubic, q_ctrl=q_ctrl, w_ctrl=w_ctrl)]
 
     scheme = np.full(n_seg, 'c2_fallback', dtype='<U11')
