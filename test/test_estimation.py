@@ -11,6 +11,7 @@ from ratmotion_ros.core import HermiteData, interpolate_motion
 from ratmotion_ros.core import paper_example
 from ratmotion_ros.core.analysis import parametric_distance
 from ratmotion_ros.core.estimation import local_polynomial_derivatives
+from ratmotion_ros.core.quaternion import unit_curve_derivatives
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
@@ -133,3 +134,20 @@ def test_rotation_walks_from_keyframes_alone_pass_every_keyframe():
         motion = interpolate_motion(pos, quat, times=times)
         assert np.all(np.isfinite(motion.sample(6)[1]))
         assert_interpolates(motion, pos, quat)
+
+
+def test_quaternion_derivatives_of_any_representative_curve_give_one_motion():
+    times, c, q, herm = paper_example.keyframes(0.5)
+    unit, d_unit, dd_unit = unit_curve_derivatives(q, herm.U, herm.V)
+    for fields in ({'U': herm.U}, {'U': herm.U, 'V': herm.V}):
+        raw = interpolate_motion(c, q, times=times, hermite=HermiteData(**fields))
+        unit_fields = {'U': d_unit, 'V': dd_unit}
+        converted = interpolate_motion(c, unit, times=times, hermite=HermiteData(
+            **{name: unit_fields[name] for name in fields}))
+        for x, y in zip(raw.sample(5), converted.sample(5)):
+            assert np.allclose(x, y, atol=1e-12)
+    # V alone cannot be converted without U: it is scaled with its quaternion.
+    scaled = interpolate_motion(c, 3.0 * q, times=times, hermite=HermiteData(V=3.0 * herm.V))
+    plain = interpolate_motion(c, q, times=times, hermite=HermiteData(V=herm.V))
+    for x, y in zip(scaled.sample(5), plain.sample(5)):
+        assert np.allclose(x, y, atol=1e-12)

@@ -95,7 +95,6 @@ def perturb_curvatures(q, u, v, h, ratios):
     r_dd = c1_cubic_second_derivatives(q[seg], q[seg + 1], u[seg] * hs, u[seg + 1] * hs)
     candidate = np.where(fix_left[:, None], r_dd[:, 1], r_dd[:, 0]) / hs ** 2
     direct = (fix_left | fix_right) & left_ok(k, candidate) & right_ok(k, candidate)
-    hyper = (fix_left | fix_right) & ~direct
 
     v_k = v[k]
     v_pi = _hyperplane_choice(v_k, candidate, normal_left[k], normal_right[k])
