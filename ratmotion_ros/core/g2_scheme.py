@@ -5,10 +5,11 @@ from dataclasses import replace
 import numpy as np
 
 from .c2_quintic import quintic_group, UNIT_PHI
+from .chunking import by_chunks
 from .g2_cubic import cramer_ratios, g2_cubic_ctrl, g2_parameters, solvable
 from .perturbation import perturb_curvatures
 from .segments import SegmentGroup, SegmentTable
-from .shape_guard import check_shape
+from .shape_guard import check_shape, ShapeCheck
 from .translation import hermite_weight_derivatives, translation_ctrl
 
 
@@ -54,40 +55,26 @@ def build_g2(knot_data, bridges=None):
             getattr(ratios, field)[touched] = getattr(redo, field)
         if bridges is not None:
             ratios.degenerate[bridges] = True
-    cubic = np.flatnonzero(solvable(ratios))
-    # Views rather than copies where every segment is kept (the common case).
-    sel = slice(None) if len(cubic) == n_seg else cubic
-    phi1, lam1, phi2, lam2 = g2_parameters(ratios.d[sel])
-    q_ctrl = g2_cubic_ctrl(local.q0[sel], local.q1[sel], local.u0[sel], local.u1[sel],
-                           phi1, lam1)
-    shape = check_shape(q_ctrl)
-    keep = shape.passed
-
+    # Every segment is solved as if solvable (the others give NaN and are masked out), in
+    # one pass over blocks of segments.
+    with np.errstate(invalid='ignore', divide='ignore'):
+        phi, lam, q_ctrl, w_ctrl, min_norm, max_norm, excursion, bound = _solve_cubics(
+            local.q0, local.q1, local.u0, local.u1, local.v0, local.v1, ratios.d, local.c,
+            local.t, local.f)
+    shape = ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion, bound=bound)
+    ok = solvable(ratios)
     reason = np.where(ratios.degenerate, 'degenerate', 'unsolvable').astype('<U10')
-    reason[cubic] = np.where(keep, '', 'shape')
-    if not keep.all():
-        cubic, q_ctrl, shape = cubic[keep], q_ctrl[keep], _take(shape, keep)
-        phi1, lam1, phi2, lam2 = phi1[keep], lam1[keep], phi2[keep], lam2[keep]
-        sel = cubic
-    qu, uu, qv = (x[sel] for x in local.quaternion_dots())
-    rd = hermite_weight_derivatives(phi1, lam1, phi2, lam2, qu, uu, qv)
-    w_ctrl = translation_ctrl(rd, phi1, phi2, local.c[sel], local.t[sel], local.f[sel])
+    reason[ok] = np.where(shape.passed[ok], '', 'shape')
+    ok &= shape.passed
+    cubic = np.flatnonzero(ok)
+    if len(cubic) < n_seg:
+        q_ctrl, w_ctrl = q_ctrl[cubic], w_ctrl[cubic]
+        phi[~ok], lam[~ok] = UNIT_PHI, 0.0
     groups = [SegmentGroup(index=cubic, q_ctrl=q_ctrl, w_ctrl=w_ctrl)]
+    scheme = np.where(ok, 'g2', 'c2_fallback')
+    degree = np.where(ok, 6, 10)
 
-    scheme = np.full(n_seg, 'c2_fallback', dtype='<U11')
-    scheme[cubic] = 'g2'
-    degree = np.full(n_seg, 10)
-    degree[cubic] = 6
-    phi = np.tile(UNIT_PHI, (n_seg, 1))
-    phi[cubic] = np.concatenate([phi1, phi2], axis=1)
-    lam = np.zeros((n_seg, 4))
-    lam[cubic] = np.concatenate([lam1, lam2], axis=1)
-    min_norm, max_norm = np.empty(n_seg), np.empty(n_seg)
-    excursion, bound = np.empty(n_seg), np.empty(n_seg)
-    min_norm[cubic], max_norm[cubic] = shape.min_norm, shape.max_norm
-    excursion[cubic], bound[cubic] = shape.excursion, shape.bound
-
-    fallback = np.flatnonzero(scheme != 'g2')
+    fallback = np.flatnonzero(~ok)
     if len(fallback):
         group, fb_shape = quintic_group(local, fallback)
         groups.append(group)
@@ -97,13 +84,20 @@ def build_g2(knot_data, bridges=None):
         bound[fallback] = fb_shape.bound
     table = SegmentTable(scheme=scheme, degree=degree, phi=phi, lam=lam,
                          fallback_reason=reason, min_norm=min_norm, max_norm=max_norm,
-                         excursion=excursion,
-                         excursion_bound=bound)
+                         excursion=excursion, excursion_bound=bound)
     return tuple(g for g in groups if len(g.index)), table, knot_data, perturbations
 
 
-def _take(shape, mask):
-    """Rows of a ShapeCheck."""
-    return type(shape)(min_norm=shape.min_norm[mask], max_norm=shape.max_norm[mask],
-                       excursion=shape.excursion[mask],
-                       bound=shape.bound[mask])
+@by_chunks
+def _solve_cubics(q0, q1, u0, u1, v0, v1, d, c, t, f):
+    """Theorem 5's cubic, its shape check and its translation for every segment of a block."""
+    phi1, lam1, phi2, lam2 = g2_parameters(d)
+    q_ctrl = g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1)
+    shape = check_shape(q_ctrl)
+    qu = np.stack([np.einsum('sd,sd->s', q0, u0), np.einsum('sd,sd->s', q1, u1)], axis=1)
+    uu = np.stack([np.einsum('sd,sd->s', u0, u0), np.einsum('sd,sd->s', u1, u1)], axis=1)
+    qv = np.stack([np.einsum('sd,sd->s', q0, v0), np.einsum('sd,sd->s', q1, v1)], axis=1)
+    rd = hermite_weight_derivatives(phi1, lam1, phi2, lam2, qu, uu, qv)
+    w_ctrl = translation_ctrl(rd, phi1, phi2, c, t, f)
+    return (np.concatenate([phi1, phi2], axis=1), np.concatenate([lam1, lam2], axis=1),
+            q_ctrl, w_ctrl, shape.min_norm, shape.max_norm, shape.excursion, shape.bound)
