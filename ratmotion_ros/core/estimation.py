@@ -3,6 +3,7 @@
 import numpy as np
 
 WINDOW = 5
+BLOCK = 4096
 
 
 def local_polynomial_derivatives(knots, values, starts=None):
@@ -39,25 +40,33 @@ def local_polynomial_derivatives(knots, values, starts=None):
     step = np.diff(knots)
     uniform = len(step) > 0 and np.all(step == step[0])
     # Sequences shorter than the window use smaller windows: one pass per window size.
-    for size in np.unique(n_pts):
-        rows = np.flatnonzero(n_pts == size)
+    sizes = [WINDOW] if n_pts.min() == WINDOW else np.unique(n_pts)
+    for size in sizes:
+        rows = index if len(sizes) == 1 else np.flatnonzero(n_pts == size)
         start = np.clip(rows - WINDOW // 2, lo[rows], hi[rows] - size)
-        idx = start[:, None] + np.arange(size)
-        # Offsets scaled by the window width keep the weights well scaled whatever the units.
-        scale = knots[idx[:, -1]] - knots[idx[:, 0]]
         centre = rows - start
         if uniform:
             # Equally spaced knots (PoseArray keyframes) have one window shape per position
             # of the knot in its window.
             pos = np.arange(size)
-            x = (pos - pos[:, None]) / (size - 1.0)
-            w1, w2 = (w[centre] for w in _lagrange_derivative_weights(x, pos))
-        else:
-            x = (knots[idx] - knots[rows, None]) / scale[:, None]
-            w1, w2 = _lagrange_derivative_weights(x, centre)
-        window = values[idx]
-        first[rows] = np.einsum('im,imk->ik', w1, window) / scale[:, None]
-        second[rows] = np.einsum('im,imk->ik', w2, window) / scale[:, None] ** 2
+            patterns = _lagrange_derivative_weights((pos - pos[:, None]) / (size - 1.0), pos)
+        # Blocks keep the gathered windows in cache (fresh 10 MB temporaries cost more in
+        # page faults than in arithmetic).
+        for a in range(0, len(rows), BLOCK):
+            block = slice(a, a + BLOCK)
+            idx = start[block, None] + np.arange(size)
+            # Offsets scaled by the window width keep the weights well scaled whatever the
+            # units.
+            scale = (knots[idx[:, -1]] - knots[idx[:, 0]])[:, None]
+            if uniform:
+                w1, w2 = (w[centre[block]] for w in patterns)
+            else:
+                x = (knots[idx] - knots[rows[block], None]) / scale
+                w1, w2 = _lagrange_derivative_weights(x, centre[block])
+            window = values[idx]
+            target = block if len(sizes) == 1 else rows[block]
+            first[target] = np.einsum('im,imk->ik', w1, window) / scale
+            second[target] = np.einsum('im,imk->ik', w2, window) / scale ** 2
     return first, second
 
 

@@ -154,8 +154,9 @@ class SplineMotion:
         # Blocks keep the gathered coefficients and temporaries in cache.
         for a in range(0, len(seg), POSE_BLOCK):
             block = slice(a, a + POSE_BLOCK)
-            _write_poses(horner(self._q_mono[seg[block]], t[block]),
-                         horner(self._w_mono[seg[block]], t[block]), poses[block])
+            _write_poses(horner(np.take(self._q_mono, seg[block], axis=0), t[block]),
+                         horner(np.take(self._w_mono, seg[block], axis=0), t[block]),
+                         poses[block])
         return poses[:, :3], poses[:, 3:]
 
     def sample(self, samples_per_segment):
