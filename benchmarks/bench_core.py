@@ -5,14 +5,14 @@ Run by hand: ``.venv/bin/python benchmarks/bench_core.py``. For 1e3, 1e4 and 1e5
 it times
 
 - fitting from given Hermite data (of a smooth motion, as planners and animation keyframes
-  give) (``interpolate_motion(..., hermite=...)``) and from
-  keyframes alone (estimation plus fitting), against the construction of
-  ``scipy.spatial.transform.RotationSpline`` plus ``scipy.interpolate.CubicSpline``;
+  give) (``interpolate_motion(..., hermite=...)``) and from keyframes alone (estimation plus
+  fitting), against the construction of ``scipy.spatial.transform.RotationSpline`` (the
+  floor's baseline; with ``scipy.interpolate.CubicSpline`` for the positions alongside);
 - evaluation throughput (poses/s) at 100 sorted parameters per segment, by ``evaluate(u)`` and
-  by ``sample(100)``, against evaluating both scipy splines at the same parameters;
+  by ``sample(100)``, against evaluating the RotationSpline at the same parameters;
 - the peak memory of a fit (tracemalloc), per keyframe, to show it is linear in N.
 
-Each timing is the best of several repeats. Ratios are scipy time / our time.
+Each timing is the best of several repeats. Ratios are RotationSpline's time / ours.
 """
 
 import argparse
@@ -57,20 +57,21 @@ def main(argv=None):
     parser.add_argument('--repeats', type=int, default=5)
     args = parser.parse_args(argv)
     rng = np.random.default_rng(0)
-    print(f'{"N":>7} {"scipy fit":>10} {"g2 fit":>10} {"ratio":>6} {"est+fit":>10} {"ratio":>6}'
-          f' {"scipy ev/s":>11} {"evaluate/s":>11} {"ratio":>6} {"sample/s":>11} {"ratio":>6}'
-          f' {"peak B/kf":>9}')
+    print('| N | RotationSpline fit | + CubicSpline | g2 fit (ratio) | estimate + fit (ratio) '
+          '| RotationSpline eval | evaluate(u) (ratio) | sample(100) (ratio) | peak memory |')
+    print('|---|---|---|---|---|---|---|---|---|')
     for n in args.sizes:
         u, pos, quat, herm = _keyframes(n, rng)
         rot = Rotation.from_quat(quat)
         repeats = args.repeats if n < 100000 else max(2, args.repeats // 2)
-        t_scipy = _best(lambda: (RotationSpline(u, rot), CubicSpline(u, pos)), repeats)
+        t_rs = _best(lambda: RotationSpline(u, rot), repeats)
+        t_both = _best(lambda: (RotationSpline(u, rot), CubicSpline(u, pos)), repeats)
         t_fit = _best(lambda: interpolate_motion(pos, quat, hermite=herm), repeats)
         t_est = _best(lambda: interpolate_motion(pos, quat), repeats)
         motion = interpolate_motion(pos, quat, hermite=herm)
-        spline, cubic = RotationSpline(u, rot), CubicSpline(u, pos)
+        spline = RotationSpline(u, rot)
         samples = np.linspace(0.0, n - 1.0, (n - 1) * 100 + 1)
-        e_scipy = _best(lambda: (spline(samples).as_quat(), cubic(samples)), repeats)
+        e_rs = _best(lambda: spline(samples).as_quat(), repeats)
         e_ours = _best(lambda: motion.evaluate(samples), repeats)
         e_sample = _best(lambda: motion.sample(100), repeats)
         tracemalloc.start()
@@ -78,11 +79,12 @@ def main(argv=None):
         peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
         m = len(samples)
-        print(f'{n:>7} {t_scipy / n * 1e6:>8.2f}us {t_fit / n * 1e6:>8.2f}us '
-              f'{t_scipy / t_fit:>6.1f} {t_est / n * 1e6:>8.2f}us {t_scipy / t_est:>6.1f} '
-              f'{m / e_scipy:>11.3g} {m / e_ours:>11.3g} {e_scipy / e_ours:>6.1f} '
-              f'{m / e_sample:>11.3g} {e_scipy / e_sample:>6.1f} {peak / n:>9.0f}')
-    print('fit times are per keyframe; ev/s are poses per second; ratio = scipy / ours')
+        print(f'| {n} | {t_rs / n * 1e6:.2f} us/kf | {t_both / n * 1e6:.2f} us/kf '
+              f'| {t_fit / n * 1e6:.2f} us/kf ({t_rs / t_fit:.1f}x) '
+              f'| {t_est / n * 1e6:.2f} us/kf ({t_rs / t_est:.1f}x) '
+              f'| {m / e_rs:.3g} poses/s | {m / e_ours:.3g} ({e_rs / e_ours:.1f}x) '
+              f'| {m / e_sample:.3g} ({e_rs / e_sample:.1f}x) | {peak / n:.0f} B/kf |')
+    print('ratios: RotationSpline time / ours (construction; evaluation at the same parameters)')
     return 0
 
 
