@@ -12,6 +12,7 @@ a convex combination of its control points); only the others are sampled.
 """
 
 from dataclasses import dataclass
+import functools
 
 import numpy as np
 
@@ -88,7 +89,9 @@ def check_shape(ctrl_wxyz):
         along = np.clip(along_chord / chord2[:, None], 0.0, 1.0)
     along = np.where(chord2[:, None] > 0.0, along, 0.0)
     dev2 = offset2 - 2.0 * along * along_chord + along ** 2 * chord2[:, None]
-    dev = np.sqrt(np.maximum(dev2, 0.0)).max(axis=1)
+    # A maximum over the few inner points, column by column: reductions along a short
+    # trailing axis are slow in numpy.
+    dev = np.sqrt(np.maximum(functools.reduce(np.maximum, dev2.T), 0.0))
     nearest = np.sqrt((1.0 + cos_arc) / 2.0)
     with np.errstate(divide='ignore', invalid='ignore'):
         excursion = 2.0 * np.arcsin(np.minimum(1.0, dev / nearest))
