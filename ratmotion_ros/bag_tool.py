@@ -17,22 +17,13 @@ import time
 from .bag_tool_processing import BagToolError
 from .bag_tool_processing import process_bag
 from .bag_tool_processing import STORAGES
+from .cli import ArgumentParser
+from .cli import parse_or_report
 from .core import SCHEMES
 
 # Redraws of the progress line at most this often (s): a terminal is slow to scroll.
 PROGRESS_PERIOD_S = 0.1
 PROGRESS_WIDTH = 30
-
-
-class _UsageError(Exception):
-    """An argument argparse rejected; main() reports it as ERROR and exits 1."""
-
-
-class _Parser(argparse.ArgumentParser):
-
-    def error(self, message):
-        # argparse would exit 2 with its own prefix; the tool's contract is ERROR and exit 1.
-        raise _UsageError(message)
 
 
 def _positive_int(text):
@@ -46,7 +37,7 @@ def _positive_int(text):
 
 
 def _parser():
-    parser = _Parser(
+    parser = ArgumentParser(
         prog='ratmotion_bag',
         description='Interpolate every geometry_msgs/PoseArray (knots 0..N) or nav_msgs/Path '
                     '(knots: pose stamps) message of a topic with a rational spline motion, '
@@ -144,11 +135,8 @@ def main(argv=None):
         0 on success, 1 on an error, 130 when interrupted.
 
     """
-    try:
-        args = _parser().parse_args(argv)
-    except _UsageError as error:
-        _parser().print_usage(sys.stderr)
-        print(f'ERROR: {error}', file=sys.stderr)
+    args = parse_or_report(_parser(), argv)
+    if args is None:
         return 1
     progress = _ProgressLine(sys.stderr) if sys.stderr.isatty() else None
     try:

@@ -8,14 +8,12 @@ that already exists is never overwritten unless ``--force`` is given; this is ch
 anything is written. ``--quick`` measures Table 1 for ``h = 1, 1/2, 1/4`` only, with fewer
 samples, and draws small figures (for tests).
 
-The data are the paper's example (SPEC section 8), exact and consistent: Table 1 and Figs.
-2-4 take the raw ``q, q', q''`` and ``c, c', c''`` (the core normalises ``Q`` and scales ``U,
-V`` alike). The C2 scheme takes the derivatives of the unit curve ``q / |q|`` instead, as in
-(29): its segments have no scaling freedom, and the per-knot scale of raw data costs it four
-orders of convergence (measured order 2 instead of 6 on this example).
+The data are the paper's example (SPEC section 8), exact and consistent: the raw ``q, q',
+q''`` and ``c, c', c''``. The core turns the quaternion derivatives into those of the unit
+curve ``q / |q|``, which the C2 scheme needs (its segments have no scaling freedom: raw data
+measured order 2 instead of 6 on this example) and the G2 scheme does not mind.
 """
 
-import argparse
 from dataclasses import dataclass
 from pathlib import Path
 import sys
@@ -26,6 +24,7 @@ from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d.art3d import Line3DCollection
 import numpy as np
 
+from .cli import ArgumentParser, parse_or_report
 from .core import HermiteData, interpolate_motion, paper_example
 from .core.analysis import body_point, continuity_report, curvature_torsion
 from .core.analysis import parametric_distance
@@ -68,21 +67,10 @@ class Table1Row:
     c2: float
 
 
-class _UsageError(Exception):
-    """An argument argparse rejected; main() reports it as ERROR and exits 1."""
-
-
-class _Parser(argparse.ArgumentParser):
-
-    def error(self, message):
-        # argparse would exit 2 with its own prefix; the tool's contract is ERROR and exit 1.
-        raise _UsageError(message)
-
-
 def _parser():
-    parser = _Parser(prog='ratmotion_report',
-                     description="Regenerate the paper's Table 1 and Figs. 2-6 (PNG) with "
-                                 'captions in OUTDIR/report.md.')
+    parser = ArgumentParser(prog='ratmotion_report',
+                            description="Regenerate the paper's Table 1 and Figs. 2-6 (PNG) "
+                                        'with captions in OUTDIR/report.md.')
     parser.add_argument('outdir', type=Path, help='output directory (created if missing)')
     parser.add_argument('--quick', action='store_true',
                         help='Table 1 for h = 1, 1/2, 1/4 only, small figures')
@@ -415,11 +403,8 @@ def main(argv=None):
         0 on success, 1 on an error.
 
     """
-    try:
-        args = _parser().parse_args(argv)
-    except _UsageError as error:
-        _parser().print_usage(sys.stderr)
-        print(f'ERROR: {error}', file=sys.stderr)
+    args = parse_or_report(_parser(), argv)
+    if args is None:
         return 1
     outdir = args.outdir
     if outdir.exists() and not outdir.is_dir():
