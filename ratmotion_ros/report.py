@@ -78,14 +78,6 @@ def _parser():
     return parser
 
 
-def _example_data(h, stride=1):
-    """Every ``stride``-th keyframe of the example with its exact Hermite data."""
-    times, c, q, herm = paper_example.keyframes(h)
-    pick = slice(None, None, stride)
-    return times[pick], c[pick], q[pick], HermiteData(T=herm.T[pick], F=herm.F[pick],
-                                                      U=herm.U[pick], V=herm.V[pick])
-
-
 def table1(rows, samples):
     """
     Measure Table 1 and the same distances for the G1 and C2 schemes.
@@ -107,8 +99,7 @@ def table1(rows, samples):
         times, c, q, herm = paper_example.keyframes(h)
         g2 = interpolate_motion(c, q, times=times, hermite=herm)
         g1 = interpolate_motion(c, q, times=times, hermite=herm, scheme='g1')
-        u_times, u_c, u_q, u_herm = _example_data(h)
-        c2 = interpolate_motion(u_c, u_q, times=u_times, hermite=u_herm, scheme='c2')
+        c2 = interpolate_motion(c, q, times=times, hermite=herm, scheme='c2')
         g2_d, g1_d, c2_d = (parametric_distance(m, paper_example.pose, P_HAT, samples)
                             for m in (g2, g1, c2))
         out.append(Table1Row(h=h, published=published, g2=g2_d, g1=g1_d, c2=c2_d))
@@ -148,9 +139,7 @@ def continuity_markdown():
     lines = ['| scheme | knots | position | unit tangent | curvature vector | dp/du | '
              'd2p/du2 |', '|---|---|---|---|---|---|---|']
     for scheme in ('g1', 'g2', 'c2'):
-        data = (times, c, q, herm) if scheme != 'c2' else _example_data(1.0)
-        motion = interpolate_motion(data[1], data[2], times=data[0], hermite=data[3],
-                                    scheme=scheme)
+        motion = interpolate_motion(c, q, times=times, hermite=herm, scheme=scheme)
         report = continuity_report(motion, points)
         jumps = ' | '.join(f'{getattr(report, f).max():.1e}' for f in fields)
         lines.append(f'| {scheme} | {len(report.knots)} | {jumps} |')
@@ -318,7 +307,7 @@ def fig5(path, dpi, between):
 
 def fig6(path, dpi, between):
     """Draw C2 (degree 10) against G2 (degree 6) on every second keyframe, spherical parts."""
-    times, _, q, herm = _example_data(1.0, stride=2)
+    times, _, q, herm = paper_example.keyframes(2.0)
     zeros = np.zeros((len(times), 3))
     spherical = HermiteData(T=zeros, F=zeros, U=herm.U, V=herm.V)
     fig = Figure(figsize=(11, 4.8))
