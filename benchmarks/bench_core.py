@@ -80,10 +80,10 @@ def main(argv=None):
         tracemalloc.stop()
         m = len(samples)
         print(f'| {n} | {t_rs / n * 1e6:.2f} us/kf | {t_both / n * 1e6:.2f} us/kf '
-              f'| {t_fit / n * 1e6:.2f} us/kf ({t_rs / t_fit:.1f}x) '
-              f'| {t_est / n * 1e6:.2f} us/kf ({t_rs / t_est:.1f}x) '
-              f'| {m / e_rs:.3g} poses/s | {m / e_ours:.3g} ({e_rs / e_ours:.1f}x) '
-              f'| {m / e_sample:.3g} ({e_rs / e_sample:.1f}x) | {peak / n:.0f} B/kf |')
+              f'| {t_fit / n * 1e6:.2f} us/kf ({t_rs / t_fit:.2f}x) '
+              f'| {t_est / n * 1e6:.2f} us/kf ({t_rs / t_est:.2f}x) '
+              f'| {m / e_rs:.3g} poses/s | {m / e_ours:.3g} ({e_rs / e_ours:.2f}x) '
+              f'| {m / e_sample:.3g} ({e_rs / e_sample:.2f}x) | {peak / n:.0f} B/kf |')
     print('ratios: RotationSpline time / ours (construction; evaluation at the same parameters)')
     return 0
 

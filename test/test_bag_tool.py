@@ -59,8 +59,9 @@ def test_pose_array_bag(tmp_path, capsys, input_storage, output_storage):
             keyframes.positions, keyframes.quat_xyzw).sample(4)
         assert timestamp == in_stamp
         assert trajectory.header == keyframes.header
-        np.testing.assert_array_equal(trajectory.positions, positions)
-        np.testing.assert_array_equal(trajectory.quat_xyzw, quat_xyzw)
+        # The tool solves messages in batches (interpolate_motions): equal within rounding.
+        np.testing.assert_allclose(trajectory.positions, positions, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(trajectory.quat_xyzw, quat_xyzw, rtol=0, atol=1e-12)
 
 
 def test_path_bag_uses_stamps_relative_to_the_first_pose(tmp_path, capsys):
@@ -76,7 +77,7 @@ def test_path_bag_uses_stamps_relative_to_the_first_pose(tmp_path, capsys):
         seconds = (keyframes.stamps_ns - keyframes.stamps_ns[0]) / 1e9
         u, positions, _ = interpolate_motion(keyframes.positions, keyframes.quat_xyzw,
                                              times=seconds).sample(3)
-        np.testing.assert_array_equal(trajectory.positions, positions)
+        np.testing.assert_allclose(trajectory.positions, positions, rtol=0, atol=1e-12)
         assert trajectory.header == keyframes.header
         assert set(trajectory.frame_ids) == {keyframes.header.frame_id}
         # Every knot keeps its keyframe's stamp; the samples between are spread in time.

@@ -1,6 +1,7 @@
 """Derivatives at the keyframes from local polynomial fits (paper Section 8, SPEC section 6)."""
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
 WINDOW = 5
 BLOCK = 4096
@@ -30,6 +31,10 @@ def local_polynomial_derivatives(knots, values, starts=None):
 
     """
     n_knots = len(knots)
+    step = np.diff(knots)
+    uniform = len(step) > 0 and np.all(step == step[0])
+    if uniform and starts is None and n_knots >= WINDOW:
+        return _uniform_derivatives(step[0], values)
     index = np.arange(n_knots)
     bounds = np.append(np.zeros(1, dtype=int) if starts is None else starts, n_knots)
     seq = np.searchsorted(bounds, index, side='right') - 1
@@ -37,8 +42,6 @@ def local_polynomial_derivatives(knots, values, starts=None):
     n_pts = np.minimum(WINDOW, hi - lo)
     first = np.empty(values.shape)
     second = np.empty(values.shape)
-    step = np.diff(knots)
-    uniform = len(step) > 0 and np.all(step == step[0])
     # Sequences shorter than the window use smaller windows: one pass per window size.
     sizes = [WINDOW] if n_pts.min() == WINDOW else np.unique(n_pts)
     for size in sizes:
@@ -68,6 +71,28 @@ def local_polynomial_derivatives(knots, values, starts=None):
             first[target] = np.einsum('im,imk->ik', w1, window) / scale
             second[target] = np.einsum('im,imk->ik', w2, window) / scale ** 2
     return first, second
+
+
+def _uniform_derivatives(step, values):
+    """
+    Local quartic fits on one sequence of equally spaced knots (PoseArray keyframes).
+
+    Every interior knot has the same centred window, so its derivatives are one weighted sum
+    over a sliding window of the values, without gathering windows.
+    """
+    pos = np.arange(WINDOW)
+    w1, w2 = _lagrange_derivative_weights((pos - pos[:, None]) / (WINDOW - 1.0), pos)
+    scale = (WINDOW - 1) * step
+    windows = sliding_window_view(values, WINDOW, axis=0)
+    centre, ends = WINDOW // 2, [0, 1, WINDOW - 2, WINDOW - 1]
+    out = []
+    for w, power in ((w1, 1), (w2, 2)):
+        d = np.empty(values.shape)
+        d[centre:-centre] = np.einsum('ikm,m->ik', windows, w[centre])
+        d[:centre] = w[ends[:centre]] @ values[:WINDOW]
+        d[-centre:] = w[ends[centre:]] @ values[-WINDOW:]
+        out.append(d / scale ** power)
+    return tuple(out)
 
 
 def _lagrange_derivative_weights(x, centre):

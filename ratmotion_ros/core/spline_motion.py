@@ -196,7 +196,11 @@ class SplineMotion:
             _write_poses(np.matmul(t_q, self._q_mono[block]), np.matmul(t_w, self._w_mono[block]),
                          view[block])
         _write_poses(self._q_mono[-1].sum(axis=0), self._w_mono[-1].sum(axis=0), poses[-1])
-        u = np.append(self.knots[:-1, None] + self._h[:, None] * t, self.knots[-1])
+        u = np.empty(n_seg * k + 1)
+        grid = u[:-1].reshape(n_seg, k)
+        np.multiply(self._h[:, None], t, out=grid)
+        grid += self.knots[:-1, None]
+        u[-1] = self.knots[-1]
         return u, poses[:, :3], poses[:, 3:]
 
     def point(self, p_hat, u, order=0):
