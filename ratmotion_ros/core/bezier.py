@@ -127,7 +127,7 @@ def horner(coeffs, t, order=0):
     t : ndarray, shape (M,)
         Local parameters.
     order : int
-        Derivative order (0, 1 or 2).
+        Derivative order, ``>= 0``.
 
     Returns
     -------

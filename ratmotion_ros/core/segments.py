@@ -24,8 +24,8 @@ class Segment:
     lam : tuple of float
         ``(lambda_0', lambda_1', lambda_0'', lambda_1'')``, derivatives of the scaling.
     fallback_reason : str
-        Empty, or why the G2 cubic was not used: ``'degenerate'``, ``'unsolvable'`` or
-        ``'shape'``.
+        Empty, or why the scheme's own construction was not used: ``'degenerate'``,
+        ``'unsolvable'`` or ``'shape'`` (G2 cubic; G1: ``g1_quartic.build_g1``).
     min_norm, max_norm : float
         Smallest and largest ``|q(t)|`` seen by the shape guard.
     excursion : float
