@@ -19,6 +19,7 @@ from rclpy.qos import ReliabilityPolicy
 from .cause_throttle import CauseThrottle
 from .core import interpolate_motion
 from .core import MotionInputError
+from .core import sample_count
 from .node_diagnostics import diagnostic_array
 from .node_diagnostics import InputReport
 from .node_params import check_parameters
@@ -109,7 +110,7 @@ class RatMotionNode(Node):
         settings = self._settings
         count = len(positions)
         report = InputReport(topic, count)
-        poses = (count - 1) * settings.samples_per_segment + 1
+        poses = sample_count(count, settings.samples_per_segment, settings.scheme)
         if poses > settings.max_output_poses:
             self._reject(report, 'too_many_poses',
                          '%d keyframes at samples_per_segment=%d give %d poses, more than '

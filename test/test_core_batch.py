@@ -4,6 +4,7 @@ from core_checks import rotation_walk
 import numpy as np
 import pytest
 from ratmotion_ros.core import interpolate_motion, interpolate_motions, MotionInputError
+from ratmotion_ros.core import sample_count
 from ratmotion_ros.core import paper_example
 
 
@@ -69,3 +70,11 @@ def test_all_invalid_and_empty_batches():
 def test_unknown_scheme_is_rejected():
     with pytest.raises(MotionInputError, match='scheme must be one of'):
         interpolate_motions([], scheme='g3')
+
+
+@pytest.mark.parametrize('scheme', ['g2', 'c2', 'g1'])
+def test_sample_count_matches_sample(scheme):
+    times, c, q, _ = paper_example.keyframes(1.0)
+    for k in (1, 4):
+        u, _, _ = interpolate_motion(c, q, scheme=scheme).sample(k)
+        assert len(u) == sample_count(len(c), k, scheme)

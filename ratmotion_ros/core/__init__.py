@@ -7,8 +7,8 @@ uses the paper's scalar-first ``quat_wxyz``.
 
 from .errors import MotionInputError
 from .hermite_data import HermiteData
-from .interpolate import interpolate_motion, interpolate_motions, SCHEMES
+from .interpolate import interpolate_motion, interpolate_motions, sample_count, SCHEMES
 from .spline_motion import MotionReport, SplineMotion
 
 __all__ = ['HermiteData', 'interpolate_motion', 'interpolate_motions', 'MotionInputError',
-           'MotionReport', 'SCHEMES', 'SplineMotion']
+           'MotionReport', 'sample_count', 'SCHEMES', 'SplineMotion']

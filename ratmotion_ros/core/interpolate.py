@@ -138,6 +138,31 @@ def interpolate_motions(keyframes, *, scheme='g2'):
     return results
 
 
+def sample_count(n_keyframes, samples_per_segment, scheme='g2'):
+    """
+    Number of poses ``interpolate_motion(...).sample(samples_per_segment)`` returns.
+
+    Lets a caller bound the output before computing it: the G1 scheme (default options)
+    has two pieces per keyframe interval.
+
+    Parameters
+    ----------
+    n_keyframes : int
+        Keyframes of the motion, ``>= 2``.
+    samples_per_segment : int
+        As for ``SplineMotion.sample``.
+    scheme : str
+        One of ``SCHEMES``.
+
+    Returns
+    -------
+    int
+
+    """
+    pieces = 2 if scheme == 'g1' else 1
+    return pieces * (n_keyframes - 1) * samples_per_segment + 1
+
+
 @dataclass(frozen=True)
 class _Prepared:
     """Validated, normalised, hemisphere-aligned keyframes and the given derivatives."""
