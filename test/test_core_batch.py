@@ -4,8 +4,8 @@ from core_checks import rotation_walk
 import numpy as np
 import pytest
 from ratmotion_ros.core import interpolate_motion, interpolate_motions, MotionInputError
-from ratmotion_ros.core import sample_count
 from ratmotion_ros.core import paper_example
+from ratmotion_ros.core import sample_count
 
 
 def _entries(rng):

@@ -140,7 +140,7 @@ def interpolate_motions(keyframes, *, scheme='g2'):
 
 def sample_count(n_keyframes, samples_per_segment, scheme='g2'):
     """
-    Number of poses ``interpolate_motion(...).sample(samples_per_segment)`` returns.
+    Count the poses ``interpolate_motion(...).sample(samples_per_segment)`` returns.
 
     Lets a caller bound the output before computing it: the G1 scheme (default options)
     has two pieces per keyframe interval.
