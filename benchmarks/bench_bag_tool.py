@@ -63,59 +63,52 @@ def make_input(path, messages, poses, storage):
     return arrays
 
 
-def io_baseline(input_bag, output_bag, storage, output_size):
-    """Read every message and write pre-built bytes of the trajectory's size."""
-    payload = bytes(output_size)
+def _rewrite(input_bag, output_bag, storage, convert):
+    """Write ``convert(data)`` of every input message to ``/trajectory`` of a new bag."""
     with Reader(input_bag) as reader:
         writer = Writer(output_bag, version=9, storage_plugin=STORAGES[storage])
         writer.open()
         connection = writer.add_connection('/trajectory', POSE_ARRAY, typestore=TYPESTORE)
-        for _, timestamp, _ in reader.messages():
-            writer.write(connection, timestamp, payload)
+        for _, timestamp, data in reader.messages():
+            writer.write(connection, timestamp, convert(data))
         writer.close()
+
+
+def io_baseline(input_bag, output_bag, storage, output_size):
+    """Read every message and write pre-built bytes of the trajectory's size."""
+    payload = bytes(output_size)
+    _rewrite(input_bag, output_bag, storage, lambda data: payload)
 
 
 def rosbags_objects(input_bag, output_bag, storage, samples_per_segment):
     """Interpolate as the tool does, through rosbags' message objects."""
-    with Reader(input_bag) as reader:
-        writer = Writer(output_bag, version=9, storage_plugin=STORAGES[storage])
-        writer.open()
-        connection = writer.add_connection('/trajectory', POSE_ARRAY, typestore=TYPESTORE)
-        for _, timestamp, data in reader.messages():
-            message = TYPESTORE.deserialize_cdr(data, POSE_ARRAY)
-            keyframes = rosbags_msgs.pose_array_to_numpy(message)
-            motion = interpolate_motion(keyframes.positions, keyframes.quat_xyzw)
-            _, positions, quat_xyzw = motion.sample(samples_per_segment)
-            out = rosbags_msgs.numpy_to_pose_array(positions, quat_xyzw, keyframes.header)
-            writer.write(connection, timestamp, TYPESTORE.serialize_cdr(out, POSE_ARRAY))
-        writer.close()
+    def convert(data):
+        message = TYPESTORE.deserialize_cdr(data, POSE_ARRAY)
+        keyframes = rosbags_msgs.pose_array_to_numpy(message)
+        motion = interpolate_motion(keyframes.positions, keyframes.quat_xyzw)
+        _, positions, quat_xyzw = motion.sample(samples_per_segment)
+        out = rosbags_msgs.numpy_to_pose_array(positions, quat_xyzw, keyframes.header)
+        return TYPESTORE.serialize_cdr(out, POSE_ARRAY)
+
+    _rewrite(input_bag, output_bag, storage, convert)
 
 
 def cdr_no_core(input_bag, output_bag, storage, dense):
     """Decode and encode through msg_adapters.cdr, writing a pre-computed trajectory."""
-    with Reader(input_bag) as reader:
-        writer = Writer(output_bag, version=9, storage_plugin=STORAGES[storage])
-        writer.open()
-        connection = writer.add_connection('/trajectory', POSE_ARRAY, typestore=TYPESTORE)
-        for _, timestamp, data in reader.messages():
-            keyframes = cdr.pose_array_to_numpy(data)
-            writer.write(connection, timestamp,
-                         cdr.numpy_to_pose_array(*dense, keyframes.header))
-        writer.close()
+    def convert(data):
+        return cdr.numpy_to_pose_array(*dense, cdr.pose_array_to_numpy(data).header)
+
+    _rewrite(input_bag, output_bag, storage, convert)
 
 
 def objects_no_core(input_bag, output_bag, storage, dense):
     """Decode and encode through rosbags' message objects, writing a pre-computed trajectory."""
-    with Reader(input_bag) as reader:
-        writer = Writer(output_bag, version=9, storage_plugin=STORAGES[storage])
-        writer.open()
-        connection = writer.add_connection('/trajectory', POSE_ARRAY, typestore=TYPESTORE)
-        for _, timestamp, data in reader.messages():
-            keyframes = rosbags_msgs.pose_array_to_numpy(
-                TYPESTORE.deserialize_cdr(data, POSE_ARRAY))
-            out = rosbags_msgs.numpy_to_pose_array(*dense, keyframes.header)
-            writer.write(connection, timestamp, TYPESTORE.serialize_cdr(out, POSE_ARRAY))
-        writer.close()
+    def convert(data):
+        keyframes = rosbags_msgs.pose_array_to_numpy(TYPESTORE.deserialize_cdr(data, POSE_ARRAY))
+        out = rosbags_msgs.numpy_to_pose_array(*dense, keyframes.header)
+        return TYPESTORE.serialize_cdr(out, POSE_ARRAY)
+
+    _rewrite(input_bag, output_bag, storage, convert)
 
 
 def core_only(arrays, samples_per_segment):

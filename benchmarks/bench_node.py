@@ -139,8 +139,6 @@ def measure(variant, ros_args, payload, expected_poses, runs, log_dir):
     """
     import rclpy
     from msg_adapters import cdr
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
     from rclpy.qos import QoSProfile
     from rclpy.qos import ReliabilityPolicy
 
@@ -152,9 +150,7 @@ def measure(variant, ros_args, payload, expected_poses, runs, log_dir):
         env=env, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT)
     context = ros_env.init_rclpy()
     try:
-        node = Node('bench_probe', context=context)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
+        node, executor = ros_env.probe_node(context, 'bench_probe')
         received = []
         subscription = node.create_subscription(
             PoseArray, 'trajectory', lambda raw: received.append((time.perf_counter(), raw)),

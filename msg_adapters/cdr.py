@@ -14,14 +14,17 @@ code falls back to pose-by-pose otherwise.
 
 import struct
 
-from msg_adapters.errors import AdapterError
 from msg_adapters.errors import CdrError
 from msg_adapters.header import Header
-from msg_adapters.pose_data import checked_path
+from msg_adapters.header import header_or_default
+from msg_adapters.pose_data import checked_path_message
 from msg_adapters.pose_data import checked_poses
+from msg_adapters.pose_data import joined_stamps
 from msg_adapters.pose_data import PathData
+from msg_adapters.pose_data import pose_rows
 from msg_adapters.pose_data import PoseArrayData
 from msg_adapters.pose_data import PoseStampedData
+from msg_adapters.pose_data import split_pose_rows
 from msg_adapters.pose_data import split_stamps
 import numpy as np
 
@@ -156,14 +159,6 @@ class _Writer:
         return b''.join(self.parts)
 
 
-def _split(values):
-    return values[:, :3], values[:, 3:]
-
-
-def _joined(positions, quat_xyzw):
-    return np.concatenate((positions, quat_xyzw), axis=1)
-
-
 def _stamped_pose_dtype(order, string_length, start):
     """
     Record of one PoseStamped in a Path whose frame id (with NUL) is ``string_length`` long.
@@ -220,7 +215,7 @@ def _read_stamped_poses_uniform(reader, count):
         return None
     reader.pos = start + count * record.itemsize
     frame_ids = _decode_frame_ids(records['frame_id'][:, :-1], reader)
-    stamps = records['sec'].astype(np.int64) * 1_000_000_000 + records['nanosec']
+    stamps = joined_stamps(records['sec'], records['nanosec'])
     return stamps, frame_ids, records['pose']
 
 
@@ -317,7 +312,7 @@ def pose_array_to_numpy(data):
     count = reader.scalar('I', 'poses length')
     values = reader.poses(count, 'poses')
     reader.finish()
-    return PoseArrayData(header, *_split(values))
+    return PoseArrayData(header, *split_pose_rows(values))
 
 
 def path_to_numpy(data):
@@ -353,7 +348,7 @@ def path_to_numpy(data):
     reader.finish()
     stamps = np.concatenate((first[0], rest[0]))
     values = np.concatenate((first[2], rest[2]))
-    return PathData(header, *_split(values), stamps, first[1] + rest[1])
+    return PathData(header, *split_pose_rows(values), stamps, first[1] + rest[1])
 
 
 def numpy_to_pose(position, quat_xyzw):
@@ -380,7 +375,7 @@ def numpy_to_pose(position, quat_xyzw):
     """
     pose = PoseStampedData(Header(), position, quat_xyzw)
     writer = _Writer()
-    writer.poses(np.concatenate((pose.position, pose.quat_xyzw))[None])
+    writer.poses(pose_rows(pose.position, pose.quat_xyzw)[None])
     return writer.getvalue()
 
 
@@ -408,10 +403,10 @@ def numpy_to_pose_stamped(position, quat_xyzw, header=None):
         Arrays of the wrong shape or not numeric, or a header that is not a Header.
 
     """
-    pose = PoseStampedData(Header() if header is None else header, position, quat_xyzw)
+    pose = PoseStampedData(header_or_default(header), position, quat_xyzw)
     writer = _Writer()
     writer.header(pose.header)
-    writer.poses(np.concatenate((pose.position, pose.quat_xyzw))[None])
+    writer.poses(pose_rows(pose.position, pose.quat_xyzw)[None])
     return writer.getvalue()
 
 
@@ -439,14 +434,12 @@ def numpy_to_pose_array(positions, quat_xyzw, header=None):
         Arrays of the wrong shape or length or not numeric, or a header that is not a Header.
 
     """
-    header = Header() if header is None else header
-    if not isinstance(header, Header):
-        raise AdapterError(f'header must be a Header, got {type(header).__name__}')
+    header = header_or_default(header)
     positions, quat_xyzw = checked_poses(positions, quat_xyzw)
     writer = _Writer()
     writer.header(header)
     writer.scalar('I', len(positions))
-    writer.poses(_joined(positions, quat_xyzw))
+    writer.poses(pose_rows(positions, quat_xyzw))
     return writer.getvalue()
 
 
@@ -515,12 +508,8 @@ def numpy_to_path(positions, quat_xyzw, stamps_ns, header=None, frame_ids=None):
         Arrays of the wrong shape or length or type, or a header that is not a Header.
 
     """
-    header = Header() if header is None else header
-    if not isinstance(header, Header):
-        raise AdapterError(f'header must be a Header, got {type(header).__name__}')
-    # The fields are checked without copies: the encoder only reads them.
-    positions, quat_xyzw, stamps_ns, frame_ids = checked_path(
-        positions, quat_xyzw, stamps_ns, header.frame_id if frame_ids is None else frame_ids)
+    header, positions, quat_xyzw, stamps_ns, frame_ids = checked_path_message(
+        positions, quat_xyzw, stamps_ns, header, frame_ids)
     writer = _Writer()
     writer.header(header)
     count = len(positions)
@@ -543,5 +532,5 @@ def numpy_to_path(positions, quat_xyzw, stamps_ns, header=None, frame_ids=None):
                                    table[inverse])
     sec, nanosec = split_stamps(stamps_ns)
     _write_stamped_poses(writer, sec, nanosec, [encoded[index] for index in inverse.tolist()],
-                         _joined(positions, quat_xyzw))
+                         pose_rows(positions, quat_xyzw))
     return writer.getvalue()

@@ -78,3 +78,47 @@ class Header:
                 f'stamp_ns must be an integer, got {type(stamp_ns).__name__} {stamp_ns!r}')
         sec, nanosec = divmod(int(stamp_ns), _NS_PER_S)
         return cls(sec, nanosec, frame_id)
+
+
+def check_header(header):
+    """
+    Reject anything but a :class:`Header` where a message header is expected.
+
+    Parameters
+    ----------
+    header : Header
+        The value given as a header.
+
+    Raises
+    ------
+    AdapterError
+        ``header`` is not a Header.
+
+    """
+    if not isinstance(header, Header):
+        raise AdapterError(f'header must be a Header, got {type(header).__name__}')
+
+
+def header_or_default(header):
+    """
+    Return the header that an encoder or builder writes for its ``header`` argument.
+
+    Parameters
+    ----------
+    header : Header or None
+        The caller's header; None stands for stamp 0 and an empty frame id.
+
+    Returns
+    -------
+    Header
+        ``header``, or ``Header()`` for None.
+
+    Raises
+    ------
+    AdapterError
+        ``header`` is neither None nor a Header.
+
+    """
+    header = Header() if header is None else header
+    check_header(header)
+    return header

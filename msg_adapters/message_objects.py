@@ -11,10 +11,18 @@ from operator import attrgetter
 from typing import NamedTuple
 
 from msg_adapters.errors import AdapterError
+from msg_adapters.header import check_header
 from msg_adapters.header import Header
+from msg_adapters.header import header_or_default
+from msg_adapters.pose_data import checked_path_message
+from msg_adapters.pose_data import checked_poses
+from msg_adapters.pose_data import joined_stamps
 from msg_adapters.pose_data import PathData
+from msg_adapters.pose_data import pose_rows
 from msg_adapters.pose_data import PoseArrayData
 from msg_adapters.pose_data import PoseStampedData
+from msg_adapters.pose_data import split_pose_rows
+from msg_adapters.pose_data import split_stamps
 import numpy as np
 
 _POSE_FIELDS = ('position.x', 'position.y', 'position.z',
@@ -87,7 +95,7 @@ def pose_to_numpy(msg):
 
     """
     values = np.array(_read(msg, 'geometry_msgs/msg/Pose', _POSE_VALUES), dtype=np.float64)
-    return values[:3], values[3:]
+    return split_pose_rows(values)
 
 
 def pose_stamped_to_numpy(msg):
@@ -139,7 +147,7 @@ def pose_array_to_numpy(msg):
     """
     def extract(message):
         values = _pose_rows(message.poses, _POSE_VALUES)
-        return PoseArrayData(_header(message.header), values[:, :3], values[:, 3:])
+        return PoseArrayData(_header(message.header), *split_pose_rows(values))
 
     return _read(msg, 'geometry_msgs/msg/PoseArray', extract)
 
@@ -169,8 +177,8 @@ def path_to_numpy(msg):
         poses = message.poses
         values = _pose_rows(poses, _STAMPED_POSE_VALUES)
         stamps = np.array(list(map(_STAMPED_POSE_STAMP, poses)), np.int64).reshape(-1, 2)
-        return PathData(_header(message.header), values[:, :3], values[:, 3:],
-                        stamps[:, 0] * 1_000_000_000 + stamps[:, 1],
+        return PathData(_header(message.header), *split_pose_rows(values),
+                        joined_stamps(stamps[:, 0], stamps[:, 1]),
                         tuple(map(_STAMPED_POSE_FRAME, poses)))
 
     return _read(msg, 'nav_msgs/msg/Path', extract)
@@ -223,8 +231,7 @@ class MessageBuilder:
             ``header`` is not a Header.
 
         """
-        if not isinstance(header, Header):
-            raise AdapterError(f'header must be a Header, got {type(header).__name__}')
+        check_header(header)
         return self._header(header.sec, header.nanosec, header.frame_id)
 
     def _header(self, sec, nanosec, frame_id):
@@ -239,8 +246,7 @@ class MessageBuilder:
 
     def _pose_list(self, positions, quat_xyzw):
         # tolist() hands the constructors Python floats, which rclpy's setters require.
-        return [self._pose(row)
-                for row in np.concatenate((positions, quat_xyzw), axis=1).tolist()]
+        return [self._pose(row) for row in pose_rows(positions, quat_xyzw).tolist()]
 
     def numpy_to_pose(self, position, quat_xyzw):
         """
@@ -265,7 +271,7 @@ class MessageBuilder:
 
         """
         pose = PoseStampedData(Header(), position, quat_xyzw)
-        return self._pose(np.concatenate((pose.position, pose.quat_xyzw)).tolist())
+        return self._pose(pose_rows(pose.position, pose.quat_xyzw).tolist())
 
     def numpy_to_pose_stamped(self, position, quat_xyzw, header=None):
         """
@@ -291,10 +297,10 @@ class MessageBuilder:
             Arrays of the wrong shape or not numeric, or a header that is not a Header.
 
         """
-        pose = PoseStampedData(Header() if header is None else header, position, quat_xyzw)
+        pose = PoseStampedData(header_or_default(header), position, quat_xyzw)
         return self._classes.pose_stamped(
             header=self.header_to_msg(pose.header),
-            pose=self._pose(np.concatenate((pose.position, pose.quat_xyzw)).tolist()))
+            pose=self._pose(pose_rows(pose.position, pose.quat_xyzw).tolist()))
 
     def numpy_to_pose_array(self, positions, quat_xyzw, header=None):
         """
@@ -321,9 +327,11 @@ class MessageBuilder:
             Header.
 
         """
-        poses = PoseArrayData(Header() if header is None else header, positions, quat_xyzw)
-        return self._classes.pose_array(header=self.header_to_msg(poses.header),
-                                        poses=self._pose_list(poses.positions, poses.quat_xyzw))
+        header = header_or_default(header)
+        # The builder only reads the arrays: they are checked without copies.
+        positions, quat_xyzw = checked_poses(positions, quat_xyzw)
+        return self._classes.pose_array(header=self.header_to_msg(header),
+                                        poses=self._pose_list(positions, quat_xyzw))
 
     def numpy_to_path(self, positions, quat_xyzw, stamps_ns, header=None, frame_ids=None):
         """
@@ -353,14 +361,11 @@ class MessageBuilder:
             Arrays of the wrong shape or length or type, or a header that is not a Header.
 
         """
-        header = Header() if header is None else header
-        if not isinstance(header, Header):
-            raise AdapterError(f'header must be a Header, got {type(header).__name__}')
-        path = PathData(header, positions, quat_xyzw, stamps_ns,
-                        header.frame_id if frame_ids is None else frame_ids)
-        sec, nanosec = path.stamps_sec_nanosec
+        header, positions, quat_xyzw, stamps_ns, frame_ids = checked_path_message(
+            positions, quat_xyzw, stamps_ns, header, frame_ids)
+        sec, nanosec = split_stamps(stamps_ns)
         poses = [
             self._classes.pose_stamped(header=self._header(*stamp), pose=pose)
-            for stamp, pose in zip(zip(sec.tolist(), nanosec.tolist(), path.frame_ids),
-                                   self._pose_list(path.positions, path.quat_xyzw))]
-        return self._classes.path(header=self.header_to_msg(path.header), poses=poses)
+            for stamp, pose in zip(zip(sec.tolist(), nanosec.tolist(), frame_ids),
+                                   self._pose_list(positions, quat_xyzw))]
+        return self._classes.path(header=self.header_to_msg(header), poses=poses)

@@ -11,7 +11,9 @@ PoseArray and Path only read the arrays: they run the same validation through
 from dataclasses import dataclass
 
 from msg_adapters.errors import AdapterError
+from msg_adapters.header import check_header
 from msg_adapters.header import Header
+from msg_adapters.header import header_or_default
 import numpy as np
 
 _NS_PER_S = 1_000_000_000
@@ -40,11 +42,6 @@ def _float_array(value, name, shape, copy):
     if copy:
         array.setflags(write=False)
     return array
-
-
-def _check_header(header):
-    if not isinstance(header, Header):
-        raise AdapterError(f'header must be a Header, got {type(header).__name__}')
 
 
 def _set(instance, name, value):
@@ -178,6 +175,101 @@ def split_stamps(stamps_ns):
     return np.divmod(stamps_ns, _NS_PER_S)
 
 
+def joined_stamps(sec, nanosec):
+    """
+    Join stamps as the messages store them into nanoseconds; the inverse of ``split_stamps``.
+
+    Parameters
+    ----------
+    sec : ndarray of int, shape (N,)
+        Seconds of the stamps.
+    nanosec : ndarray of int, shape (N,)
+        Nanoseconds of the stamps, as stored (not normalised).
+
+    Returns
+    -------
+    ndarray of int64, shape (N,)
+        ``sec * 10**9 + nanosec``.
+
+    """
+    return sec.astype(np.int64, copy=False) * _NS_PER_S + nanosec
+
+
+def pose_rows(positions, quat_xyzw):
+    """
+    Join positions and orientations into the 7 values a pose message stores.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (..., 3)
+        Positions (x, y, z).
+    quat_xyzw : ndarray, shape (..., 4)
+        Orientations (x, y, z, w).
+
+    Returns
+    -------
+    ndarray, shape (..., 7)
+        ``x, y, z, qx, qy, qz, qw`` of every pose.
+
+    """
+    return np.concatenate((positions, quat_xyzw), axis=-1)
+
+
+def split_pose_rows(values):
+    """
+    Split the 7 values of every pose into position and orientation; the inverse of ``pose_rows``.
+
+    Parameters
+    ----------
+    values : ndarray, shape (..., 7)
+        ``x, y, z, qx, qy, qz, qw`` of every pose.
+
+    Returns
+    -------
+    positions : ndarray, shape (..., 3)
+        View of the positions.
+    quat_xyzw : ndarray, shape (..., 4)
+        View of the orientations.
+
+    """
+    return values[..., :3], values[..., 3:]
+
+
+def checked_path_message(positions, quat_xyzw, stamps_ns, header, frame_ids):
+    """
+    Validate the arguments of a Path encoder or builder, applying their defaults.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, 3)
+        Positions (x, y, z).
+    quat_xyzw : array_like, shape (N, 4)
+        Orientations (x, y, z, w).
+    stamps_ns : array_like of int, shape (N,)
+        Stamp of every pose in nanoseconds.
+    header : Header or None
+        Header of the path; stamp 0 and an empty frame id if None.
+    frame_ids : str or sequence of str or None
+        Frame id of every pose, or one for all; the path header's frame id if None.
+
+    Returns
+    -------
+    header : Header
+        The path header.
+    positions, quat_xyzw, stamps_ns, frame_ids
+        As ``checked_path`` returns them, without copies: the callers only read them.
+
+    Raises
+    ------
+    AdapterError
+        As ``checked_path``, or a header that is not a Header.
+
+    """
+    header = header_or_default(header)
+    return (header,) + checked_path(positions, quat_xyzw, stamps_ns,
+                                    header.frame_id if frame_ids is None else frame_ids)
+
+
 @dataclass(frozen=True, eq=False)
 class PoseStampedData:
     """
@@ -200,7 +292,7 @@ class PoseStampedData:
 
     def __post_init__(self):
         """Validate the header and copy the arrays read-only."""
-        _check_header(self.header)
+        check_header(self.header)
         _set(self, 'position', _float_array(self.position, 'position', (3,), True))
         _set(self, 'quat_xyzw', _float_array(self.quat_xyzw, 'quat_xyzw', (4,), True))
 
@@ -227,7 +319,7 @@ class PoseArrayData:
 
     def __post_init__(self):
         """Validate the header and copy the arrays read-only."""
-        _check_header(self.header)
+        check_header(self.header)
         positions, quat_xyzw = checked_poses(self.positions, self.quat_xyzw, copy=True)
         _set(self, 'positions', positions)
         _set(self, 'quat_xyzw', quat_xyzw)
@@ -261,7 +353,7 @@ class PathData:
 
     def __post_init__(self):
         """Validate every field and copy the arrays read-only."""
-        _check_header(self.header)
+        check_header(self.header)
         fields = checked_path(self.positions, self.quat_xyzw, self.stamps_ns, self.frame_ids,
                               copy=True)
         for name, value in zip(('positions', 'quat_xyzw', 'stamps_ns', 'frame_ids'), fields):

@@ -41,8 +41,10 @@ class NodeSettings:
     max_output_poses: int = 3_000_000
 
 
-def _int_range(low, high):
-    return [IntegerRange(from_value=low, to_value=high, step=1)]
+def _integer(description, low, high):
+    return ParameterDescriptor(
+        type=ParameterType.PARAMETER_INTEGER, description=description,
+        integer_range=[IntegerRange(from_value=low, to_value=high, step=1)])
 
 
 DESCRIPTORS = {
@@ -50,24 +52,18 @@ DESCRIPTORS = {
         type=ParameterType.PARAMETER_STRING,
         description='Interpolation scheme of the output motion.',
         additional_constraints='One of: ' + ', '.join(SCHEMES) + '.'),
-    'samples_per_segment': ParameterDescriptor(
-        type=ParameterType.PARAMETER_INTEGER,
-        description='Samples per segment; the trajectory has N * S + 1 poses for N + 1 '
-                    'keyframes and passes through every keyframe.',
-        integer_range=_int_range(1, 1_000_000)),
+    'samples_per_segment': _integer(
+        'Samples per segment; the trajectory has N * S + 1 poses for N + 1 keyframes and '
+        'passes through every keyframe.', 1, 1_000_000),
     'publish_path': ParameterDescriptor(
         type=ParameterType.PARAMETER_BOOL,
         description='Also publish trajectory_path (nav_msgs/Path) for RViz.'),
-    'qos_depth': ParameterDescriptor(
-        type=ParameterType.PARAMETER_INTEGER,
-        description='History depth of the reliable, transient-local output topics; a change '
-                    'recreates the publishers and republishes the last trajectory.',
-        integer_range=_int_range(1, 1000)),
-    'max_output_poses': ParameterDescriptor(
-        type=ParameterType.PARAMETER_INTEGER,
-        description='Inputs whose trajectory would have more poses are rejected before '
-                    'computing (protects memory).',
-        integer_range=_int_range(2, MAX_OUTPUT_POSES_LIMIT)),
+    'qos_depth': _integer(
+        'History depth of the reliable, transient-local output topics; a change recreates the '
+        'publishers and republishes the last trajectory.', 1, 1000),
+    'max_output_poses': _integer(
+        'Inputs whose trajectory would have more poses are rejected before computing '
+        '(protects memory).', 2, MAX_OUTPUT_POSES_LIMIT),
 }
 
 

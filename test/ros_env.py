@@ -132,6 +132,23 @@ def init_rclpy(context=None):
     return context
 
 
+def probe_node(context, name):
+    """
+    Create the test's or benchmark's own node, with an executor that spins it.
+
+    :param context: initialised rclpy context (:func:`init_rclpy`).
+    :param name: node name.
+    :return: ``(node, executor)``, a single-threaded executor holding the node.
+    """
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+
+    node = Node(name, context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    return node, executor
+
+
 def ros2_run_path(package, executable, env):
     """
     Resolve an executable the way ``ros2 run`` does, under the ament index of ``env``.
@@ -256,6 +273,29 @@ class RosProcess:
                 self.process.wait()
         self._log.close()
         return self.process.returncode
+
+
+def installed_params_file(install_base):
+    """
+    Return the parameter file that the colcon install of ratmotion_ros ships.
+
+    :param install_base: colcon install base (isolated layout).
+    """
+    return os.path.join(install_base, 'ratmotion_ros', 'share', 'ratmotion_ros', 'config',
+                        'ratmotion.yaml')
+
+
+def start_ratmotion_node(env, folder, ros_args):
+    """
+    Start ``ratmotion_node`` as ``ros2 run ratmotion_ros ratmotion_node`` does, inside ``folder``.
+
+    :param env: full environment of the process (:func:`installed_env`).
+    :param folder: ``pathlib.Path`` of the working directory, which also receives ``node.log``.
+    :param ros_args: arguments after ``--ros-args``.
+    :return: the :class:`RosProcess`.
+    """
+    return RosProcess('ratmotion_ros', 'ratmotion_node', env, ros_args=ros_args,
+                      log_path=str(folder / 'node.log'), cwd=str(folder))
 
 
 def spin_until(executor, condition, timeout, process=None):

@@ -36,6 +36,22 @@ def _rosbags_cdr(message, typename, little_endian=True):
     return bytes(TYPESTORE.serialize_cdr(message, typename, little_endian=little_endian))
 
 
+def _encodings(function, typename, *args):
+    """
+    Encode one message with ``cdr``, rclpy and rosbags (``function`` names the builder of each).
+
+    Our bytes must equal rosbags' little-endian bytes; returned are ours, rclpy's and rosbags'
+    big-endian bytes, the inputs every decoder must read back.
+    """
+    ours = getattr(cdr, function)(*args)
+    rosbags_msg = getattr(rosbags_msgs, function)(*args)
+    # rosbags zero-fills padding as we do, so the bytes agree exactly.
+    assert ours == _rosbags_cdr(rosbags_msg, typename)
+    # rclpy leaves padding bytes uninitialised, so only its values can be compared.
+    rclpy_bytes = serialize_message(getattr(rclpy_msgs, function)(*args))
+    return ours, rclpy_bytes, _rosbags_cdr(rosbags_msg, typename, little_endian=False)
+
+
 def _assert_path(decoded, positions, quat_xyzw, stamps, header, frame_ids):
     assert decoded.header == header
     np.testing.assert_array_equal(decoded.positions, positions)
@@ -54,16 +70,11 @@ FRAME_IDS = ['', 'a', 'ab', 'abc', 'odd_5', 'base_6', 'world_7', 'odom_map', 'ba
 def test_pose_array_matches_rclpy_and_rosbags(frame_id, count):
     positions, quat_xyzw = _poses(count)
     header = Header(-7, 999_999_999, frame_id)
-    ours = cdr.numpy_to_pose_array(positions, quat_xyzw, header)
-    rosbags_msg = rosbags_msgs.numpy_to_pose_array(positions, quat_xyzw, header)
-    # rosbags zero-fills padding as we do, so the bytes agree exactly.
-    assert ours == _rosbags_cdr(rosbags_msg, 'geometry_msgs/msg/PoseArray')
+    ours, rclpy_bytes, big = _encodings('numpy_to_pose_array', 'geometry_msgs/msg/PoseArray',
+                                        positions, quat_xyzw, header)
     from_rclpy = deserialize_message(ours, PoseArray)
     assert [(p.position.x, p.orientation.w) for p in from_rclpy.poses] == \
         list(zip(positions[:, 0], quat_xyzw[:, 3]))
-    # rclpy leaves padding bytes uninitialised, so only its values can be compared.
-    rclpy_bytes = serialize_message(rclpy_msgs.numpy_to_pose_array(positions, quat_xyzw, header))
-    big = _rosbags_cdr(rosbags_msg, 'geometry_msgs/msg/PoseArray', little_endian=False)
     for data in (ours, rclpy_bytes, big):
         decoded = cdr.pose_array_to_numpy(data)
         assert decoded.header == header
@@ -75,14 +86,10 @@ def test_pose_array_matches_rclpy_and_rosbags(frame_id, count):
 def test_pose_stamped_matches_rclpy_and_rosbags(frame_id):
     (position,), (quat_xyzw,) = _poses(1)
     header = Header(123, 456, frame_id)
-    ours = cdr.numpy_to_pose_stamped(position, quat_xyzw, header)
-    rosbags_msg = rosbags_msgs.numpy_to_pose_stamped(position, quat_xyzw, header)
-    assert ours == _rosbags_cdr(rosbags_msg, 'geometry_msgs/msg/PoseStamped')
+    ours, rclpy_bytes, big = _encodings(
+        'numpy_to_pose_stamped', 'geometry_msgs/msg/PoseStamped', position, quat_xyzw, header)
     assert rclpy_msgs.pose_stamped_to_numpy(deserialize_message(ours, PoseStamped)).header == \
         header
-    rclpy_bytes = serialize_message(rclpy_msgs.numpy_to_pose_stamped(position, quat_xyzw,
-                                                                     header))
-    big = _rosbags_cdr(rosbags_msg, 'geometry_msgs/msg/PoseStamped', little_endian=False)
     for data in (ours, rclpy_bytes, big):
         decoded = cdr.pose_stamped_to_numpy(data)
         assert decoded.header == header
@@ -92,12 +99,9 @@ def test_pose_stamped_matches_rclpy_and_rosbags(frame_id):
 
 def test_pose_matches_rclpy_and_rosbags():
     (position,), (quat_xyzw,) = _poses(1)
-    ours = cdr.numpy_to_pose(position, quat_xyzw)
-    rosbags_msg = rosbags_msgs.numpy_to_pose(position, quat_xyzw)
-    assert ours == _rosbags_cdr(rosbags_msg, 'geometry_msgs/msg/Pose')
+    ours, rclpy_bytes, big = _encodings('numpy_to_pose', 'geometry_msgs/msg/Pose',
+                                        position, quat_xyzw)
     assert deserialize_message(ours, Pose).orientation.z == quat_xyzw[2]
-    rclpy_bytes = serialize_message(rclpy_msgs.numpy_to_pose(position, quat_xyzw))
-    big = _rosbags_cdr(rosbags_msg, 'geometry_msgs/msg/Pose', little_endian=False)
     for data in (ours, rclpy_bytes, big):
         decoded_position, decoded_quat = cdr.pose_to_numpy(data)
         np.testing.assert_array_equal(decoded_position, position)
@@ -124,14 +128,10 @@ def test_path_matches_rclpy_and_rosbags(header_frame, count, kind):
     stamps = _stamps(count)
     header = Header(1, 2, header_frame)
     frame_ids = _frame_id_sets(count)[kind]
-    ours = cdr.numpy_to_path(positions, quat_xyzw, stamps, header, frame_ids)
-    rosbags_msg = rosbags_msgs.numpy_to_path(positions, quat_xyzw, stamps, header, frame_ids)
-    assert ours == _rosbags_cdr(rosbags_msg, 'nav_msgs/msg/Path')
+    ours, rclpy_bytes, big = _encodings('numpy_to_path', 'nav_msgs/msg/Path',
+                                        positions, quat_xyzw, stamps, header, frame_ids)
     _assert_path(rclpy_msgs.path_to_numpy(deserialize_message(ours, Path)),
                  positions, quat_xyzw, stamps, header, frame_ids)
-    rclpy_bytes = serialize_message(
-        rclpy_msgs.numpy_to_path(positions, quat_xyzw, stamps, header, frame_ids))
-    big = _rosbags_cdr(rosbags_msg, 'nav_msgs/msg/Path', little_endian=False)
     for data in (ours, rclpy_bytes, big):
         _assert_path(cdr.path_to_numpy(data), positions, quat_xyzw, stamps, header, frame_ids)
 

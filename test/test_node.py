@@ -9,8 +9,6 @@ One node process serves the whole module; it is started from the colcon install 
 ``ros2 run ratmotion_ros ratmotion_node`` starts it, with the installed parameter file.
 """
 
-import os
-
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseArray
@@ -21,8 +19,6 @@ from nav_msgs.msg import Path
 import numpy as np
 import pytest
 from ratmotion_ros.core import interpolate_motion
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
@@ -63,9 +59,7 @@ class Probe:
 
     def __init__(self, context, process):
         self.process = process
-        self.node = Node('ratmotion_test_probe', context=context)
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(self.node)
+        self.node, self.executor = ros_env.probe_node(context, 'ratmotion_test_probe')
         self.inputs = {
             'keyframes': self.node.create_publisher(PoseArray, 'keyframes', 10),
             'keyframes_path': self.node.create_publisher(Path, 'keyframes_path', 10),
@@ -170,14 +164,10 @@ class Probe:
 
 @pytest.fixture(scope='module')
 def node_process(node_env, colcon_install, tmp_path_factory):
-    folder = tmp_path_factory.mktemp('ratmotion_node')
-    config = os.path.join(colcon_install, 'ratmotion_ros', 'share', 'ratmotion_ros', 'config',
-                          'ratmotion.yaml')
-    process = ros_env.RosProcess(
-        'ratmotion_ros', 'ratmotion_node', node_env,
-        ros_args=['--params-file', config, '-p', 'samples_per_segment:=%d' % SAMPLES,
-                  '-p', 'max_output_poses:=%d' % MAX_POSES],
-        log_path=str(folder / 'node.log'), cwd=str(folder))
+    process = ros_env.start_ratmotion_node(
+        node_env, tmp_path_factory.mktemp('ratmotion_node'),
+        ['--params-file', ros_env.installed_params_file(colcon_install),
+         '-p', 'samples_per_segment:=%d' % SAMPLES, '-p', 'max_output_poses:=%d' % MAX_POSES])
     yield process
     assert process.stop() == 0, process.log_text()
 

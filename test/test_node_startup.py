@@ -8,8 +8,6 @@ from geometry_msgs.msg import PoseArray
 from msg_adapters import rclpy_msgs
 import numpy as np
 import pytest
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
@@ -20,15 +18,11 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 
 
 def test_namespace_and_remapping_apply_and_ctrl_c_exits_cleanly(node_env, tmp_path):
-    process = ros_env.RosProcess(
-        'ratmotion_ros', 'ratmotion_node', node_env,
-        ros_args=['-r', '__ns:=/robot', '-r', 'keyframes:=planner/keyframes'],
-        log_path=str(tmp_path / 'node.log'), cwd=str(tmp_path))
+    process = ros_env.start_ratmotion_node(
+        node_env, tmp_path, ['-r', '__ns:=/robot', '-r', 'keyframes:=planner/keyframes'])
     context = ros_env.init_rclpy()
     try:
-        node = Node('startup_probe', context=context)
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
+        node, executor = ros_env.probe_node(context, 'startup_probe')
         received = []
         subscription = node.create_subscription(
             PoseArray, '/robot/trajectory', received.append, LATCHED)
@@ -60,9 +54,7 @@ def test_namespace_and_remapping_apply_and_ctrl_c_exits_cleanly(node_env, tmp_pa
 def test_a_bad_parameter_file_stops_start_up_with_the_reason(node_env, tmp_path, line, reason):
     params = tmp_path / 'bad.yaml'
     params.write_text('ratmotion:\n  ros__parameters:\n    %s\n' % line)
-    process = ros_env.RosProcess(
-        'ratmotion_ros', 'ratmotion_node', node_env, ros_args=['--params-file', str(params)],
-        log_path=str(tmp_path / 'node.log'), cwd=str(tmp_path))
+    process = ros_env.start_ratmotion_node(node_env, tmp_path, ['--params-file', str(params)])
     try:
         code = process.process.wait(20)
     finally:

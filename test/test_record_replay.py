@@ -12,8 +12,6 @@ input's receive timestamp, as a recorder replaying with the bag's clock would. T
 equal the batch tool's output for the same input, values within 1e-12.
 """
 
-import os
-
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseArray
@@ -24,8 +22,6 @@ import numpy as np
 import pytest
 from ratmotion_ros import bag_tool_samples
 from ratmotion_ros.bag_tool_processing import process_bag
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
@@ -51,9 +47,7 @@ class Recorder:
 
     def __init__(self, context, process):
         self.process = process
-        self.node = Node('ratmotion_record_replay', context=context)
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(self.node)
+        self.node, self.executor = ros_env.probe_node(context, 'ratmotion_record_replay')
         self.publishers = {
             'keyframes': self.node.create_publisher(PoseArray, 'keyframes', 10),
             'keyframes_path': self.node.create_publisher(Path, 'keyframes_path', 10),
@@ -106,14 +100,10 @@ class Recorder:
 
 @pytest.fixture(scope='module')
 def node_process(node_env, colcon_install, tmp_path_factory):
-    folder = tmp_path_factory.mktemp('ratmotion_record_replay')
-    config = os.path.join(colcon_install, 'ratmotion_ros', 'share', 'ratmotion_ros', 'config',
-                          'ratmotion.yaml')
-    process = ros_env.RosProcess(
-        'ratmotion_ros', 'ratmotion_node', node_env,
-        ros_args=['--params-file', config, '-p', f'samples_per_segment:={SAMPLES}',
-                  '-p', 'scheme:=g2', '-p', 'publish_path:=true'],
-        log_path=str(folder / 'node.log'), cwd=str(folder))
+    process = ros_env.start_ratmotion_node(
+        node_env, tmp_path_factory.mktemp('ratmotion_record_replay'),
+        ['--params-file', ros_env.installed_params_file(colcon_install),
+         '-p', f'samples_per_segment:={SAMPLES}', '-p', 'scheme:=g2', '-p', 'publish_path:=true'])
     yield process
     assert process.stop() == 0, process.log_text()
 
