@@ -5,6 +5,7 @@ import pytest
 
 from ratmotion_ros.core import interpolate_motion, MotionInputError, paper_example
 from ratmotion_ros.core.analysis import continuity_report, ContinuityReport, curvature_torsion
+from ratmotion_ros.core.analysis import parametric_distance
 
 P_HAT = np.array([0.3, -0.2, 0.5])
 
@@ -101,3 +102,16 @@ def test_continuity_report_of_a_single_segment_is_empty():
 def test_continuity_report_rejects_bad_points(points, match):
     with pytest.raises(MotionInputError, match=match):
         continuity_report(_g2(), points)
+
+
+def test_parametric_distance_reports_a_foot_point_search_that_does_not_settle():
+    times, c, q, herm = paper_example.keyframes(1.0)
+    motion = interpolate_motion(c, q, times=times, hermite=herm)
+
+    def oscillating(s):
+        positions, quat_xyzw = paper_example.pose(s)
+        return positions + np.stack([50.0 * np.sin(700.0 * s), 0 * s, 0 * s], axis=-1), quat_xyzw
+
+    assert parametric_distance(motion, paper_example.pose, [0.0, 0.0, 0.0], 8) < 1e-2
+    with pytest.raises(MotionInputError, match='foot-point iteration did not converge'):
+        parametric_distance(motion, oscillating, [0.0, 0.0, 0.0], 8)

@@ -9,6 +9,7 @@ from ratmotion_ros.core import HermiteData, interpolate_motion
 from ratmotion_ros.core import paper_example
 from ratmotion_ros.core.analysis import parametric_distance
 from ratmotion_ros.core.g2_cubic import cramer_ratios, g2_cubic_ctrl, g2_parameters, solvable
+from ratmotion_ros.core.perturbation import RULES
 from scipy.optimize import root
 from scipy.spatial.transform import Rotation, Slerp
 
@@ -145,6 +146,7 @@ def test_point_bezier_matches_point_and_has_degree_6():
 def test_rotation_walks_stay_solvable_and_unspun():
     rng = np.random.default_rng(11)
     perturbed = guarded = 0
+    rules = set()
     for _ in range(30):
         quat, pos = rotation_walk(rng, 34)
         motion = interpolate_motion(pos, quat)
@@ -157,7 +159,7 @@ def test_rotation_walks_stay_solvable_and_unspun():
         perturbed += len(motion.perturbed_knots)
         guarded += len(motion.report.shape_guard_segments)
         assert np.array_equal(motion.report.perturbed_knots, motion.perturbations.knots)
-        assert np.all(motion.perturbations.rules != '')
+        rules.update(motion.perturbations.rules)
         changed = np.any(motion.perturbations.v_old_wxyz != motion.perturbations.v_new_wxyz, 1)
         assert np.all(changed)
         u, p, r = motion.sample(8)
@@ -167,6 +169,8 @@ def test_rotation_walks_stay_solvable_and_unspun():
         # The guard's own measure, checked independently on dense samples of the motion.
         _assert_no_spin(motion)
     assert perturbed > 0 and guarded > 0
+    # Every construction of Remark 6 (and the end-knot C1 cubic) was needed on these walks.
+    assert rules == set(RULES)
 
 
 def _assert_no_spin(motion):
