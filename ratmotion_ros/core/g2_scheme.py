@@ -1,13 +1,12 @@
 """The G2 sextic scheme: perturb, solve every cubic at once, guard, fall back where needed."""
 
-from dataclasses import replace
-
 import numpy as np
 
 from .c2_quintic import quintic_group, UNIT_PHI
 from .chunking import by_chunks
-from .g2_cubic import cramer_ratios, g2_cubic_ctrl, g2_parameters, solvable
-from .perturbation import perturb_curvatures
+from .g2_cubic import c1_cubic_second_derivatives, cramer_ratios, g2_cubic_ctrl
+from .g2_cubic import g2_parameters, solvable
+from .perturbation import perturb_curvatures, Perturbations
 from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape, ShapeCheck
 from .translation import hermite_weight_derivatives, translation_ctrl
@@ -36,31 +35,40 @@ def build_g2(knot_data, bridges=None):
 
     """
     n_seg = len(knot_data.knots) - 1
+    original_v = knot_data.v
     local = knot_data.local()
     ratios = cramer_ratios(local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
     if bridges is not None:
         ratios.degenerate[bridges] = True
-    v_new, perturbations = perturb_curvatures(knot_data.q, knot_data.u, knot_data.v,
-                                              knot_data.h, ratios)
-    if len(perturbations.knots):
-        knot_data = knot_data.with_curvature(v_new)
-        h2 = knot_data.h[:, None] ** 2
-        local = replace(local, v0=h2 * v_new[:-1], v1=h2 * v_new[1:])
-        # A knot's curvature enters only the two segments that share it.
-        touched = np.unique(np.concatenate([perturbations.knots - 1, perturbations.knots]))
-        touched = touched[(touched >= 0) & (touched < n_seg)]
-        redo = cramer_ratios(local.q0[touched], local.q1[touched], local.u0[touched],
-                             local.u1[touched], local.v0[touched], local.v1[touched])
-        for field in ('d', 'degenerate', 'normal'):
-            getattr(ratios, field)[touched] = getattr(redo, field)
-        if bridges is not None:
-            ratios.degenerate[bridges] = True
+    knot_data, local, first = _perturb(knot_data, local, ratios, bridges)
     # Every segment is solved as if solvable (the others give NaN and are masked out), in
     # one pass over blocks of segments.
-    with np.errstate(invalid='ignore', divide='ignore'):
-        phi, lam, q_ctrl, w_ctrl, min_norm, max_norm, excursion, bound = _solve_cubics(
-            local.q0, local.q1, local.u0, local.u1, local.v0, local.v1, ratios.d, local.c,
-            local.t, local.f)
+    solved = _solve_all(local, ratios)
+    rejected = solvable(ratios) & ~_shape(solved).passed
+    steps = [first]
+    if rejected.any():
+        # Shape remedy (SPEC section 4): curvature data estimated from rough keyframes make
+        # many cubics balloon; the C1 cubic spline's curvature at their knots (the mean of
+        # both sides) measured 7% instead of 49% rejected segments on rough rotation walks.
+        seg = np.flatnonzero(rejected)
+        knots = np.unique(np.concatenate([seg, seg + 1]))
+        v = knot_data.v.copy()
+        v[knots] = _c1_mean_curvature(knot_data, knots, bridges)
+        steps.append(Perturbations(knots=knots, rules=np.full(len(knots), 'c1_cubic_mean'),
+                                   v_old_wxyz=knot_data.v[knots], v_new_wxyz=v[knots]))
+        knot_data, local = _with_curvature(knot_data, local, v, knots)
+        _redo_ratios(local, ratios, knots, bridges)
+        knot_data, local, again = _perturb(knot_data, local, ratios, bridges, knots)
+        steps.append(again)
+        redo = _adjacent(np.concatenate([knots, again.knots]), n_seg)
+        with np.errstate(invalid='ignore', divide='ignore'):
+            part = _solve_cubics(*(x[redo] for x in (local.q0, local.q1, local.u0, local.u1,
+                                                     local.v0, local.v1)), ratios.d[redo],
+                                 local.c[redo], local.t[redo], local.f[redo])
+        for full, values in zip(solved, part):
+            full[redo] = values
+    perturbations = _merge(steps, original_v, knot_data.v)
+    phi, lam, q_ctrl, w_ctrl, min_norm, max_norm, excursion, bound = solved
     shape = ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion, bound=bound)
     ok = solvable(ratios)
     reason = np.where(ratios.degenerate, 'degenerate', 'unsolvable').astype('<U10')
@@ -102,3 +110,79 @@ def _solve_cubics(q0, q1, u0, u1, v0, v1, d, c, t, f):
     w_ctrl = translation_ctrl(rd, phi1, phi2, c, t, f)
     return (np.concatenate([phi1, phi2], axis=1), np.concatenate([lam1, lam2], axis=1),
             q_ctrl, w_ctrl, shape.min_norm, shape.max_norm, shape.excursion, shape.bound)
+
+
+def _solve_all(local, ratios):
+    """``_solve_cubics`` on every segment."""
+    with np.errstate(invalid='ignore', divide='ignore'):
+        return list(_solve_cubics(local.q0, local.q1, local.u0, local.u1, local.v0, local.v1,
+                                  ratios.d, local.c, local.t, local.f))
+
+
+def _shape(solved):
+    return ShapeCheck(min_norm=solved[4], max_norm=solved[5], excursion=solved[6],
+                      bound=solved[7])
+
+
+def _adjacent(knots, n_seg):
+    """Return the segments ``(K,)`` sharing one of the knots, whose curvature enters only them."""
+    seg = np.unique(np.concatenate([knots - 1, knots]))
+    return seg[(seg >= 0) & (seg < n_seg)]
+
+
+def _with_curvature(knot_data, local, v, knots):
+    """Set new curvature data at ``knots``; the local arrays (this build's own) in place."""
+    seg = _adjacent(knots, len(local.v0))
+    h2 = knot_data.h[seg, None] ** 2
+    local.v0[seg] = h2 * v[seg]
+    local.v1[seg] = h2 * v[seg + 1]
+    return knot_data.with_curvature(v), local
+
+
+def _redo_ratios(local, ratios, knots, bridges):
+    """Update ``ratios`` in place on the segments of changed knots."""
+    seg = _adjacent(knots, len(local.q0))
+    redo = cramer_ratios(local.q0[seg], local.q1[seg], local.u0[seg], local.u1[seg],
+                         local.v0[seg], local.v1[seg])
+    for field in ('d', 'degenerate', 'normal'):
+        getattr(ratios, field)[seg] = getattr(redo, field)
+    if bridges is not None:
+        ratios.degenerate[bridges] = True
+
+
+def _perturb(knot_data, local, ratios, bridges, knots=None):
+    """Remark 6 where the conditions fail (among ``knots``); ``ratios`` follow the new data."""
+    v_new, perturbations = perturb_curvatures(knot_data.q, knot_data.u, knot_data.v,
+                                              knot_data.h, ratios, knots)
+    if len(perturbations.knots):
+        knot_data, local = _with_curvature(knot_data, local, v_new, perturbations.knots)
+        _redo_ratios(local, ratios, perturbations.knots, bridges)
+    return knot_data, local, perturbations
+
+
+def _c1_mean_curvature(knot_data, knots, bridges):
+    """Mean of the C1 cubics' second derivatives from both sides of each knot ``(K, 4)``."""
+    q, u, h = knot_data.q, knot_data.u, knot_data.h
+    n_seg = len(h)
+    solo = np.zeros(n_seg, dtype=bool) if bridges is None else bridges
+    left = (knots >= 1) & ~solo[np.maximum(knots - 1, 0)]
+    right = (knots < n_seg) & ~solo[np.minimum(knots, n_seg - 1)]
+    seg_l = np.maximum(knots - 1, 0)
+    seg_r = np.minimum(knots, n_seg - 1)
+    r_l = c1_cubic_second_derivatives(q[seg_l], q[seg_l + 1], u[seg_l] * h[seg_l, None],
+                                      u[seg_l + 1] * h[seg_l, None])[:, 1] / h[seg_l, None] ** 2
+    r_r = c1_cubic_second_derivatives(q[seg_r], q[seg_r + 1], u[seg_r] * h[seg_r, None],
+                                      u[seg_r + 1] * h[seg_r, None])[:, 0] / h[seg_r, None] ** 2
+    weight = np.stack([left, right], axis=1).astype(float)
+    weight /= weight.sum(axis=1, keepdims=True)
+    return weight[:, :1] * r_l + weight[:, 1:] * r_r
+
+
+def _merge(steps, v_before, v_after):
+    """One record per changed knot: the first old value, the final one, the last rule."""
+    knots = np.unique(np.concatenate([p.knots for p in steps]))
+    rules = np.empty(len(knots), dtype='<U16')
+    for p in steps:
+        rules[np.searchsorted(knots, p.knots)] = p.rules
+    return Perturbations(knots=knots, rules=rules, v_old_wxyz=v_before[knots],
+                         v_new_wxyz=v_after[knots])

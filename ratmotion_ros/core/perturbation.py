@@ -14,7 +14,8 @@ import numpy as np
 
 from .g2_cubic import c1_cubic_second_derivatives
 
-RULES = ('negate', 'c1_cubic_left', 'c1_cubic_right', 'hyperplane')
+# The first four are Remark 6's; 'c1_cubic_mean' is the shape remedy of ``build_g2``.
+RULES = ('negate', 'c1_cubic_left', 'c1_cubic_right', 'hyperplane', 'c1_cubic_mean')
 
 
 @dataclass(frozen=True)
@@ -39,7 +40,7 @@ class Perturbations:
     v_new_wxyz: np.ndarray
 
 
-def perturb_curvatures(q, u, v, h, ratios):
+def perturb_curvatures(q, u, v, h, ratios, knots=None):
     """
     Change ``V`` where Theorem 5's conditions fail, locally per knot.
 
@@ -53,6 +54,8 @@ def perturb_curvatures(q, u, v, h, ratios):
     ratios : CramerRatios
         Of the unperturbed data: hyperplane normals, and the degenerate segments, which will
         use the fallback whatever ``V`` is and whose conditions are therefore ignored.
+    knots : ndarray of int, optional
+        Check these knots only (the others are known to meet their conditions); default all.
 
     Returns
     -------
@@ -65,12 +68,19 @@ def perturb_curvatures(q, u, v, h, ratios):
     # segment k; ``num`` is <normal, U> at the segment's other end.
     normal_left = np.zeros((n_knots, 4))
     normal_right = np.zeros((n_knots, 4))
-    normal_left[1:] = ratios.normal[:, 1]
-    normal_right[:-1] = ratios.normal[:, 0]
     num_left = np.zeros(n_knots)
     num_right = np.zeros(n_knots)
-    num_left[1:] = np.einsum('ij,ij->i', normal_left[1:], u[:-1])
-    num_right[:-1] = np.einsum('ij,ij->i', normal_right[:-1], u[1:])
+    if knots is None:
+        normal_left[1:] = ratios.normal[:, 1]
+        normal_right[:-1] = ratios.normal[:, 0]
+        num_left[1:] = np.einsum('ij,ij->i', normal_left[1:], u[:-1])
+        num_right[:-1] = np.einsum('ij,ij->i', normal_right[:-1], u[1:])
+    else:
+        left, right = knots[knots > 0], knots[knots < n_knots - 1]
+        normal_left[left] = ratios.normal[left - 1, 1]
+        normal_right[right] = ratios.normal[right, 0]
+        num_left[left] = np.einsum('ij,ij->i', normal_left[left], u[left - 1])
+        num_right[right] = np.einsum('ij,ij->i', normal_right[right], u[right + 1])
     need_left = np.concatenate(([False], ~ratios.degenerate))
     need_right = np.concatenate((~ratios.degenerate, [False]))
 
@@ -80,11 +90,12 @@ def perturb_curvatures(q, u, v, h, ratios):
     def right_ok(k, x):
         return ~need_right[k] | (num_right[k] * np.einsum('ij,ij->i', normal_right[k], x) < 0.0)
 
-    every = slice(None)
-    ok_l, ok_r = left_ok(every, v), right_ok(every, v)
+    every = slice(None) if knots is None else knots
+    ok_l, ok_r = left_ok(every, v[every]), right_ok(every, v[every])
     # Only the failing knots (a few percent on smooth data) are worked on from here.
-    k = np.flatnonzero(~(ok_l & ok_r))
-    ok_l, ok_r = ok_l[k], ok_r[k]
+    failing = np.flatnonzero(~(ok_l & ok_r))
+    ok_l, ok_r = ok_l[failing], ok_r[failing]
+    k = failing if knots is None else knots[failing]
     negate = ~ok_l & ~ok_r & need_left[k] & need_right[k]
     fix_left = ~ok_l & ~negate
     fix_right = ~ok_r & ~negate
