@@ -336,6 +336,6 @@ def _knots(times, n_knots):
 
 def _ambiguous(dots):
     """Find indices and angles (rad) of neighbouring rotations at least AMBIGUOUS_ANGLE apart."""
-    angles = 2.0 * np.arccos(np.clip(dots, -1.0, 1.0))
-    idx = np.flatnonzero(angles >= AMBIGUOUS_ANGLE)
-    return idx, angles[idx]
+    # The angle is 2 arccos(dot): compare the dot products, take arccos of the few found.
+    idx = np.flatnonzero(dots <= np.cos(AMBIGUOUS_ANGLE / 2.0))
+    return idx, 2.0 * np.arccos(np.clip(dots[idx], -1.0, 1.0))
