@@ -89,6 +89,7 @@ def elevate(ctrl, target):
     return np.einsum('ij,sjd->sid', elevation_matrix(degree, target), ctrl)
 
 
+@functools.lru_cache(maxsize=None)
 def product_weights(degree):
     """
     Tensor ``(n + 1, n + 1, 2n + 1)`` mapping pairs of degree-n coefficients to products.
@@ -99,6 +100,8 @@ def product_weights(degree):
     for i in range(degree + 1):
         for j in range(degree + 1):
             w[i, j, i + j] = comb(degree, i) * comb(degree, j) / comb(2 * degree, i + j)
+    # Cached and shared: read-only, so that no caller can change it for the others.
+    w.flags.writeable = False
     return w
 
 
@@ -108,6 +111,7 @@ def _monomial_matrix(n):
     for k in range(n + 1):
         for j in range(k + 1):
             m[k, j] = comb(n, k) * comb(k, j) * (-1.0) ** (k - j)
+    m.flags.writeable = False
     return m
 
 

@@ -108,7 +108,6 @@ def check_shape(ctrl_wxyz):
 def _sampled_shape(ctrl_wxyz, cos_arc):
     """Sample ``min |q|, max |q|`` and the excursion of ``(S, n + 1, 4)`` segments."""
     degree = ctrl_wxyz.shape[1] - 1
-    t = np.linspace(0.0, 1.0, SAMPLES + 1)[1:-1]
     start, end = ctrl_wxyz[:, 0], ctrl_wxyz[:, -1]
     sin_arc = np.sqrt(1.0 - cos_arc ** 2)
     ortho = end - cos_arc[:, None] * start
@@ -117,9 +116,8 @@ def _sampled_shape(ctrl_wxyz, cos_arc):
     # Only scalar polynomials are sampled: |q|^2 and the coordinates of q in the arc's plane,
     # from dot products of the control points, so no (S, K, 4) array is formed.
     gram = ctrl_wxyz @ ctrl_wxyz.transpose(0, 2, 1)
-    weights = product_weights(degree)
-    norm2 = bernstein_basis(2 * degree, t) @ np.einsum('ijm,sij->ms', weights, gram)
-    basis = bernstein_basis(degree, t)
+    norm2 = _sample_basis(2 * degree) @ np.einsum('ijm,sij->ms', product_weights(degree), gram)
+    basis = _sample_basis(degree)
     a = basis @ np.einsum('sjd,sd->js', ctrl_wxyz, start)
     b = basis @ np.einsum('sjd,sd->js', ctrl_wxyz, e2)
     norm = np.sqrt(np.maximum(norm2, 0.0))
@@ -132,3 +130,11 @@ def _sampled_shape(ctrl_wxyz, cos_arc):
         cos_dist = np.where(norm > 0.0, cos_dist / norm, -1.0)
     return (norm.min(axis=0), norm.max(axis=0),
             2.0 * np.arccos(np.clip(cos_dist.min(axis=0), -1.0, 1.0)))
+
+
+@functools.lru_cache(maxsize=None)
+def _sample_basis(degree):
+    """Bernstein basis ``(SAMPLES - 1, degree + 1)`` at the guard's interior samples."""
+    basis = bernstein_basis(degree, np.linspace(0.0, 1.0, SAMPLES + 1)[1:-1])
+    basis.flags.writeable = False
+    return basis
