@@ -69,7 +69,7 @@ def build_g2(knot_data, bridges=None):
             full[redo] = values
     perturbations = _merge(steps, original_v, knot_data.v)
     phi, lam, q_ctrl, w_ctrl, min_norm, max_norm, excursion, bound = solved
-    shape = ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion, bound=bound)
+    shape = _shape(solved)
     ok = solvable(ratios)
     reason = np.where(ratios.degenerate, 'degenerate', 'unsolvable').astype('<U10')
     reason[ok] = np.where(shape.passed[ok], '', 'shape')
@@ -120,6 +120,7 @@ def _solve_all(local, ratios):
 
 
 def _shape(solved):
+    """The ShapeCheck of ``_solve_cubics``' results."""
     return ShapeCheck(min_norm=solved[4], max_norm=solved[5], excursion=solved[6],
                       bound=solved[7])
 
