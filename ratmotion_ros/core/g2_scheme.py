@@ -120,7 +120,7 @@ def _solve_all(local, ratios):
 
 
 def _shape(solved):
-    """The ShapeCheck of ``_solve_cubics``' results."""
+    """Return the ShapeCheck within ``_solve_cubics``' results."""
     return ShapeCheck(min_norm=solved[4], max_norm=solved[5], excursion=solved[6],
                       bound=solved[7])
 
