@@ -115,9 +115,23 @@ def _monomial_matrix(n):
     return m
 
 
-def to_monomial(ctrl):
-    """Monomial coefficients ``(S, n + 1, dim)``, ``p(t) = sum_k a_k t^k``."""
-    return np.matmul(_monomial_matrix(ctrl.shape[-2] - 1), ctrl)
+def to_monomial_planes(ctrl):
+    """
+    Monomial coefficients, component-major: ``p_d(t) = sum_k a[d, s, k] t^k``.
+
+    Parameters
+    ----------
+    ctrl : ndarray, shape (S, n + 1, dim)
+        Control points.
+
+    Returns
+    -------
+    ndarray, shape (dim, S, n + 1)
+        One contiguous ``(S, n + 1)`` plane per component, so that evaluation works on long
+        rows instead of a short trailing axis.
+
+    """
+    return np.matmul(ctrl.transpose(2, 0, 1), _monomial_matrix(ctrl.shape[-2] - 1).T)
 
 
 def horner(coeffs, t, order=0):
@@ -126,8 +140,8 @@ def horner(coeffs, t, order=0):
 
     Parameters
     ----------
-    coeffs : ndarray, shape (M, n + 1, dim)
-        Coefficients per sample (already gathered by segment).
+    coeffs : ndarray, shape (dim, M, n + 1)
+        Coefficients per sample (already gathered by segment), as ``to_monomial_planes``.
     t : ndarray, shape (M,)
         Local parameters.
     order : int
@@ -135,15 +149,15 @@ def horner(coeffs, t, order=0):
 
     Returns
     -------
-    ndarray, shape (M, dim)
+    ndarray, shape (dim, M)
 
     """
-    n = coeffs.shape[1] - 1
-    t = t[:, None]
+    n = coeffs.shape[-1] - 1
     if order > n:
-        return np.zeros((coeffs.shape[0], coeffs.shape[2]))
+        return np.zeros(coeffs.shape[:2])
     factors = [float(np.prod(np.arange(k - order + 1, k + 1))) for k in range(order, n + 1)]
-    result = factors[-1] * coeffs[:, n]
+    result = factors[-1] * coeffs[..., n]
     for k in range(n - 1, order - 1, -1):
-        result = result * t + factors[k - order] * coeffs[:, k]
+        result *= t
+        result += coeffs[..., k] if order == 0 else factors[k - order] * coeffs[..., k]
     return result

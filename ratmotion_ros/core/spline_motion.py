@@ -5,7 +5,7 @@ from math import comb
 
 import numpy as np
 
-from .bezier import elevate, horner, product_weights, to_monomial
+from .bezier import elevate, horner, product_weights, to_monomial_planes
 from .errors import MotionInputError
 from .quaternion import ROTATION_TENSOR
 from .segments import SegmentGroup
@@ -111,7 +111,7 @@ class SplineMotion:
                                    v_old_wxyz=perturbations.v_old_wxyz[lo:hi],
                                    v_new_wxyz=perturbations.v_new_wxyz[lo:hi])
         return cls(type(knot_data)(**part), tuple(own), segments.take(seg), mine, warnings,
-                   monomials=(monomials[0][seg], monomials[1][seg]))
+                   monomials=(monomials[0][:, seg], monomials[1][:, seg]))
 
     @property
     def perturbed_knots(self):
@@ -154,8 +154,8 @@ class SplineMotion:
         # Blocks keep the gathered coefficients and temporaries in cache.
         for a in range(0, len(seg), POSE_BLOCK):
             block = slice(a, a + POSE_BLOCK)
-            _write_poses(horner(np.take(self._q_mono, seg[block], axis=0), t[block]),
-                         horner(np.take(self._w_mono, seg[block], axis=0), t[block]),
+            _write_poses(horner(np.take(self._q_mono, seg[block], axis=1), t[block]),
+                         horner(np.take(self._w_mono, seg[block], axis=1), t[block]),
                          poses[block])
         return poses[:, :3], poses[:, 3:]
 
@@ -186,16 +186,22 @@ class SplineMotion:
         # array evaluates all segments without gathering per sample. Poses are written into
         # one (M, 7) buffer laid out as geometry_msgs/Pose (x y z, qx qy qz qw).
         poses = np.empty((n_seg * k + 1, 7))
-        view = poses[:-1].reshape(n_seg, k, 7)
-        t_q = t[:, None] ** np.arange(self._q_mono.shape[1])
-        t_w = t[:, None] ** np.arange(self._w_mono.shape[1])
+        # Every segment shares the local parameters: one matrix product per component plane
+        # evaluates a block of segments without gathering per sample, and gives each
+        # component's values in pose order. Poses are written into one (M, 7) buffer laid out
+        # as geometry_msgs/Pose (x y z, qx qy qz qw).
+        powers_q = (t[:, None] ** np.arange(self._q_mono.shape[-1])).T
+        powers_w = (t[:, None] ** np.arange(self._w_mono.shape[-1])).T
         # Blocks of about POSE_BLOCK poses keep the temporaries in cache (1.7x at 1e7 poses).
         step = max(1, POSE_BLOCK // k)
         for a in range(0, n_seg, step):
             block = slice(a, a + step)
-            _write_poses(np.matmul(t_q, self._q_mono[block]), np.matmul(t_w, self._w_mono[block]),
-                         view[block])
-        _write_poses(self._q_mono[-1].sum(axis=0), self._w_mono[-1].sum(axis=0), poses[-1])
+            rows = slice(a * k, min(a + step, n_seg) * k)
+            _write_poses(np.matmul(self._q_mono[:, block], powers_q).reshape(4, -1),
+                         np.matmul(self._w_mono[:, block], powers_w).reshape(3, -1),
+                         poses[rows])
+        _write_poses(self._q_mono[:, -1:].sum(axis=-1), self._w_mono[:, -1:].sum(axis=-1),
+                     poses[-1:])
         u = np.empty(n_seg * k + 1)
         grid = u[:-1].reshape(n_seg, k)
         np.multiply(self._h[:, None], t, out=grid)
@@ -262,9 +268,9 @@ class SplineMotion:
         if order not in (0, 1, 2, 3):
             raise MotionInputError(f'order must be 0, 1, 2 or 3, got {order!r}')
         g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
-        qm, wm = self._q_mono[seg], self._w_mono[seg]
-        q = [horner(qm, t, k) for k in range(order + 1)]
-        w = [horner(wm, t, k) for k in range(order + 1)]
+        qm, wm = self._q_mono[:, seg], self._w_mono[:, seg]
+        q = [horner(qm, t, k).T for k in range(order + 1)]
+        w = [horner(wm, t, k).T for k in range(order + 1)]
 
         def rot(a, b):
             return np.einsum('rab,ma,mb->mr', g, a, b)
@@ -317,20 +323,32 @@ class SplineMotion:
 
 
 def _write_poses(q_wxyz, w, out):
-    """Write positions ``w / |q|^2`` and unit ``quat_xyzw`` into ``out (..., 7)``."""
-    r = np.einsum('...d,...d->...', q_wxyz, q_wxyz)[..., None]
-    np.divide(w, r, out=out[..., :3])
-    inv = 1.0 / np.sqrt(r)
-    np.multiply(q_wxyz[..., 1:], inv, out=out[..., 3:6])
-    np.multiply(q_wxyz[..., :1], inv, out=out[..., 6:])
+    """
+    Write positions ``w / |q|^2`` and unit ``quat_xyzw`` into ``out (M, 7)``.
+
+    Parameters
+    ----------
+    q_wxyz : ndarray, shape (4, M)
+        Quaternion curve values, component-major.
+    w : ndarray, shape (3, M)
+        Numerator of the origin's trajectory, component-major.
+    out : ndarray, shape (M, 7)
+        Pose rows (x y z, qx qy qz qw).
+
+    """
+    inv_r = np.einsum('dm,dm->m', q_wxyz, q_wxyz)
+    np.divide(1.0, inv_r, out=inv_r)
+    np.multiply(w, inv_r, out=out[:, :3].T)
+    np.sqrt(inv_r, out=inv_r)
+    np.multiply(q_wxyz[1:], inv_r, out=out[:, 3:6].T)
+    np.multiply(q_wxyz[0], inv_r, out=out[:, 6])
 
 
 def segment_monomials(groups, n_seg):
     """
-    Monomial coefficients of every segment, zero-padded to one degree.
+    Monomial coefficients of every segment, component-major, zero-padded to one degree.
 
-    One padded layout lets every segment share one Horner evaluation, whatever its native
-    degree.
+    One padded layout lets every segment share one evaluation, whatever its native degree.
 
     Parameters
     ----------
@@ -341,15 +359,16 @@ def segment_monomials(groups, n_seg):
 
     Returns
     -------
-    q_mono : ndarray, shape (S, n + 1, 4)
-    w_mono : ndarray, shape (S, m + 1, 3)
+    q_mono : ndarray, shape (4, S, n + 1)
+    w_mono : ndarray, shape (3, S, m + 1)
+        As ``bezier.to_monomial_planes``.
 
     """
     if len(groups) == 1:
-        return to_monomial(groups[0].q_ctrl), to_monomial(groups[0].w_ctrl)
-    q_mono = np.zeros((n_seg, max(g.q_ctrl.shape[1] for g in groups), 4))
-    w_mono = np.zeros((n_seg, max(g.w_ctrl.shape[1] for g in groups), 3))
+        return to_monomial_planes(groups[0].q_ctrl), to_monomial_planes(groups[0].w_ctrl)
+    q_mono = np.zeros((4, n_seg, max(g.q_ctrl.shape[1] for g in groups)))
+    w_mono = np.zeros((3, n_seg, max(g.w_ctrl.shape[1] for g in groups)))
     for g in groups:
-        q_mono[g.index, :g.q_ctrl.shape[1]] = to_monomial(g.q_ctrl)
-        w_mono[g.index, :g.w_ctrl.shape[1]] = to_monomial(g.w_ctrl)
+        q_mono[:, g.index, :g.q_ctrl.shape[1]] = to_monomial_planes(g.q_ctrl)
+        w_mono[:, g.index, :g.w_ctrl.shape[1]] = to_monomial_planes(g.w_ctrl)
     return q_mono, w_mono
