@@ -117,7 +117,7 @@ def _monomial_matrix(n):
 
 def to_monomial_planes(ctrl):
     """
-    Monomial coefficients, component-major: ``p_d(t) = sum_k a[d, s, k] t^k``.
+    Monomial coefficients, component-major: ``p_d(t) = sum_k a[d, k, s] t^k``.
 
     Parameters
     ----------
@@ -126,12 +126,12 @@ def to_monomial_planes(ctrl):
 
     Returns
     -------
-    ndarray, shape (dim, S, n + 1)
-        One contiguous ``(S, n + 1)`` plane per component, so that evaluation works on long
-        rows instead of a short trailing axis.
+    ndarray, shape (dim, n + 1, S)
+        Contiguous rows of one coefficient of one component over all segments, so that
+        evaluation works on long rows instead of a short trailing axis.
 
     """
-    return np.matmul(ctrl.transpose(2, 0, 1), _monomial_matrix(ctrl.shape[-2] - 1).T)
+    return np.matmul(_monomial_matrix(ctrl.shape[-2] - 1), ctrl.transpose(2, 1, 0))
 
 
 def horner(coeffs, t, order=0):
@@ -140,7 +140,7 @@ def horner(coeffs, t, order=0):
 
     Parameters
     ----------
-    coeffs : ndarray, shape (dim, M, n + 1)
+    coeffs : ndarray, shape (dim, n + 1, M)
         Coefficients per sample (already gathered by segment), as ``to_monomial_planes``.
     t : ndarray, shape (M,)
         Local parameters.
@@ -152,12 +152,12 @@ def horner(coeffs, t, order=0):
     ndarray, shape (dim, M)
 
     """
-    n = coeffs.shape[-1] - 1
+    n = coeffs.shape[1] - 1
     if order > n:
-        return np.zeros(coeffs.shape[:2])
+        return np.zeros((coeffs.shape[0], coeffs.shape[2]))
     factors = [float(np.prod(np.arange(k - order + 1, k + 1))) for k in range(order, n + 1)]
-    result = factors[-1] * coeffs[..., n]
+    result = factors[-1] * coeffs[:, n]
     for k in range(n - 1, order - 1, -1):
         result *= t
-        result += coeffs[..., k] if order == 0 else factors[k - order] * coeffs[..., k]
+        result += coeffs[:, k] if order == 0 else factors[k - order] * coeffs[:, k]
     return result

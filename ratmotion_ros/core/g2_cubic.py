@@ -42,56 +42,34 @@ class CramerRatios:
     normal: np.ndarray
 
 
-def gram_schmidt(cols, rhs=None):
+def _dot(a, b):
+    """Column-wise dot products of component-major ``(4, S)`` stacks, ``(S,)``."""
+    return np.einsum('ds,ds->s', a, b)
+
+
+def _sweep(x, basis):
     """
-    Orthonormalise columns given component-major, ``cols[j]`` of shape ``(4, M)``.
-
-    Modified Gram-Schmidt; a right-hand side is swept along with the columns (Björck's
-    augmented form), which keeps ``R x = y`` accurate when columns are nearly parallel.
-
-    Parameters
-    ----------
-    cols : list of ndarray, shape (4, M)
-        The columns, in order.
-    rhs : ndarray, shape (4, M), optional
-        Right-hand side to transform.
+    Remove the components along orthonormal ``basis`` vectors from ``x`` (modified G-S).
 
     Returns
     -------
-    basis : list of ndarray, shape (4, M)
-        Orthonormal directions (NaN where a column depends on the earlier ones).
-    r : dict
-        ``r[i, j]``, ``(M,)``, the upper triangular factor of ``A = basis @ R``.
-    independence : ndarray, shape (M,)
-        ``min_j r[j, j] / |a_j|``; 0 for a zero column, 1 for orthogonal columns.
-    y : list of ndarray, shape (M,)
-        ``Q^T rhs`` (only if ``rhs`` is given).
+    coords : list of ndarray, shape (S,)
+        The coefficients removed, in ``basis`` order.
+    rest : ndarray, shape (4, S)
+        What is left of ``x``.
 
     """
-    basis, r = [], {}
-    worst = np.ones(cols[0].shape[1])
-    with np.errstate(divide='ignore', invalid='ignore'):
-        for j, col in enumerate(cols):
-            rest = col
-            for i, e in enumerate(basis):
-                r[i, j] = np.einsum('ds,ds->s', e, rest)
-                rest = rest - r[i, j] * e
-            r[j, j] = np.sqrt(np.einsum('ds,ds->s', rest, rest))
-            length = np.sqrt(np.einsum('ds,ds->s', col, col))
-            worst = np.minimum(worst, np.where(length > 0.0, r[j, j] / length, 0.0))
-            basis.append(rest / r[j, j])
-        if rhs is None:
-            return basis, r, worst
-        y = []
-        for e in basis:
-            y.append(np.einsum('ds,ds->s', e, rhs))
-            rhs = rhs - y[-1] * e
-    return basis, r, worst, y
+    coords = []
+    for e in basis:
+        coords.append(_dot(e, x))
+        x = x - coords[-1] * e
+    return coords, x
 
 
-def independence(columns):
-    """Measure how independent the columns of ``(S, 4, 4)`` matrices are (``gram_schmidt``)."""
-    return gram_schmidt([columns[..., j].T for j in range(columns.shape[-1])])[2]
+def _normalise(x):
+    """Return ``|x|`` ``(S,)`` and ``x / |x|`` of component-major ``(4, S)`` vectors."""
+    length = np.sqrt(_dot(x, x))
+    return length, x / length
 
 
 @by_chunks
@@ -99,8 +77,12 @@ def cramer_ratios(q0, q1, u0, u1, v0, v1):
     """
     Solve ``A_i x = U_{1-i}`` with ``A_i = (Q_i, Q_{1-i}, U_i, V_i)``, so ``x = D_{i,:}``.
 
-    One Gram-Schmidt pass over the columns gives the conditioning, the hyperplane normal and,
-    by back-substitution, Cramer's ratios.
+    Modified Gram-Schmidt in the column order of ``A_i``, with the right-hand side swept
+    along (Björck's augmented form), which keeps the back-substitution as accurate as LU where
+    columns are nearly parallel (short segments). Both ends share the plane of ``Q_0, Q_1``,
+    so ``U_0, U_1, V_0, V_1`` are projected off it once; each end then orthonormalises its own
+    ``U_i, V_i`` in the complement. The same pass gives the conditioning and the normal of
+    Remark 6.
 
     Parameters
     ----------
@@ -112,19 +94,41 @@ def cramer_ratios(q0, q1, u0, u1, v0, v1):
     CramerRatios
 
     """
-    # Component-major (4, 2S): end 0 in the first S columns, end 1 in the last S.
-    cols = [np.concatenate([a, b]).T for a, b in ((q0, q1), (q1, q0), (u0, u1), (v0, v1))]
-    rhs = np.concatenate([u1, u0]).T
-    basis, r, worst, y = gram_schmidt(cols, rhs)
-    x = [None] * 4
+    # Component-major (4, S) views: the knot data are stored so that these rows are contiguous.
+    q0, q1, u0, u1, v0, v1 = (a.T for a in (q0, q1, u0, u1, v0, v1))
     with np.errstate(divide='ignore', invalid='ignore'):
-        for j in (3, 2, 1, 0):
-            x[j] = (y[j] - sum(r[j, k] * x[k] for k in range(j + 1, 4))) / r[j, j]
-    n_seg = len(q0)
-    degenerate = np.any(~(worst >= DEGENERATE_RATIO).reshape(2, n_seg), axis=0)
-    d = np.stack(x, axis=-1).reshape(2, n_seg, 4).transpose(1, 0, 2)
+        r00, e0 = _normalise(q0)
+        (r01,), rest = _sweep(q1, [e0])
+        r11, e1 = _normalise(rest)
+        # In-plane coordinates and the parts orthogonal to the plane of U_i, V_i.
+        cols = {'u0': u0, 'u1': u1, 'v0': v0, 'v1': v1}
+        plane, off = {}, {}
+        for name, x in cols.items():
+            plane[name], off[name] = _sweep(x, [e0, e1])
+        d = np.empty((len(r00), 2, 4))
+        normal = np.empty((len(r00), 2, 4))
+        worst = r11 / np.sqrt(_dot(q1, q1))
+        for i, (u, v, b) in enumerate((('u0', 'v0', 'u1'), ('u1', 'v1', 'u0'))):
+            r22, f0 = _normalise(off[u])
+            (r23,), rest = _sweep(off[v], [f0])
+            r33, f1 = _normalise(rest)
+            (y2, y3), _ = _sweep(off[b], [f0, f1])
+            x4 = y3 / r33
+            x3 = (y2 - r23 * x4) / r22
+            # Back in the plane: s = x1 Q_i + x2 Q_{1-i} with Q_0 = r00 e0 and
+            # Q_1 = r01 e0 + r11 e1.
+            s0 = plane[b][0] - x3 * plane[u][0] - x4 * plane[v][0]
+            s1 = plane[b][1] - x3 * plane[u][1] - x4 * plane[v][1]
+            x_q1 = s1 / r11
+            x_q0 = (s0 - r01 * x_q1) / r00
+            for j, x in enumerate(((x_q0, x_q1) if i == 0 else (x_q1, x_q0)) + (x3, x4)):
+                d[:, i, j] = x
+            normal[:, i] = f1.T
+            for r, col in ((r22, cols[u]), (r33, cols[v])):
+                length = np.sqrt(_dot(col, col))
+                worst = np.minimum(worst, np.where(length > 0.0, r / length, 0.0))
+    degenerate = ~(worst >= DEGENERATE_RATIO)
     d[degenerate] = np.nan
-    normal = basis[3].T.reshape(2, n_seg, 4).transpose(1, 0, 2)
     return CramerRatios(d=d, degenerate=degenerate, normal=normal)
 
 
@@ -162,10 +166,17 @@ def g2_parameters(d):
 
 @by_chunks
 def g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1):
-    """Cubic control quaternions ``(S, 4, 4)`` from (22): ``B0 = Q0 ... B3 = Q1``."""
-    b1 = q0 + (lam1[:, :1] * q0 + phi1[:, :1] * u0) / 3.0
-    b2 = q1 - (lam1[:, 1:] * q1 + phi1[:, 1:] * u1) / 3.0
-    return np.stack([q0, b1, b2, q1], axis=1)
+    """
+    Cubic control quaternions ``(S, 4, 4)`` from (22): ``B0 = Q0 ... B3 = Q1``.
+
+    Stored component-major (memory order ``(4, 4, S)``), as every control-point stack of
+    the core: kernels then work on long rows.
+    """
+    ctrl = np.empty((4, 4, len(q0)))
+    ctrl[:, 0], ctrl[:, 3] = q0.T, q1.T
+    ctrl[:, 1] = q0.T + (lam1[:, 0] * q0.T + phi1[:, 0] * u0.T) / 3.0
+    ctrl[:, 2] = q1.T - (lam1[:, 1] * q1.T + phi1[:, 1] * u1.T) / 3.0
+    return ctrl.transpose(2, 1, 0)
 
 
 def c1_cubic_second_derivatives(q0, q1, u0, u1):

@@ -76,8 +76,8 @@ def build_g2(knot_data, bridges=None):
     ok &= shape.passed
     cubic = np.flatnonzero(ok)
     if len(cubic) < n_seg:
-        # np.take gathers rows several times faster than fancy indexing.
-        q_ctrl, w_ctrl = np.take(q_ctrl, cubic, axis=0), np.take(w_ctrl, cubic, axis=0)
+        # Fancy indexing keeps the component-major memory order (np.take would not).
+        q_ctrl, w_ctrl = q_ctrl[cubic], w_ctrl[cubic]
         phi[~ok], lam[~ok] = UNIT_PHI, 0.0
     groups = [SegmentGroup(index=cubic, q_ctrl=q_ctrl, w_ctrl=w_ctrl)]
     scheme = np.where(ok, 'g2', 'c2_fallback')

@@ -73,25 +73,25 @@ def check_shape(ctrl_wxyz):
     ShapeCheck
 
     """
-    start, end = ctrl_wxyz[:, 0], ctrl_wxyz[:, -1]
-    cos_arc = np.clip(np.einsum('sd,sd->s', start, end), -1.0, 1.0)
+    # Component-major (4, n + 1, S): dot products over long rows.
+    planes = ctrl_wxyz.transpose(2, 1, 0)
+    start, end = planes[:, 0], planes[:, -1]
+    cos_arc = np.clip(np.einsum('ds,ds->s', start, end), -1.0, 1.0)
     bound = np.maximum(MIN_EXCURSION_BOUND, 2.0 * np.arccos(cos_arc))
     # Every point of the curve lies within ``dev`` of the chord Q0 Q1, whose points have
     # norms in [cos(arc / 2), 1] and directions on the arc.
     # Distances of the inner control points B to the chord, from dot products only:
     # |B - Q0 - a (Q1 - Q0)|^2 with a the clipped projection parameter.
     chord2 = 2.0 - 2.0 * cos_arc
-    inner = ctrl_wxyz[:, 1:-1]
-    b_start = np.einsum('sjd,sd->sj', inner, start)
-    along_chord = np.einsum('sjd,sd->sj', inner, end) - b_start - (cos_arc - 1.0)[:, None]
-    offset2 = np.einsum('sjd,sjd->sj', inner, inner) - 2.0 * b_start + 1.0
+    inner = planes[:, 1:-1]
+    b_start = np.einsum('djs,ds->js', inner, start)
+    along_chord = np.einsum('djs,ds->js', inner, end) - b_start - (cos_arc - 1.0)
+    offset2 = np.einsum('djs,djs->js', inner, inner) - 2.0 * b_start + 1.0
     with np.errstate(divide='ignore', invalid='ignore'):
-        along = np.clip(along_chord / chord2[:, None], 0.0, 1.0)
-    along = np.where(chord2[:, None] > 0.0, along, 0.0)
-    dev2 = offset2 - 2.0 * along * along_chord + along ** 2 * chord2[:, None]
-    # A maximum over the few inner points, column by column: reductions along a short
-    # trailing axis are slow in numpy.
-    dev = np.sqrt(np.maximum(functools.reduce(np.maximum, dev2.T), 0.0))
+        along = np.clip(along_chord / chord2, 0.0, 1.0)
+    along = np.where(chord2 > 0.0, along, 0.0)
+    dev2 = offset2 - 2.0 * along * along_chord + along ** 2 * chord2
+    dev = np.sqrt(np.maximum(dev2.max(axis=0), 0.0))
     nearest = np.sqrt((1.0 + cos_arc) / 2.0)
     with np.errstate(divide='ignore', invalid='ignore'):
         excursion = 2.0 * np.arcsin(np.minimum(1.0, dev / nearest))

@@ -111,7 +111,7 @@ class SplineMotion:
                                    v_old_wxyz=perturbations.v_old_wxyz[lo:hi],
                                    v_new_wxyz=perturbations.v_new_wxyz[lo:hi])
         return cls(type(knot_data)(**part), tuple(own), segments.take(seg), mine, warnings,
-                   monomials=(monomials[0][:, seg], monomials[1][:, seg]))
+                   monomials=(monomials[0][:, :, seg], monomials[1][:, :, seg]))
 
     @property
     def perturbed_knots(self):
@@ -154,8 +154,8 @@ class SplineMotion:
         # Blocks keep the gathered coefficients and temporaries in cache.
         for a in range(0, len(seg), POSE_BLOCK):
             block = slice(a, a + POSE_BLOCK)
-            _write_poses(horner(np.take(self._q_mono, seg[block], axis=1), t[block]),
-                         horner(np.take(self._w_mono, seg[block], axis=1), t[block]),
+            _write_poses(horner(np.take(self._q_mono, seg[block], axis=2), t[block]),
+                         horner(np.take(self._w_mono, seg[block], axis=2), t[block]),
                          poses[block])
         return poses[:, :3], poses[:, 3:]
 
@@ -190,17 +190,17 @@ class SplineMotion:
         # evaluates a block of segments without gathering per sample, and gives each
         # component's values in pose order. Poses are written into one (M, 7) buffer laid out
         # as geometry_msgs/Pose (x y z, qx qy qz qw).
-        powers_q = (t[:, None] ** np.arange(self._q_mono.shape[-1])).T
-        powers_w = (t[:, None] ** np.arange(self._w_mono.shape[-1])).T
+        powers_q = (t[:, None] ** np.arange(self._q_mono.shape[1])).T
+        powers_w = (t[:, None] ** np.arange(self._w_mono.shape[1])).T
         # Blocks of about POSE_BLOCK poses keep the temporaries in cache (1.7x at 1e7 poses).
         step = max(1, POSE_BLOCK // k)
         for a in range(0, n_seg, step):
             block = slice(a, a + step)
             rows = slice(a * k, min(a + step, n_seg) * k)
-            _write_poses(np.matmul(self._q_mono[:, block], powers_q).reshape(4, -1),
-                         np.matmul(self._w_mono[:, block], powers_w).reshape(3, -1),
+            _write_poses(_times(self._q_mono[:, :, block], powers_q),
+                         _times(self._w_mono[:, :, block], powers_w),
                          poses[rows])
-        _write_poses(self._q_mono[:, -1:].sum(axis=-1), self._w_mono[:, -1:].sum(axis=-1),
+        _write_poses(self._q_mono[:, :, -1:].sum(axis=1), self._w_mono[:, :, -1:].sum(axis=1),
                      poses[-1:])
         u = np.empty(n_seg * k + 1)
         grid = u[:-1].reshape(n_seg, k)
@@ -268,7 +268,7 @@ class SplineMotion:
         if order not in (0, 1, 2, 3):
             raise MotionInputError(f'order must be 0, 1, 2 or 3, got {order!r}')
         g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
-        qm, wm = self._q_mono[:, seg], self._w_mono[:, seg]
+        qm, wm = self._q_mono[:, :, seg], self._w_mono[:, :, seg]
         q = [horner(qm, t, k).T for k in range(order + 1)]
         w = [horner(wm, t, k).T for k in range(order + 1)]
 
@@ -322,6 +322,11 @@ class SplineMotion:
         return out
 
 
+def _times(planes, powers):
+    """Evaluate coefficient planes ``(dim, n + 1, B)`` at ``powers (n + 1, k)``: ``(dim, B k)``."""
+    return np.matmul(planes.transpose(0, 2, 1), powers).reshape(len(planes), -1)
+
+
 def _write_poses(q_wxyz, w, out):
     """
     Write positions ``w / |q|^2`` and unit ``quat_xyzw`` into ``out (M, 7)``.
@@ -359,16 +364,16 @@ def segment_monomials(groups, n_seg):
 
     Returns
     -------
-    q_mono : ndarray, shape (4, S, n + 1)
-    w_mono : ndarray, shape (3, S, m + 1)
+    q_mono : ndarray, shape (4, n + 1, S)
+    w_mono : ndarray, shape (3, m + 1, S)
         As ``bezier.to_monomial_planes``.
 
     """
     if len(groups) == 1:
         return to_monomial_planes(groups[0].q_ctrl), to_monomial_planes(groups[0].w_ctrl)
-    q_mono = np.zeros((4, n_seg, max(g.q_ctrl.shape[1] for g in groups)))
-    w_mono = np.zeros((3, n_seg, max(g.w_ctrl.shape[1] for g in groups)))
+    q_mono = np.zeros((4, max(g.q_ctrl.shape[1] for g in groups), n_seg))
+    w_mono = np.zeros((3, max(g.w_ctrl.shape[1] for g in groups), n_seg))
     for g in groups:
-        q_mono[:, g.index, :g.q_ctrl.shape[1]] = to_monomial_planes(g.q_ctrl)
-        w_mono[:, g.index, :g.w_ctrl.shape[1]] = to_monomial_planes(g.w_ctrl)
+        q_mono[:, :g.q_ctrl.shape[1], g.index] = to_monomial_planes(g.q_ctrl)
+        w_mono[:, :g.w_ctrl.shape[1], g.index] = to_monomial_planes(g.w_ctrl)
     return q_mono, w_mono

@@ -73,10 +73,11 @@ def translation_ctrl(rd, phi1, phi2, c, t, f):
     w = r * c
     dw = dr * c + p1 * t
     ddw = ddr * c + (2.0 * dr * p1 + p2) * t + p1 ** 2 * f
-    ctrl = np.empty((6, 3, n_seg))
-    ctrl[0], ctrl[5] = w[:, 0::2], w[:, 1::2]
-    ctrl[1] = ctrl[0] + dw[:, 0::2] / 5.0
-    ctrl[4] = ctrl[5] - dw[:, 1::2] / 5.0
-    ctrl[2] = ddw[:, 0::2] / 20.0 + 2.0 * ctrl[1] - ctrl[0]
-    ctrl[3] = ddw[:, 1::2] / 20.0 + 2.0 * ctrl[4] - ctrl[5]
-    return ctrl.transpose(2, 0, 1)
+    # Stored component-major (memory order (3, 6, S)), like the quaternion control points.
+    ctrl = np.empty((3, 6, n_seg))
+    ctrl[:, 0], ctrl[:, 5] = w[:, 0::2], w[:, 1::2]
+    ctrl[:, 1] = ctrl[:, 0] + dw[:, 0::2] / 5.0
+    ctrl[:, 4] = ctrl[:, 5] - dw[:, 1::2] / 5.0
+    ctrl[:, 2] = ddw[:, 0::2] / 20.0 + 2.0 * ctrl[:, 1] - ctrl[:, 0]
+    ctrl[:, 3] = ddw[:, 1::2] / 20.0 + 2.0 * ctrl[:, 4] - ctrl[:, 5]
+    return ctrl.transpose(2, 1, 0)
