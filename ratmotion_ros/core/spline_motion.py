@@ -7,7 +7,7 @@ import numpy as np
 
 from .bezier import elevate, horner, product_weights, to_monomial_planes
 from .errors import MotionInputError
-from .quaternion import ROTATION_TENSOR
+from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
 from .segments import SegmentGroup
 
 
@@ -200,8 +200,10 @@ class SplineMotion:
             _write_poses(_times(self._q_mono[:, :, block], powers_q),
                          _times(self._w_mono[:, :, block], powers_w),
                          poses[rows])
-        _write_poses(self._q_mono[:, :, -1:].sum(axis=1), self._w_mono[:, :, -1:].sum(axis=1),
-                     poses[-1:])
+        # The motion interpolates its last keyframe: the pose at the last knot is that
+        # keyframe (hemisphere-aligned), exactly.
+        poses[-1, :3] = self.knot_data.c[-1]
+        poses[-1, 3:] = wxyz_to_xyzw(self.knot_data.q[-1])
         u = np.empty(n_seg * k + 1)
         grid = u[:-1].reshape(n_seg, k)
         np.multiply(self._h[:, None], t, out=grid)
