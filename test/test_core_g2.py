@@ -173,6 +173,23 @@ def test_rotation_walks_stay_solvable_and_unspun():
     assert rules == set(RULES)
 
 
+def test_sample_evaluate_and_point_agree_across_groups_and_blocks():
+    # A rough walk gives shape-guard fallbacks (quintic segments next to cubic ones), and
+    # 600 samples per segment span several evaluation blocks.
+    quat, pos = rotation_walk(np.random.default_rng(3), 34)
+    motion = interpolate_motion(pos, quat)
+    assert 0 < len(motion.report.fallback_segments) < len(motion.segments)
+    u, p, r = motion.sample(600)
+    p2, r2 = motion.evaluate(u)
+    assert np.allclose(p2, p, rtol=0.0, atol=1e-10)
+    assert np.allclose(r2, r, rtol=0.0, atol=1e-12)
+    assert np.allclose(motion.point([0.0, 0.0, 0.0], u), p, rtol=0.0, atol=1e-10)
+    # Unsorted parameters give the same poses.
+    order = np.random.default_rng(4).permutation(len(u))
+    p3, r3 = motion.evaluate(u[order])
+    assert np.array_equal(p3, p2[order]) and np.array_equal(r3, r2[order])
+
+
 def _assert_no_spin(motion):
     """Dense check of the guard: every segment stays near the slerp between its keyframes."""
     k = 64
