@@ -182,9 +182,6 @@ class SplineMotion:
         k = int(samples_per_segment)
         n_seg = len(self._h)
         t = np.arange(k) / k
-        # Every segment shares the local parameters: one batched product per coefficient
-        # array evaluates all segments without gathering per sample. Poses are written into
-        # one (M, 7) buffer laid out as geometry_msgs/Pose (x y z, qx qy qz qw).
         poses = np.empty((n_seg * k + 1, 7))
         # Every segment shares the local parameters: one matrix product per component plane
         # evaluates a block of segments without gathering per sample, and gives each
