@@ -1,0 +1,84 @@
+"""
+Where a G2 fit from given Hermite data spends its time, against RotationSpline's construction.
+
+Run by hand: ``PYTHONPATH=. .venv/bin/python benchmarks/bench_fit_phases.py [--sizes ...]``.
+Same keyframes as ``bench_core.py``. Each phase is one internal step of
+``interpolate_motion(..., hermite=...)``, timed on its own (best of ``--repeats``); a phase's
+share is its time over RotationSpline's construction time in the same run, so the shares of
+all phases must add up to at most 1/3 for the fit to be 3x faster than RotationSpline.
+"""
+
+import argparse
+from pathlib import Path
+import sys
+import time
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from bench_core import _keyframes  # noqa: E402
+import numpy as np  # noqa: E402
+from ratmotion_ros.core import g2_scheme  # noqa: E402
+from ratmotion_ros.core import interpolate  # noqa: E402
+from ratmotion_ros.core import interpolate_motion  # noqa: E402
+from ratmotion_ros.core.g2_cubic import cramer_ratios  # noqa: E402
+from ratmotion_ros.core.spline_motion import segment_monomials  # noqa: E402
+from scipy.spatial.transform import Rotation, RotationSpline  # noqa: E402
+
+
+def _best(func, repeats):
+    best = np.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        func()
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def phases(n, repeats, rng):
+    """Return ``(RotationSpline s, whole fit s, [(phase, s)])`` for ``n`` keyframes."""
+    u, pos, quat, herm = _keyframes(n, rng)
+    prep = interpolate._prepare(pos, quat, None, 'g2', herm)
+    knot_data = interpolate._complete(prep)
+    local = knot_data.local()
+    args = (local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
+    ratios = cramer_ratios(*args)
+    groups, table, _, _ = g2_scheme.build_g2(knot_data)
+    rot = Rotation.from_quat(quat)
+    baseline = _best(lambda: RotationSpline(u, rot), repeats)
+    whole = _best(lambda: interpolate_motion(pos, quat, hermite=herm), repeats)
+    build = _best(lambda: g2_scheme.build_g2(knot_data), repeats)
+    parts = [
+        ('validation', _best(lambda: interpolate._prepare(pos, quat, None, 'g2', herm),
+                             repeats)),
+        ('segment-local data', _best(knot_data.local, repeats)),
+        ('Cramer ratios', _best(lambda: cramer_ratios(*args), repeats)),
+        ('cubic, shape guard, translation', _best(lambda: g2_scheme._solve_all(local, ratios),
+                                                  repeats)),
+        ('monomials', _best(lambda: segment_monomials(groups, len(table)), repeats)),
+    ]
+    inside = sum(t for name, t in parts[1:4])
+    parts.insert(4, ('rest of build_g2 (perturbation, fallbacks, table)', build - inside))
+    return baseline, whole, parts
+
+
+def main(argv=None):
+    """Print one table per size."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    parser.add_argument('--sizes', type=int, nargs='+', default=[1000, 10000, 100000])
+    parser.add_argument('--repeats', type=int, default=9)
+    args = parser.parse_args(argv)
+    rng = np.random.default_rng(0)
+    for n in args.sizes:
+        baseline, whole, parts = phases(n, args.repeats, rng)
+        print(f'N = {n}: RotationSpline {baseline * 1e3:.2f} ms, fit {whole * 1e3:.2f} ms '
+              f'(ratio {baseline / whole:.2f}x; 3x needs <= {baseline / 3 * 1e3:.2f} ms)')
+        print('| phase | ms | share of RotationSpline |')
+        print('|---|---|---|')
+        for name, seconds in parts:
+            print(f'| {name} | {seconds * 1e3:.2f} | {seconds / baseline:.3f} |')
+        print()
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
