@@ -50,12 +50,17 @@ def _keyframes(n, rng):
     return u, pos, quat, HermiteData(T=t, F=f, U=dq, V=ddq)
 
 
+def size_arguments(argv, doc, repeats):
+    """Parse ``--sizes`` (keyframe counts) and ``--repeats`` for the benchmark ``doc``."""
+    parser = argparse.ArgumentParser(description=doc.split('\n\n')[0])
+    parser.add_argument('--sizes', type=int, nargs='+', default=[1000, 10000, 100000])
+    parser.add_argument('--repeats', type=int, default=repeats)
+    return parser.parse_args(argv)
+
+
 def main(argv=None):
     """Print the benchmark table."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--sizes', type=int, nargs='+', default=[1000, 10000, 100000])
-    parser.add_argument('--repeats', type=int, default=5)
-    args = parser.parse_args(argv)
+    args = size_arguments(argv, __doc__, 5)
     rng = np.random.default_rng(0)
     print('| N | RotationSpline fit | + CubicSpline | g2 fit (ratio) | estimate + fit (ratio) '
           '| RotationSpline eval | evaluate(u) (ratio) | sample(100) (ratio) | peak memory |')

@@ -8,14 +8,12 @@ share is its time over RotationSpline's construction time in the same run, so th
 all phases must add up to at most 1/3 for the fit to be 3x faster than RotationSpline.
 """
 
-import argparse
 from pathlib import Path
 import sys
-import time
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_core import _keyframes  # noqa: E402
+from bench_core import _best, _keyframes, size_arguments  # noqa: E402
 import numpy as np  # noqa: E402
 from ratmotion_ros.core import g2_scheme  # noqa: E402
 from ratmotion_ros.core import interpolate  # noqa: E402
@@ -23,15 +21,6 @@ from ratmotion_ros.core import interpolate_motion  # noqa: E402
 from ratmotion_ros.core.g2_cubic import cramer_ratios  # noqa: E402
 from ratmotion_ros.core.spline_motion import segment_monomials  # noqa: E402
 from scipy.spatial.transform import Rotation, RotationSpline  # noqa: E402
-
-
-def _best(func, repeats):
-    best = np.inf
-    for _ in range(repeats):
-        start = time.perf_counter()
-        func()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def phases(n, repeats, rng):
@@ -63,10 +52,7 @@ def phases(n, repeats, rng):
 
 def main(argv=None):
     """Print one table per size."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    parser.add_argument('--sizes', type=int, nargs='+', default=[1000, 10000, 100000])
-    parser.add_argument('--repeats', type=int, default=9)
-    args = parser.parse_args(argv)
+    args = size_arguments(argv, __doc__, 9)
     rng = np.random.default_rng(0)
     for n in args.sizes:
         baseline, whole, parts = phases(n, args.repeats, rng)
