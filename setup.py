@@ -29,7 +29,8 @@ setup(
         ('share/' + package_name + '/config', glob('config/*.yaml')),
     ] + _tree('bags'),
     install_requires=['setuptools'],
-    zip_safe=True,
+    # Compiled kernels are cached next to their sources (numba), so the package stays unzipped.
+    zip_safe=False,
     maintainer='ratmotion_ros developers',
     maintainer_email='ratmotion@example.com',
     description='G2 rational spline motions of degree 6 through rigid-body keyframes.',

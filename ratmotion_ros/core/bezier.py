@@ -10,6 +10,8 @@ from math import comb
 
 import numpy as np
 
+from .kernels import kernel
+
 
 def bernstein_basis(degree, t):
     """Bernstein basis ``(M, degree + 1)`` of the given degree at parameters ``t (M,)``."""
@@ -115,23 +117,62 @@ def _monomial_matrix(n):
     return m
 
 
-def to_monomial_planes(ctrl):
+def monomial_planes_into(ctrl, index, out):
     """
-    Monomial coefficients, component-major: ``p_d(t) = sum_k a[d, k, s] t^k``.
+    Write monomial coefficients, component-major: ``p_d(t) = sum_k out[d, k, s] t^k``.
+
+    Parameters
+    ----------
+    ctrl : ndarray, shape (K, n + 1, dim)
+        Control points.
+    index : ndarray of int, shape (K,)
+        Column of ``out`` for each polynomial.
+    out : ndarray, shape (dim, m + 1, S), m >= n
+        Receives contiguous rows of one coefficient of one component over all segments, so
+        that evaluation works on long rows instead of a short trailing axis; coefficients
+        above degree n are left as they are.
+
+    """
+    _monomial_kernel(ctrl, index, _monomial_matrix(ctrl.shape[1] - 1), out)
+
+
+@kernel
+def _monomial_kernel(ctrl, index, matrix, out):
+    """``monomial_planes_into`` with the change of basis ``matrix (n + 1, n + 1)``."""
+    # Row by row: each pass reads and writes one long row per coefficient.
+    for d in range(ctrl.shape[2]):
+        for k in range(matrix.shape[0]):
+            for s in range(ctrl.shape[0]):
+                acc = 0.0
+                for j in range(k + 1):
+                    acc += matrix[k, j] * ctrl[s, j, d]
+                out[d, k, index[s]] = acc
+
+
+def take_segments(ctrl, index):
+    """
+    Control points of the segments ``index``, ``(K, n + 1, dim)``, component-major.
 
     Parameters
     ----------
     ctrl : ndarray, shape (S, n + 1, dim)
-        Control points.
-
-    Returns
-    -------
-    ndarray, shape (dim, n + 1, S)
-        Contiguous rows of one coefficient of one component over all segments, so that
-        evaluation works on long rows instead of a short trailing axis.
+        Control points of all segments.
+    index : ndarray of int, shape (K,)
+        The segments to keep.
 
     """
-    return np.matmul(_monomial_matrix(ctrl.shape[-2] - 1), ctrl.transpose(2, 1, 0))
+    out = np.empty(ctrl.shape[::-1][:2] + (len(index),))
+    _take_kernel(ctrl, index, out)
+    return out.transpose(2, 1, 0)
+
+
+@kernel
+def _take_kernel(ctrl, index, out):
+    """``take_segments`` into the planes ``out (dim, n + 1, K)``."""
+    for d in range(ctrl.shape[2]):
+        for j in range(ctrl.shape[1]):
+            for s in range(index.shape[0]):
+                out[d, j, s] = ctrl[index[s], j, d]
 
 
 def horner(coeffs, t, order=0):
@@ -141,7 +182,8 @@ def horner(coeffs, t, order=0):
     Parameters
     ----------
     coeffs : ndarray, shape (dim, n + 1, M)
-        Coefficients per sample (already gathered by segment), as ``to_monomial_planes``.
+        Coefficients per sample (already gathered by segment), laid out as
+        ``monomial_planes_into`` writes them.
     t : ndarray, shape (M,)
         Local parameters.
     order : int

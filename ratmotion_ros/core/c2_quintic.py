@@ -35,8 +35,9 @@ def quintic_group(local, index):
     """
     q_ctrl = quintic_hermite_ctrl(*local.quaternion_ends(index))
     ones, zeros = np.ones((len(index), 2)), np.zeros((len(index), 2))
-    qu, uu, qv = (x[index] for x in local.quaternion_dots())
-    rd = hermite_weight_derivatives(ones, zeros, zeros, zeros, qu, uu, qv)
+    quaternions = (x[index] for x in (local.q0, local.q1, local.u0, local.u1, local.v0,
+                                      local.v1))
+    rd = hermite_weight_derivatives(ones, zeros, zeros, zeros, *quaternions)
     w_ctrl = translation_ctrl(rd, ones, zeros, local.c[index], local.t[index], local.f[index])
     return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_ctrl), check_shape(q_ctrl)
 

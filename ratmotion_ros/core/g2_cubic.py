@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .chunking import by_chunks
+from .kernels import dot4, inline, kernel
 
 # Columns of A_i that are nearly dependent make the closed form amplify rounding and noise
 # (SPEC section 5). Each column's part orthogonal to the columns before it (Gram-Schmidt in
@@ -42,37 +42,40 @@ class CramerRatios:
     normal: np.ndarray
 
 
-def _dot(a, b):
-    """Column-wise dot products of component-major ``(4, S)`` stacks, ``(S,)``."""
-    return np.einsum('ds,ds->s', a, b)
+@inline
+def _copy(dst, src):
+    """Copy a 4-vector (numba's slice assignment is slower at this size)."""
+    for k in range(4):
+        dst[k] = src[k]
 
 
-def _sweep(x, basis):
-    """
-    Remove the components along orthonormal ``basis`` vectors from ``x`` (modified G-S).
-
-    Returns
-    -------
-    coords : list of ndarray, shape (S,)
-        The coefficients removed, in ``basis`` order.
-    rest : ndarray, shape (4, S)
-        What is left of ``x``.
-
-    """
-    coords = []
-    for e in basis:
-        coords.append(_dot(e, x))
-        x = x - coords[-1] * e
-    return coords, x
+@inline
+def _remove(x, e):
+    """Remove from ``x`` (in place) its component along unit ``e``; return that component."""
+    c = dot4(e, x)
+    for k in range(4):
+        x[k] -= c * e[k]
+    return c
 
 
+@inline
 def _normalise(x):
-    """Return ``|x|`` ``(S,)`` and ``x / |x|`` of component-major ``(4, S)`` vectors."""
-    length = np.sqrt(_dot(x, x))
-    return length, x / length
+    """Scale ``x`` to unit length in place; return its length."""
+    length = np.sqrt(dot4(x, x))
+    for k in range(4):
+        x[k] /= length
+    return length
 
 
-@by_chunks
+@inline
+def _project(x, e0, e1, out, coords, length, c):
+    """Copy ``x`` into ``out`` off the plane of ``e0, e1``; its coordinates, its length."""
+    length[c] = np.sqrt(dot4(x, x))
+    _copy(out, x)
+    coords[0] = _remove(out, e0)
+    coords[1] = _remove(out, e1)
+
+
 def cramer_ratios(q0, q1, u0, u1, v0, v1):
     """
     Solve ``A_i x = U_{1-i}`` with ``A_i = (Q_i, Q_{1-i}, U_i, V_i)``, so ``x = D_{i,:}``.
@@ -94,42 +97,64 @@ def cramer_ratios(q0, q1, u0, u1, v0, v1):
     CramerRatios
 
     """
-    # Component-major (4, S) views: the knot data are stored so that these rows are contiguous.
-    q0, q1, u0, u1, v0, v1 = (a.T for a in (q0, q1, u0, u1, v0, v1))
-    with np.errstate(divide='ignore', invalid='ignore'):
-        r00, e0 = _normalise(q0)
-        (r01,), rest = _sweep(q1, [e0])
-        r11, e1 = _normalise(rest)
-        # In-plane coordinates and the parts orthogonal to the plane of U_i, V_i.
-        cols = {'u0': u0, 'u1': u1, 'v0': v0, 'v1': v1}
-        plane, off = {}, {}
-        for name, x in cols.items():
-            plane[name], off[name] = _sweep(x, [e0, e1])
-        d = np.empty((len(r00), 2, 4))
-        normal = np.empty((len(r00), 2, 4))
-        worst = r11 / np.sqrt(_dot(q1, q1))
-        for i, (u, v, b) in enumerate((('u0', 'v0', 'u1'), ('u1', 'v1', 'u0'))):
-            r22, f0 = _normalise(off[u])
-            (r23,), rest = _sweep(off[v], [f0])
-            r33, f1 = _normalise(rest)
-            (y2, y3), _ = _sweep(off[b], [f0, f1])
+    n_seg = len(q0)
+    d = np.empty((n_seg, 2, 4))
+    degenerate = np.empty(n_seg, dtype=bool)
+    normal = np.empty((n_seg, 2, 4))
+    _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal)
+    return CramerRatios(d=d, degenerate=degenerate, normal=normal)
+
+
+@kernel
+def _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal):
+    """``cramer_ratios`` into ``d, degenerate, normal``, one segment at a time."""
+    # cols: U0, U1, V0, V1 with their in-plane coordinates and lengths.
+    cols = np.empty((4, 4))
+    plane = np.empty((4, 2))
+    length = np.empty(4)
+    e0, e1, f0, f1, b = np.empty((5, 4))
+    for s in range(q0.shape[0]):
+        _copy(e0, q0[s])
+        r00 = _normalise(e0)
+        _copy(e1, q1[s])
+        r01 = _remove(e1, e0)
+        r11 = _normalise(e1)
+        worst = r11 / np.sqrt(dot4(q1[s], q1[s]))
+        # Inputs may differ in memory layout, so each column is copied by its own call.
+        _project(u0[s], e0, e1, cols[0], plane[0], length, 0)
+        _project(u1[s], e0, e1, cols[1], plane[1], length, 1)
+        _project(v0[s], e0, e1, cols[2], plane[2], length, 2)
+        _project(v1[s], e0, e1, cols[3], plane[3], length, 3)
+        for i in range(2):
+            # Columns U_i, V_i and right-hand side U_{1-i} of end i.
+            cu, cv, cb = (0, 2, 1) if i == 0 else (1, 3, 0)
+            _copy(f0, cols[cu])
+            r22 = _normalise(f0)
+            _copy(f1, cols[cv])
+            r23 = _remove(f1, f0)
+            r33 = _normalise(f1)
+            _copy(b, cols[cb])
+            y2 = _remove(b, f0)
+            y3 = dot4(f1, b)
             x4 = y3 / r33
             x3 = (y2 - r23 * x4) / r22
             # Back in the plane: s = x1 Q_i + x2 Q_{1-i} with Q_0 = r00 e0 and
             # Q_1 = r01 e0 + r11 e1.
-            s0 = plane[b][0] - x3 * plane[u][0] - x4 * plane[v][0]
-            s1 = plane[b][1] - x3 * plane[u][1] - x4 * plane[v][1]
+            s0 = plane[cb, 0] - x3 * plane[cu, 0] - x4 * plane[cv, 0]
+            s1 = plane[cb, 1] - x3 * plane[cu, 1] - x4 * plane[cv, 1]
             x_q1 = s1 / r11
             x_q0 = (s0 - r01 * x_q1) / r00
-            for j, x in enumerate(((x_q0, x_q1) if i == 0 else (x_q1, x_q0)) + (x3, x4)):
-                d[:, i, j] = x
-            normal[:, i] = f1.T
-            for r, col in ((r22, cols[u]), (r33, cols[v])):
-                length = np.sqrt(_dot(col, col))
-                worst = np.minimum(worst, np.where(length > 0.0, r / length, 0.0))
-    degenerate = ~(worst >= DEGENERATE_RATIO)
-    d[degenerate] = np.nan
-    return CramerRatios(d=d, degenerate=degenerate, normal=normal)
+            d[s, i, 0], d[s, i, 1] = (x_q0, x_q1) if i == 0 else (x_q1, x_q0)
+            d[s, i, 2], d[s, i, 3] = x3, x4
+            _copy(normal[s, i], f1)
+            for r, col in ((r22, cu), (r33, cv)):
+                ratio = r / length[col] if length[col] > 0.0 else 0.0
+                # NaN (a zero column earlier) must win, as it marks the segment degenerate.
+                if not ratio >= worst:
+                    worst = ratio
+        degenerate[s] = not worst >= DEGENERATE_RATIO
+        if degenerate[s]:
+            d[s] = np.nan
 
 
 def solvable(ratios):
@@ -137,7 +162,6 @@ def solvable(ratios):
     return ~ratios.degenerate & (ratios.d[:, 0, 3] < 0.0) & (ratios.d[:, 1, 3] > 0.0)
 
 
-@by_chunks
 def g2_parameters(d):
     """
     Reparameterization and scaling derivatives of the unique G2 cubic (SPEC section 3).
@@ -153,43 +177,96 @@ def g2_parameters(d):
         ``phi_i'``, ``lambda_i'``, ``phi_i''``, ``lambda_i''`` at ``t = i``.
 
     """
-    d04, d14 = d[:, 0, 3], d[:, 1, 3]
-    phi1 = np.stack([2.0 * np.cbrt(d04 ** 2 * d14), -2.0 * np.cbrt(d14 ** 2 * d04)], axis=1)
-    lam1 = np.stack([-3.0 - phi1[:, 0] * d[:, 1, 1], 3.0 - phi1[:, 1] * d[:, 0, 1]], axis=1)
-    s = np.array([1.0, -1.0])
-    # m_i = (-1)^(1 - i) phi_{1-i}' / 3, from (26).
-    m = np.stack([-phi1[:, 1], phi1[:, 0]], axis=1) / 3.0
-    lam2 = 6.0 * (m * d[:, :, 0] - 1.0 - 2.0 * s * lam1 / 3.0)
-    phi2 = 6.0 * (m * d[:, :, 2] - 2.0 * s * phi1 / 3.0 - lam1 * phi1 / 3.0)
-    return phi1, lam1, phi2, lam2
+    out = np.empty((4, len(d), 2))
+    _parameters_kernel(d, out)
+    return tuple(out)
 
 
-@by_chunks
+@kernel
+def _parameters_kernel(d, out):
+    """``g2_parameters`` into ``out (4, S, 2)``: ``phi', lambda', phi'', lambda''``."""
+    phi1, lam1, phi2, lam2 = out
+    for s in range(d.shape[0]):
+        d04, d14 = d[s, 0, 3], d[s, 1, 3]
+        phi1[s, 0] = 2.0 * np.cbrt(d04 ** 2 * d14)
+        phi1[s, 1] = -2.0 * np.cbrt(d14 ** 2 * d04)
+        lam1[s, 0] = -3.0 - phi1[s, 0] * d[s, 1, 1]
+        lam1[s, 1] = 3.0 - phi1[s, 1] * d[s, 0, 1]
+        for i in range(2):
+            sign = 1.0 - 2.0 * i
+            # m_i = (-1)^(1 - i) phi_{1-i}' / 3, from (26).
+            m = (phi1[s, 0] if i else -phi1[s, 1]) / 3.0
+            lam2[s, i] = 6.0 * (m * d[s, i, 0] - 1.0 - 2.0 * sign * lam1[s, i] / 3.0)
+            phi2[s, i] = 6.0 * (m * d[s, i, 2] - 2.0 * sign * phi1[s, i] / 3.0
+                                - lam1[s, i] * phi1[s, i] / 3.0)
+
+
 def g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1):
     """
     Cubic control quaternions ``(S, 4, 4)`` from (22): ``B0 = Q0 ... B3 = Q1``.
 
     Stored component-major (memory order ``(4, 4, S)``), as every control-point stack of
-    the core: kernels then work on long rows.
+    the core: evaluation then works on long rows.
     """
     ctrl = np.empty((4, 4, len(q0)))
-    ctrl[:, 0], ctrl[:, 3] = q0.T, q1.T
-    ctrl[:, 1] = q0.T + (lam1[:, 0] * q0.T + phi1[:, 0] * u0.T) / 3.0
-    ctrl[:, 2] = q1.T - (lam1[:, 1] * q1.T + phi1[:, 1] * u1.T) / 3.0
+    _cubic_kernel(q0, q1, u0, u1, phi1, lam1, ctrl)
     return ctrl.transpose(2, 1, 0)
 
 
-def c1_cubic_second_derivatives(q0, q1, u0, u1):
+@kernel
+def _cubic_kernel(q0, q1, u0, u1, phi1, lam1, ctrl):
+    """``g2_cubic_ctrl`` into the planes ``ctrl (4, 4, S)``."""
+    for s in range(q0.shape[0]):
+        for k in range(4):
+            ctrl[k, 0, s] = q0[s, k]
+            ctrl[k, 1, s] = q0[s, k] + (lam1[s, 0] * q0[s, k] + phi1[s, 0] * u0[s, k]) / 3.0
+            ctrl[k, 2, s] = q1[s, k] - (lam1[s, 1] * q1[s, k] + phi1[s, 1] * u1[s, k]) / 3.0
+            ctrl[k, 3, s] = q1[s, k]
+
+
+def c1_curvatures(q, u, h, seg, end):
     """
-    ``r''(0)`` and ``r''(1)`` of the C1 cubic (20) through ``Q0, Q1`` with ``U0, U1``.
+    Second derivatives of the C1 cubics (20) at one end of chosen segments.
+
+    Parameters
+    ----------
+    q, u : ndarray, shape (N + 1, 4)
+        Unit quaternions and their first derivatives at the knots.
+    h : ndarray, shape (N,)
+        Segment lengths.
+    seg : ndarray of int, shape (K,)
+        Segments.
+    end : int
+        0 for ``r''(0)``, 1 for ``r''(1)``.
 
     Returns
     -------
-    ndarray, shape (S, 2, 4)
-        ``V^L_i``-type replacements of Remark 6; ``D_{0,4}(r''(0)) = -1/2`` and
-        ``D_{1,4}(r''(1)) = 1/2``.
+    ndarray, shape (K, 4)
+        ``V^L_i``-type replacements of Remark 6, in the knot parameter; in the local one,
+        ``D_{0,4}(r''(0)) = -1/2`` and ``D_{1,4}(r''(1)) = 1/2``.
 
     """
-    r0 = 6.0 * (q1 - q0) - 2.0 * (u1 + 2.0 * u0)
-    r1 = 6.0 * (q0 - q1) + 2.0 * (u0 + 2.0 * u1)
-    return np.stack([r0, r1], axis=1)
+    out = np.empty((len(seg), 4))
+    _c1_kernel(q, u, h, seg, end, out)
+    return out
+
+
+@kernel
+def _c1_kernel(q, u, h, seg, end, out):
+    """``c1_curvatures`` into ``out (K, 4)``."""
+    for i in range(seg.shape[0]):
+        c1_curvature(q, u, h, seg[i], end, out[i])
+
+
+@inline
+def c1_curvature(q, u, h, seg, end, out):
+    """``r''`` at ``end`` of segment ``seg``'s C1 cubic (knot parameter) into 4-vector ``out``."""
+    hs = h[seg]
+    for k in range(4):
+        q0, q1 = q[seg, k], q[seg + 1, k]
+        u0, u1 = u[seg, k] * hs, u[seg + 1, k] * hs
+        if end == 0:
+            r = 6.0 * (q1 - q0) - 2.0 * (u1 + 2.0 * u0)
+        else:
+            r = 6.0 * (q0 - q1) + 2.0 * (u0 + 2.0 * u1)
+        out[k] = r / hs ** 2

@@ -2,9 +2,9 @@
 
 import numpy as np
 
+from .bezier import take_segments
 from .c2_quintic import quintic_group, UNIT_PHI
-from .chunking import by_chunks
-from .g2_cubic import c1_cubic_second_derivatives, cramer_ratios, g2_cubic_ctrl
+from .g2_cubic import c1_curvatures, cramer_ratios, g2_cubic_ctrl
 from .g2_cubic import g2_parameters, solvable
 from .perturbation import perturb_curvatures, Perturbations
 from .segments import SegmentGroup, SegmentTable
@@ -76,8 +76,7 @@ def build_g2(knot_data, bridges=None):
     ok &= shape.passed
     cubic = np.flatnonzero(ok)
     if len(cubic) < n_seg:
-        # Fancy indexing keeps the component-major memory order (np.take would not).
-        q_ctrl, w_ctrl = q_ctrl[cubic], w_ctrl[cubic]
+        q_ctrl, w_ctrl = take_segments(q_ctrl, cubic), take_segments(w_ctrl, cubic)
         phi[~ok], lam[~ok] = UNIT_PHI, 0.0
     groups = [SegmentGroup(index=cubic, q_ctrl=q_ctrl, w_ctrl=w_ctrl)]
     scheme = np.where(ok, 'g2', 'c2_fallback')
@@ -97,16 +96,12 @@ def build_g2(knot_data, bridges=None):
     return tuple(g for g in groups if len(g.index)), table, knot_data, perturbations
 
 
-@by_chunks
 def _solve_cubics(q0, q1, u0, u1, v0, v1, d, c, t, f):
-    """Theorem 5's cubic, its shape check and its translation for every segment of a block."""
+    """Theorem 5's cubic, its shape check and its translation for every segment."""
     phi1, lam1, phi2, lam2 = g2_parameters(d)
     q_ctrl = g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1)
     shape = check_shape(q_ctrl)
-    qu = np.stack([np.einsum('sd,sd->s', q0, u0), np.einsum('sd,sd->s', q1, u1)], axis=1)
-    uu = np.stack([np.einsum('sd,sd->s', u0, u0), np.einsum('sd,sd->s', u1, u1)], axis=1)
-    qv = np.stack([np.einsum('sd,sd->s', q0, v0), np.einsum('sd,sd->s', q1, v1)], axis=1)
-    rd = hermite_weight_derivatives(phi1, lam1, phi2, lam2, qu, uu, qv)
+    rd = hermite_weight_derivatives(phi1, lam1, phi2, lam2, q0, q1, u0, u1, v0, v1)
     w_ctrl = translation_ctrl(rd, phi1, phi2, c, t, f)
     return (np.concatenate([phi1, phi2], axis=1), np.concatenate([lam1, lam2], axis=1),
             q_ctrl, w_ctrl, shape.min_norm, shape.max_norm, shape.excursion, shape.bound)
@@ -127,8 +122,10 @@ def _shape(solved):
 
 def _adjacent(knots, n_seg):
     """Return the segments ``(K,)`` sharing one of the knots, whose curvature enters only them."""
-    seg = np.unique(np.concatenate([knots - 1, knots]))
-    return seg[(seg >= 0) & (seg < n_seg)]
+    touched = np.zeros(n_seg + 1, dtype=bool)
+    touched[knots] = True
+    # Segment s touches knots s and s + 1 (np.unique would sort: slower for small fits).
+    return np.flatnonzero(touched[:-1] | touched[1:])
 
 
 def _with_curvature(knot_data, local, v, knots):
@@ -170,10 +167,8 @@ def _c1_mean_curvature(knot_data, knots, bridges):
     right = (knots < n_seg) & ~solo[np.minimum(knots, n_seg - 1)]
     seg_l = np.maximum(knots - 1, 0)
     seg_r = np.minimum(knots, n_seg - 1)
-    r_l = c1_cubic_second_derivatives(q[seg_l], q[seg_l + 1], u[seg_l] * h[seg_l, None],
-                                      u[seg_l + 1] * h[seg_l, None])[:, 1] / h[seg_l, None] ** 2
-    r_r = c1_cubic_second_derivatives(q[seg_r], q[seg_r + 1], u[seg_r] * h[seg_r, None],
-                                      u[seg_r + 1] * h[seg_r, None])[:, 0] / h[seg_r, None] ** 2
+    r_l = c1_curvatures(q, u, h, seg_l, 1)
+    r_r = c1_curvatures(q, u, h, seg_r, 0)
     weight = np.stack([left, right], axis=1).astype(float)
     weight /= weight.sum(axis=1, keepdims=True)
     return weight[:, :1] * r_l + weight[:, 1:] * r_r

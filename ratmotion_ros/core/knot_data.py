@@ -1,8 +1,10 @@
 """Hermite data at the knots, in one parameter, and its segment-local form (SPEC section 2)."""
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
+
+from .kernels import kernel
 
 
 @dataclass(frozen=True)
@@ -36,7 +38,8 @@ class KnotData:
 
     def with_curvature(self, v):
         """Copy with the quaternion second derivatives replaced."""
-        return replace(self, v=v)
+        # Spelled out: dataclasses.replace costs 15 us per call, which counts in small fits.
+        return KnotData(knots=self.knots, c=self.c, t=self.t, f=self.f, q=self.q, u=self.u, v=v)
 
     def local(self):
         """
@@ -47,13 +50,14 @@ class KnotData:
         LocalData
 
         """
-        h = self.h[:, None]
-        return LocalData(q0=self.q[:-1], q1=self.q[1:],
-                         u0=h * self.u[:-1], u1=h * self.u[1:],
-                         v0=h ** 2 * self.v[:-1], v1=h ** 2 * self.v[1:],
-                         c=np.stack([self.c[:-1], self.c[1:]], axis=1),
-                         t=h[:, None] * np.stack([self.t[:-1], self.t[1:]], axis=1),
-                         f=h[:, None] ** 2 * np.stack([self.f[:-1], self.f[1:]], axis=1))
+        n_seg = len(self.knots) - 1
+        quaternions = np.empty((4, n_seg, 4))
+        positions = np.empty((3, n_seg, 2, 3))
+        _local_kernel(self.h, self.c, self.t, self.f, self.u, self.v, quaternions, positions)
+        u0, u1, v0, v1 = quaternions
+        c, t, f = positions
+        return LocalData(q0=self.q[:-1], q1=self.q[1:], u0=u0, u1=u1, v0=v0, v1=v1, c=c, t=t,
+                         f=f)
 
 
 @dataclass(frozen=True)
@@ -80,15 +84,24 @@ class LocalData:
     t: np.ndarray
     f: np.ndarray
 
-    def quaternion_dots(self):
-        """``<Q, U>``, ``<U, U>``, ``<Q, V>`` at both ends, each ``(S, 2)``."""
-        def dots(a0, a1, b0, b1):
-            return np.stack([np.einsum('sd,sd->s', a0, b0), np.einsum('sd,sd->s', a1, b1)], 1)
-
-        return (dots(self.q0, self.q1, self.u0, self.u1), dots(self.u0, self.u1, self.u0, self.u1),
-                dots(self.q0, self.q1, self.v0, self.v1))
-
     def quaternion_ends(self, index):
         """``(K, 3, 4)`` stacks ``[q, q', q'']`` at the start and end of segments ``index``."""
         return (np.stack([self.q0[index], self.u0[index], self.v0[index]], axis=1),
                 np.stack([self.q1[index], self.u1[index], self.v1[index]], axis=1))
+
+
+@kernel
+def _local_kernel(h, c, t, f, u, v, quaternions, positions):
+    """``KnotData.local`` into ``quaternions (4, S, 4)`` and ``positions (3, S, 2, 3)``."""
+    for s in range(h.shape[0]):
+        h1, h2 = h[s], h[s] ** 2
+        for k in range(4):
+            quaternions[0, s, k] = h1 * u[s, k]
+            quaternions[1, s, k] = h1 * u[s + 1, k]
+            quaternions[2, s, k] = h2 * v[s, k]
+            quaternions[3, s, k] = h2 * v[s + 1, k]
+        for e in range(2):
+            for k in range(3):
+                positions[0, s, e, k] = c[s + e, k]
+                positions[1, s, e, k] = h1 * t[s + e, k]
+                positions[2, s, e, k] = h2 * f[s + e, k]

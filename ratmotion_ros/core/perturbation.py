@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .g2_cubic import c1_cubic_second_derivatives
+from .g2_cubic import c1_curvature
+from .kernels import dot4, kernel
 
 # The first four are Remark 6's; 'c1_cubic_mean' is the shape remedy of ``build_g2``.
 RULES = ('negate', 'c1_cubic_left', 'c1_cubic_right', 'hyperplane', 'c1_cubic_mean')
@@ -55,7 +56,8 @@ def perturb_curvatures(q, u, v, h, ratios, knots=None):
         Of the unperturbed data: hyperplane normals, and the degenerate segments, which will
         use the fallback whatever ``V`` is and whose conditions are therefore ignored.
     knots : ndarray of int, optional
-        Check these knots only (the others are known to meet their conditions); default all.
+        Check these knots only, increasing (the others are known to meet their conditions);
+        default all.
 
     Returns
     -------
@@ -63,71 +65,63 @@ def perturb_curvatures(q, u, v, h, ratios, knots=None):
     perturbations : Perturbations
 
     """
-    n_knots = q.shape[0]
-    # Left condition of knot k lives on end 1 of segment k - 1, right condition on end 0 of
-    # segment k; ``num`` is <normal, U> at the segment's other end.
-    normal_left = np.zeros((n_knots, 4))
-    normal_right = np.zeros((n_knots, 4))
-    num_left = np.zeros(n_knots)
-    num_right = np.zeros(n_knots)
-    if knots is None:
-        normal_left[1:] = ratios.normal[:, 1]
-        normal_right[:-1] = ratios.normal[:, 0]
-        num_left[1:] = np.einsum('ij,ij->i', normal_left[1:], u[:-1])
-        num_right[:-1] = np.einsum('ij,ij->i', normal_right[:-1], u[1:])
-    else:
-        left, right = knots[knots > 0], knots[knots < n_knots - 1]
-        normal_left[left] = ratios.normal[left - 1, 1]
-        normal_right[right] = ratios.normal[right, 0]
-        num_left[left] = np.einsum('ij,ij->i', normal_left[left], u[left - 1])
-        num_right[right] = np.einsum('ij,ij->i', normal_right[right], u[right + 1])
-    need_left = np.concatenate(([False], ~ratios.degenerate))
-    need_right = np.concatenate((~ratios.degenerate, [False]))
-
-    def left_ok(k, x):
-        return ~need_left[k] | (num_left[k] * np.einsum('ij,ij->i', normal_left[k], x) > 0.0)
-
-    def right_ok(k, x):
-        return ~need_right[k] | (num_right[k] * np.einsum('ij,ij->i', normal_right[k], x) < 0.0)
-
-    every = slice(None) if knots is None else knots
-    ok_l, ok_r = left_ok(every, v[every]), right_ok(every, v[every])
-    # Only the failing knots (a few percent on smooth data) are worked on from here.
-    failing = np.flatnonzero(~(ok_l & ok_r))
-    ok_l, ok_r = ok_l[failing], ok_r[failing]
-    k = failing if knots is None else knots[failing]
-    negate = ~ok_l & ~ok_r & need_left[k] & need_right[k]
-    fix_left = ~ok_l & ~negate
-    fix_right = ~ok_r & ~negate
-    # The C1 cubic's second derivative at the knot meets the condition of its own segment:
-    # the left segment's end for a failing left condition, else the right segment's start.
-    seg = np.where(fix_left, k - 1, k)
-    hs = h[seg][:, None]
-    r_dd = c1_cubic_second_derivatives(q[seg], q[seg + 1], u[seg] * hs, u[seg + 1] * hs)
-    candidate = np.where(fix_left[:, None], r_dd[:, 1], r_dd[:, 0]) / hs ** 2
-    direct = (fix_left | fix_right) & left_ok(k, candidate) & right_ok(k, candidate)
-
-    v_k = v[k]
-    v_pi = _hyperplane_choice(v_k, candidate, normal_left[k], normal_right[k])
-    flip = ~(left_ok(k, v_pi) & right_ok(k, v_pi))
-    v_pi = np.where(flip[:, None], -v_pi, v_pi)
-    new = np.where(negate[:, None], -v_k, np.where(direct[:, None], candidate, v_pi))
-
-    rule = np.where(negate, 'negate', np.where(
-        direct, np.where(fix_left, 'c1_cubic_left', 'c1_cubic_right'), 'hyperplane'))
+    checked = np.arange(len(q)) if knots is None else knots
     v_new = v.copy()
-    v_new[k] = new
-    return v_new, Perturbations(knots=k, rules=rule.astype(str), v_old_wxyz=v_k,
-                                v_new_wxyz=new)
+    rule = np.zeros(len(checked), dtype=np.int8)
+    _perturb_kernel(q, u, v, h, ratios.normal, ratios.degenerate, checked, v_new, rule)
+    changed = np.flatnonzero(rule)
+    k = checked[changed]
+    return v_new, Perturbations(knots=k, rules=np.array(RULES)[rule[changed] - 1],
+                                v_old_wxyz=v[k], v_new_wxyz=v_new[k])
 
 
-def _hyperplane_choice(v, target, normal_left, normal_right):
-    """``V_Pi``: the midpoint of where the segment ``v -> target`` crosses both hyperplanes."""
-    gl0 = np.einsum('ij,ij->i', normal_left, v)
-    gl1 = np.einsum('ij,ij->i', normal_left, target)
-    gr0 = np.einsum('ij,ij->i', normal_right, v)
-    gr1 = np.einsum('ij,ij->i', normal_right, target)
-    # Knots outside the hyperplane case give 0 / 0 here; their values are not used.
-    with np.errstate(divide='ignore', invalid='ignore'):
-        s = 0.5 * (gl0 / (gl0 - gl1) + gr0 / (gr0 - gr1))
-        return v + s[:, None] * (target - v)
+@kernel
+def _perturb_kernel(q, u, v, h, normal, degenerate, knots, v_new, rule):
+    """
+    Remark 6 at each of ``knots``: ``v_new`` and ``rule`` (1 + index in RULES, 0: unchanged).
+
+    The left condition of knot k lives on end 1 of segment k - 1, the right one on end 0 of
+    segment k; ``num`` is <normal, U> at that segment's other end.
+    """
+    n_seg = h.shape[0]
+    zero = np.zeros(4)
+    candidate, v_pi = np.empty((2, 4))
+    for i in range(knots.shape[0]):
+        k = knots[i]
+        need_left = k > 0 and not degenerate[k - 1]
+        need_right = k < n_seg and not degenerate[k]
+        n_left = normal[k - 1, 1] if k > 0 else zero
+        n_right = normal[k, 0] if k < n_seg else zero
+        num_left = dot4(n_left, u[k - 1]) if k > 0 else 0.0
+        num_right = dot4(n_right, u[k + 1]) if k < n_seg else 0.0
+        ok_l = not need_left or num_left * dot4(n_left, v[k]) > 0.0
+        ok_r = not need_right or num_right * dot4(n_right, v[k]) < 0.0
+        if ok_l and ok_r:
+            continue
+        if not ok_l and not ok_r and need_left and need_right:
+            for c in range(4):
+                v_new[k, c] = -v[k, c]
+            rule[i] = 1
+            continue
+        # The C1 cubic's second derivative at the knot meets the condition of its own segment:
+        # the left segment's end for a failing left condition, else the right segment's start.
+        fix_left = not ok_l
+        c1_curvature(q, u, h, k - 1 if fix_left else k, 1 if fix_left else 0, candidate)
+        if ((not need_left or num_left * dot4(n_left, candidate) > 0.0)
+                and (not need_right or num_right * dot4(n_right, candidate) < 0.0)):
+            for c in range(4):
+                v_new[k, c] = candidate[c]
+            rule[i] = 2 if fix_left else 3
+            continue
+        # V_Pi: the midpoint of where the segment v -> candidate crosses both hyperplanes.
+        # Knots with one condition give 0 / 0 here, as they cannot need this rule.
+        gl0, gl1 = dot4(n_left, v[k]), dot4(n_left, candidate)
+        gr0, gr1 = dot4(n_right, v[k]), dot4(n_right, candidate)
+        step = 0.5 * (gl0 / (gl0 - gl1) + gr0 / (gr0 - gr1))
+        for c in range(4):
+            v_pi[c] = v[k, c] + step * (candidate[c] - v[k, c])
+        flip = not ((not need_left or num_left * dot4(n_left, v_pi) > 0.0)
+                    and (not need_right or num_right * dot4(n_right, v_pi) < 0.0))
+        for c in range(4):
+            v_new[k, c] = -v_pi[c] if flip else v_pi[c]
+        rule[i] = 4

@@ -7,6 +7,8 @@ scipy use ``quat_xyzw``. Every array is named by its order.
 
 import numpy as np
 
+from .kernels import dot4, kernel
+
 _XYZW_TO_WXYZ = [3, 0, 1, 2]
 _WXYZ_TO_XYZW = [1, 2, 3, 0]
 
@@ -104,10 +106,23 @@ def unit_curve_derivatives(q, dq, ddq):
         ``q / |q|`` and its first and second derivatives, in the same order.
 
     """
-    norm = np.linalg.norm(q, axis=1, keepdims=True)
-    unit = q / norm
-    # a = |q|' / |q| and b = (|q|^2)'' / (2 |q|^2), from |q|^2 = <q, q>.
-    a = np.sum(unit * dq, axis=1, keepdims=True) / norm
-    b = (np.sum(dq * dq, axis=1, keepdims=True) + np.sum(q * ddq, axis=1, keepdims=True)) \
-        / norm ** 2
-    return unit, dq / norm - a * unit, ddq / norm - 2.0 * a * dq / norm - (b - 3.0 * a ** 2) * unit
+    out = np.empty((3,) + np.shape(q))
+    _unit_kernel(np.asarray(q, dtype=float), np.asarray(dq, dtype=float),
+                 np.asarray(ddq, dtype=float), out)
+    return tuple(out)
+
+
+@kernel
+def _unit_kernel(q, dq, ddq, out):
+    """``unit_curve_derivatives`` into ``out (3, N, 4)``."""
+    for i in range(q.shape[0]):
+        norm = np.sqrt(dot4(q[i], q[i]))
+        # a = |q|' / |q| and b = (|q|^2)'' / (2 |q|^2), from |q|^2 = <q, q>.
+        a = dot4(q[i], dq[i]) / norm / norm
+        b = (dot4(dq[i], dq[i]) + dot4(q[i], ddq[i])) / norm ** 2
+        for k in range(4):
+            unit = q[i, k] / norm
+            out[0, i, k] = unit
+            out[1, i, k] = dq[i, k] / norm - a * unit
+            out[2, i, k] = (ddq[i, k] / norm - 2.0 * a * dq[i, k] / norm
+                            - (b - 3.0 * a ** 2) * unit)

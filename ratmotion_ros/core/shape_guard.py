@@ -16,8 +16,8 @@ import functools
 
 import numpy as np
 
-from .bezier import bernstein_basis, product_weights
-from .chunking import by_chunks
+from .bezier import bernstein_basis
+from .kernels import dot4, inline, kernel, nan_max, nan_min
 
 # Allowed excursion from the arc: this many radians, or the arc's own angle if larger.
 MIN_EXCURSION_BOUND = 0.5
@@ -58,7 +58,6 @@ class ShapeCheck:
                 & (self.min_norm >= 1.0 / NORM_RANGE))
 
 
-@by_chunks
 def check_shape(ctrl_wxyz):
     """
     Measure how far each segment strays from its shortest arc and from the unit sphere.
@@ -73,63 +72,69 @@ def check_shape(ctrl_wxyz):
     ShapeCheck
 
     """
-    # Component-major (4, n + 1, S): dot products over long rows.
-    planes = ctrl_wxyz.transpose(2, 1, 0)
-    start, end = planes[:, 0], planes[:, -1]
-    cos_arc = np.clip(np.einsum('ds,ds->s', start, end), -1.0, 1.0)
-    bound = np.maximum(MIN_EXCURSION_BOUND, 2.0 * np.arccos(cos_arc))
-    # Every point of the curve lies within ``dev`` of the chord Q0 Q1, whose points have
-    # norms in [cos(arc / 2), 1] and directions on the arc.
-    # Distances of the inner control points B to the chord, from dot products only:
-    # |B - Q0 - a (Q1 - Q0)|^2 with a the clipped projection parameter.
-    chord2 = 2.0 - 2.0 * cos_arc
-    inner = planes[:, 1:-1]
-    b_start = np.einsum('djs,ds->js', inner, start)
-    along_chord = np.einsum('djs,ds->js', inner, end) - b_start - (cos_arc - 1.0)
-    offset2 = np.einsum('djs,djs->js', inner, inner) - 2.0 * b_start + 1.0
-    with np.errstate(divide='ignore', invalid='ignore'):
-        along = np.clip(along_chord / chord2, 0.0, 1.0)
-    along = np.where(chord2 > 0.0, along, 0.0)
-    dev2 = offset2 - 2.0 * along * along_chord + along ** 2 * chord2
-    dev = np.sqrt(np.maximum(dev2.max(axis=0), 0.0))
-    nearest = np.sqrt((1.0 + cos_arc) / 2.0)
-    with np.errstate(divide='ignore', invalid='ignore'):
-        excursion = 2.0 * np.arcsin(np.minimum(1.0, dev / nearest))
-    min_norm, max_norm = nearest - dev, 1.0 + dev
-    check = ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion, bound=bound)
-    sampled = np.flatnonzero(~check.passed)
-    if len(sampled):
-        exact = _sampled_shape(ctrl_wxyz[sampled], cos_arc[sampled])
-        for name, value in zip(('min_norm', 'max_norm', 'excursion'), exact):
-            getattr(check, name)[sampled] = value
-    return check
+    out = np.empty((4, len(ctrl_wxyz)))
+    _shape_kernel(ctrl_wxyz, _sample_basis(ctrl_wxyz.shape[1] - 1), out)
+    min_norm, max_norm, excursion, bound = out
+    return ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion, bound=bound)
 
 
-def _sampled_shape(ctrl_wxyz, cos_arc):
-    """Sample ``min |q|, max |q|`` and the excursion of ``(S, n + 1, 4)`` segments."""
-    degree = ctrl_wxyz.shape[1] - 1
-    start, end = ctrl_wxyz[:, 0], ctrl_wxyz[:, -1]
+@kernel
+def _shape_kernel(ctrl, basis, out):
+    """``check_shape`` into the rows ``min_norm, max_norm, excursion, bound`` of ``out``."""
+    last = ctrl.shape[1] - 1
+    for s in range(ctrl.shape[0]):
+        start, end = ctrl[s, 0], ctrl[s, last]
+        cos_arc = nan_min(nan_max(dot4(start, end), -1.0), 1.0)
+        out[3, s] = nan_max(MIN_EXCURSION_BOUND, 2.0 * np.arccos(cos_arc))
+        # Every point of the curve lies within ``dev`` of the chord Q0 Q1, whose points have
+        # norms in [cos(arc / 2), 1] and directions on the arc.
+        # Distances of the inner control points B to the chord, from dot products only:
+        # |B - Q0 - a (Q1 - Q0)|^2 with a the clipped projection parameter.
+        chord2 = 2.0 - 2.0 * cos_arc
+        dev2 = 0.0
+        for j in range(1, last):
+            inner = ctrl[s, j]
+            b_start = dot4(inner, start)
+            along_chord = dot4(inner, end) - b_start - (cos_arc - 1.0)
+            offset2 = dot4(inner, inner) - 2.0 * b_start + 1.0
+            along = nan_min(nan_max(along_chord / chord2, 0.0), 1.0) if chord2 > 0.0 else 0.0
+            dev2 = nan_max(dev2, offset2 - 2.0 * along * along_chord + along ** 2 * chord2)
+        dev = np.sqrt(dev2)
+        nearest = np.sqrt((1.0 + cos_arc) / 2.0)
+        out[0, s] = nearest - dev
+        out[1, s] = 1.0 + dev
+        out[2, s] = 2.0 * np.arcsin(nan_min(1.0, dev / nearest))
+        if not (out[2, s] <= out[3, s] and out[1, s] <= NORM_RANGE
+                and out[0, s] >= 1.0 / NORM_RANGE):
+            _sample_segment(ctrl[s], cos_arc, basis, out[:3, s])
+
+
+@inline
+def _sample_segment(ctrl, cos_arc, basis, out):
+    """Sample ``min |q|, max |q|`` and the excursion of one segment ``ctrl (n + 1, 4)``."""
+    start, end = ctrl[0], ctrl[-1]
     sin_arc = np.sqrt(1.0 - cos_arc ** 2)
-    ortho = end - cos_arc[:, None] * start
     # Where the arc is a point, any unit vector orthogonal to it works: the in-arc test fails.
-    e2 = ortho / np.where(sin_arc > 0.0, sin_arc, 1.0)[:, None]
-    # Only scalar polynomials are sampled: |q|^2 and the coordinates of q in the arc's plane,
-    # from dot products of the control points, so no (S, K, 4) array is formed.
-    gram = ctrl_wxyz @ ctrl_wxyz.transpose(0, 2, 1)
-    norm2 = _sample_basis(2 * degree) @ np.einsum('ijm,sij->ms', product_weights(degree), gram)
-    basis = _sample_basis(degree)
-    a = basis @ np.einsum('sjd,sd->js', ctrl_wxyz, start)
-    b = basis @ np.einsum('sjd,sd->js', ctrl_wxyz, e2)
-    norm = np.sqrt(np.maximum(norm2, 0.0))
-    # Cosine of the S^3 distance from q / |q| to the arc: to the arc's great circle where the
-    # point projects inside the arc, else to the nearer end.
-    inside = (b >= 0.0) & (a * sin_arc - b * cos_arc >= 0.0) & (sin_arc > 0.0)
-    to_end = a * cos_arc + b * sin_arc
-    cos_dist = np.where(inside, np.hypot(a, b), np.maximum(a, to_end))
-    with np.errstate(divide='ignore', invalid='ignore'):
-        cos_dist = np.where(norm > 0.0, cos_dist / norm, -1.0)
-    return (norm.min(axis=0), norm.max(axis=0),
-            2.0 * np.arccos(np.clip(cos_dist.min(axis=0), -1.0, 1.0)))
+    e2 = (end - cos_arc * start) / (sin_arc if sin_arc > 0.0 else 1.0)
+    lo, hi, worst = np.inf, -np.inf, np.inf
+    q = np.empty(4)
+    for m in range(basis.shape[0]):
+        for k in range(4):
+            q[k] = 0.0
+            for j in range(ctrl.shape[0]):
+                q[k] += basis[m, j] * ctrl[j, k]
+        norm = np.sqrt(dot4(q, q))
+        # Cosine of the S^3 distance from q / |q| to the arc: to the arc's great circle where
+        # the point projects inside the arc, else to the nearer end.
+        a, b = dot4(q, start), dot4(q, e2)
+        if b >= 0.0 and a * sin_arc - b * cos_arc >= 0.0 and sin_arc > 0.0:
+            cos_dist = np.hypot(a, b)
+        else:
+            cos_dist = nan_max(a, a * cos_arc + b * sin_arc)
+        cos_dist = cos_dist / norm if norm > 0.0 else -1.0
+        lo, hi, worst = nan_min(lo, norm), nan_max(hi, norm), nan_min(worst, cos_dist)
+    out[0], out[1] = lo, hi
+    out[2] = 2.0 * np.arccos(nan_min(nan_max(worst, -1.0), 1.0))
 
 
 @functools.lru_cache(maxsize=None)

@@ -5,8 +5,9 @@ from math import comb
 
 import numpy as np
 
-from .bezier import elevate, horner, product_weights, to_monomial_planes
+from .bezier import elevate, horner, monomial_planes_into, product_weights
 from .errors import MotionInputError
+from .kernels import inline, kernel
 from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
 from .segments import SegmentGroup
 
@@ -35,7 +36,7 @@ class MotionReport:
     warnings: tuple
 
 
-# Poses evaluated per block in ``sample`` and ``evaluate``.
+# Poses evaluated per block in ``sample``.
 POSE_BLOCK = 16384
 
 
@@ -120,6 +121,12 @@ class SplineMotion:
 
     def _locate(self, u):
         """Segment index and local parameter of each ``u (M,)``, validated."""
+        u = self._checked(u)
+        seg = np.clip(np.searchsorted(self.knots, u, side='right') - 1, 0, len(self._h) - 1)
+        return seg, (u - self.knots[seg]) / self._h[seg]
+
+    def _checked(self, u):
+        """``u`` as a float array ``(M,)`` within the knot range, or MotionInputError."""
         u = np.asarray(u, dtype=float)
         if u.ndim != 1:
             raise MotionInputError(f'u must be a 1-D array, got shape {u.shape}')
@@ -129,8 +136,7 @@ class SplineMotion:
             raise MotionInputError(
                 f'u must lie in [{self.knots[0]}, {self.knots[-1]}], the knot range; got '
                 f'values in [{u.min()}, {u.max()}]')
-        seg = np.clip(np.searchsorted(self.knots, u, side='right') - 1, 0, len(self._h) - 1)
-        return seg, (u - self.knots[seg]) / self._h[seg]
+        return u
 
     def evaluate(self, u):
         """
@@ -149,14 +155,9 @@ class SplineMotion:
             Unit quaternions of the body rotation.
 
         """
-        seg, t = self._locate(u)
-        poses = np.empty((len(seg), 7))
-        # Blocks keep the gathered coefficients and temporaries in cache.
-        for a in range(0, len(seg), POSE_BLOCK):
-            block = slice(a, a + POSE_BLOCK)
-            _write_poses(horner(np.take(self._q_mono, seg[block], axis=2), t[block]),
-                         horner(np.take(self._w_mono, seg[block], axis=2), t[block]),
-                         poses[block])
+        u = self._checked(u)
+        poses = np.empty((len(u), 7))
+        _evaluate_kernel(self.knots, self._q_mono, self._w_mono, u, poses)
         return poses[:, :3], poses[:, 3:]
 
     def sample(self, samples_per_segment):
@@ -321,6 +322,42 @@ class SplineMotion:
         return out
 
 
+@kernel
+def _evaluate_kernel(knots, q_mono, w_mono, u, out):
+    """Poses at ``u (M,)`` into ``out (M, 7)``, as ``_write_poses`` lays them out."""
+    n_seg = len(knots) - 1
+    seg = 0
+    for m in range(len(u)):
+        at = u[m]
+        # Sorted parameters (the common case) mostly stay in a segment or step to the next.
+        if not knots[seg] <= at < knots[seg + 1]:
+            if seg + 2 <= n_seg and knots[seg + 1] <= at < knots[seg + 2]:
+                seg += 1
+            else:
+                # A knot belongs to the segment it starts; the last knot to the last segment.
+                seg = min(max(np.searchsorted(knots, at, side='right') - 1, 0), n_seg - 1)
+        t = (at - knots[seg]) / (knots[seg + 1] - knots[seg])
+        w = _horner(q_mono, 0, seg, t)
+        x = _horner(q_mono, 1, seg, t)
+        y = _horner(q_mono, 2, seg, t)
+        z = _horner(q_mono, 3, seg, t)
+        inv_r = 1.0 / (w * w + x * x + y * y + z * z)
+        for k in range(3):
+            out[m, k] = _horner(w_mono, k, seg, t) * inv_r
+        inv_norm = np.sqrt(inv_r)
+        out[m, 3], out[m, 4], out[m, 5], out[m, 6] = (x * inv_norm, y * inv_norm,
+                                                      z * inv_norm, w * inv_norm)
+
+
+@inline
+def _horner(mono, component, seg, t):
+    """Value at ``t`` of one component of one segment's monomial planes."""
+    acc = mono[component, mono.shape[1] - 1, seg]
+    for k in range(mono.shape[1] - 2, -1, -1):
+        acc = acc * t + mono[component, k, seg]
+    return acc
+
+
 def _times(planes, powers):
     """Evaluate coefficient planes ``(dim, n + 1, B)`` at ``powers (n + 1, k)``: ``(dim, B k)``."""
     return np.matmul(planes.transpose(0, 2, 1), powers).reshape(len(planes), -1)
@@ -365,14 +402,13 @@ def segment_monomials(groups, n_seg):
     -------
     q_mono : ndarray, shape (4, n + 1, S)
     w_mono : ndarray, shape (3, m + 1, S)
-        As ``bezier.to_monomial_planes``.
+        As ``bezier.monomial_planes_into``.
 
     """
-    if len(groups) == 1:
-        return to_monomial_planes(groups[0].q_ctrl), to_monomial_planes(groups[0].w_ctrl)
+    # Zeros pad the lower-degree groups' coefficients (np.zeros costs no pass over memory).
     q_mono = np.zeros((4, max(g.q_ctrl.shape[1] for g in groups), n_seg))
     w_mono = np.zeros((3, max(g.w_ctrl.shape[1] for g in groups), n_seg))
     for g in groups:
-        q_mono[:, :g.q_ctrl.shape[1], g.index] = to_monomial_planes(g.q_ctrl)
-        w_mono[:, :g.w_ctrl.shape[1], g.index] = to_monomial_planes(g.w_ctrl)
+        monomial_planes_into(g.q_ctrl, g.index, q_mono)
+        monomial_planes_into(g.w_ctrl, g.index, w_mono)
     return q_mono, w_mono

@@ -8,7 +8,7 @@ position data through the reparameterization ``phi`` found in the rotational par
 import numpy as np
 
 from .bezier import end_derivatives
-from .chunking import by_chunks
+from .kernels import dot4, kernel
 
 
 def weight_end_derivatives(q_ctrl):
@@ -21,37 +21,52 @@ def weight_end_derivatives(q_ctrl):
     return np.stack([r, dr, ddr], axis=-1)
 
 
-@by_chunks
-def hermite_weight_derivatives(phi1, lam1, phi2, lam2, qu, uu, qv):
+def hermite_weight_derivatives(phi1, lam1, phi2, lam2, q0, q1, u0, u1, v0, v1):
     """
     ``r, r', r''`` of ``r = |q|^2`` at both ends, from the G2 conditions (9)-(10).
 
     With unit ``Q``, ``q' = lambda' Q + phi' U`` and
     ``q'' = lambda'' Q + (2 lambda' phi' + phi'') U + phi'^2 V`` at each end, so ``r`` needs
-    only three dot products of the knot data, not the control points.
+    only the dot products ``<Q, U>``, ``<U, U>``, ``<Q, V>`` of the knot data, not the control
+    points.
 
     Parameters
     ----------
     phi1, lam1, phi2, lam2 : ndarray, shape (S, 2)
         ``phi'``, ``lambda'``, ``phi''``, ``lambda''`` at ``t = 0, 1``.
-    qu, uu, qv : ndarray, shape (S, 2)
-        ``<Q, U>``, ``<U, U>``, ``<Q, V>`` of the segment-local data at both ends.
+    q0, q1, u0, u1, v0, v1 : ndarray, shape (S, 4)
+        Segment-local quaternion data at both ends.
 
     Returns
     -------
     ndarray, shape (S, 2, 3)
 
     """
-    dq2 = lam1 ** 2 + 2.0 * lam1 * phi1 * qu + phi1 ** 2 * uu
-    dr = 2.0 * (lam1 + phi1 * qu)
-    ddr = 2.0 * (dq2 + lam2 + (2.0 * lam1 * phi1 + phi2) * qu + phi1 ** 2 * qv)
-    return np.stack([np.ones_like(dr), dr, ddr], axis=-1)
+    rd = np.empty((len(phi1), 2, 3))
+    _weight_kernel(phi1, lam1, phi2, lam2, q0, q1, u0, u1, v0, v1, rd)
+    return rd
 
 
-@by_chunks
+@kernel
+def _weight_kernel(phi1, lam1, phi2, lam2, q0, q1, u0, u1, v0, v1, rd):
+    """``hermite_weight_derivatives`` into ``rd (S, 2, 3)``."""
+    for s in range(phi1.shape[0]):
+        for e in range(2):
+            q, u, v = (q0[s], u0[s], v0[s]) if e == 0 else (q1[s], u1[s], v1[s])
+            qu, uu, qv = dot4(q, u), dot4(u, u), dot4(q, v)
+            p1, l1 = phi1[s, e], lam1[s, e]
+            dq2 = l1 ** 2 + 2.0 * l1 * p1 * qu + p1 ** 2 * uu
+            rd[s, e, 0] = 1.0
+            rd[s, e, 1] = 2.0 * (l1 + p1 * qu)
+            rd[s, e, 2] = 2.0 * (dq2 + lam2[s, e] + (2.0 * l1 * p1 + phi2[s, e]) * qu
+                                 + p1 ** 2 * qv)
+
+
 def translation_ctrl(rd, phi1, phi2, c, t, f):
     """
     Quintic ``w`` control points ``(S, 6, 3)`` of every segment.
+
+    Stored component-major (memory order ``(3, 6, S)``), like the quaternion control points.
 
     Parameters
     ----------
@@ -64,20 +79,24 @@ def translation_ctrl(rd, phi1, phi2, c, t, f):
         at the start and end of each segment.
 
     """
-    n_seg = len(rd)
-    # Component-major (3, 2S) views: the scalar factors then broadcast along whole rows,
-    # which numpy does several times faster than along a trailing axis of length 3.
-    r, dr, ddr = (rd[..., i].reshape(-1) for i in range(3))
-    p1, p2 = phi1.reshape(-1), phi2.reshape(-1)
-    c, t, f = (x.reshape(-1, 3).T for x in (c, t, f))
-    w = r * c
-    dw = dr * c + p1 * t
-    ddw = ddr * c + (2.0 * dr * p1 + p2) * t + p1 ** 2 * f
-    # Stored component-major (memory order (3, 6, S)), like the quaternion control points.
-    ctrl = np.empty((3, 6, n_seg))
-    ctrl[:, 0], ctrl[:, 5] = w[:, 0::2], w[:, 1::2]
-    ctrl[:, 1] = ctrl[:, 0] + dw[:, 0::2] / 5.0
-    ctrl[:, 4] = ctrl[:, 5] - dw[:, 1::2] / 5.0
-    ctrl[:, 2] = ddw[:, 0::2] / 20.0 + 2.0 * ctrl[:, 1] - ctrl[:, 0]
-    ctrl[:, 3] = ddw[:, 1::2] / 20.0 + 2.0 * ctrl[:, 4] - ctrl[:, 5]
+    ctrl = np.empty((3, 6, len(rd)))
+    _translation_kernel(rd, phi1, phi2, c, t, f, ctrl)
     return ctrl.transpose(2, 1, 0)
+
+
+@kernel
+def _translation_kernel(rd, phi1, phi2, c, t, f, ctrl):
+    """``translation_ctrl`` into the planes ``ctrl (3, 6, S)``."""
+    for s in range(rd.shape[0]):
+        for e in range(2):
+            r, dr, ddr = rd[s, e, 0], rd[s, e, 1], rd[s, e, 2]
+            p1, p2 = phi1[s, e], phi2[s, e]
+            # End e fixes the control points 0, 1, 2 (e = 0) or 5, 4, 3 (e = 1).
+            at, step = (0, 1) if e == 0 else (5, -1)
+            for k in range(3):
+                w = r * c[s, e, k]
+                dw = dr * c[s, e, k] + p1 * t[s, e, k]
+                ddw = ddr * c[s, e, k] + (2.0 * dr * p1 + p2) * t[s, e, k] + p1 ** 2 * f[s, e, k]
+                ctrl[k, at, s] = w
+                ctrl[k, at + step, s] = w + step * dw / 5.0
+                ctrl[k, at + 2 * step, s] = ddw / 20.0 + 2.0 * ctrl[k, at + step, s] - w
