@@ -190,6 +190,20 @@ def test_sample_evaluate_and_point_agree_across_groups_and_blocks():
     assert np.array_equal(p3, p2[order]) and np.array_equal(r3, r2[order])
 
 
+def test_strided_and_fortran_inputs_give_the_same_motion():
+    quat, pos = rotation_walk(np.random.default_rng(6), 12)
+    times = np.cumsum(np.random.default_rng(7).uniform(0.5, 1.5, len(pos)))
+    motion = interpolate_motion(pos, quat, times=times)
+    # Views into one pose buffer, as decoded messages give them, and column-major copies.
+    poses = np.concatenate([pos, quat, times[:, None]], axis=1)
+    for p, q, t in ((poses[:, :3], poses[:, 3:7], poses[:, 7]),
+                    (np.asfortranarray(pos), np.asfortranarray(quat), times[::-1][::-1])):
+        other = interpolate_motion(p, q, times=t)
+        u = np.linspace(times[0], times[-1], 50)[::2]
+        for a, b in zip(other.evaluate(u), motion.evaluate(np.ascontiguousarray(u))):
+            assert np.array_equal(a, b)
+
+
 def _assert_no_spin(motion):
     """Dense check of the guard: every segment stays near the slerp between its keyframes."""
     k = 64

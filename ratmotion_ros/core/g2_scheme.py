@@ -11,6 +11,10 @@ from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape, ShapeCheck
 from .translation import hermite_weight_derivatives, translation_ctrl
 
+# Segment table columns, indexed by code.
+_REASONS = np.array(['', 'degenerate', 'unsolvable', 'shape'])
+_SCHEMES = np.array(['c2_fallback', 'g2'])
+
 
 def build_g2(knot_data, bridges=None):
     """
@@ -71,15 +75,17 @@ def build_g2(knot_data, bridges=None):
     phi, lam, q_ctrl, w_ctrl, min_norm, max_norm, excursion, bound = solved
     shape = _shape(solved)
     ok = solvable(ratios)
-    reason = np.where(ratios.degenerate, 'degenerate', 'unsolvable').astype('<U10')
-    reason[ok] = np.where(shape.passed[ok], '', 'shape')
+    # Codes into _REASONS: a lookup is several times faster than np.where on strings.
+    code = np.where(ratios.degenerate, 1, 2)
+    code[ok] = np.where(shape.passed[ok], 0, 3)
+    reason = _REASONS[code]
     ok &= shape.passed
     cubic = np.flatnonzero(ok)
     if len(cubic) < n_seg:
         q_ctrl, w_ctrl = take_segments(q_ctrl, cubic), take_segments(w_ctrl, cubic)
         phi[~ok], lam[~ok] = UNIT_PHI, 0.0
     groups = [SegmentGroup(index=cubic, q_ctrl=q_ctrl, w_ctrl=w_ctrl)]
-    scheme = np.where(ok, 'g2', 'c2_fallback')
+    scheme = _SCHEMES[ok.view(np.int8)]
     degree = np.where(ok, 6, 10)
 
     fallback = np.flatnonzero(~ok)

@@ -283,7 +283,9 @@ def _finite_array(name, value, width, length=None):
     if not np.isfinite(array).all():
         bad = np.flatnonzero(~np.all(np.isfinite(array), axis=1))
         raise MotionInputError(f'{name}[{bad[0]}] contains NaN or inf')
-    return array
+    # One memory layout for every caller: each new layout would make numba compile the
+    # kernels again.
+    return np.ascontiguousarray(array)
 
 
 def _g1_options(scheme, phi, inserted, n_knots):
@@ -331,7 +333,7 @@ def _knots(times, n_knots):
         raise MotionInputError(
             f'times must be strictly increasing: times[{step[0]}] = {knots[step[0]]} and '
             f'times[{step[0] + 1}] = {knots[step[0] + 1]}')
-    return knots
+    return np.ascontiguousarray(knots)
 
 
 def _ambiguous(dots):

@@ -136,7 +136,7 @@ class SplineMotion:
             raise MotionInputError(
                 f'u must lie in [{self.knots[0]}, {self.knots[-1]}], the knot range; got '
                 f'values in [{u.min()}, {u.max()}]')
-        return u
+        return np.ascontiguousarray(u)
 
     def evaluate(self, u):
         """
