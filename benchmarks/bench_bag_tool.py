@@ -14,7 +14,7 @@ bag of the same messages sizes, so the ratios compare only what differs:
   ``typestore.deserialize_cdr`` and encoded from message objects by ``serialize_cdr``;
 - ``core only``: the interpolation and sampling alone, on arrays decoded beforehand, one
   ``interpolate_motion`` call per message;
-- ``core batched``: the same through ``interpolate_motions``, in the tool's batches;
+- ``core batched``: the same through ``sample_motions``, in the tool's batches;
 - ``cdr, no core`` and ``objects, no core``: the two message paths with the interpolation
   replaced by a pre-computed trajectory, which isolates what the adapters cost.
 
@@ -38,8 +38,8 @@ from ratmotion_ros.bag_tool_processing import BATCH_MESSAGES  # noqa: E402
 from ratmotion_ros.bag_tool_processing import process_bag  # noqa: E402
 from ratmotion_ros.bag_tool_processing import STORAGES  # noqa: E402
 from ratmotion_ros.core import interpolate_motion  # noqa: E402
-from ratmotion_ros.core import interpolate_motions  # noqa: E402
 from ratmotion_ros.core import paper_example  # noqa: E402
+from ratmotion_ros.core import sample_motions  # noqa: E402
 from rosbags.rosbag2 import Reader  # noqa: E402
 from rosbags.rosbag2 import Writer  # noqa: E402
 
@@ -118,12 +118,11 @@ def core_only(arrays, samples_per_segment):
 
 
 def core_batched(arrays, samples_per_segment):
-    """Interpolate every message's keyframes batch by batch, as the tool does, and sample."""
+    """Interpolate and sample every message's keyframes batch by batch, as the tool does."""
     for start in range(0, len(arrays), BATCH_MESSAGES):
-        batch = [(positions, quat_xyzw, None)
-                 for positions, quat_xyzw in arrays[start:start + BATCH_MESSAGES]]
-        for motion in interpolate_motions(batch):
-            motion.sample(samples_per_segment)
+        sample_motions([(positions, quat_xyzw, None)
+                        for positions, quat_xyzw in arrays[start:start + BATCH_MESSAGES]],
+                       samples_per_segment)
 
 
 def _best(run, repeat, workdir):

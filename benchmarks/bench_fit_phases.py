@@ -26,8 +26,8 @@ from scipy.spatial.transform import Rotation, RotationSpline  # noqa: E402
 def phases(n, repeats, rng):
     """Return ``(RotationSpline s, whole fit s, [(phase, s)])`` for ``n`` keyframes."""
     u, pos, quat, herm = _keyframes(n, rng)
-    prep = interpolate._prepare(pos, quat, None, 'g2', herm)
-    knot_data = interpolate._complete(prep)
+    prep = interpolate.prepare_motion(pos, quat, None, 'g2', herm)
+    knot_data = interpolate.complete_knot_data(prep)
     local = knot_data.local()
     args = (local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
     ratios = cramer_ratios(*args)
@@ -37,7 +37,7 @@ def phases(n, repeats, rng):
     whole = _best(lambda: interpolate_motion(pos, quat, hermite=herm), repeats)
     build = _best(lambda: g2_scheme.build_g2(knot_data), repeats)
     parts = [
-        ('validation', _best(lambda: interpolate._prepare(pos, quat, None, 'g2', herm),
+        ('validation', _best(lambda: interpolate.prepare_motion(pos, quat, None, 'g2', herm),
                              repeats)),
         ('segment-local data', _best(knot_data.local, repeats)),
         ('Cramer ratios', _best(lambda: cramer_ratios(*args), repeats)),

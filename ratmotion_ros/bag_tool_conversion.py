@@ -9,8 +9,8 @@ first stamp plus each sample's knot parameter, all in the path header's frame. E
 keeps the input's header. The rules are the node's, so the tool and the node agree.
 
 The core's per-call overhead dominates for the short keyframe sequences a bag holds, so
-:func:`convert_messages` decodes a batch of messages, solves all of them in one
-``interpolate_motions`` call, and then samples and encodes them one at a time.
+:func:`convert_messages` decodes a batch of messages, solves and samples all of them in one
+``sample_motions`` call, and then encodes them one at a time.
 """
 
 from dataclasses import dataclass
@@ -21,8 +21,8 @@ from msg_adapters import cdr
 from msg_adapters import CdrError
 import numpy as np
 
-from .core import interpolate_motions
 from .core import MotionInputError
+from .core import sample_motions
 
 POSE_ARRAY = 'geometry_msgs/msg/PoseArray'
 PATH = 'nav_msgs/msg/Path'
@@ -112,8 +112,9 @@ def convert_messages(msgtype, messages, scheme, samples_per_segment):
     """
     Interpolate serialized keyframe messages of one type into serialized trajectories.
 
-    All messages are decoded and solved together when the first result is asked for; the
-    trajectories are then sampled and encoded one per result, so only one is held at a time.
+    All messages are decoded, solved and sampled together when the first result is asked
+    for; the trajectories are then encoded one per result, so only one encoded message is
+    held at a time.
 
     Parameters
     ----------
@@ -138,18 +139,18 @@ def convert_messages(msgtype, messages, scheme, samples_per_segment):
     codec = CODECS[msgtype]
     decoded = [_decoded(codec, data) for data in messages]
     valid = [item for item in decoded if not isinstance(item, CdrError)]
-    motions = iter(interpolate_motions(
+    motions = iter(sample_motions(
         [(keyframes.positions, keyframes.quat_xyzw, times) for keyframes, times in valid],
-        scheme=scheme))
+        samples_per_segment, scheme=scheme))
     for item in decoded:
         motion = item if isinstance(item, CdrError) else next(motions)
         if isinstance(motion, (CdrError, MotionInputError)):
             yield Conversion(skip_reason=str(motion))
             continue
-        u, positions, quat_xyzw = motion.sample(samples_per_segment)
         report = motion.report
-        yield Conversion(data=codec.encode(item[0], u, positions, quat_xyzw),
-                         output_poses=len(u),
+        yield Conversion(data=codec.encode(item[0], motion.u, motion.positions,
+                                           motion.quat_xyzw),
+                         output_poses=len(motion.u),
                          perturbed_knots=tuple(report.perturbed_knots.tolist()),
                          fallback_segments=tuple(report.fallback_segments.tolist()),
                          warnings=report.warnings)

@@ -6,6 +6,7 @@ import pytest
 from ratmotion_ros.core import interpolate_motion, interpolate_motions, MotionInputError
 from ratmotion_ros.core import paper_example
 from ratmotion_ros.core import sample_count
+from ratmotion_ros.core import sample_motions
 
 
 def _entries(rng):
@@ -78,3 +79,78 @@ def test_sample_count_matches_sample(scheme):
     for k in (1, 4):
         u, _, _ = interpolate_motion(c, q, scheme=scheme).sample(k)
         assert len(u) == sample_count(len(c), k, scheme)
+
+
+def _sampled_entries(rng):
+    entries = _entries(rng)
+    # Rotations 178 degrees apart (a warning), and plain lists (checked one by one).
+    times, c, q, _ = paper_example.keyframes(1.0)
+    turn = np.array([[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, np.sin(np.radians(89.0)),
+                                            np.cos(np.radians(89.0))]])
+    entries.append((c[:2], turn, None))
+    entries.append((c.tolist(), q.tolist(), list(times)))
+    return entries
+
+
+@pytest.mark.parametrize('scheme', ['g2', 'c2', 'g1'])
+def test_sample_motions_equal_each_motion_sampled(scheme):
+    entries = _sampled_entries(np.random.default_rng(8))
+    results = sample_motions(entries, 5, scheme=scheme)
+    assert len(results) == len(entries)
+    warned = 0
+    for (pos, quat, times), sampled in zip(entries, results):
+        motion = interpolate_motion(pos, quat, times=times, scheme=scheme)
+        u, positions, quat_xyzw = motion.sample(5)
+        assert np.array_equal(sampled.u, u)
+        assert np.allclose(sampled.positions, positions, rtol=0.0, atol=1e-11)
+        assert np.allclose(sampled.quat_xyzw, quat_xyzw, rtol=0.0, atol=1e-12)
+        # Each motion ends on its last keyframe exactly.
+        assert np.array_equal(sampled.positions[-1], positions[-1])
+        assert np.array_equal(sampled.quat_xyzw[-1], quat_xyzw[-1])
+        for field in ('perturbed_knots', 'fallback_segments', 'shape_guard_segments'):
+            assert np.array_equal(getattr(sampled.report, field), getattr(motion.report, field))
+        assert sampled.report.warnings == motion.report.warnings
+        warned += bool(sampled.report.warnings)
+    assert warned
+
+
+def _bad_entries():
+    times, c, q, _ = paper_example.keyframes(1.0)
+    nan_c, inf_q, zero_q, inf_t = c.copy(), q.copy(), q.copy(), times.copy()
+    nan_c[1, 2] = np.nan
+    inf_q[3, 0] = np.inf
+    zero_q[2] = 0.0
+    inf_t[4] = np.inf
+    repeated = np.concatenate([c[:3], c[2:3]]), np.concatenate([q[:3], q[2:3]])
+    return [(nan_c, q, None), (c, inf_q, None), (c, zero_q, None), (c, q, inf_t),
+            (c, q, times[::-1].copy()), (repeated[0], repeated[1], None), (c[:1], q[:1], None),
+            (c[:, :2], q, None), (c, q[:-1], None), (c, q, times[:-1]),
+            (c.astype(np.float32), q, None)]
+
+
+def test_sample_motions_give_the_errors_of_interpolate_motion():
+    times, c, q, _ = paper_example.keyframes(1.0)
+    bad = _bad_entries()
+    # Valid entries before, between and after the bad ones keep their own results.
+    entries = [(c, q, times)] + bad[:5] + [(c, q, None)] + bad[5:]
+    results = sample_motions(entries, 3)
+    for entry, result in zip(entries, results):
+        try:
+            u, _, _ = interpolate_motion(entry[0], entry[1], times=entry[2]).sample(3)
+        except MotionInputError as exc:
+            assert isinstance(result, MotionInputError) and str(result) == str(exc)
+        else:
+            assert np.array_equal(result.u, u)
+    assert sum(isinstance(r, MotionInputError) for r in results) == len(bad) - 1
+
+
+def test_sample_motions_arguments():
+    times, c, q, _ = paper_example.keyframes(1.0)
+    assert sample_motions([], 4) == []
+    (only,) = sample_motions([(c[:1], q[:1], None)], 4)
+    assert isinstance(only, MotionInputError)
+    with pytest.raises(MotionInputError, match='scheme must be one of'):
+        sample_motions([(c, q, None)], 4, scheme='g3')
+    for k in (0, 1.5, True):
+        with pytest.raises(MotionInputError, match='samples_per_segment'):
+            sample_motions([(c, q, None)], k)

@@ -5,10 +5,12 @@ Quaternions at this boundary are ``quat_xyzw`` (ROS and scipy order); internally
 uses the paper's scalar-first ``quat_wxyz``.
 """
 
+from .batch import interpolate_motions, sample_motions, SampledMotion
 from .errors import MotionInputError
 from .hermite_data import HermiteData
-from .interpolate import interpolate_motion, interpolate_motions, sample_count, SCHEMES
+from .interpolate import interpolate_motion, sample_count, SCHEMES
 from .spline_motion import MotionReport, SplineMotion
 
 __all__ = ['HermiteData', 'interpolate_motion', 'interpolate_motions', 'MotionInputError',
-           'MotionReport', 'sample_count', 'SCHEMES', 'SplineMotion']
+           'MotionReport', 'sample_count', 'sample_motions', 'SampledMotion', 'SCHEMES',
+           'SplineMotion']

@@ -1,10 +1,10 @@
 """Derivatives at the keyframes from local polynomial fits (paper Section 8, SPEC section 6)."""
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
+
+from .kernels import inline, kernel
 
 WINDOW = 5
-BLOCK = 4096
 
 
 def local_polynomial_derivatives(knots, values, starts=None):
@@ -31,103 +31,63 @@ def local_polynomial_derivatives(knots, values, starts=None):
 
     """
     n_knots = len(knots)
-    step = np.diff(knots)
-    uniform = len(step) > 0 and np.all(step == step[0])
-    if uniform and starts is None and n_knots >= WINDOW:
-        return _uniform_derivatives(step[0], values)
-    index = np.arange(n_knots)
-    bounds = np.append(np.zeros(1, dtype=int) if starts is None else starts, n_knots)
-    seq = np.searchsorted(bounds, index, side='right') - 1
-    lo, hi = bounds[seq], bounds[seq + 1]
-    n_pts = np.minimum(WINDOW, hi - lo)
+    bounds = np.append(np.zeros(1, dtype=np.int64) if starts is None else starts, n_knots)
     first = np.empty(values.shape)
     second = np.empty(values.shape)
-    # Sequences shorter than the window use smaller windows: one pass per window size.
-    sizes = [WINDOW] if n_pts.min() == WINDOW else np.unique(n_pts)
-    for size in sizes:
-        rows = index if len(sizes) == 1 else np.flatnonzero(n_pts == size)
-        start = np.clip(rows - WINDOW // 2, lo[rows], hi[rows] - size)
-        centre = rows - start
-        if uniform:
-            # Equally spaced knots (PoseArray keyframes) have one window shape per position
-            # of the knot in its window.
-            pos = np.arange(size)
-            patterns = _lagrange_derivative_weights((pos - pos[:, None]) / (size - 1.0), pos)
-        # Blocks keep the gathered windows in cache (fresh 10 MB temporaries cost more in
-        # page faults than in arithmetic).
-        for a in range(0, len(rows), BLOCK):
-            block = slice(a, a + BLOCK)
-            idx = start[block, None] + np.arange(size)
-            # Offsets scaled by the window width keep the weights well scaled whatever the
-            # units.
-            scale = (knots[idx[:, -1]] - knots[idx[:, 0]])[:, None]
-            if uniform:
-                w1, w2 = (w[centre[block]] for w in patterns)
-            else:
-                x = (knots[idx] - knots[rows[block], None]) / scale
-                w1, w2 = _lagrange_derivative_weights(x, centre[block])
-            window = values[idx]
-            target = block if len(sizes) == 1 else rows[block]
-            first[target] = np.einsum('im,imk->ik', w1, window) / scale
-            second[target] = np.einsum('im,imk->ik', w2, window) / scale ** 2
+    _derivatives_kernel(np.ascontiguousarray(knots, dtype=float),
+                        np.ascontiguousarray(values, dtype=float), bounds.astype(np.int64),
+                        first, second)
     return first, second
 
 
-def _uniform_derivatives(step, values):
+@kernel
+def _derivatives_kernel(knots, values, bounds, first, second):
+    """``local_polynomial_derivatives`` into ``first`` and ``second``, one knot at a time."""
+    x, w1, w2 = np.empty((3, WINDOW))
+    for b in range(bounds.shape[0] - 1):
+        lo, hi = bounds[b], bounds[b + 1]
+        size = min(WINDOW, hi - lo)
+        for i in range(lo, hi):
+            start = min(max(i - WINDOW // 2, lo), hi - size)
+            # Offsets scaled by the window width keep the weights well scaled whatever the
+            # units.
+            scale = knots[start + size - 1] - knots[start]
+            for m in range(size):
+                x[m] = (knots[start + m] - knots[i]) / scale
+            _lagrange_derivative_weights(x, size, i - start, w1, w2)
+            for k in range(values.shape[1]):
+                d1 = d2 = 0.0
+                for m in range(size):
+                    d1 += w1[m] * values[start + m, k]
+                    d2 += w2[m] * values[start + m, k]
+                first[i, k] = d1 / scale
+                second[i, k] = d2 / scale ** 2
+
+
+@inline
+def _lagrange_derivative_weights(x, n, centre, w1, w2):
     """
-    Local quartic fits on one sequence of equally spaced knots (PoseArray keyframes).
+    Weights of ``p'(0)`` and ``p''(0)`` for the interpolating polynomial on nodes ``x[:n]``.
 
-    Every interior knot has the same centred window, so its derivatives are one weighted sum
-    over a sliding window of the values, without gathering windows.
+    Node ``centre`` is 0; the weights go into ``w1[:n]`` and ``w2[:n]``.
     """
-    pos = np.arange(WINDOW)
-    w1, w2 = _lagrange_derivative_weights((pos - pos[:, None]) / (WINDOW - 1.0), pos)
-    scale = (WINDOW - 1) * step
-    windows = sliding_window_view(values, WINDOW, axis=0)
-    centre, ends = WINDOW // 2, [0, 1, WINDOW - 2, WINDOW - 1]
-    out = []
-    for w, power in ((w1, 1), (w2, 2)):
-        d = np.empty(values.shape)
-        d[centre:-centre] = np.einsum('ikm,m->ik', windows, w[centre])
-        d[:centre] = w[ends[:centre]] @ values[:WINDOW]
-        d[-centre:] = w[ends[centre:]] @ values[-WINDOW:]
-        out.append(d / scale ** power)
-    return tuple(out)
-
-
-def _lagrange_derivative_weights(x, centre):
-    """
-    Weights of ``p'(0)`` and ``p''(0)`` for the interpolating polynomial on nodes ``x``.
-
-    Parameters
-    ----------
-    x : ndarray, shape (M, n)
-        Distinct nodes of each row; node ``centre[i]`` of row ``i`` is 0.
-    centre : ndarray of int, shape (M,)
-        Position of the zero node in each row.
-
-    Returns
-    -------
-    w1, w2 : ndarray, shape (M, n)
-
-    """
-    n = x.shape[1]
-    is_c = np.arange(n) == centre[:, None]
     # For m != centre, l_m(x) = x R(x) / d_m with R the product over the other nodes, so
     # l_m'(0) = R(0) / d_m and l_m''(0) = 2 R'(0) / d_m = -2 R(0) sum(1 / x_j) / d_m.
-    neg = np.where(is_c, 1.0, -x)
-    inv = np.where(is_c, 0.0, 1.0 / np.where(is_c, 1.0, x))
-    w1 = np.empty_like(x)
-    w2 = np.empty_like(x)
+    sum1 = sum2 = 0.0
     for m in range(n):
-        others = [j for j in range(n) if j != m]
-        denom = np.prod(x[:, [m]] - x[:, others], axis=1)
-        r0 = np.prod(neg[:, others], axis=1)
-        w1[:, m] = r0 / denom
-        w2[:, m] = -2.0 * r0 * inv[:, others].sum(axis=1) / denom
+        if m == centre:
+            continue
+        denom, r0, inv = 1.0, 1.0, 0.0
+        for j in range(n):
+            if j != m:
+                denom *= x[m] - x[j]
+                if j != centre:
+                    r0 *= -x[j]
+                    inv += 1.0 / x[j]
+        w1[m] = r0 / denom
+        w2[m] = -2.0 * r0 * inv / denom
+        sum1 += w1[m]
+        sum2 += w2[m]
     # The weights of a derivative sum to zero, which gives the centre's own weight.
-    w1[is_c] = 0.0
-    w2[is_c] = 0.0
-    w1[is_c] = -w1.sum(axis=1)
-    w2[is_c] = -w2.sum(axis=1)
-    return w1, w2
+    w1[centre] = -sum1
+    w2[centre] = -sum2

@@ -1,4 +1,4 @@
-"""``interpolate_motion`` and ``interpolate_motions``: the public entry points, validated."""
+"""``interpolate_motion``: the public entry point for one motion, and its validation."""
 
 from dataclasses import dataclass
 
@@ -13,7 +13,7 @@ from .hermite_data import HermiteData
 from .knot_data import KnotData
 from .perturbation import Perturbations
 from .quaternion import hemisphere_signs, unit_curve_derivatives, xyzw_to_wxyz
-from .spline_motion import segment_monomials, SplineMotion
+from .spline_motion import SplineMotion
 
 SCHEMES = ('g2', 'g1', 'c2')
 # Quaternions shorter than this are taken for zero: no rotation can be read from them.
@@ -62,80 +62,8 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
         not fit.
 
     """
-    prepared = _prepare(positions, quat_xyzw, times, scheme, hermite, g1_phi, g1_inserted)
-    return _build(_complete(prepared), prepared)
-
-
-def interpolate_motions(keyframes, *, scheme='g2'):
-    """
-    Many independent motions at once, from keyframes alone.
-
-    All valid entries are estimated and solved in one vectorised pass, which is much faster
-    than one ``interpolate_motion`` call each for many short keyframe sequences (e.g. the
-    messages of a bag); the motions are the same.
-
-    Parameters
-    ----------
-    keyframes : sequence of tuple
-        ``(positions (N_i + 1, 3), quat_xyzw (N_i + 1, 4), times (N_i + 1,) or None)`` per
-        motion, as for ``interpolate_motion``.
-    scheme : str
-        One of ``SCHEMES`` for every motion (``'g1'`` is solved entry by entry).
-
-    Returns
-    -------
-    list
-        Per entry, its ``SplineMotion``, or the ``MotionInputError`` that
-        ``interpolate_motion`` raises for it.
-
-    Raises
-    ------
-    MotionInputError
-        For an unknown scheme.
-
-    """
-    if scheme not in SCHEMES:
-        raise MotionInputError(f'scheme must be one of {SCHEMES}, got {scheme!r}')
-    results = [None] * len(keyframes)
-    prepared = []
-    for i, (positions, quat_xyzw, times) in enumerate(keyframes):
-        try:
-            prepared.append((i, _prepare(positions, quat_xyzw, times, scheme)))
-        except MotionInputError as exc:
-            results[i] = exc
-    if not prepared:
-        return results
-    if scheme == 'g1':
-        for i, prep in prepared:
-            results[i] = _build(_complete(prep), prep)
-        return results
-    sizes = np.array([len(prep.knots) for _, prep in prepared])
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    # One knot sequence, each motion shifted to begin one unit after the previous one ends;
-    # the segments that bridge two motions are solved like the others and dropped.
-    shift = np.concatenate([[0.0], np.cumsum([prep.knots[-1] - prep.knots[0] + 1.0
-                                              for _, prep in prepared[:-1]])])
-    joined = _Prepared(
-        knots=np.concatenate([prep.knots - prep.knots[0] + s
-                              for (_, prep), s in zip(prepared, shift)]),
-        positions=np.concatenate([prep.positions for _, prep in prepared]),
-        q=np.concatenate([prep.q for _, prep in prepared]),
-        t=None, f=None, u=None, v=None, warnings=[], scheme=scheme, g1_phi=None,
-        g1_inserted=None)
-    bridges = np.zeros(len(joined.knots) - 1, dtype=bool)
-    bridges[starts[1:] - 1] = True
-    knot_data = _complete(joined, starts)
-    if scheme == 'g2':
-        groups, table, knot_data, perturbations = build_g2(knot_data, bridges)
-    else:
-        groups, table = build_c2(knot_data)
-        perturbations = _no_perturbations()
-    monomials = segment_monomials(groups, len(table))
-    for (i, prep), start, size in zip(prepared, starts, sizes):
-        results[i] = SplineMotion.from_part(
-            knot_data, groups, table, perturbations, monomials, start, size, prep.knots,
-            prep.warnings)
-    return results
+    prepared = prepare_motion(positions, quat_xyzw, times, scheme, hermite, g1_phi, g1_inserted)
+    return build_motion(complete_knot_data(prepared), prepared)
 
 
 def sample_count(n_keyframes, samples_per_segment, scheme='g2'):
@@ -164,7 +92,7 @@ def sample_count(n_keyframes, samples_per_segment, scheme='g2'):
 
 
 @dataclass(frozen=True)
-class _Prepared:
+class PreparedMotion:
     """Validated, normalised, hemisphere-aligned keyframes and the given derivatives."""
 
     knots: np.ndarray
@@ -180,8 +108,8 @@ class _Prepared:
     g1_inserted: str
 
 
-def _prepare(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=None,
-             g1_inserted=None):
+def prepare_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=None,
+                   g1_inserted=None):
     """Validate one motion's input (every ``MotionInputError`` of the public API)."""
     positions = _finite_array('positions', positions, 3)
     n_knots = len(positions)
@@ -213,9 +141,7 @@ def _prepare(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=None,
         raise MotionInputError(
             f'keyframes {same[0]} and {same[0] + 1} of positions/quat_xyzw are identical; '
             'remove the duplicate')
-    warnings = [f'keyframes {i} and {i + 1}: rotations {np.degrees(a):.1f} degrees apart, '
-                'the direction of turn is ambiguous'
-                for i, a in zip(*_ambiguous(dots))]
+    warnings = ambiguity_warnings(dots)
 
     # Given derivatives may belong to any representative curve through the keyframes;
     # those of the unit curve q / |q| are the ones the C2 scheme (no scaling freedom) needs,
@@ -231,12 +157,12 @@ def _prepare(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=None,
         v = None if given['V'] is None else v * signs[:, None]
     elif given['V'] is not None:
         v = xyzw_to_wxyz(given['V']) * (signs / norms)[:, None]
-    return _Prepared(knots=knots, positions=positions, q=q, t=given['T'], f=given['F'], u=u,
-                     v=v, warnings=warnings, scheme=scheme, g1_phi=g1_phi,
-                     g1_inserted=g1_inserted)
+    return PreparedMotion(knots=knots, positions=positions, q=q, t=given['T'], f=given['F'],
+                          u=u, v=v, warnings=warnings, scheme=scheme, g1_phi=g1_phi,
+                          g1_inserted=g1_inserted)
 
 
-def _complete(prep, starts=None):
+def complete_knot_data(prep, starts=None):
     """Estimate the derivatives that were not given; return the ``KnotData``."""
     t, f, u, v = prep.t, prep.f, prep.u, prep.v
     if t is None or f is None or u is None or v is None:
@@ -250,22 +176,23 @@ def _complete(prep, starts=None):
     return KnotData(knots=prep.knots, c=prep.positions, t=t, f=f, q=prep.q, u=u, v=v)
 
 
-def _build(knot_data, prep):
+def build_motion(knot_data, prep):
     """Solve the prepared motion with its scheme."""
     warnings = list(prep.warnings)
     if prep.scheme == 'g2':
         groups, table, knot_data, perturbations = build_g2(knot_data)
     elif prep.scheme == 'c2':
         groups, table = build_c2(knot_data)
-        perturbations = _no_perturbations()
+        perturbations = no_perturbations()
     else:
         groups, table, knot_data, missed = build_g1(knot_data, prep.g1_phi, prep.g1_inserted)
         warnings += missed
-        perturbations = _no_perturbations()
+        perturbations = no_perturbations()
     return SplineMotion(knot_data, groups, table, perturbations, warnings)
 
 
-def _no_perturbations():
+def no_perturbations():
+    """Return the record of a motion whose curvature data were not changed."""
     return Perturbations(knots=np.zeros(0, dtype=int), rules=np.zeros(0, str),
                          v_old_wxyz=np.zeros((0, 4)), v_new_wxyz=np.zeros((0, 4)))
 
@@ -336,8 +263,22 @@ def _knots(times, n_knots):
     return np.ascontiguousarray(knots)
 
 
-def _ambiguous(dots):
-    """Find indices and angles (rad) of neighbouring rotations at least AMBIGUOUS_ANGLE apart."""
+def ambiguity_warnings(dots):
+    """
+    Warn of neighbouring rotations at least AMBIGUOUS_ANGLE apart.
+
+    Parameters
+    ----------
+    dots : ndarray, shape (N,)
+        Dot products of consecutive hemisphere-aligned unit quaternions of one motion.
+
+    Returns
+    -------
+    list of str
+
+    """
     # The angle is 2 arccos(dot): compare the dot products, take arccos of the few found.
     idx = np.flatnonzero(dots <= np.cos(AMBIGUOUS_ANGLE / 2.0))
-    return idx, 2.0 * np.arccos(np.clip(dots[idx], -1.0, 1.0))
+    angles = 2.0 * np.arccos(np.clip(dots[idx], -1.0, 1.0))
+    return [f'keyframes {i} and {i + 1}: rotations {np.degrees(a):.1f} degrees apart, '
+            'the direction of turn is ambiguous' for i, a in zip(idx, angles)]

@@ -5,7 +5,7 @@ from math import comb
 
 import numpy as np
 
-from .bezier import elevate, horner, monomial_planes_into, product_weights
+from .bezier import bernstein_basis, elevate, horner, monomial_planes_into, product_weights
 from .errors import MotionInputError
 from .kernels import inline, kernel
 from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
@@ -34,10 +34,6 @@ class MotionReport:
     fallback_segments: np.ndarray
     shape_guard_segments: np.ndarray
     warnings: tuple
-
-
-# Poses evaluated per block in ``sample``.
-POSE_BLOCK = 16384
 
 
 class SplineMotion:
@@ -176,38 +172,13 @@ class SplineMotion:
         quat_xyzw : ndarray, shape (N * samples_per_segment + 1, 4)
 
         """
-        if isinstance(samples_per_segment, bool) or int(samples_per_segment) != \
-                samples_per_segment or samples_per_segment < 1:
-            raise MotionInputError(
-                f'samples_per_segment must be an integer >= 1, got {samples_per_segment!r}')
-        k = int(samples_per_segment)
-        n_seg = len(self._h)
-        t = np.arange(k) / k
-        poses = np.empty((n_seg * k + 1, 7))
-        # Every segment shares the local parameters: one matrix product per component plane
-        # evaluates a block of segments without gathering per sample, and gives each
-        # component's values in pose order. Poses are written into one (M, 7) buffer laid out
-        # as geometry_msgs/Pose (x y z, qx qy qz qw).
-        powers_q = (t[:, None] ** np.arange(self._q_mono.shape[1])).T
-        powers_w = (t[:, None] ** np.arange(self._w_mono.shape[1])).T
-        # Blocks of about POSE_BLOCK poses keep the temporaries in cache (1.7x at 1e7 poses).
-        step = max(1, POSE_BLOCK // k)
-        for a in range(0, n_seg, step):
-            block = slice(a, a + step)
-            rows = slice(a * k, min(a + step, n_seg) * k)
-            _write_poses(_times(self._q_mono[:, :, block], powers_q),
-                         _times(self._w_mono[:, :, block], powers_w),
-                         poses[rows])
+        k = samples_per_segment_checked(samples_per_segment)
+        poses = sample_poses(self._groups, len(self._h), k)
         # The motion interpolates its last keyframe: the pose at the last knot is that
         # keyframe (hemisphere-aligned), exactly.
         poses[-1, :3] = self.knot_data.c[-1]
         poses[-1, 3:] = wxyz_to_xyzw(self.knot_data.q[-1])
-        u = np.empty(n_seg * k + 1)
-        grid = u[:-1].reshape(n_seg, k)
-        np.multiply(self._h[:, None], t, out=grid)
-        grid += self.knots[:-1, None]
-        u[-1] = self.knots[-1]
-        return u, poses[:, :3], poses[:, 3:]
+        return sample_parameters(self.knots, k), poses[:, :3], poses[:, 3:]
 
     def point(self, p_hat, u, order=0):
         """
@@ -324,7 +295,7 @@ class SplineMotion:
 
 @kernel
 def _evaluate_kernel(knots, q_mono, w_mono, u, out):
-    """Poses at ``u (M,)`` into ``out (M, 7)``, as ``_write_poses`` lays them out."""
+    """Poses at ``u (M,)`` into the rows of ``out (M, 7)`` (as ``_write_pose``)."""
     n_seg = len(knots) - 1
     seg = 0
     for m in range(len(u)):
@@ -337,16 +308,10 @@ def _evaluate_kernel(knots, q_mono, w_mono, u, out):
                 # A knot belongs to the segment it starts; the last knot to the last segment.
                 seg = min(max(np.searchsorted(knots, at, side='right') - 1, 0), n_seg - 1)
         t = (at - knots[seg]) / (knots[seg + 1] - knots[seg])
-        w = _horner(q_mono, 0, seg, t)
-        x = _horner(q_mono, 1, seg, t)
-        y = _horner(q_mono, 2, seg, t)
-        z = _horner(q_mono, 3, seg, t)
-        inv_r = 1.0 / (w * w + x * x + y * y + z * z)
-        for k in range(3):
-            out[m, k] = _horner(w_mono, k, seg, t) * inv_r
-        inv_norm = np.sqrt(inv_r)
-        out[m, 3], out[m, 4], out[m, 5], out[m, 6] = (x * inv_norm, y * inv_norm,
-                                                      z * inv_norm, w * inv_norm)
+        _write_pose(out, m, _horner(q_mono, 0, seg, t), _horner(q_mono, 1, seg, t),
+                    _horner(q_mono, 2, seg, t), _horner(q_mono, 3, seg, t),
+                    _horner(w_mono, 0, seg, t), _horner(w_mono, 1, seg, t),
+                    _horner(w_mono, 2, seg, t))
 
 
 @inline
@@ -358,31 +323,107 @@ def _horner(mono, component, seg, t):
     return acc
 
 
-def _times(planes, powers):
-    """Evaluate coefficient planes ``(dim, n + 1, B)`` at ``powers (n + 1, k)``: ``(dim, B k)``."""
-    return np.matmul(planes.transpose(0, 2, 1), powers).reshape(len(planes), -1)
+def samples_per_segment_checked(samples_per_segment):
+    """Return ``samples_per_segment`` as an int ``>= 1``, or raise MotionInputError."""
+    if isinstance(samples_per_segment, bool) or int(samples_per_segment) != \
+            samples_per_segment or samples_per_segment < 1:
+        raise MotionInputError(
+            f'samples_per_segment must be an integer >= 1, got {samples_per_segment!r}')
+    return int(samples_per_segment)
 
 
-def _write_poses(q_wxyz, w, out):
+def sample_parameters(knots, samples_per_segment):
     """
-    Write positions ``w / |q|^2`` and unit ``quat_xyzw`` into ``out (M, 7)``.
+    Knot parameters of ``sample``: ``k`` uniform local parameters per segment, then the last knot.
 
     Parameters
     ----------
-    q_wxyz : ndarray, shape (4, M)
-        Quaternion curve values, component-major.
-    w : ndarray, shape (3, M)
-        Numerator of the origin's trajectory, component-major.
-    out : ndarray, shape (M, 7)
-        Pose rows (x y z, qx qy qz qw).
+    knots : ndarray, shape (N + 1,)
+        Increasing knots.
+    samples_per_segment : int
+        ``k >= 1``.
+
+    Returns
+    -------
+    ndarray, shape (N * samples_per_segment + 1,)
 
     """
-    inv_r = np.einsum('dm,dm->m', q_wxyz, q_wxyz)
-    np.divide(1.0, inv_r, out=inv_r)
-    np.multiply(w, inv_r, out=out[:, :3].T)
-    np.sqrt(inv_r, out=inv_r)
-    np.multiply(q_wxyz[1:], inv_r, out=out[:, 3:6].T)
-    np.multiply(q_wxyz[0], inv_r, out=out[:, 6])
+    k = samples_per_segment
+    n_seg = len(knots) - 1
+    u = np.empty(n_seg * k + 1)
+    grid = u[:-1].reshape(n_seg, k)
+    np.multiply(np.diff(knots)[:, None], np.arange(k) / k, out=grid)
+    grid += knots[:-1, None]
+    u[-1] = knots[-1]
+    return u
+
+
+def sample_poses(groups, n_seg, samples_per_segment):
+    """
+    Poses at ``k`` uniform local parameters of every segment, as ``sample`` returns them.
+
+    Parameters
+    ----------
+    groups : tuple of SegmentGroup
+        Partition of the ``n_seg`` segments.
+    n_seg : int
+        Number of segments.
+    samples_per_segment : int
+        ``k >= 1``.
+
+    Returns
+    -------
+    ndarray, shape (n_seg * samples_per_segment + 1, 7)
+        Rows laid out as geometry_msgs/Pose (x y z, qx qy qz qw); the last row, the pose at
+        the last knot, is left for the caller to fill.
+
+    """
+    k = samples_per_segment
+    t = np.arange(k) / k
+    poses = np.empty((n_seg * k + 1, 7))
+    # Every segment shares the local parameters, so the Bernstein basis at them is computed
+    # once per degree and the control points are used as they are.
+    for g in groups:
+        _sample_kernel(g.q_ctrl, g.w_ctrl, g.index, bernstein_basis(g.q_ctrl.shape[1] - 1, t),
+                       bernstein_basis(g.w_ctrl.shape[1] - 1, t), poses)
+    return poses
+
+
+@kernel
+def _sample_kernel(q_ctrl, w_ctrl, index, q_basis, w_basis, out):
+    """Poses of the segments ``index`` at the parameters of the bases into rows of ``out``."""
+    k = q_basis.shape[0]
+    # One segment's control points, copied once into contiguous scratch arrays.
+    q = np.empty((q_ctrl.shape[1], 4))
+    w = np.empty((w_ctrl.shape[1], 3))
+    for s in range(index.shape[0]):
+        q[:, :] = q_ctrl[s]
+        w[:, :] = w_ctrl[s]
+        for j in range(k):
+            qw = qx = qy = qz = 0.0
+            for i in range(q.shape[0]):
+                b = q_basis[j, i]
+                qw, qx, qy, qz = (qw + b * q[i, 0], qx + b * q[i, 1], qy + b * q[i, 2],
+                                  qz + b * q[i, 3])
+            px = py = pz = 0.0
+            for i in range(w.shape[0]):
+                b = w_basis[j, i]
+                px, py, pz = px + b * w[i, 0], py + b * w[i, 1], pz + b * w[i, 2]
+            _write_pose(out, index[s] * k + j, qw, qx, qy, qz, px, py, pz)
+
+
+@inline
+def _write_pose(out, m, w, x, y, z, wx, wy, wz):
+    """
+    Write the pose of ``q = (w, x, y, z)`` and ``(wx, wy, wz)`` into row ``m`` of ``out``.
+
+    The origin is at ``(wx, wy, wz) / |q|^2``, the rotation is ``q / |q|`` (as ``quat_xyzw``).
+    """
+    inv_r = 1.0 / (w * w + x * x + y * y + z * z)
+    out[m, 0], out[m, 1], out[m, 2] = wx * inv_r, wy * inv_r, wz * inv_r
+    inv_norm = np.sqrt(inv_r)
+    out[m, 3], out[m, 4], out[m, 5], out[m, 6] = (x * inv_norm, y * inv_norm, z * inv_norm,
+                                                  w * inv_norm)
 
 
 def segment_monomials(groups, n_seg):
