@@ -32,8 +32,10 @@ from .core import SCHEMES
 
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
 # Messages are read in batches of at most this many (of every selected topic) or, past the
-# message that crosses it, this many bytes: one core call per batch, bounded memory.
-BATCH_MESSAGES = 256
+# message that crosses it, this many bytes: one core call per batch, bounded memory. Batches
+# of 64 PoseArrays of 100 keyframes keep the core's arrays in cache: 1,000 such messages took
+# the tool 0.32 to 0.34 s here, against 0.35 to 0.45 s with batches of 256.
+BATCH_MESSAGES = 64
 BATCH_BYTES = 4 << 20
 # rosbag2 metadata version 9 is the one ROS 2 Jazzy writes.
 BAG_VERSION = 9
