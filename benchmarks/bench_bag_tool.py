@@ -18,11 +18,12 @@ bag of the same messages sizes, so the ratios compare only what differs:
 - ``cdr, no core`` and ``objects, no core``: the two message paths with the interpolation
   replaced by a pre-computed trajectory, which isolates what the adapters cost.
 
-The best of ``--repeat`` runs is reported for each.
+The best of ``--repeat`` runs is reported for each; every output is deleted after its run.
 """
 
 import argparse
 from pathlib import Path
+import shutil
 import sys
 import tempfile
 import time
@@ -127,11 +128,14 @@ def core_batched(arrays, samples_per_segment):
 
 def _best(run, repeat, workdir):
     times = []
-    for _ in range(repeat):
-        output = workdir / f'out_{len(list(workdir.iterdir()))}'
+    for index in range(repeat):
+        output = workdir / f'out_{index}'
         start = time.perf_counter()
         run(output)
         times.append(time.perf_counter() - start)
+        # Every run starts from the same disk: earlier outputs left behind would still be
+        # written back while later variants run.
+        shutil.rmtree(output, ignore_errors=True)
     return min(times)
 
 
