@@ -19,9 +19,8 @@ from rclpy.qos import ReliabilityPolicy
 from .cause_throttle import CauseThrottle
 from .core import interpolate_motion
 from .core import MotionInputError
-from .core import paper_example
 from .core import sample_count
-from .core import SCHEMES
+from .core.warm_up import compile_kernels
 from .node_diagnostics import diagnostic_array
 from .node_diagnostics import InputReport
 from .node_params import check_parameters
@@ -50,7 +49,9 @@ class RatMotionNode(Node):
         self._create_trajectory_publisher()
         self._create_path_publisher()
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        _compile_kernels()
+        # Compiled (seconds, once per install) or loaded from numba's cache before the first
+        # keyframe message can arrive.
+        compile_kernels()
         self.create_subscription(
             PoseArray, 'keyframes', self._on_keyframes, INPUT_DEPTH, raw=True)
         self.create_subscription(
@@ -179,19 +180,6 @@ class RatMotionNode(Node):
         self._diagnostics_pub.publish(diagnostic_array(
             report, '%s: keyframes' % self.get_name(), self.get_fully_qualified_name(),
             self.get_clock().now().to_msg()))
-
-
-def _compile_kernels():
-    """
-    Fit a small motion with every scheme before subscribing.
-
-    The core's kernels are compiled on their first call (seconds, once per machine; loading
-    them from numba's cache afterwards takes a fraction of a second), which must not delay
-    the first keyframe message.
-    """
-    positions, quat_xyzw = paper_example.pose(np.linspace(0.0, 8.0, 7))
-    for scheme in SCHEMES:
-        interpolate_motion(positions, quat_xyzw, scheme=scheme).evaluate([0.5])
 
 
 def _head(values, shown=10):

@@ -5,6 +5,8 @@
 """Session fixtures: one colcon build of the package, and the loopback DDS environment."""
 
 import os
+import subprocess
+import sys
 
 import pytest
 import ros_env
@@ -27,6 +29,12 @@ def node_env(colcon_install, tmp_path_factory):
     """Environment of a node process: loopback DDS and the built package's ament prefix."""
     env = ros_env.installed_env(colcon_install, base=ros_env.loopback_env())
     env['ROS_LOG_DIR'] = str(tmp_path_factory.mktemp('ros_log'))
+    # The fresh install has no compiled kernels yet: compile them once, as a user's first run
+    # would, so that no node start waits seconds for the compiler within a test's timeout.
+    # (Run outside the source tree, so that the installed copy is the one imported.)
+    subprocess.run([sys.executable, '-c', 'from ratmotion_ros.core.warm_up import '
+                    'compile_kernels; compile_kernels()'], env=env, check=True, timeout=600,
+                   cwd=str(tmp_path_factory.mktemp('warm_up')))
     return env
 
 
