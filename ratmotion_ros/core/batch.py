@@ -73,7 +73,7 @@ def interpolate_motions(keyframes, *, scheme='g2'):
 
     """
     if scheme == 'g1':
-        return [_one(interpolate_motion, entry, scheme) for entry in keyframes]
+        return [_one(entry, scheme) for entry in keyframes]
     results, joint = _solve_joint(keyframes, scheme)
     if joint is not None:
         monomials = segment_monomials(joint.groups, len(joint.table))
@@ -115,8 +115,8 @@ def sample_motions(keyframes, samples_per_segment, *, scheme='g2'):
     """
     k = samples_per_segment_checked(samples_per_segment)
     if scheme == 'g1':
-        return [_one(lambda *a, **kw: _sampled(interpolate_motion(*a, **kw), k), entry, scheme)
-                for entry in keyframes]
+        return [_sampled(motion, k) if isinstance(motion, SplineMotion) else motion
+                for motion in (_one(entry, scheme) for entry in keyframes)]
     results, joint = _solve_joint(keyframes, scheme)
     if joint is None:
         return results
@@ -140,11 +140,11 @@ def sample_motions(keyframes, samples_per_segment, *, scheme='g2'):
     return results
 
 
-def _one(solve, entry, scheme):
-    """``solve(positions, quat_xyzw, times=times, scheme=scheme)``, or its input error."""
+def _one(entry, scheme):
+    """``interpolate_motion`` of one entry, or the input error it raises."""
     positions, quat_xyzw, times = entry
     try:
-        return solve(positions, quat_xyzw, times=times, scheme=scheme)
+        return interpolate_motion(positions, quat_xyzw, times=times, scheme=scheme)
     except MotionInputError as exc:
         return exc
 
