@@ -19,7 +19,6 @@ from ratmotion_ros.core import g2_scheme  # noqa: E402
 from ratmotion_ros.core import interpolate  # noqa: E402
 from ratmotion_ros.core import interpolate_motion  # noqa: E402
 from ratmotion_ros.core.g2_cubic import cramer_ratios  # noqa: E402
-from ratmotion_ros.core.spline_motion import segment_monomials  # noqa: E402
 from scipy.spatial.transform import Rotation, RotationSpline  # noqa: E402
 
 
@@ -31,7 +30,6 @@ def phases(n, repeats, rng):
     local = knot_data.local()
     args = (local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
     ratios = cramer_ratios(*args)
-    groups, table, _, _ = g2_scheme.build_g2(knot_data)
     rot = Rotation.from_quat(quat)
     baseline = _best(lambda: RotationSpline(u, rot), repeats)
     whole = _best(lambda: interpolate_motion(pos, quat, hermite=herm), repeats)
@@ -43,7 +41,6 @@ def phases(n, repeats, rng):
         ('Cramer ratios', _best(lambda: cramer_ratios(*args), repeats)),
         ('cubic, shape guard, translation', _best(lambda: g2_scheme._solve_all(local, ratios),
                                                   repeats)),
-        ('monomials', _best(lambda: segment_monomials(groups, len(table)), repeats)),
     ]
     inside = sum(t for name, t in parts[1:4])
     parts.insert(4, ('rest of build_g2 (perturbation, fallbacks, table)', build - inside))

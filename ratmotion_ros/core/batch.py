@@ -21,7 +21,7 @@ from .interpolate import no_perturbations
 from .interpolate import prepare_motion, PreparedMotion, SCHEMES
 from .quaternion import wxyz_to_xyzw, xyzw_to_wxyz
 from .spline_motion import MotionReport, sample_parameters, sample_poses
-from .spline_motion import samples_per_segment_checked, segment_monomials, SplineMotion
+from .spline_motion import samples_per_segment_checked, SplineMotion
 
 
 @dataclass(frozen=True)
@@ -76,11 +76,10 @@ def interpolate_motions(keyframes, *, scheme='g2'):
         return [_one(entry, scheme) for entry in keyframes]
     results, joint = _solve_joint(keyframes, scheme)
     if joint is not None:
-        monomials = segment_monomials(joint.groups, len(joint.table))
         for i, start, size, prep in joint.entries():
             results[i] = SplineMotion.from_part(
-                joint.knot_data, joint.groups, joint.table, joint.perturbations, monomials,
-                start, size, prep.knots, prep.warnings)
+                joint.knot_data, joint.groups, joint.table, joint.perturbations, start, size,
+                prep.knots, prep.warnings)
     return results
 
 

@@ -1,6 +1,7 @@
 """The result of an interpolation: a piecewise rational motion and what was done to get it."""
 
 from dataclasses import dataclass, fields
+import functools
 from math import comb
 
 import numpy as np
@@ -54,15 +55,13 @@ class SplineMotion:
 
     """
 
-    def __init__(self, knot_data, groups, segments, perturbations, warnings, monomials=None):
+    def __init__(self, knot_data, groups, segments, perturbations, warnings):
         self.knots = knot_data.knots
         self.knot_data = knot_data
         self.segments = segments
         self.perturbations = perturbations
         self._groups = groups
         self._h = knot_data.h
-        self._q_mono, self._w_mono = (segment_monomials(groups, len(self._h))
-                                      if monomials is None else monomials)
         fallback = np.flatnonzero(segments.fallback_reason != '')
         self.report = MotionReport(
             perturbed_knots=perturbations.knots,
@@ -71,15 +70,15 @@ class SplineMotion:
             warnings=tuple(warnings))
 
     @classmethod
-    def from_part(cls, knot_data, groups, segments, perturbations, monomials, start, size,
-                  knots, warnings):
+    def from_part(cls, knot_data, groups, segments, perturbations, start, size, knots,
+                  warnings):
         """
         Cut one motion out of several solved together (``interpolate_motions``).
 
         Parameters
         ----------
-        knot_data, groups, segments, perturbations, monomials
-            The joint solution; ``monomials`` from ``segment_monomials``.
+        knot_data, groups, segments, perturbations
+            The joint solution.
         start, size : int
             First knot and number of knots of this motion in the joint knot sequence.
         knots : ndarray, shape (size,)
@@ -107,8 +106,13 @@ class SplineMotion:
                                    rules=perturbations.rules[lo:hi],
                                    v_old_wxyz=perturbations.v_old_wxyz[lo:hi],
                                    v_new_wxyz=perturbations.v_new_wxyz[lo:hi])
-        return cls(type(knot_data)(**part), tuple(own), segments.take(seg), mine, warnings,
-                   monomials=(monomials[0][:, :, seg], monomials[1][:, :, seg]))
+        return cls(type(knot_data)(**part), tuple(own), segments.take(seg), mine, warnings)
+
+    @functools.cached_property
+    def _monomials(self):
+        """Monomial planes ``(q_mono, w_mono)`` for ``evaluate`` and ``point`` (first use)."""
+        # Not built with the motion: sample() and point_bezier() use the control points.
+        return segment_monomials(self._groups, len(self._h))
 
     @property
     def perturbed_knots(self):
@@ -153,7 +157,7 @@ class SplineMotion:
         """
         u = self._checked(u)
         poses = np.empty((len(u), 7))
-        _evaluate_kernel(self.knots, self._q_mono, self._w_mono, u, poses)
+        _evaluate_kernel(self.knots, *self._monomials, u, poses)
         return poses[:, :3], poses[:, 3:]
 
     def sample(self, samples_per_segment):
@@ -239,7 +243,7 @@ class SplineMotion:
         if order not in (0, 1, 2, 3):
             raise MotionInputError(f'order must be 0, 1, 2 or 3, got {order!r}')
         g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
-        qm, wm = self._q_mono[:, :, seg], self._w_mono[:, :, seg]
+        qm, wm = (mono[:, :, seg] for mono in self._monomials)
         q = [horner(qm, t, k).T for k in range(order + 1)]
         w = [horner(wm, t, k).T for k in range(order + 1)]
 
