@@ -2,7 +2,7 @@
 Wall time of ``ratmotion_bag`` against two baselines, on one generated bag (run by hand).
 
     .venv/bin/python benchmarks/bench_bag_tool.py [--messages 1000] [--poses 100]
-        [--samples-per-segment 10] [--storage sqlite3] [--repeat 3]
+        [--samples-per-segment 10] [--storage sqlite3] [--repeat 3] [--default-allocator]
 
 The input bag holds ``--messages`` PoseArray messages of ``--poses`` keyframes each (the paper's
 example motion, shifted per message). Every variant reads that bag with rosbags and writes a
@@ -19,6 +19,9 @@ bag of the same messages sizes, so the ratios compare only what differs:
   replaced by a pre-computed trajectory, which isolates what the adapters cost.
 
 The best of ``--repeat`` runs is reported for each; every output is deleted after its run.
+Every variant runs in this one process, with the allocator setting the ``ratmotion_bag``
+command makes for its own process (``allocator.keep_freed_memory``), unless
+``--default-allocator``.
 """
 
 import argparse
@@ -35,6 +38,7 @@ from msg_adapters import Header  # noqa: E402
 from msg_adapters import rosbags_msgs  # noqa: E402
 from msg_adapters.rosbags_msgs import TYPESTORE  # noqa: E402
 import numpy as np  # noqa: E402
+from ratmotion_ros.allocator import keep_freed_memory  # noqa: E402
 from ratmotion_ros.bag_tool_processing import BATCH_MESSAGES  # noqa: E402
 from ratmotion_ros.bag_tool_processing import process_bag  # noqa: E402
 from ratmotion_ros.bag_tool_processing import STORAGES  # noqa: E402
@@ -147,7 +151,11 @@ def main():
     parser.add_argument('--samples-per-segment', type=int, default=10)
     parser.add_argument('--storage', default='sqlite3', choices=tuple(STORAGES))
     parser.add_argument('--repeat', type=int, default=3)
+    parser.add_argument('--default-allocator', action='store_true',
+                        help='leave the C library allocator as it is')
     args = parser.parse_args()
+    allocator = 'default' if args.default_allocator or not keep_freed_memory() else \
+        "ratmotion_bag's (freed memory kept)"
     samples = args.samples_per_segment
     output_poses = (args.poses - 1) * samples + 1
     with tempfile.TemporaryDirectory() as tmp:
@@ -179,7 +187,7 @@ def main():
     tool = rows['ratmotion_bag']
     print(f'{args.messages} PoseArray messages x {args.poses} keyframes, '
           f'{samples} samples per segment ({output_poses} poses out), {args.storage}, '
-          f'best of {args.repeat}')
+          f'best of {args.repeat}, allocator: {allocator}')
     print(f'{"variant":<18}{"wall s":>9}{"ms/msg":>9}{"tool / this":>13}')
     for name, seconds in rows.items():
         print(f'{name:<18}{seconds:>9.3f}{1e3 * seconds / args.messages:>9.3f}'

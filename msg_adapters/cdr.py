@@ -153,7 +153,8 @@ class _Writer:
     def poses(self, values):
         if len(values):
             self.align(8)
-        self.raw(np.ascontiguousarray(values, '<f8').tobytes())
+        # A view: getvalue's join is the only copy of the (large) pose block.
+        self.raw(np.ascontiguousarray(values, '<f8').reshape(-1).view(np.uint8))
 
     def getvalue(self):
         return b''.join(self.parts)

@@ -19,6 +19,8 @@ import numpy as np
 _NS_PER_S = 1_000_000_000
 _INT32_MIN = -2 ** 31
 _INT32_MAX = 2 ** 31 - 1
+# x y z qx qy qz qw, as geometry_msgs/Pose stores them.
+_POSE_VALUES = 7
 
 
 def _float_array(value, name, shape, copy):
@@ -209,10 +211,30 @@ def pose_rows(positions, quat_xyzw):
     Returns
     -------
     ndarray, shape (..., 7)
-        ``x, y, z, qx, qy, qz, qw`` of every pose.
+        ``x, y, z, qx, qy, qz, qw`` of every pose: a read-only view when the two arrays are
+        the column views ``split_pose_rows`` gives of one such array, else a new array.
 
     """
-    return np.concatenate((positions, quat_xyzw), axis=-1)
+    rows = _shared_rows(positions, quat_xyzw)
+    return np.concatenate((positions, quat_xyzw), axis=-1) if rows is None else rows
+
+
+def _shared_rows(positions, quat_xyzw):
+    """Return the ``(N, 7)`` float64 rows that ``positions`` and ``quat_xyzw`` are columns of."""
+    base = getattr(positions, 'base', None)
+    if not (isinstance(base, np.ndarray) and base is getattr(quat_xyzw, 'base', None)
+            and base.flags.c_contiguous and len(positions) == len(quat_xyzw)
+            and all(a.ndim == 2 and a.dtype == np.float64 and a.strides == (8 * _POSE_VALUES, 8)
+                    for a in (positions, quat_xyzw))):
+        return None
+    start = positions.ctypes.data
+    # Adjacent columns of one buffer: the rows end where the orientations do, inside it.
+    if quat_xyzw.ctypes.data != start + 24:
+        return None
+    rows = np.ndarray((len(positions), _POSE_VALUES), np.float64, base,
+                      start - base.ctypes.data, positions.strides)
+    rows.flags.writeable = False
+    return rows
 
 
 def split_pose_rows(values):

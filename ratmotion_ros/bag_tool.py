@@ -14,6 +14,7 @@ import argparse
 import sys
 import time
 
+from .allocator import keep_freed_memory
 from .bag_tool_processing import BagToolError
 from .bag_tool_processing import process_bag
 from .bag_tool_processing import STORAGES
@@ -124,6 +125,8 @@ def main(argv=None):
     """
     Run ``ratmotion_bag``.
 
+    The process keeps freed heap memory for the next batch (``allocator.keep_freed_memory``).
+
     Parameters
     ----------
     argv : list of str, optional
@@ -139,6 +142,7 @@ def main(argv=None):
     if args is None:
         return 1
     progress = _ProgressLine(sys.stderr) if sys.stderr.isatty() else None
+    keep_freed_memory()
     try:
         summary = process_bag(
             args.input_bag, args.output_bag, topic=args.topic, output_topic=args.output_topic,

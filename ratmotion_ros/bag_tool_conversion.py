@@ -9,8 +9,8 @@ first stamp plus each sample's knot parameter, all in the path header's frame. E
 keeps the input's header. The rules are the node's, so the tool and the node agree.
 
 The core's per-call overhead dominates for the short keyframe sequences a bag holds, so
-:func:`convert_messages` decodes a batch of messages, solves and samples all of them in one
-``sample_motions`` call, and then encodes them one at a time.
+:func:`convert_messages` decodes a batch of messages and solves and samples all of them in one
+``sample_motions`` call; its iterator then encodes them one at a time.
 """
 
 from dataclasses import dataclass
@@ -112,9 +112,9 @@ def convert_messages(msgtype, messages, scheme, samples_per_segment):
     """
     Interpolate serialized keyframe messages of one type into serialized trajectories.
 
-    All messages are decoded, solved and sampled together when the first result is asked
-    for; the trajectories are then encoded one per result, so only one encoded message is
-    held at a time.
+    All messages are decoded, solved and sampled together by this call; the iterator it
+    returns encodes one trajectory per step, so only one encoded message is held at a time
+    (and the bag tool encodes on another thread than the one that solves).
 
     Parameters
     ----------
@@ -128,9 +128,9 @@ def convert_messages(msgtype, messages, scheme, samples_per_segment):
     samples_per_segment : int
         Samples per segment, at least 1.
 
-    Yields
-    ------
-    Conversion
+    Returns
+    -------
+    iterator of Conversion
         Per message, in order: the trajectory and the core's report, or the reason the message
         was skipped (not CDR of the type, or keyframes the core rejects: NaN, zero quaternion,
         fewer than two poses, times not increasing).
@@ -142,13 +142,19 @@ def convert_messages(msgtype, messages, scheme, samples_per_segment):
     motions = iter(sample_motions(
         [(keyframes.positions, keyframes.quat_xyzw, times) for keyframes, times in valid],
         samples_per_segment, scheme=scheme))
-    for item in decoded:
-        motion = item if isinstance(item, CdrError) else next(motions)
+    return _encoded(codec, [item if isinstance(item, CdrError) else (item[0], next(motions))
+                            for item in decoded])
+
+
+def _encoded(codec, solved):
+    """Yield the Conversion of every ``(keyframes, motion or error)`` or decoding error."""
+    for item in solved:
+        keyframes, motion = (None, item) if isinstance(item, CdrError) else item
         if isinstance(motion, (CdrError, MotionInputError)):
             yield Conversion(skip_reason=str(motion))
             continue
         report = motion.report
-        yield Conversion(data=codec.encode(item[0], motion.u, motion.positions,
+        yield Conversion(data=codec.encode(keyframes, motion.u, motion.positions,
                                            motion.quat_xyzw),
                          output_poses=len(motion.u),
                          perturbed_knots=tuple(report.perturbed_knots.tolist()),

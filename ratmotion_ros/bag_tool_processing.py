@@ -10,6 +10,7 @@ place only once the writer has closed it, so an interrupted or failed run leaves
 looks like a complete bag: the temporary directory is removed on any exception, Ctrl-C included.
 """
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 import os
 from pathlib import Path
@@ -29,13 +30,15 @@ from rosbags.rosbag2 import WriterError
 from .bag_tool_conversion import CODECS
 from .bag_tool_conversion import convert_messages
 from .core import SCHEMES
+from .writeback import start_writeback
 
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
 # Messages are read in batches of at most this many (of every selected topic) or, past the
-# message that crosses it, this many bytes: one core call per batch, bounded memory. Batches
-# of 64 PoseArrays of 100 keyframes keep the core's arrays in cache: 1,000 such messages took
-# the tool 0.32 to 0.34 s here, against 0.35 to 0.45 s with batches of 256.
-BATCH_MESSAGES = 64
+# message that crosses it, this many bytes: one core call per batch, bounded memory. For 1,000
+# PoseArrays of 100 keyframes (benchmarks/bench_bag_tool.py), batches of 128 took the tool
+# 0.25 s at best and 0.29 s in the median of 7 runs here, against 0.27 and 0.33 s with 64
+# and 0.27 and 0.32 s with 256.
+BATCH_MESSAGES = 128
 BATCH_BYTES = 4 << 20
 # rosbag2 metadata version 9 is the one ROS 2 Jazzy writes.
 BAG_VERSION = 9
@@ -213,18 +216,23 @@ class _BatchWriter:
     """
     Messages in read order, held until a batch is full, then converted and written in order.
 
-    The keyframe messages of a batch go through one ``convert_messages`` call; the other
-    topics' messages are held with them so that the output is written in the input's order.
+    The keyframe messages of a batch are decoded, solved and sampled by one
+    ``convert_messages`` call on the worker thread while this thread encodes and writes the
+    batch before them: the core's compiled loops release the GIL, so both cores work. The
+    other topics' messages are held with their batch so that the output is written in the
+    input's order.
     """
 
-    def __init__(self, writer, output, inputs, copies, options, progress, total):
+    def __init__(self, writer, output, inputs, copies, options, progress, total, executor):
         self.writer, self.output, self.copies = writer, output, copies
         self.msgtype = inputs[0].msgtype
         self.input_ids = {c.id for c in inputs}
         self.options, self.progress, self.total = options, progress, total
+        self.executor = executor
         self.tally = _Tally()
         self.held = []
         self.held_bytes = 0
+        self.pending = None
         self.done = 0
 
     def add(self, connection, timestamp, data):
@@ -234,9 +242,25 @@ class _BatchWriter:
             self.flush()
 
     def flush(self):
+        """Start converting the held messages, then write the batch before them."""
         held, self.held, self.held_bytes = self.held, [], 0
-        conversions = convert_messages(
-            self.msgtype, [data for is_input, _, _, data in held if is_input], *self.options)
+        inputs = [data for is_input, _, _, data in held if is_input]
+        converting = self.executor.submit(convert_messages, self.msgtype, inputs,
+                                          *self.options)
+        self._write_pending()
+        self.pending = held, converting
+
+    def finish(self):
+        """Convert and write everything still held."""
+        if self.held:
+            self.flush()
+        self._write_pending()
+
+    def _write_pending(self):
+        if self.pending is None:
+            return
+        (held, converting), self.pending = self.pending, None
+        conversions = converting.result()
         for is_input, connection_id, timestamp, data in held:
             if is_input:
                 conversion = next(conversions)
@@ -249,6 +273,7 @@ class _BatchWriter:
             self.done += 1
             if self.progress is not None:
                 self.progress(self.done, self.total)
+        start_writeback(self.writer.path)
 
 
 def _write(reader, writer, inputs, copy_other_topics, output_topic, options, progress):
@@ -269,11 +294,16 @@ def _write(reader, writer, inputs, copy_other_topics, output_topic, options, pro
                 serialization_format=connection.ext.serialization_format,
                 offered_qos_profiles=connection.ext.offered_qos_profiles)
     selected = [c for c in reader.connections if c.id in input_ids or c.id in copies]
-    batches = _BatchWriter(writer, output, inputs, copies, options, progress,
-                           sum(c.msgcount for c in selected))
-    for connection, timestamp, data in reader.messages(selected):
-        batches.add(connection, timestamp, data)
-    batches.flush()
+    executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix='ratmotion_bag')
+    try:
+        batches = _BatchWriter(writer, output, inputs, copies, options, progress,
+                               sum(c.msgcount for c in selected), executor)
+        for connection, timestamp, data in reader.messages(selected):
+            batches.add(connection, timestamp, data)
+        batches.finish()
+    finally:
+        # On an error or Ctrl-C: drop the batch not started, wait for the one running.
+        executor.shutdown(cancel_futures=True)
     return batches.tally
 
 

@@ -6,6 +6,7 @@
 
 import os
 from pathlib import Path
+import threading
 
 import bag_tool_bags as bags
 from msg_adapters import cdr
@@ -382,6 +383,26 @@ def test_failing_conversion_leaves_no_bag(tmp_path, monkeypatch):
         process_bag(source, tmp_path / 'out')
     assert len(calls) == 2
     assert _listing(tmp_path) == ['in']
+
+
+def test_failure_on_the_worker_thread_leaves_no_bag_and_no_thread(tmp_path, monkeypatch):
+    source = _keyframe_bag(tmp_path / 'in', messages=5)
+    monkeypatch.setattr(bag_tool_processing, 'BATCH_MESSAGES', 2)
+    solve = bag_tool_conversion.sample_motions
+    calls = []
+
+    def failing(*args, **kwargs):
+        calls.append(threading.current_thread().name)
+        if len(calls) == 2:
+            raise MemoryError('out of memory on the worker')
+        return solve(*args, **kwargs)
+
+    monkeypatch.setattr(bag_tool_conversion, 'sample_motions', failing)
+    with pytest.raises(MemoryError, match='on the worker'):
+        process_bag(source, tmp_path / 'out')
+    assert len(calls) == 2 and all(name.startswith('ratmotion_bag') for name in calls)
+    assert _listing(tmp_path) == ['in']
+    assert not [t for t in threading.enumerate() if t.name.startswith('ratmotion_bag')]
 
 
 def _mixed_bag(path):

@@ -10,6 +10,8 @@ from msg_adapters import Header
 from msg_adapters import PathData
 from msg_adapters import PoseArrayData
 from msg_adapters import PoseStampedData
+from msg_adapters.pose_data import pose_rows
+from msg_adapters.pose_data import split_pose_rows
 import numpy as np
 import pytest
 
@@ -77,6 +79,27 @@ def test_encoders_read_the_callers_arrays_without_freezing_them():
         pose_array
     assert cdr.numpy_to_path(positions.tolist(), quat_xyzw.astype(np.float32),
                              stamps.astype(np.int32)) == path
+
+
+def test_pose_rows_of_split_rows_is_a_view_and_other_layouts_a_copy():
+    rows = np.arange(35.0).reshape(5, 7)
+    view = pose_rows(*split_pose_rows(rows))
+    assert np.shares_memory(view, rows) and not view.flags.writeable
+    np.testing.assert_array_equal(view, rows)
+    other = rows + 100.0
+    wide = np.arange(40.0).reshape(5, 8)
+    for positions, quat_xyzw in [
+            (rows[:, :3].copy(), rows[:, 3:].copy()),  # separate arrays
+            (rows[:, :3], other[:, 3:]),  # columns of two arrays
+            (wide[:, :3], wide[:, 3:7]),  # rows of 8 values
+            (rows[1:, :3], rows[:-1, 3:])]:  # adjacent in memory, not the same rows
+        joined = pose_rows(positions, quat_xyzw)
+        assert not np.shares_memory(joined, rows) and not np.shares_memory(joined, wide)
+        np.testing.assert_array_equal(joined, np.concatenate([positions, quat_xyzw], axis=1))
+    with pytest.raises(ValueError):
+        pose_rows(rows[:2, :3], rows[:, 3:])
+    assert cdr.numpy_to_pose_array(*split_pose_rows(rows)) == \
+        cdr.numpy_to_pose_array(rows[:, :3].copy(), rows[:, 3:].copy())
 
 
 def test_empty_lists_are_zero_poses():

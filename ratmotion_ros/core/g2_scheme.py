@@ -26,7 +26,8 @@ def build_g2(knot_data, bridges=None):
         Consistent Hermite data at all knots.
     bridges : ndarray of bool, shape (N,), optional
         Segments joining independent motions stored one after the other: solved as
-        degenerate, so that no condition of theirs changes the knot data.
+        degenerate, so that no condition of theirs changes the knot data, and left in the
+        cubic group as they came out, for the caller to drop.
 
     Returns
     -------
@@ -80,15 +81,18 @@ def build_g2(knot_data, bridges=None):
     code[ok] = np.where(shape.passed[ok], 0, 3)
     reason = _REASONS[code]
     ok &= shape.passed
-    cubic = np.flatnonzero(ok)
+    phi[~ok], lam[~ok] = UNIT_PHI, 0.0
+    # Nothing reads a bridge's curve: moving every other cubic out of the way and building
+    # quintics for the bridges took 15% of a joint fit of 100-keyframe motions.
+    kept = ok if bridges is None else ok | bridges
+    cubic = np.flatnonzero(kept)
     if len(cubic) < n_seg:
         q_ctrl, w_ctrl = take_segments(q_ctrl, cubic), take_segments(w_ctrl, cubic)
-        phi[~ok], lam[~ok] = UNIT_PHI, 0.0
     groups = [SegmentGroup(index=cubic, q_ctrl=q_ctrl, w_ctrl=w_ctrl)]
     scheme = _SCHEMES[ok.view(np.int8)]
     degree = np.where(ok, 6, 10)
 
-    fallback = np.flatnonzero(~ok)
+    fallback = np.flatnonzero(~kept)
     if len(fallback):
         group, fb_shape = quintic_group(local, fallback)
         groups.append(group)
