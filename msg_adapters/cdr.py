@@ -30,6 +30,8 @@ import numpy as np
 
 _ENCAPSULATION_LE = b'\x00\x01\x00\x00'
 _BYTE_ORDERS = {0: '>', 1: '<'}
+# The 4-byte fields, compiled once: the format parsing otherwise costs more than the read.
+_SCALARS = {order + code: struct.Struct(order + code) for order in '<>' for code in 'iI'}
 # rosbags accepts up to 3 bytes past the last field: DDS pads messages to a multiple of 4.
 _MAX_TRAILING = 3
 _POSE_DOUBLES = 7
@@ -75,10 +77,10 @@ class _Reader:
         self.pos += _pad(self.pos - 4, alignment)
 
     def scalar(self, code, what):
-        self.align(4)
+        self.pos += -(self.pos - 4) % 4
         if self.pos + 4 > len(self.buffer):
             self.fail(what, 4)
-        value, = struct.unpack_from(self.order + code, self.buffer, self.pos)
+        value, = _SCALARS[self.order + code].unpack_from(self.buffer, self.pos)
         self.pos += 4
         return value
 
@@ -139,7 +141,7 @@ class _Writer:
 
     def scalar(self, code, value):
         self.align(4)
-        self.raw(struct.pack('<' + code, value))
+        self.raw(_SCALARS['<' + code].pack(value))
 
     def string(self, encoded):
         self.scalar('I', len(encoded) + 1)

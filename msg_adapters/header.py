@@ -12,6 +12,9 @@ _NS_PER_S = 1_000_000_000
 
 
 def _as_int(value, name, low, high):
+    # Plain ints (every decoded header) skip the slower Integral check.
+    if type(value) is int and low <= value <= high:
+        return value
     # bool is an Integral, but a True stamp is a caller's mistake, not a time.
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise AdapterError(f'{name} must be an integer, got {type(value).__name__} {value!r}')

@@ -30,6 +30,10 @@ def _float_array(value, name, shape, copy):
     With ``copy`` the result is a read-only copy; without, it is ``value`` itself when that is
     already a float64 array, for callers that only read it (the encoders).
     """
+    if not copy and type(value) is np.ndarray and value.dtype == np.float64 and \
+            value.ndim == 2 and shape[0] == -1 and value.shape[1] == shape[1]:
+        # The encoders' usual argument, checked without numpy's conversion machinery.
+        return value
     try:
         array = np.array(value, dtype=np.float64, copy=True if copy else None)
     except (TypeError, ValueError) as exc:

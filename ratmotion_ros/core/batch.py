@@ -16,10 +16,11 @@ from .c2_quintic import build_c2
 from .errors import MotionInputError
 from .g2_scheme import build_g2
 from .interpolate import ambiguity_warnings, complete_knot_data
-from .interpolate import AMBIGUOUS_ANGLE, interpolate_motion, MIN_QUAT_NORM
+from .interpolate import AMBIGUOUS_DOT, interpolate_motion, MIN_QUAT_NORM
 from .interpolate import no_perturbations
 from .interpolate import prepare_motion, PreparedMotion, SCHEMES
-from .quaternion import wxyz_to_xyzw, xyzw_to_wxyz
+from .keyframes import aligned_keyframes
+from .quaternion import wxyz_to_xyzw
 from .spline_motion import MotionReport, sample_parameters, sample_poses
 from .spline_motion import samples_per_segment_checked, SplineMotion
 
@@ -251,48 +252,31 @@ def _check_together(entries, scheme):
     """
     ``prepare_motion`` of plain entries as one array: per entry its result, or None.
 
-    None marks an entry that fails a check (``prepare_motion`` then says which); the values
-    of the others are those ``prepare_motion`` computes, row for row.
+    None marks an entry that fails a check (``prepare_motion`` then says which); the others
+    get the values ``prepare_motion`` computes, row for row, from the same pass
+    (``keyframes.aligned_keyframes``).
     """
     if not entries:
         return []
     sizes = np.array([len(positions) for positions, _, _ in entries])
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    entry = np.repeat(np.arange(len(entries)), sizes)
     positions = np.concatenate([positions for positions, _, _ in entries])
     quat_xyzw = np.concatenate([quat_xyzw for _, quat_xyzw, _ in entries])
     knots = np.concatenate([np.arange(n, dtype=float) if times is None else times
                             for (_, _, times), n in zip(entries, sizes)])
-    norms = np.linalg.norm(quat_xyzw, axis=1)
-    bad_row = ~(np.isfinite(positions).all(axis=1) & np.isfinite(quat_xyzw).all(axis=1)
-                & np.isfinite(knots)) | ~(norms >= MIN_QUAT_NORM)
-    with np.errstate(invalid='ignore', divide='ignore'):
-        q = xyzw_to_wxyz(quat_xyzw) / norms[:, None]
-    # Pairs of consecutive rows of one entry.
-    inner = entry[:-1] == entry[1:]
-    raw = np.einsum('ij,ij->i', q[:-1], q[1:])
-    flips = np.where(raw < 0.0, -1.0, 1.0)
-    # Hemisphere signs restart at every entry: divide out (the signs are +-1) the product
-    # of the flips before the entry's first row.
-    product = np.concatenate(([1.0], np.cumprod(flips)))
-    q *= (product * product[starts][entry])[:, None]
-    # The aligned dot products, as prepare_motion computes them after the flips.
-    dots = np.abs(raw)
-    bad_pair = inner & ((np.diff(knots) <= 0.0) | (
-        np.all(positions[:-1] == positions[1:], axis=1) & (dots > 1 - 1e-15)))
-    bad = np.zeros(len(entries), dtype=bool)
-    bad[entry[bad_row]] = True
-    bad[entry[1:][bad_pair]] = True
-    ambiguous = np.zeros(len(entries), dtype=bool)
-    ambiguous[entry[1:][inner & (dots <= np.cos(AMBIGUOUS_ANGLE / 2.0))]] = True
+    aligned = aligned_keyframes(positions, quat_xyzw, knots, starts, MIN_QUAT_NORM,
+                                AMBIGUOUS_DOT)
     prepared = []
-    for e, (start, size) in enumerate(zip(starts.tolist(), sizes.tolist())):
-        if bad[e]:
+    for start, size, bad, ambiguous in zip(starts.tolist(), sizes.tolist(),
+                                           aligned.bad.tolist(), aligned.ambiguous.tolist()):
+        if bad:
             prepared.append(None)
             continue
         rows = slice(start, start + size)
-        warnings = ambiguity_warnings(dots[start:start + size - 1]) if ambiguous[e] else []
-        prepared.append(PreparedMotion(knots=knots[rows], positions=positions[rows], q=q[rows],
-                                       t=None, f=None, u=None, v=None, warnings=warnings,
-                                       scheme=scheme, g1_phi=None, g1_inserted=None))
+        warnings = ambiguity_warnings(aligned.dots[start:start + size - 1]) if ambiguous \
+            else []
+        prepared.append(PreparedMotion(knots=knots[rows], positions=positions[rows],
+                                       q=aligned.q[rows], t=None, f=None, u=None, v=None,
+                                       warnings=warnings, scheme=scheme, g1_phi=None,
+                                       g1_inserted=None))
     return prepared

@@ -10,9 +10,10 @@ from .estimation import local_polynomial_derivatives
 from .g1_quartic import build_g1, INSERTED
 from .g2_scheme import build_g2
 from .hermite_data import HermiteData
+from .keyframes import aligned_keyframes, IDENTICAL_DOT
 from .knot_data import KnotData
 from .perturbation import Perturbations
-from .quaternion import hemisphere_signs, unit_curve_derivatives, xyzw_to_wxyz
+from .quaternion import unit_curve_derivatives, xyzw_to_wxyz
 from .spline_motion import SplineMotion
 
 SCHEMES = ('g2', 'g1', 'c2')
@@ -21,6 +22,8 @@ MIN_QUAT_NORM = 1e-12
 # Neighbouring rotations at least this far apart (rad) are reported: near 180 degrees the
 # shorter way round is decided by noise, for any interpolator.
 AMBIGUOUS_ANGLE = np.deg2rad(175.0)
+# The angle is 2 arccos(dot): the dot products at most this are the ambiguous ones.
+AMBIGUOUS_DOT = np.cos(AMBIGUOUS_ANGLE / 2.0)
 
 
 def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite=None,
@@ -128,15 +131,14 @@ def prepare_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=Non
              _finite_array(f'hermite.{name}', getattr(hermite, name), width, n_knots)
              for name, width in (('T', 3), ('F', 3), ('U', 4), ('V', 4))}
 
-    norms = np.linalg.norm(quat_xyzw, axis=1)
+    aligned = aligned_keyframes(positions, quat_xyzw, knots, np.zeros(1, dtype=np.int64),
+                                MIN_QUAT_NORM, AMBIGUOUS_DOT)
+    norms, q, signs, dots = aligned.norms, aligned.q, aligned.signs, aligned.dots
     zero = np.flatnonzero(norms < MIN_QUAT_NORM)
     if len(zero):
         raise MotionInputError(f'quat_xyzw[{zero[0]}] is a zero quaternion')
-    q = xyzw_to_wxyz(quat_xyzw) / norms[:, None]
-    signs = hemisphere_signs(q)
-    q = q * signs[:, None]
-    dots = np.einsum('ij,ij->i', q[:-1], q[1:])
-    same = np.flatnonzero(np.all(positions[:-1] == positions[1:], axis=1) & (dots > 1 - 1e-15))
+    same = np.flatnonzero(np.all(positions[:-1] == positions[1:], axis=1)
+                          & (dots > IDENTICAL_DOT))
     if len(same):
         raise MotionInputError(
             f'keyframes {same[0]} and {same[0] + 1} of positions/quat_xyzw are identical; '
@@ -277,8 +279,8 @@ def ambiguity_warnings(dots):
     list of str
 
     """
-    # The angle is 2 arccos(dot): compare the dot products, take arccos of the few found.
-    idx = np.flatnonzero(dots <= np.cos(AMBIGUOUS_ANGLE / 2.0))
+    # Compare the dot products; take arccos of the few found only.
+    idx = np.flatnonzero(dots <= AMBIGUOUS_DOT)
     angles = 2.0 * np.arccos(np.clip(dots[idx], -1.0, 1.0))
     return [f'keyframes {i} and {i + 1}: rotations {np.degrees(a):.1f} degrees apart, '
             'the direction of turn is ambiguous' for i, a in zip(idx, angles)]

@@ -1,6 +1,7 @@
 """Hermite data at the knots, in one parameter, and its segment-local form (SPEC section 2)."""
 
 from dataclasses import dataclass
+import functools
 
 import numpy as np
 
@@ -31,9 +32,10 @@ class KnotData:
     u: np.ndarray
     v: np.ndarray
 
-    @property
+    @functools.cached_property
     def h(self):
         """Segment lengths ``(N,)``."""
+        # Cached: a G2 build reads them a dozen times.
         return np.diff(self.knots)
 
     def with_curvature(self, v):
