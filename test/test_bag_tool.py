@@ -492,6 +492,25 @@ def test_write_failure_is_a_bag_tool_error(tmp_path, monkeypatch):
     assert _listing(tmp_path) == ['in']
 
 
+def test_a_writeback_failure_is_a_bag_tool_error(tmp_path, monkeypatch):
+    source = _keyframe_bag(tmp_path / 'in', messages=3)
+    monkeypatch.setattr(bag_tool_processing, 'BATCH_MESSAGES', 1)
+    calls = []
+
+    def failing(bag_dir):
+        calls.append(bag_dir)
+        if len(calls) == 2:
+            raise OSError(5, 'Input/output error')
+        return 1
+
+    monkeypatch.setattr(bag_tool_processing, 'start_writeback', failing)
+    with pytest.raises(BagToolError, match=r'failed writing .*out from .*in: \[Errno 5\] '
+                                           'Input/output error'):
+        process_bag(source, tmp_path / 'out')
+    assert len(calls) == 2
+    assert _listing(tmp_path) == ['in']
+
+
 def test_unwritable_output_directory(tmp_path, monkeypatch):
     source = _keyframe_bag(tmp_path / 'in', messages=1)
 
