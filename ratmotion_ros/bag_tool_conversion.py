@@ -113,8 +113,8 @@ def convert_messages(msgtype, messages, scheme, samples_per_segment):
     Interpolate serialized keyframe messages of one type into serialized trajectories.
 
     All messages are decoded, solved and sampled together by this call; the iterator it
-    returns encodes one trajectory per step, so only one encoded message is held at a time
-    (and the bag tool encodes on another thread than the one that solves).
+    returns encodes one trajectory per step, so a caller that writes each one out before the
+    next holds only one encoded message at a time.
 
     Parameters
     ----------
