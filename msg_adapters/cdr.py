@@ -315,7 +315,7 @@ def pose_array_to_numpy(data):
     count = reader.scalar('I', 'poses length')
     values = reader.poses(count, 'poses')
     reader.finish()
-    return PoseArrayData(header, *split_pose_rows(values))
+    return PoseArrayData.from_rows(header, values)
 
 
 def path_to_numpy(data):

@@ -147,7 +147,7 @@ def pose_array_to_numpy(msg):
     """
     def extract(message):
         values = _pose_rows(message.poses, _POSE_VALUES)
-        return PoseArrayData(_header(message.header), *split_pose_rows(values))
+        return PoseArrayData.from_rows(_header(message.header), values)
 
     return _read(msg, 'geometry_msgs/msg/PoseArray', extract)
 

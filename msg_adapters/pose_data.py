@@ -350,6 +350,36 @@ class PoseArrayData:
         _set(self, 'positions', positions)
         _set(self, 'quat_xyzw', quat_xyzw)
 
+    @classmethod
+    def from_rows(cls, header, rows):
+        """
+        Build from the 7 values of every pose, copied once: a decoder's fast path.
+
+        Parameters
+        ----------
+        header : Header
+            The message header.
+        rows : ndarray, shape (N, 7)
+            ``x, y, z, qx, qy, qz, qw`` of every pose, any float byte order.
+
+        Returns
+        -------
+        PoseArrayData
+            Its arrays are column views of one read-only float64 copy of ``rows``.
+
+        """
+        check_header(header)
+        if rows.ndim != 2 or rows.shape[1] != _POSE_VALUES:
+            raise AdapterError(f'rows must have shape (N, {_POSE_VALUES}), got {rows.shape}')
+        copied = rows.astype(np.float64)
+        copied.setflags(write=False)
+        # The checks of __post_init__ hold by construction: one copy, not two.
+        data = object.__new__(cls)
+        _set(data, 'header', header)
+        _set(data, 'positions', copied[:, :3])
+        _set(data, 'quat_xyzw', copied[:, 3:])
+        return data
+
 
 @dataclass(frozen=True, eq=False)
 class PathData:

@@ -102,6 +102,20 @@ def test_pose_rows_of_split_rows_is_a_view_and_other_layouts_a_copy():
         cdr.numpy_to_pose_array(rows[:, :3].copy(), rows[:, 3:].copy())
 
 
+def test_pose_array_data_from_rows_is_one_read_only_copy():
+    rows = np.arange(14.0).reshape(2, 7).astype('>f8')
+    data = PoseArrayData.from_rows(Header(1, 2, 'map'), rows)
+    assert data.positions.dtype == np.float64 and data.positions.dtype.isnative
+    assert not data.positions.flags.writeable and not data.quat_xyzw.flags.writeable
+    assert not np.shares_memory(data.positions, rows)
+    np.testing.assert_array_equal(pose_rows(data.positions, data.quat_xyzw), rows)
+    assert data.header == Header(1, 2, 'map')
+    with pytest.raises(AdapterError, match=r'rows must have shape \(N, 7\), got \(2, 6\)'):
+        PoseArrayData.from_rows(Header(), np.zeros((2, 6)))
+    with pytest.raises(AdapterError, match='header must be a Header'):
+        PoseArrayData.from_rows(None, rows)
+
+
 def test_empty_lists_are_zero_poses():
     data = PathData(Header(), [], [], [], ())
     assert data.positions.shape == (0, 3) and data.quat_xyzw.shape == (0, 4)
