@@ -43,7 +43,8 @@ def local_polynomial_derivatives(knots, values, starts=None):
 @kernel
 def _derivatives_kernel(knots, values, bounds, first, second):
     """``local_polynomial_derivatives`` into ``first`` and ``second``, one knot at a time."""
-    x, w1, w2 = np.empty((3, WINDOW))
+    x, w1, w2, last_x = np.empty((4, WINDOW))
+    last_size = last_centre = -1
     for b in range(bounds.shape[0] - 1):
         lo, hi = bounds[b], bounds[b + 1]
         size = min(WINDOW, hi - lo)
@@ -52,9 +53,16 @@ def _derivatives_kernel(knots, values, bounds, first, second):
             # Offsets scaled by the window width keep the weights well scaled whatever the
             # units.
             scale = knots[start + size - 1] - knots[start]
+            same = size == last_size and i - start == last_centre
             for m in range(size):
                 x[m] = (knots[start + m] - knots[i]) / scale
-            _lagrange_derivative_weights(x, size, i - start, w1, w2)
+                same = same and x[m] == last_x[m]
+            # Evenly spaced knots (PoseArray keyframes) repeat the window: same weights.
+            if not same:
+                _lagrange_derivative_weights(x, size, i - start, w1, w2)
+                for m in range(size):
+                    last_x[m] = x[m]
+                last_size, last_centre = size, i - start
             for k in range(values.shape[1]):
                 d1 = d2 = 0.0
                 for m in range(size):
