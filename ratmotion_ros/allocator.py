@@ -5,8 +5,8 @@ Every batch of ``ratmotion_bag`` allocates and frees megabytes of arrays. glibc 
 memory at the top of its heap to the kernel as soon as more than a threshold of it is free, and
 the next batch then faults every page back in, at about 2.5 us per 4 kB page on the machines
 this was measured on. For the bag benchmark's 1,000 PoseArrays of 100 keyframes that was 4,600
-faults per run, against fewer than 10 with ``TOP_PAD_BYTES`` kept at the top of the heap, and
-the best of 11 runs went from 0.23 to 0.19 s.
+faults per run, against 1 to 158 (usually under 10) with ``TOP_PAD_BYTES`` kept at the top
+of the heap, and the best of 11 runs went from 0.23 to 0.19 s.
 
 The setting belongs to the whole process, so only the command sets it (``bag_tool.main``),
 never the library: ``process_bag`` called from another program leaves its allocator alone
