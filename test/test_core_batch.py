@@ -154,3 +154,16 @@ def test_sample_motions_arguments():
     for k in (0, 1.5, True):
         with pytest.raises(MotionInputError, match='samples_per_segment'):
             sample_motions([(c, q, None)], k)
+
+
+def test_untimed_entries_get_knots_0_to_n_each():
+    _, c, q, _ = paper_example.keyframes(1.0)
+    nan_c = c.copy()
+    nan_c[2, 0] = np.nan
+    entries = [(c, q, None), (nan_c, q, None), (c[3:], q[3:], None), (c[:2], q[:2], None)]
+    results = sample_motions(entries, 4)
+    assert isinstance(results[1], MotionInputError)
+    for entry, result in zip(entries[::2] + entries[3:], results[::2] + results[3:]):
+        u, positions, _ = interpolate_motion(entry[0], entry[1]).sample(4)
+        assert np.array_equal(result.u, u) and result.u[-1] == len(entry[0]) - 1
+        assert np.allclose(result.positions, positions, rtol=0.0, atol=1e-11)

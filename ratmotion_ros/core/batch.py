@@ -240,8 +240,9 @@ def _prepare_all(keyframes, scheme):
 
 def _plain(positions, quat_xyzw, times):
     """Whether an entry is made of float arrays of consistent shapes, at least 2 keyframes."""
-    arrays = (positions, quat_xyzw) + (() if times is None else (times,))
-    if not all(isinstance(a, np.ndarray) and a.dtype == np.float64 for a in arrays):
+    if not (isinstance(positions, np.ndarray) and positions.dtype == np.float64
+            and isinstance(quat_xyzw, np.ndarray) and quat_xyzw.dtype == np.float64
+            and (times is None or isinstance(times, np.ndarray) and times.dtype == np.float64)):
         return False
     n = len(positions)
     return (n >= 2 and positions.shape == (n, 3) and quat_xyzw.shape == (n, 4)
@@ -262,8 +263,12 @@ def _check_together(entries, scheme):
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
     positions = np.concatenate([positions for positions, _, _ in entries])
     quat_xyzw = np.concatenate([quat_xyzw for _, quat_xyzw, _ in entries])
-    knots = np.concatenate([np.arange(n, dtype=float) if times is None else times
-                            for (_, _, times), n in zip(entries, sizes)])
+    if all(times is None for _, _, times in entries):
+        # Knots 0..N of every entry at once: the row number minus the entry's first row.
+        knots = (np.arange(len(positions)) - np.repeat(starts, sizes)).astype(float)
+    else:
+        knots = np.concatenate([np.arange(n, dtype=float) if times is None else times
+                                for (_, _, times), n in zip(entries, sizes)])
     aligned = aligned_keyframes(positions, quat_xyzw, knots, starts, MIN_QUAT_NORM,
                                 AMBIGUOUS_DOT)
     prepared = []

@@ -353,13 +353,20 @@ def sample_parameters(knots, samples_per_segment):
 
     """
     k = samples_per_segment
-    n_seg = len(knots) - 1
-    u = np.empty(n_seg * k + 1)
-    grid = u[:-1].reshape(n_seg, k)
-    np.multiply(np.diff(knots)[:, None], np.arange(k) / k, out=grid)
-    grid += knots[:-1, None]
-    u[-1] = knots[-1]
+    u = np.empty((len(knots) - 1) * k + 1)
+    _parameters_kernel(knots, np.arange(k) / k, u)
     return u
+
+
+@kernel
+def _parameters_kernel(knots, t, u):
+    """``sample_parameters`` into ``u``: ``knots[s] + h_s t_j``, then the last knot."""
+    k = t.shape[0]
+    for s in range(knots.shape[0] - 1):
+        h = knots[s + 1] - knots[s]
+        for j in range(k):
+            u[s * k + j] = h * t[j] + knots[s]
+    u[u.shape[0] - 1] = knots[knots.shape[0] - 1]
 
 
 def sample_poses(groups, n_seg, samples_per_segment):
