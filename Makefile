@@ -19,7 +19,7 @@ test: venv
 	$(PY) -m pytest test
 
 demo: venv
-	$(PY) -m ratmotion_ros.demo
+	$(PY) -m ratmotion_ros.tools.demo
 
 bench: venv
 	$(PY) benchmarks/bench_core.py

@@ -38,9 +38,9 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'ratmotion_node = ratmotion_ros.node:main',
-            'ratmotion_bag = ratmotion_ros.bag_tool:main',
-            'ratmotion_report = ratmotion_ros.report:main',
+            'ratmotion_node = ratmotion_ros.node.node:main',
+            'ratmotion_bag = ratmotion_ros.bag_tool.cli:main',
+            'ratmotion_report = ratmotion_ros.tools.report:main',
         ],
     },
 )

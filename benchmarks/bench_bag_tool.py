@@ -38,10 +38,10 @@ from msg_adapters import Header  # noqa: E402
 from msg_adapters import rosbags_msgs  # noqa: E402
 from msg_adapters.rosbags_msgs import TYPESTORE  # noqa: E402
 import numpy as np  # noqa: E402
-from ratmotion_ros.allocator import keep_freed_memory  # noqa: E402
-from ratmotion_ros.bag_tool_processing import BATCH_MESSAGES  # noqa: E402
-from ratmotion_ros.bag_tool_processing import process_bag  # noqa: E402
-from ratmotion_ros.bag_tool_processing import STORAGES  # noqa: E402
+from ratmotion_ros.bag_tool.allocator import keep_freed_memory  # noqa: E402
+from ratmotion_ros.bag_tool.processing import BATCH_MESSAGES  # noqa: E402
+from ratmotion_ros.bag_tool.processing import process_bag  # noqa: E402
+from ratmotion_ros.bag_tool.processing import STORAGES  # noqa: E402
 from ratmotion_ros.core import interpolate_motion  # noqa: E402
 from ratmotion_ros.core import paper_example  # noqa: E402
 from ratmotion_ros.core import sample_motions  # noqa: E402

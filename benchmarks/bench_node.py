@@ -60,8 +60,8 @@ def naive_node_class():
     from rclpy.qos import QoSProfile
     from rclpy.qos import ReliabilityPolicy
     from ratmotion_ros.core import interpolate_motion
-    from ratmotion_ros.node_diagnostics import diagnostic_array
-    from ratmotion_ros.node_diagnostics import InputReport
+    from ratmotion_ros.node.diagnostics import diagnostic_array
+    from ratmotion_ros.node.diagnostics import InputReport
 
     class NaiveRatMotionNode(Node):
         """Baseline: rclpy deserialises into objects, numpy arrays are built from them."""
@@ -112,7 +112,7 @@ def serve(variant, ros_args):
     ros_env.check_loopback_env(os.environ)
     rclpy.init(args=['bench_node', '--ros-args'] + ros_args)
     if variant == 'fast':
-        from ratmotion_ros.node import RatMotionNode
+        from ratmotion_ros.node.node import RatMotionNode
         node = RatMotionNode()
     else:
         node = naive_node_class()()

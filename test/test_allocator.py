@@ -4,8 +4,8 @@ import ctypes
 import platform
 
 import pytest
-from ratmotion_ros import allocator
-from ratmotion_ros import bag_tool
+from ratmotion_ros.bag_tool import allocator
+from ratmotion_ros.bag_tool import cli as bag_tool
 
 
 class _Mallopt:

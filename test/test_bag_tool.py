@@ -12,11 +12,11 @@ import bag_tool_bags as bags
 from msg_adapters import cdr
 import numpy as np
 import pytest
-from ratmotion_ros import bag_tool
-from ratmotion_ros import bag_tool_conversion
-from ratmotion_ros import bag_tool_processing
-from ratmotion_ros.bag_tool_processing import BagToolError
-from ratmotion_ros.bag_tool_processing import process_bag
+from ratmotion_ros.bag_tool import cli as bag_tool
+from ratmotion_ros.bag_tool import conversion as bag_tool_conversion
+from ratmotion_ros.bag_tool import processing as bag_tool_processing
+from ratmotion_ros.bag_tool.processing import BagToolError
+from ratmotion_ros.bag_tool.processing import process_bag
 from ratmotion_ros.core import interpolate_motion
 
 STAMP = 1_700_000_000 * 10 ** 9

@@ -8,9 +8,9 @@ import bag_tool_bags as bags
 from msg_adapters import cdr
 import numpy as np
 import pytest
-from ratmotion_ros import bag_tool_samples
-from ratmotion_ros import demo
-from ratmotion_ros.bag_tool_processing import process_bag
+from ratmotion_ros.bag_tool.processing import process_bag
+from ratmotion_ros.tools import demo
+from ratmotion_ros.tools import sample_bags as bag_tool_samples
 
 SAMPLES = bag_tool_samples.SOURCE_BAGS
 DECODERS = {bags.POSE_ARRAY: cdr.pose_array_to_numpy, bags.PATH: cdr.path_to_numpy,

@@ -35,8 +35,8 @@ def test_config_is_installed(colcon_install):
 def test_installed_package_is_imported_from_the_install(colcon_install, tmp_path):
     env = ros_env.installed_env(colcon_install)
     completed = subprocess.run(
-        [sys.executable, '-c', 'import ratmotion_ros.node, msg_adapters; '
-         'print(ratmotion_ros.node.__file__); print(msg_adapters.__file__)'],
+        [sys.executable, '-c', 'import ratmotion_ros.node.node, msg_adapters; '
+         'print(ratmotion_ros.node.node.__file__); print(msg_adapters.__file__)'],
         env=env, cwd=str(tmp_path), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
         text=True, check=False)
     assert completed.returncode == 0, completed.stdout

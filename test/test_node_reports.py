@@ -6,13 +6,13 @@
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
-from ratmotion_ros.cause_throttle import CauseThrottle
 from ratmotion_ros.core import SCHEMES
-from ratmotion_ros.node_diagnostics import diagnostic_array
-from ratmotion_ros.node_diagnostics import InputReport
-from ratmotion_ros.node_params import check_parameters
-from ratmotion_ros.node_params import DESCRIPTORS
-from ratmotion_ros.node_params import NodeSettings
+from ratmotion_ros.node.diagnostics import diagnostic_array
+from ratmotion_ros.node.diagnostics import InputReport
+from ratmotion_ros.node.params import check_parameters
+from ratmotion_ros.node.params import DESCRIPTORS
+from ratmotion_ros.node.params import NodeSettings
+from ratmotion_ros.node.throttle import CauseThrottle
 from rclpy.parameter import Parameter
 
 

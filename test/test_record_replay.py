@@ -20,8 +20,8 @@ from msg_adapters.rosbags_msgs import TYPESTORE
 from nav_msgs.msg import Path
 import numpy as np
 import pytest
-from ratmotion_ros import bag_tool_samples
-from ratmotion_ros.bag_tool_processing import process_bag
+from ratmotion_ros.bag_tool.processing import process_bag
+from ratmotion_ros.tools import sample_bags as bag_tool_samples
 from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy

@@ -5,9 +5,9 @@ import struct
 import numpy as np
 import pytest
 
-from ratmotion_ros import report
 from ratmotion_ros.core import paper_example
 from ratmotion_ros.core.quaternion import unit_curve_derivatives
+from ratmotion_ros.tools import report
 
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
 

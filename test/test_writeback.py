@@ -4,7 +4,7 @@ import ctypes
 import platform
 
 import pytest
-from ratmotion_ros import writeback
+from ratmotion_ros.bag_tool import writeback
 
 
 @pytest.mark.skipif(platform.system() != 'Linux', reason='sync_file_range is Linux only')

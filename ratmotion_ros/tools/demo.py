@@ -15,9 +15,9 @@ from msg_adapters import cdr
 import numpy as np
 from rosbags.rosbag2 import Reader
 
-from . import bag_tool
+from ..bag_tool import cli as bag_tool
 
-SOURCE_ROOT = Path(__file__).resolve().parent.parent
+SOURCE_ROOT = Path(__file__).resolve().parents[2]
 INPUT_BAG = SOURCE_ROOT / 'bags' / 'sample_keyframes'
 OUTPUT_DIR = SOURCE_ROOT / 'demo_output'
 OUTPUT_BAG = OUTPUT_DIR / 'trajectory_bag'

@@ -1,7 +1,7 @@
 """
 Bag in, bag out: every keyframe message on one topic becomes a trajectory message.
 
-The library half of ``ratmotion_bag`` (the CLI is :mod:`ratmotion_ros.bag_tool`): it raises
+The library half of ``ratmotion_bag`` (the CLI is :mod:`ratmotion_ros.bag_tool.cli`): it raises
 :class:`BagToolError` with a full message for anything that stops the run, and returns a
 :class:`BagSummary` otherwise. Invalid keyframe messages are skipped and counted, not fatal.
 
@@ -27,10 +27,10 @@ from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2 import WriterError
 
-from .bag_tool_conversion import CODECS
-from .bag_tool_conversion import convert_messages
-from .core import SCHEMES
+from .conversion import CODECS
+from .conversion import convert_messages
 from .writeback import start_writeback
+from ..core import SCHEMES
 
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
 # Messages are read in batches of at most this many (of every selected topic) or, past the

@@ -1,7 +1,7 @@
 """
 The sample bags shipped in ``bags/`` and their expected ``ratmotion_bag`` outputs.
 
-    python -m ratmotion_ros.bag_tool_samples [DEST]    # DEST defaults to the source tree's bags/
+    python -m ratmotion_ros.tools.sample_bags [DEST]    # DEST defaults to the source tree's bags/
 
 writes whichever of these bags do not exist yet (existing ones are kept, never replaced):
 
@@ -32,13 +32,13 @@ from rosbags.interfaces import QosReliability
 from rosbags.interfaces import QosTime
 from rosbags.rosbag2 import Writer
 
-from .bag_tool_processing import BAG_VERSION
-from .bag_tool_processing import BagToolError
-from .bag_tool_processing import process_bag
-from .bag_tool_processing import STORAGES
-from .core import paper_example
+from ..bag_tool.processing import BAG_VERSION
+from ..bag_tool.processing import BagToolError
+from ..bag_tool.processing import process_bag
+from ..bag_tool.processing import STORAGES
+from ..core import paper_example
 
-SOURCE_BAGS = Path(__file__).resolve().parent.parent / 'bags'
+SOURCE_BAGS = Path(__file__).resolve().parents[2] / 'bags'
 INPUTS = {'sample_keyframes': 'sqlite3', 'sample_keyframes_mcap': 'mcap'}
 # Expected output directory -> (input topic, output topic).
 EXPECTED = {'trajectory': ('/keyframes', '/trajectory'),
@@ -235,7 +235,7 @@ def main(argv=None):
     """
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) > 1:
-        print('ERROR: usage: python -m ratmotion_ros.bag_tool_samples [DEST]', file=sys.stderr)
+        print('ERROR: usage: python -m ratmotion_ros.tools.sample_bags [DEST]', file=sys.stderr)
         return 1
     try:
         written, kept = write_sample_bags(Path(argv[0]) if argv else SOURCE_BAGS)

@@ -16,16 +16,16 @@ from rclpy.qos import DurabilityPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 
-from .cause_throttle import CauseThrottle
-from .core import interpolate_motion
-from .core import MotionInputError
-from .core import sample_count
-from .core.warm_up import compile_kernels
-from .node_diagnostics import diagnostic_array
-from .node_diagnostics import InputReport
-from .node_params import check_parameters
-from .node_params import declare_node_parameters
-from .node_params import settings_of
+from .diagnostics import diagnostic_array
+from .diagnostics import InputReport
+from .params import check_parameters
+from .params import declare_node_parameters
+from .params import settings_of
+from .throttle import CauseThrottle
+from ..core import interpolate_motion
+from ..core import MotionInputError
+from ..core import sample_count
+from ..core.warm_up import compile_kernels
 
 INPUT_DEPTH = 10
 LOG_PERIOD_S = 5.0

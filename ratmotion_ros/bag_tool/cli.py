@@ -5,7 +5,7 @@
         [--scheme g2|g1|c2] [--samples-per-segment 20] [--storage sqlite3|mcap]
         [--copy-other-topics]
 
-The command-line half; the work is :func:`ratmotion_ros.bag_tool_processing.process_bag`.
+The command-line half; the work is :func:`ratmotion_ros.bag_tool.processing.process_bag`.
 Exit status 0 on success, 1 with ``ERROR: ...`` on stderr for anything that stops the run,
 130 when interrupted (no output is left behind then).
 """
@@ -15,12 +15,12 @@ import sys
 import time
 
 from .allocator import keep_freed_memory
-from .bag_tool_processing import BagToolError
-from .bag_tool_processing import process_bag
-from .bag_tool_processing import STORAGES
-from .cli import ArgumentParser
-from .cli import parse_or_report
-from .core import SCHEMES
+from .processing import BagToolError
+from .processing import process_bag
+from .processing import STORAGES
+from ..cli import ArgumentParser
+from ..cli import parse_or_report
+from ..core import SCHEMES
 
 # Redraws of the progress line at most this often (s): a terminal is slow to scroll.
 PROGRESS_PERIOD_S = 0.1

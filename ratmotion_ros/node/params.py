@@ -7,7 +7,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rcl_interfaces.msg import ParameterType
 from rcl_interfaces.msg import SetParametersResult
 
-from .core import SCHEMES
+from ..core import SCHEMES
 
 # A trajectory this long is already ~170 MB as a PoseArray; the range caps what one
 # parameter change can make the node allocate.

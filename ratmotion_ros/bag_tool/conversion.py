@@ -21,8 +21,8 @@ from msg_adapters import cdr
 from msg_adapters import CdrError
 import numpy as np
 
-from .core import MotionInputError
-from .core import sample_motions
+from ..core import MotionInputError
+from ..core import sample_motions
 
 POSE_ARRAY = 'geometry_msgs/msg/PoseArray'
 PATH = 'nav_msgs/msg/Path'

@@ -1,0 +1,1 @@
+"""The ``ratmotion`` node: keyframe topics in, sampled motions and diagnostics out."""

@@ -1,0 +1,5 @@
+"""``python -m ratmotion_ros.node``: run the node, as ``ros2 run ratmotion_ros ratmotion_node``."""
+
+from .node import main
+
+main()

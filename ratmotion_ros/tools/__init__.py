@@ -1,0 +1,1 @@
+"""Tools beside the node and the bag tool: the paper report, the demo, the sample bags."""
