@@ -4,11 +4,10 @@ from dataclasses import dataclass
 import numbers
 
 from msg_adapters.errors import AdapterError
-
-_INT32_MIN = -2 ** 31
-_INT32_MAX = 2 ** 31 - 1
-_UINT32_MAX = 2 ** 32 - 1
-_NS_PER_S = 1_000_000_000
+from msg_adapters.stamps import INT32_MAX
+from msg_adapters.stamps import INT32_MIN
+from msg_adapters.stamps import NS_PER_S
+from msg_adapters.stamps import UINT32_MAX
 
 
 def _as_int(value, name, low, high):
@@ -47,8 +46,8 @@ class Header:
     def __post_init__(self):
         """Check the field ranges and store plain Python ints."""
         # The dataclass is frozen; normalising numpy integers needs object.__setattr__.
-        object.__setattr__(self, 'sec', _as_int(self.sec, 'sec', _INT32_MIN, _INT32_MAX))
-        object.__setattr__(self, 'nanosec', _as_int(self.nanosec, 'nanosec', 0, _UINT32_MAX))
+        object.__setattr__(self, 'sec', _as_int(self.sec, 'sec', INT32_MIN, INT32_MAX))
+        object.__setattr__(self, 'nanosec', _as_int(self.nanosec, 'nanosec', 0, UINT32_MAX))
         if not isinstance(self.frame_id, str):
             raise AdapterError(
                 f'frame_id must be a str, got {type(self.frame_id).__name__} {self.frame_id!r}')
@@ -56,7 +55,7 @@ class Header:
     @property
     def stamp_ns(self):
         """Stamp in integer nanoseconds, ``sec * 10**9 + nanosec``."""
-        return self.sec * _NS_PER_S + self.nanosec
+        return self.sec * NS_PER_S + self.nanosec
 
     @classmethod
     def from_stamp_ns(cls, stamp_ns, frame_id=''):
@@ -79,7 +78,7 @@ class Header:
         if isinstance(stamp_ns, bool) or not isinstance(stamp_ns, numbers.Integral):
             raise AdapterError(
                 f'stamp_ns must be an integer, got {type(stamp_ns).__name__} {stamp_ns!r}')
-        sec, nanosec = divmod(int(stamp_ns), _NS_PER_S)
+        sec, nanosec = divmod(int(stamp_ns), NS_PER_S)
         return cls(sec, nanosec, frame_id)
 
 

@@ -14,11 +14,11 @@ from msg_adapters.errors import AdapterError
 from msg_adapters.header import check_header
 from msg_adapters.header import Header
 from msg_adapters.header import header_or_default
+from msg_adapters.stamps import INT32_MAX
+from msg_adapters.stamps import INT32_MIN
+from msg_adapters.stamps import NS_PER_S
 import numpy as np
 
-_NS_PER_S = 1_000_000_000
-_INT32_MIN = -2 ** 31
-_INT32_MAX = 2 ** 31 - 1
 # x y z qx qy qz qw, as geometry_msgs/Pose stores them.
 _POSE_VALUES = 7
 
@@ -134,8 +134,8 @@ def checked_path(positions, quat_xyzw, stamps_ns, frame_ids, copy=False):
         raise AdapterError(f'stamps_ns must hold integer nanoseconds, got dtype {stamps.dtype}')
     if stamps.shape != (count,):
         raise AdapterError(f'stamps_ns must have shape ({count},), got {stamps.shape}')
-    if count and (stamps.min() < _INT32_MIN * _NS_PER_S
-                  or stamps.max() >= (_INT32_MAX + 1) * _NS_PER_S):
+    if count and (stamps.min() < INT32_MIN * NS_PER_S
+                  or stamps.max() >= (INT32_MAX + 1) * NS_PER_S):
         raise AdapterError('stamps_ns must fit an int32 sec field, got values in '
                            f'[{stamps.min()}, {stamps.max()}]')
     stamps = stamps.astype(np.int64, copy=copy)
@@ -178,7 +178,7 @@ def split_stamps(stamps_ns):
         Remainders in ``[0, 10**9)``.
 
     """
-    return np.divmod(stamps_ns, _NS_PER_S)
+    return np.divmod(stamps_ns, NS_PER_S)
 
 
 def joined_stamps(sec, nanosec):
@@ -198,7 +198,7 @@ def joined_stamps(sec, nanosec):
         ``sec * 10**9 + nanosec``.
 
     """
-    return sec.astype(np.int64, copy=False) * _NS_PER_S + nanosec
+    return sec.astype(np.int64, copy=False) * NS_PER_S + nanosec
 
 
 def pose_rows(positions, quat_xyzw):

@@ -12,6 +12,8 @@ from msg_adapters import PoseArrayData
 from msg_adapters import PoseStampedData
 from msg_adapters.pose_data import pose_rows
 from msg_adapters.pose_data import split_pose_rows
+from msg_adapters.stamps import relative_seconds
+from msg_adapters.stamps import stamps_after
 import numpy as np
 import pytest
 
@@ -179,3 +181,11 @@ def test_encoders_reject_a_header_that_is_not_a_header():
         cdr.numpy_to_path(np.zeros((1, 3)), np.ones((1, 4)), [0], 'map')
     with pytest.raises(AdapterError, match='header must be a Header, got str'):
         cdr.numpy_to_pose_array(np.zeros((1, 3)), np.ones((1, 4)), 'map')
+
+
+def test_relative_seconds_and_stamps_after_are_inverse_to_the_nanosecond():
+    stamps = np.array([1_700_000_000_123_456_789, 1_700_000_000_623_456_790,
+                       1_700_000_003_000_000_001], dtype=np.int64)
+    seconds = relative_seconds(stamps)
+    assert seconds[0] == 0.0 and abs(seconds[1] - 0.500000001) < 1e-15
+    np.testing.assert_array_equal(stamps_after(stamps[0], seconds), stamps)

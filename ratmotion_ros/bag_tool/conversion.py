@@ -19,14 +19,14 @@ from typing import NamedTuple
 
 from msg_adapters import cdr
 from msg_adapters import CdrError
-import numpy as np
+from msg_adapters.stamps import relative_seconds
+from msg_adapters.stamps import stamps_after
 
 from ..core import MotionInputError
 from ..core import sample_motions
 
 POSE_ARRAY = 'geometry_msgs/msg/PoseArray'
 PATH = 'nav_msgs/msg/Path'
-NS_PER_S = 1_000_000_000
 
 
 @dataclass(frozen=True)
@@ -88,12 +88,11 @@ def _encode_pose_array(keyframes, u, positions, quat_xyzw):
 
 def _decode_path(data):
     keyframes = cdr.path_to_numpy(data)
-    stamps_ns = keyframes.stamps_ns
-    return keyframes, (stamps_ns - stamps_ns[:1]) / NS_PER_S
+    return keyframes, relative_seconds(keyframes.stamps_ns)
 
 
 def _encode_path(keyframes, u, positions, quat_xyzw):
-    stamps = keyframes.stamps_ns[0] + np.rint(u * NS_PER_S).astype(np.int64)
+    stamps = stamps_after(keyframes.stamps_ns[0], u)
     return cdr.numpy_to_path(positions, quat_xyzw, stamps, keyframes.header)
 
 

@@ -7,6 +7,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from msg_adapters import AdapterError
 from msg_adapters import cdr
+from msg_adapters.stamps import relative_seconds
+from msg_adapters.stamps import stamps_after
 from nav_msgs.msg import Path
 import numpy as np
 import rclpy
@@ -29,7 +31,6 @@ from ..core.warm_up import compile_kernels
 
 INPUT_DEPTH = 10
 LOG_PERIOD_S = 5.0
-NS_PER_S = 1_000_000_000
 NUMBER = re.compile(r'[-+]?\d[\d.]*(?:e[-+]?\d+)?')
 
 
@@ -121,8 +122,7 @@ class RatMotionNode(Node):
                          'max_output_poses=%d' % (count, settings.samples_per_segment, poses,
                                                   settings.max_output_poses), start)
             return
-        # Relative seconds: float64 epoch seconds would lose sub-microsecond resolution.
-        times = None if stamps_ns is None else (stamps_ns - stamps_ns[:1]) / NS_PER_S
+        times = None if stamps_ns is None else relative_seconds(stamps_ns)
         try:
             motion = interpolate_motion(positions, quat_xyzw, times=times,
                                         scheme=settings.scheme)
@@ -138,7 +138,7 @@ class RatMotionNode(Node):
             if stamps_ns is None:
                 stamps = np.full(len(u), header.stamp_ns, dtype=np.int64)
             else:
-                stamps = stamps_ns[0] + np.rint(u * NS_PER_S).astype(np.int64)
+                stamps = stamps_after(stamps_ns[0], u)
             path = cdr.numpy_to_path(samples, samples_quat, stamps, header)
             self._path_pub.publish(path)
         self._latched = (trajectory, path)

@@ -23,6 +23,8 @@ import sys
 from msg_adapters import cdr
 from msg_adapters import Header
 from msg_adapters.rosbags_msgs import TYPESTORE
+from msg_adapters.stamps import NS_PER_S
+from msg_adapters.stamps import stamps_after
 import numpy as np
 from rosbags.interfaces import Qos
 from rosbags.interfaces import QosDurability
@@ -44,8 +46,7 @@ INPUTS = {'sample_keyframes': 'sqlite3', 'sample_keyframes_mcap': 'mcap'}
 EXPECTED = {'trajectory': ('/keyframes', '/trajectory'),
             'trajectory_path': ('/keyframes_path', '/trajectory_path')}
 # 2023-11-14T22:13:20Z: stamps of a plausible recording, with sec far from zero.
-BASE_NS = 1_700_000_000 * 1_000_000_000
-NS_PER_S = 1_000_000_000
+BASE_NS = 1_700_000_000 * NS_PER_S
 
 _LATCHED = Qos(QosHistory.KEEP_LAST, 1, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,
                QosTime(0, 0), QosTime(0, 0), QosLiveliness.AUTOMATIC, QosTime(0, 0), False)
@@ -138,11 +139,11 @@ def _path_messages():
     # Uneven knots: dense at the start, where the paper's example turns fastest.
     times = paper_example.T_END * (np.arange(17) / 16.0) ** 1.5
     positions, quat_xyzw = paper_example.pose(times)
-    stamps = BASE_NS + np.rint(times * NS_PER_S).astype(np.int64)
+    stamps = stamps_after(BASE_NS, times)
     yield cdr.numpy_to_path(positions, quat_xyzw, stamps, Header.from_stamp_ns(BASE_NS, 'world'))
     positions, quat_xyzw, seconds = pick_and_place()
     start = BASE_NS + 20 * NS_PER_S
-    stamps = start + np.rint(seconds * NS_PER_S).astype(np.int64)
+    stamps = stamps_after(start, seconds)
     yield cdr.numpy_to_path(positions, quat_xyzw, stamps,
                             Header.from_stamp_ns(start, 'base_link'))
 

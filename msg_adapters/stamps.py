@@ -1,0 +1,48 @@
+"""Stamps: nanoseconds as messages carry them, and the seconds the core's knots are in."""
+
+import numpy as np
+
+NS_PER_S = 1_000_000_000
+INT32_MIN = -2 ** 31
+INT32_MAX = 2 ** 31 - 1
+UINT32_MAX = 2 ** 32 - 1
+
+
+def relative_seconds(stamps_ns):
+    """
+    Seconds after the first stamp: the knots of timed keyframes.
+
+    Relative, because float64 epoch seconds would lose sub-microsecond resolution.
+
+    Parameters
+    ----------
+    stamps_ns : ndarray of int64, shape (N,)
+        Stamps in nanoseconds, ``N >= 1``.
+
+    Returns
+    -------
+    ndarray of float, shape (N,)
+
+    """
+    return (stamps_ns - stamps_ns[:1]) / NS_PER_S
+
+
+def stamps_after(first_ns, seconds):
+    """
+    Nanosecond stamps ``seconds`` after ``first_ns``, rounded to the nanosecond.
+
+    The inverse of ``relative_seconds``.
+
+    Parameters
+    ----------
+    first_ns : int
+        Stamp of knot 0, in nanoseconds.
+    seconds : ndarray of float, shape (M,)
+        Knot parameters in seconds after ``first_ns``.
+
+    Returns
+    -------
+    ndarray of int64, shape (M,)
+
+    """
+    return first_ns + np.rint(seconds * NS_PER_S).astype(np.int64)
