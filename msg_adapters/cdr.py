@@ -537,3 +537,66 @@ def numpy_to_path(positions, quat_xyzw, stamps_ns, header=None, frame_ids=None):
     _write_stamped_poses(writer, sec, nanosec, [encoded[index] for index in inverse.tolist()],
                          pose_rows(positions, quat_xyzw))
     return writer.getvalue()
+
+
+def _stamped_pose_end(offset, frame_length):
+    """Offset after one PoseStamped that starts at ``offset`` (after the encapsulation)."""
+    offset += _pad(offset, 4) + _HEADER_FIXED + frame_length + 1
+    return offset + _pad(offset, 8) + _POSE_SIZE
+
+
+def _header_end(frame_id):
+    return _HEADER_FIXED + len(frame_id.encode('utf-8')) + 1
+
+
+def pose_array_size(count, frame_id):
+    """
+    Byte size of the CDR ``numpy_to_pose_array`` writes, computed without encoding.
+
+    Parameters
+    ----------
+    count : int
+        Number of poses.
+    frame_id : str
+        Frame id of the header.
+
+    Returns
+    -------
+    int
+        Bytes, encapsulation header included.
+
+    """
+    offset = _header_end(frame_id)
+    offset += _pad(offset, 4) + 4
+    if count:
+        offset += _pad(offset, 8) + count * _POSE_SIZE
+    return len(_ENCAPSULATION_LE) + offset
+
+
+def path_size(count, frame_id):
+    """
+    Byte size of the CDR ``numpy_to_path`` writes when every pose has the header's frame id.
+
+    Each pose repeats the frame id, so a long frame id multiplies the output.
+
+    Parameters
+    ----------
+    count : int
+        Number of poses.
+    frame_id : str
+        Frame id of the header and of every pose.
+
+    Returns
+    -------
+    int
+        Bytes, encapsulation header included.
+
+    """
+    frame_length = len(frame_id.encode('utf-8'))
+    offset = _header_end(frame_id)
+    offset += _pad(offset, 4) + 4
+    if count:
+        first = _stamped_pose_end(offset, frame_length)
+        # Every record after the first starts on the 8-byte grid: they all have one size.
+        offset = first + (count - 1) * (_stamped_pose_end(first, frame_length) - first)
+    return len(_ENCAPSULATION_LE) + offset

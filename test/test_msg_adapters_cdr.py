@@ -306,3 +306,17 @@ def test_path_count_with_no_bytes_after_the_first_record():
     struct.pack_into('<I', data, 4 + 16, 2)
     with pytest.raises(CdrError, match=r'truncated at byte \d+ reading poses\[1\].header'):
         cdr.path_to_numpy(data)
+
+
+@pytest.mark.parametrize('frame_id', ['', 'm', 'map', 'odom', 'base_link', 'é' * 7, 'x' * 1000])
+@pytest.mark.parametrize('count', [0, 1, 2, 3, 17])
+def test_encoded_sizes_equal_the_encoders_output(frame_id, count):
+    rng = np.random.default_rng(count)
+    positions = rng.normal(size=(count, 3))
+    quat_xyzw = rng.normal(size=(count, 4))
+    header = Header(1, 2, frame_id)
+    assert cdr.pose_array_size(count, frame_id) == len(
+        cdr.numpy_to_pose_array(positions, quat_xyzw, header))
+    stamps = np.arange(count, dtype=np.int64)
+    assert cdr.path_size(count, frame_id) == len(
+        cdr.numpy_to_path(positions, quat_xyzw, stamps, header))
