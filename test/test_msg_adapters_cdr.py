@@ -194,7 +194,8 @@ def test_every_truncation_is_a_cdr_error(decode, data):
 @pytest.mark.parametrize('decode, data', _sample_messages())
 def test_up_to_three_trailing_bytes_pass_and_more_fail(decode, data):
     decode(data + b'\x00\x00\x00')
-    with pytest.raises(CdrError, match='4 bytes left after the last field'):
+    with pytest.raises(CdrError, match=r'expected at most 3 bytes of padding after the last '
+                       r'field \(byte \d+\), found 4'):
         decode(data + b'\x00' * 4)
 
 
@@ -218,7 +219,9 @@ def test_shorter_than_encapsulation_header():
 def test_huge_pose_count_is_truncation_not_allocation():
     data = bytearray(cdr.numpy_to_pose_array(np.zeros((1, 3)), np.ones((1, 4))))
     struct.pack_into('<I', data, 4 + 16, 2 ** 32 - 1)
-    with pytest.raises(CdrError, match='reading poses: needs 240518168520 bytes'):
+    with pytest.raises(CdrError, match='poses length at byte 20: expected at most 1 elements of '
+                       'at least 56 bytes in the 60 bytes left, found a declared length of '
+                       '4294967295'):
         cdr.pose_array_to_numpy(data)
 
 
@@ -230,19 +233,22 @@ def _header_bytes(frame_bytes, length=None):
 
 def test_string_without_nul_terminator():
     data = _header_bytes(b'abcd') + struct.pack('<I', 0)
-    with pytest.raises(CdrError, match='header.frame_id at byte 16 lacks its NUL terminator'):
+    with pytest.raises(CdrError, match='header.frame_id at byte 16: expected a NUL terminator '
+                       'at byte 19, found 0x64'):
         cdr.pose_array_to_numpy(data)
 
 
 def test_string_of_length_zero():
     data = _header_bytes(b'') + struct.pack('<I', 0)
-    with pytest.raises(CdrError, match='header.frame_id at byte 12 has length 0'):
+    with pytest.raises(CdrError, match=r'header.frame_id at byte 12: expected a length of at '
+                       r'least 1 \(a CDR string counts its NUL terminator\), found 0'):
         cdr.pose_array_to_numpy(data)
 
 
 def test_string_not_utf8():
     data = _header_bytes(b'\xff\xfe\x00') + b'\x00' + struct.pack('<I', 0)
-    with pytest.raises(CdrError, match='header.frame_id is not UTF-8'):
+    with pytest.raises(CdrError, match=r'header.frame_id at byte 16: expected UTF-8 text, '
+                       r"found b'\\xff\\xfe' \(invalid start byte at byte 16\)"):
         cdr.pose_array_to_numpy(data)
 
 
@@ -276,35 +282,52 @@ def test_path_record_with_other_length_falls_back():
 def test_path_record_without_nul_is_found_by_the_fallback():
     data, _ = _path_bytes(4)
     data[_record_offsets(4)[2] + 14] = ord('c')
-    with pytest.raises(CdrError, match=r'poses\[2\].header.frame_id at byte \d+ lacks its NUL'):
+    with pytest.raises(CdrError,
+                       match=r'poses\[2\].header.frame_id at byte \d+: expected a NUL terminator'):
         cdr.path_to_numpy(data)
 
 
 def test_path_record_with_zero_length_is_found_by_the_fallback():
     data, _ = _path_bytes(4)
     struct.pack_into('<I', data, _record_offsets(4)[1] + 8, 0)
-    with pytest.raises(CdrError, match=r'poses\[1\].header.frame_id at byte \d+ has length 0'):
+    with pytest.raises(CdrError, match=r'poses\[1\].header.frame_id at byte \d+: expected a '
+                       'length of at least 1'):
         cdr.path_to_numpy(data)
 
 
 def test_path_record_frame_id_not_utf8_in_the_block_reader():
     data, _ = _path_bytes(4)
     data[_record_offsets(4)[2] + 12] = 0xff
-    with pytest.raises(CdrError, match='a pose frame_id is not UTF-8'):
+    with pytest.raises(CdrError,
+                       match=r'poses\[2\].header.frame_id at byte \d+: expected UTF-8 text'):
         cdr.path_to_numpy(data)
 
 
 def test_path_count_larger_than_the_records():
+    # 31 declared records of at least 69 bytes fit the bytes of 30 records of 72: the count
+    # passes the bound, and the reader finds the end of the data in record 30.
+    data, _ = _path_bytes(30)
+    struct.pack_into('<I', data, 4 + 16, 31)
+    with pytest.raises(CdrError, match=r'truncated at byte \d+: expected 4 bytes of '
+                       r'poses\[30\].header.stamp.sec, found 0 \(the data ends at byte \d+\)'):
+        cdr.path_to_numpy(data)
+
+
+@pytest.mark.parametrize('count', [4, 2 ** 31, 2 ** 32 - 1])
+def test_path_count_beyond_the_bytes_left_is_refused_before_allocating(count):
     data, _ = _path_bytes(3)
-    struct.pack_into('<I', data, 4 + 16, 4)
-    with pytest.raises(CdrError, match=r'truncated at byte \d+ reading poses\[3\].header'):
+    struct.pack_into('<I', data, 4 + 16, count)
+    with pytest.raises(CdrError, match=r'poses length at byte 20: expected at most 3 elements '
+                       r'of at least 69 bytes in the 220 bytes left, found a declared length of '
+                       + str(count)):
         cdr.path_to_numpy(data)
 
 
 def test_path_count_with_no_bytes_after_the_first_record():
     data, _ = _path_bytes(1)
     struct.pack_into('<I', data, 4 + 16, 2)
-    with pytest.raises(CdrError, match=r'truncated at byte \d+ reading poses\[1\].header'):
+    with pytest.raises(CdrError, match='poses length at byte 20: expected at most 1 elements '
+                       'of at least 69 bytes'):
         cdr.path_to_numpy(data)
 
 

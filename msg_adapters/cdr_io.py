@@ -1,0 +1,301 @@
+"""
+CDR reading and writing primitives shared by :mod:`msg_adapters.cdr` and ``cdr_streams``.
+
+A serialized ROS 2 message starts with a 4-byte encapsulation header: ``00 01`` for little-endian
+CDR, ``00 00`` for big-endian, then two option bytes. Reading honours either byte order; writing
+is little-endian with zero padding. Alignment is counted from the byte after the encapsulation
+header: 4 for int32/uint32 fields, string and sequence lengths, 8 for float64.
+
+Two ways to read and write share these rules: the cursor classes :class:`Reader` and
+:class:`Writer`, field by field, and numpy record dtypes (:func:`record_dtype`) for blocks of
+equally laid out records, read or written in one numpy call.
+"""
+
+import struct
+
+from msg_adapters.errors import AdapterError
+from msg_adapters.errors import CdrError
+from msg_adapters.header import Header
+import numpy as np
+
+ENCAPSULATION_LE = b'\x00\x01\x00\x00'
+ENCAPSULATION_SIZE = len(ENCAPSULATION_LE)
+BYTE_ORDERS = {0: '>', 1: '<'}
+# The 4-byte fields, compiled once: the format parsing otherwise costs more than the read.
+_SCALARS = {order + code: struct.Struct(order + code) for order in '<>' for code in 'iI'}
+# rosbags accepts up to 3 bytes past the last field: DDS pads messages to a multiple of 4.
+MAX_TRAILING = 3
+# sec, nanosec, frame id length: the fixed part of a header before the frame id bytes.
+HEADER_FIXED = 12
+# The smallest CDR string: its length field and the NUL terminator.
+MIN_STRING_SIZE = 5
+
+
+def pad(offset, alignment):
+    """Return the padding that brings ``offset`` (after the encapsulation) to ``alignment``."""
+    return -offset % alignment
+
+
+class Reader:
+    """
+    Cursor over one serialized message; ``pos`` is an absolute byte position in ``buffer``.
+
+    Every read checks the bytes that remain first, and every declared length is checked against
+    them before anything of that length is allocated.
+    """
+
+    def __init__(self, data, typename):
+        try:
+            self.buffer = memoryview(data).cast('B')
+        except TypeError:
+            raise CdrError(f'{typename}: expected bytes-like CDR data, got '
+                           f'{type(data).__name__}') from None
+        self.typename = typename
+        if len(self.buffer) < ENCAPSULATION_SIZE:
+            raise CdrError(f'{typename}: {len(self.buffer)} bytes is shorter than the 4-byte '
+                           'CDR encapsulation header')
+        kind = bytes(self.buffer[:2])
+        if kind[0] != 0 or kind[1] not in BYTE_ORDERS:
+            raise CdrError(f'{typename}: unsupported CDR encapsulation 0x{kind.hex()} (expected '
+                           '0x0000 big-endian or 0x0001 little-endian plain CDR)')
+        self.order = BYTE_ORDERS[kind[1]]
+        self.pos = ENCAPSULATION_SIZE
+
+    def left(self):
+        """Return the bytes after ``pos``, never negative (``pos`` may be aligned past the end)."""
+        return max(len(self.buffer) - self.pos, 0)
+
+    def fail(self, what, size):
+        """Raise the error of a read of ``size`` bytes for ``what`` past the end of the data."""
+        raise CdrError(f'{self.typename}: truncated at byte {self.pos}: expected {size} bytes of '
+                       f'{what}, found {self.left()} (the data ends at byte {len(self.buffer)})')
+
+    def align(self, alignment):
+        """Skip the padding before a field of ``alignment``."""
+        self.pos += pad(self.pos - ENCAPSULATION_SIZE, alignment)
+
+    def scalar(self, code, what):
+        """Read an int32 (``code`` ``'i'``) or uint32 (``'I'``)."""
+        self.align(4)
+        if self.pos + 4 > len(self.buffer):
+            self.fail(what, 4)
+        value, = _SCALARS[self.order + code].unpack_from(self.buffer, self.pos)
+        self.pos += 4
+        return value
+
+    def sequence_length(self, what, element_size):
+        """
+        Read a sequence length and check that its elements can fit the bytes left.
+
+        ``element_size`` is the least number of bytes one element occupies.
+        """
+        start = self.pos + pad(self.pos - ENCAPSULATION_SIZE, 4)
+        count = self.scalar('I', what + ' length')
+        if count * element_size > self.left():
+            raise CdrError(
+                f'{self.typename}: {what} length at byte {start}: expected at most '
+                f'{self.left() // element_size} elements of at least {element_size} bytes in the '
+                f'{self.left()} bytes left, found a declared length of {count}')
+        return count
+
+    def string(self, what):
+        """Read a string: length (NUL included), UTF-8 bytes, NUL."""
+        start = self.pos + pad(self.pos - ENCAPSULATION_SIZE, 4)
+        length = self.scalar('I', what + ' length')
+        if length == 0:
+            raise CdrError(f'{self.typename}: {what} at byte {start}: expected a length of at '
+                           'least 1 (a CDR string counts its NUL terminator), found 0')
+        if self.pos + length > len(self.buffer):
+            self.fail(what, length)
+        raw = bytes(self.buffer[self.pos:self.pos + length])
+        if raw[-1] != 0:
+            raise CdrError(f'{self.typename}: {what} at byte {self.pos}: expected a NUL '
+                           f'terminator at byte {self.pos + length - 1}, found 0x{raw[-1]:02x}')
+        try:
+            text = raw[:-1].decode('utf-8')
+        except UnicodeDecodeError as exc:
+            raise CdrError(f'{self.typename}: {what} at byte {self.pos}: expected UTF-8 text, '
+                           f'found {_shortened(raw[:-1])} ({exc.reason} at byte '
+                           f'{self.pos + exc.start})') from None
+        self.pos += length
+        return text
+
+    def header(self, what='header'):
+        """Read a ``std_msgs/msg/Header``."""
+        sec = self.scalar('i', what + '.stamp.sec')
+        nanosec = self.scalar('I', what + '.stamp.nanosec')
+        return Header(sec, nanosec, self.string(what + '.frame_id'))
+
+    def values(self, count, width, what):
+        """Read ``count`` rows of ``width`` float64 as a ``(count, width)`` view of the data."""
+        if count:
+            self.align(8)
+        size = count * width * 8
+        if self.pos + size > len(self.buffer):
+            self.fail(what, size)
+        values = np.frombuffer(self.buffer, self.order + 'f8', count * width, self.pos)
+        self.pos += size
+        return values.reshape(count, width)
+
+    def finish(self):
+        """Check that at most the DDS padding follows the last field."""
+        trailing = len(self.buffer) - self.pos
+        if trailing > MAX_TRAILING:
+            raise CdrError(f'{self.typename}: expected at most {MAX_TRAILING} bytes of padding '
+                           f'after the last field (byte {self.pos}), found {trailing}; the data '
+                           f'is not a {self.typename}')
+
+
+def _shortened(raw):
+    return repr(raw) if len(raw) <= 40 else repr(raw[:40])[:-1] + "...'"
+
+
+class Writer:
+    """Little-endian CDR serializer collecting byte blocks."""
+
+    def __init__(self):
+        self.parts = [ENCAPSULATION_LE]
+        self.size = 0
+
+    def raw(self, block):
+        """Append bytes as they are."""
+        self.parts.append(block)
+        self.size += len(block)
+
+    def align(self, alignment):
+        """Write the zero padding before a field of ``alignment``."""
+        padding = pad(self.size, alignment)
+        if padding:
+            self.raw(bytes(padding))
+
+    def scalar(self, code, value):
+        """Write an int32 (``code`` ``'i'``) or uint32 (``'I'``)."""
+        self.align(4)
+        self.raw(_SCALARS['<' + code].pack(value))
+
+    def string(self, encoded):
+        """Write a string from its UTF-8 bytes."""
+        self.scalar('I', len(encoded) + 1)
+        self.raw(encoded + b'\x00')
+
+    def header(self, header):
+        """Write a ``std_msgs/msg/Header``."""
+        self.scalar('i', header.sec)
+        self.scalar('I', header.nanosec)
+        self.string(encoded_text(header.frame_id, 'header.frame_id'))
+
+    def values(self, values):
+        """Write rows of float64 as one block."""
+        if len(values):
+            self.align(8)
+        # A view: getvalue's join is the only copy of the (large) block.
+        self.raw(np.ascontiguousarray(values, '<f8').reshape(-1).view(np.uint8))
+
+    def getvalue(self):
+        """Return the message."""
+        return b''.join(self.parts)
+
+
+_SIZES = {'u1': 1, 'i4': 4, 'u4': 4, 'f8': 8}
+
+
+def record_dtype(fields, start, order='<', itemsize=None):
+    """
+    Return the numpy record dtype of CDR fields laid out from offset ``start``.
+
+    Parameters
+    ----------
+    fields : sequence of (str, str or numpy.dtype, int or None)
+        Name, type (``'u1'``, ``'i4'``, ``'u4'``, ``'f8'``, or a record dtype placed without
+        padding) and element count of every field; count None is a scalar, a count of 0 takes
+        no bytes and no padding, as CDR writes an empty sequence.
+    start : int
+        Offset of the record counted after the encapsulation header (``-4``: the record
+        includes the encapsulation header); the padding depends on it.
+    order : str
+        ``'<'`` or ``'>'``.
+    itemsize : int, optional
+        Record size; the end of the last field if omitted.
+
+    Returns
+    -------
+    numpy.dtype
+
+    """
+    names, formats, offsets = [], [], []
+    offset = 0
+    for name, code, count in fields:
+        if isinstance(code, np.dtype):
+            element, size = code, code.itemsize
+        else:
+            element, size = np.dtype(order + code), _SIZES[code]
+            if count != 0:
+                offset += pad(start + offset, size)
+        names.append(name)
+        formats.append(element if count is None else (element, (count,)))
+        offsets.append(offset)
+        offset += size * (1 if count is None else count)
+    return np.dtype({'names': names, 'formats': formats, 'offsets': offsets,
+                     'itemsize': offset if itemsize is None else itemsize})
+
+
+def stamped_fields(string_lengths, width):
+    """
+    List the fields of a header, more strings and ``width`` float64, for :func:`record_dtype`.
+
+    ``string_lengths`` are the stored lengths (NUL included) of the header's frame id and of
+    the strings after it; the fields are ``sec``, ``nanosec``, ``length<i>``, ``text<i>`` and
+    ``values``.
+    """
+    fields = [('sec', 'i4', None), ('nanosec', 'u4', None)]
+    for index, length in enumerate(string_lengths):
+        fields += [(f'length{index}', 'u4', None), (f'text{index}', 'u1', length)]
+    return fields + [('values', 'f8', width)]
+
+
+def decode_texts(rows):
+    """
+    Decode ``(N, L)`` NUL-stripped UTF-8 rows, each distinct value once.
+
+    Returns
+    -------
+    tuple of str or None, length N
+        The texts; None for a row that is not UTF-8.
+
+    """
+    if rows.shape[1] == 0:
+        return ('',) * len(rows)
+    if np.all(rows == rows[0]):
+        # One text for every row, the usual case: nothing to sort.
+        unique, inverse = rows[:1], np.zeros(len(rows), np.intp)
+    else:
+        unique, inverse = np.unique(
+            np.ascontiguousarray(rows).view('V%d' % rows.shape[1]).ravel(), return_inverse=True)
+    texts = np.array([_utf8_or_none(value.tobytes()) for value in unique], dtype=object)
+    return tuple(texts[inverse.ravel()].tolist())
+
+
+def _utf8_or_none(raw):
+    try:
+        return raw.decode('utf-8')
+    except UnicodeDecodeError:
+        return None
+
+
+def encoded_text(text, name):
+    """
+    Encode a frame id or name given to an encoder as UTF-8.
+
+    Raises
+    ------
+    AdapterError
+        ``text`` is not a str, or is one that UTF-8 cannot encode (lone surrogates).
+
+    """
+    if not isinstance(text, str):
+        raise AdapterError(f'{name} must be a str, got {type(text).__name__} {text!r}')
+    try:
+        return text.encode('utf-8')
+    except UnicodeEncodeError as exc:
+        raise AdapterError(f'{name} must be encodable as UTF-8, got {text!r} ({exc.reason} at '
+                           f'character {exc.start})') from None
