@@ -11,22 +11,22 @@ case) the poses form a fixed-stride record array, read or written in one numpy c
 code falls back to pose-by-pose otherwise.
 """
 
-import struct
-
-from msg_adapters.cdr_io import decode_texts
 from msg_adapters.cdr_io import ENCAPSULATION_SIZE
 from msg_adapters.cdr_io import encoded_text
 from msg_adapters.cdr_io import HEADER_FIXED
 from msg_adapters.cdr_io import pad
+from msg_adapters.cdr_io import read_stamped_block
+from msg_adapters.cdr_io import read_stamped_records
 from msg_adapters.cdr_io import Reader
 from msg_adapters.cdr_io import record_dtype
 from msg_adapters.cdr_io import stamped_fields
+from msg_adapters.cdr_io import stamped_record_size
+from msg_adapters.cdr_io import StampedItem
 from msg_adapters.cdr_io import Writer
 from msg_adapters.header import Header
 from msg_adapters.header import header_or_default
 from msg_adapters.pose_data import checked_path_message
 from msg_adapters.pose_data import checked_poses
-from msg_adapters.pose_data import joined_stamps
 from msg_adapters.pose_data import PathData
 from msg_adapters.pose_data import pose_rows
 from msg_adapters.pose_data import PoseArrayData
@@ -38,7 +38,8 @@ import numpy as np
 _POSE_DOUBLES = 7
 _POSE_SIZE = 8 * _POSE_DOUBLES
 # The least bytes of one PoseStamped in a Path: header with a 1-byte frame id, and the pose.
-_MIN_STAMPED_POSE = HEADER_FIXED + 1 + _POSE_SIZE
+_MIN_STAMPED_POSE = stamped_record_size(1, _POSE_DOUBLES)
+_PATH_ITEM = StampedItem('poses', ('header.frame_id',), 'pose')
 
 _POSE = 'geometry_msgs/msg/Pose'
 _POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
@@ -54,51 +55,6 @@ def _stamped_pose_dtype(order, string_length, start):
     before the pose depends on it modulo 8.
     """
     return record_dtype(stamped_fields((string_length,), _POSE_DOUBLES), start, order)
-
-
-def _read_stamped_poses_uniform(reader, count):
-    """
-    Read ``count`` PoseStamped records in one block, or return None if they differ in size.
-
-    The guess that every frame id is as long as the first is checked on every record's length
-    field: if all agree, each record starts where the guess put it, by induction.
-    """
-    start = reader.pos
-    if start + HEADER_FIXED > len(reader.buffer):
-        return None
-    length, = struct.unpack_from(reader.order + 'I', reader.buffer, start + 8)
-    if length == 0:
-        return None
-    record = _stamped_pose_dtype(reader.order, length, start - ENCAPSULATION_SIZE)
-    if start + count * record.itemsize > len(reader.buffer):
-        return None
-    records = np.frombuffer(reader.buffer, record, count, start)
-    if np.any(records['length0'] != length) or np.any(records['text0'][:, -1] != 0):
-        return None
-    frame_ids = decode_texts(records['text0'][:, :-1])
-    if None in frame_ids:
-        # The record-by-record reader names the pose and the bytes.
-        return None
-    reader.pos = start + count * record.itemsize
-    stamps = joined_stamps(records['sec'], records['nanosec'])
-    return stamps, frame_ids, records['values']
-
-
-def _read_stamped_poses(reader, count, first):
-    """
-    Read ``count`` PoseStamped records one by one, the first being pose ``first``.
-
-    ``count`` must have passed ``Reader.sequence_length``: it bounds the allocation.
-    """
-    stamps = np.empty(count, np.int64)
-    frame_ids = []
-    values = np.empty((count, _POSE_DOUBLES))
-    for index in range(count):
-        header = reader.header(f'poses[{first + index}].header')
-        stamps[index] = header.stamp_ns
-        frame_ids.append(header.frame_id)
-        values[index] = reader.values(1, _POSE_DOUBLES, f'poses[{first + index}].pose')[0]
-    return stamps, tuple(frame_ids), values
 
 
 def pose_to_numpy(data):
@@ -210,14 +166,14 @@ def path_to_numpy(data):
     count = reader.sequence_length('poses', _MIN_STAMPED_POSE)
     # The first record may start 4 bytes off the 8-byte grid that all later ones share, so its
     # padding can differ: it is read on its own, the rest in one block when they allow it.
-    first = _read_stamped_poses(reader, min(count, 1), 0)
-    rest = _read_stamped_poses_uniform(reader, count - 1) if count > 1 else None
+    first = read_stamped_records(reader, min(count, 1), 0, _PATH_ITEM, _POSE_DOUBLES)
+    rest = read_stamped_block(reader, count - 1, 1, _POSE_DOUBLES) if count > 1 else None
     if rest is None:
-        rest = _read_stamped_poses(reader, max(count - 1, 0), 1)
+        rest = read_stamped_records(reader, max(count - 1, 0), 1, _PATH_ITEM, _POSE_DOUBLES)
     reader.finish()
-    stamps = np.concatenate((first[0], rest[0]))
-    values = np.concatenate((first[2], rest[2]))
-    return PathData(header, *split_pose_rows(values), stamps, first[1] + rest[1])
+    stamps = np.concatenate((first.stamps_ns, rest.stamps_ns))
+    values = np.concatenate((first.values, rest.values))
+    return PathData(header, *split_pose_rows(values), stamps, first.texts[0] + rest.texts[0])
 
 
 def numpy_to_pose(position, quat_xyzw):

@@ -11,11 +11,13 @@ Two ways to read and write share these rules: the cursor classes :class:`Reader`
 equally laid out records, read or written in one numpy call.
 """
 
+from dataclasses import dataclass
 import struct
 
 from msg_adapters.errors import AdapterError
 from msg_adapters.errors import CdrError
 from msg_adapters.header import Header
+from msg_adapters.pose_data import joined_stamps
 import numpy as np
 
 ENCAPSULATION_LE = b'\x00\x01\x00\x00'
@@ -29,6 +31,48 @@ MAX_TRAILING = 3
 HEADER_FIXED = 12
 # The smallest CDR string: its length field and the NUL terminator.
 MIN_STRING_SIZE = 5
+
+
+@dataclass(frozen=True)
+class StampedItem:
+    """
+    Field names of a sequence element that is a header, more strings and float64 values.
+
+    Attributes
+    ----------
+    sequence : str
+        Name of the sequence, e.g. ``'poses'``.
+    strings : tuple of str
+        The strings' field names, ``'header.frame_id'`` first.
+    values : str
+        Name of the float64 values, e.g. ``'pose'``.
+
+    """
+
+    sequence: str
+    strings: tuple
+    values: str
+
+
+@dataclass(frozen=True, eq=False)
+class StampedRows:
+    """
+    Records read as columns: one row per record.
+
+    Attributes
+    ----------
+    stamps_ns : ndarray of int64, shape (R,)
+        ``sec * 10**9 + nanosec`` of every header.
+    texts : tuple of tuple of str
+        One column per string field, each of length R.
+    values : ndarray of float, shape (R, width)
+        The float64 values, in the data's byte order.
+
+    """
+
+    stamps_ns: np.ndarray
+    texts: tuple
+    values: np.ndarray
 
 
 def pad(offset, alignment):
@@ -259,20 +303,24 @@ def decode_texts(rows):
 
     Returns
     -------
-    tuple of str or None, length N
+    texts : tuple of str or None, length N
         The texts; None for a row that is not UTF-8.
+    valid : ndarray of bool, shape (N,)
+        Which rows are UTF-8.
 
     """
     if rows.shape[1] == 0:
-        return ('',) * len(rows)
-    if np.all(rows == rows[0]):
+        return ('',) * len(rows), np.ones(len(rows), bool)
+    if len(rows) and np.all(rows == rows[0]):
         # One text for every row, the usual case: nothing to sort.
         unique, inverse = rows[:1], np.zeros(len(rows), np.intp)
     else:
         unique, inverse = np.unique(
             np.ascontiguousarray(rows).view('V%d' % rows.shape[1]).ravel(), return_inverse=True)
     texts = np.array([_utf8_or_none(value.tobytes()) for value in unique], dtype=object)
-    return tuple(texts[inverse.ravel()].tolist())
+    inverse = inverse.ravel()
+    valid = np.not_equal(texts, None)[inverse]
+    return tuple(texts[inverse].tolist()), valid
 
 
 def _utf8_or_none(raw):
@@ -299,3 +347,85 @@ def encoded_text(text, name):
     except UnicodeEncodeError as exc:
         raise AdapterError(f'{name} must be encodable as UTF-8, got {text!r} ({exc.reason} at '
                            f'character {exc.start})') from None
+
+
+def stamped_record_size(string_count, width):
+    """Return the least bytes of a header, ``string_count - 1`` more strings and ``width`` f8."""
+    return 8 + string_count * MIN_STRING_SIZE + 8 * width
+
+
+def read_stamped_records(reader, count, first, item, width):
+    """
+    Read ``count`` records of a header, more strings and ``width`` float64, one by one.
+
+    Parameters
+    ----------
+    reader : Reader
+        Positioned at the first record.
+    count : int
+        Records to read; a length that passed ``Reader.sequence_length``, which bounds the
+        allocation.
+    first : int
+        Index of the first record in its sequence, for the error texts.
+    item : StampedItem
+        Field names of a record.
+    width : int
+        Float64 values after the strings.
+
+    Returns
+    -------
+    StampedRows
+
+    """
+    sec = np.empty(count, np.int64)
+    nanosec = np.empty(count, np.int64)
+    texts = tuple([] for _ in item.strings)
+    values = np.empty((count, width))
+    for index in range(count):
+        name = f'{item.sequence}[{first + index}].'
+        sec[index] = reader.scalar('i', name + 'header.stamp.sec')
+        nanosec[index] = reader.scalar('I', name + 'header.stamp.nanosec')
+        for column, string in zip(texts, item.strings):
+            column.append(reader.string(name + string))
+        values[index] = reader.values(1, width, name + item.values)[0]
+    return StampedRows(joined_stamps(sec, nanosec), tuple(map(tuple, texts)), values)
+
+
+def read_stamped_block(reader, count, string_count, width):
+    """
+    Read ``count`` records like ``read_stamped_records`` in one block, or return None.
+
+    The guess that every string is as long as in the first record is checked on every record's
+    length fields: if all agree, each record starts where the guess put it, by induction. None
+    (and ``reader`` unmoved) when the records differ in layout or hold a malformed string;
+    the record-by-record reader then decodes them or names the fault.
+    """
+    start = reader.pos
+    lengths = []
+    offset = start + 8
+    for _ in range(string_count):
+        offset += pad(offset - ENCAPSULATION_SIZE, 4)
+        if offset + 4 > len(reader.buffer):
+            return None
+        length, = _SCALARS[reader.order + 'I'].unpack_from(reader.buffer, offset)
+        if length == 0:
+            return None
+        lengths.append(length)
+        offset += 4 + length
+    record = record_dtype(stamped_fields(lengths, width), start - ENCAPSULATION_SIZE,
+                          reader.order)
+    if start + count * record.itemsize > len(reader.buffer):
+        return None
+    records = np.frombuffer(reader.buffer, record, count, start)
+    texts = []
+    for index, length in enumerate(lengths):
+        rows = records[f'text{index}']
+        if np.any(records[f'length{index}'] != length) or np.any(rows[:, -1] != 0):
+            return None
+        column, valid = decode_texts(rows[:, :-1])
+        if not valid.all():
+            return None
+        texts.append(column)
+    reader.pos = start + count * record.itemsize
+    return StampedRows(joined_stamps(records['sec'], records['nanosec']), tuple(texts),
+                       records['values'])

@@ -23,9 +23,9 @@ import numpy as np
 _POSE_VALUES = 7
 
 
-def _float_array(value, name, shape, copy):
+def float_array(value, name, shape, copy):
     """
-    Check ``value`` as a float64 array of ``shape`` (``-1``: any length).
+    Check ``value`` as a float64 array of ``shape`` (``-1``: any length, first axis only).
 
     With ``copy`` the result is a read-only copy; without, it is ``value`` itself when that is
     already a float64 array, for callers that only read it (the encoders).
@@ -81,8 +81,8 @@ def checked_poses(positions, quat_xyzw, copy=False):
         Arrays of the wrong shape or length or not numeric.
 
     """
-    positions = _float_array(positions, 'positions', (-1, 3), copy)
-    quat_xyzw = _float_array(quat_xyzw, 'quat_xyzw', (-1, 4), copy)
+    positions = float_array(positions, 'positions', (-1, 3), copy)
+    quat_xyzw = float_array(quat_xyzw, 'quat_xyzw', (-1, 4), copy)
     if len(positions) != len(quat_xyzw):
         raise AdapterError(f'positions and quat_xyzw must have the same length, got '
                            f'{len(positions)} and {len(quat_xyzw)}')
@@ -127,6 +127,36 @@ def checked_path(positions, quat_xyzw, stamps_ns, frame_ids, copy=False):
     """
     positions, quat_xyzw = checked_poses(positions, quat_xyzw, copy)
     count = len(positions)
+    stamps = checked_stamps(stamps_ns, count, copy)
+    return positions, quat_xyzw, stamps, checked_frame_ids(frame_ids, count)
+
+
+def checked_stamps(stamps_ns, count, copy=False, int32_seconds=True):
+    """
+    Validate nanosecond stamps.
+
+    Parameters
+    ----------
+    stamps_ns : array_like of int, shape (count,)
+        Stamps in nanoseconds.
+    count : int
+        Number of stamps expected.
+    copy : bool
+        Return a read-only array of its own; otherwise ``stamps_ns`` itself if it is int64.
+    int32_seconds : bool
+        Require stamps that a message's int32 ``sec`` field can hold, as encoding does;
+        decoded stamps (``nanosec`` not normalised) may lie beyond.
+
+    Returns
+    -------
+    ndarray of int64, shape (count,)
+
+    Raises
+    ------
+    AdapterError
+        Not integers, the wrong shape, or (``int32_seconds``) outside the int32 seconds range.
+
+    """
     stamps = np.asarray(stamps_ns)
     if stamps.size == 0:
         stamps = stamps.reshape(0).astype(np.int64)
@@ -134,30 +164,43 @@ def checked_path(positions, quat_xyzw, stamps_ns, frame_ids, copy=False):
         raise AdapterError(f'stamps_ns must hold integer nanoseconds, got dtype {stamps.dtype}')
     if stamps.shape != (count,):
         raise AdapterError(f'stamps_ns must have shape ({count},), got {stamps.shape}')
-    if count and (stamps.min() < INT32_MIN * NS_PER_S
-                  or stamps.max() >= (INT32_MAX + 1) * NS_PER_S):
+    if int32_seconds and count and (stamps.min() < INT32_MIN * NS_PER_S
+                                    or stamps.max() >= (INT32_MAX + 1) * NS_PER_S):
         raise AdapterError('stamps_ns must fit an int32 sec field, got values in '
                            f'[{stamps.min()}, {stamps.max()}]')
     stamps = stamps.astype(np.int64, copy=copy)
     if copy:
         stamps.setflags(write=False)
-    return positions, quat_xyzw, stamps, _checked_frame_ids(frame_ids, count)
+    return stamps
 
 
-def _checked_frame_ids(frame_ids, count):
+def checked_frame_ids(frame_ids, count, name='frame_ids'):
+    """
+    Validate one frame id per message or pose, or one str for all.
+
+    Returns
+    -------
+    tuple of str, length ``count``
+
+    Raises
+    ------
+    AdapterError
+        Not a str or a sequence of ``count`` str.
+
+    """
     if isinstance(frame_ids, str):
         # One frame for every pose needs no per-pose check.
         return (frame_ids,) * count
     try:
         checked = tuple(frame_ids)
     except TypeError:
-        raise AdapterError('frame_ids must be a str or a sequence of str, got '
+        raise AdapterError(f'{name} must be a str or a sequence of str, got '
                            f'{type(frame_ids).__name__}') from None
     if len(checked) != count:
-        raise AdapterError(f'frame_ids must hold {count} frame ids, got {len(checked)}')
+        raise AdapterError(f'{name} must hold {count} frame ids, got {len(checked)}')
     # map(type, ...) runs in C: no Python-level loop over the poses.
     if set(map(type, checked)) - {str}:
-        raise AdapterError('frame_ids must all be str')
+        raise AdapterError(f'{name} must all be str')
     return checked
 
 
@@ -319,8 +362,8 @@ class PoseStampedData:
     def __post_init__(self):
         """Validate the header and copy the arrays read-only."""
         check_header(self.header)
-        _set(self, 'position', _float_array(self.position, 'position', (3,), True))
-        _set(self, 'quat_xyzw', _float_array(self.quat_xyzw, 'quat_xyzw', (4,), True))
+        _set(self, 'position', float_array(self.position, 'position', (3,), True))
+        _set(self, 'quat_xyzw', float_array(self.quat_xyzw, 'quat_xyzw', (4,), True))
 
 
 @dataclass(frozen=True, eq=False)
