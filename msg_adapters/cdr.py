@@ -15,10 +15,9 @@ from msg_adapters.cdr_io import ENCAPSULATION_SIZE
 from msg_adapters.cdr_io import encoded_text
 from msg_adapters.cdr_io import HEADER_FIXED
 from msg_adapters.cdr_io import pad
-from msg_adapters.cdr_io import read_stamped_block
-from msg_adapters.cdr_io import read_stamped_records
+from msg_adapters.cdr_io import read_stamped_sequence
 from msg_adapters.cdr_io import Reader
-from msg_adapters.cdr_io import record_dtype
+from msg_adapters.cdr_io import record_block
 from msg_adapters.cdr_io import stamped_fields
 from msg_adapters.cdr_io import stamped_record_size
 from msg_adapters.cdr_io import StampedItem
@@ -45,16 +44,6 @@ _POSE = 'geometry_msgs/msg/Pose'
 _POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
 _POSE_ARRAY = 'geometry_msgs/msg/PoseArray'
 _PATH = 'nav_msgs/msg/Path'
-
-
-def _stamped_pose_dtype(order, string_length, start):
-    """
-    Record of one PoseStamped in a Path whose frame id (with NUL) is ``string_length`` long.
-
-    ``start`` is the record's offset from the end of the encapsulation header; the padding
-    before the pose depends on it modulo 8.
-    """
-    return record_dtype(stamped_fields((string_length,), _POSE_DOUBLES), start, order)
 
 
 def pose_to_numpy(data):
@@ -164,16 +153,9 @@ def path_to_numpy(data):
     reader = Reader(data, _PATH)
     header = reader.header()
     count = reader.sequence_length('poses', _MIN_STAMPED_POSE)
-    # The first record may start 4 bytes off the 8-byte grid that all later ones share, so its
-    # padding can differ: it is read on its own, the rest in one block when they allow it.
-    first = read_stamped_records(reader, min(count, 1), 0, _PATH_ITEM, _POSE_DOUBLES)
-    rest = read_stamped_block(reader, count - 1, 1, _POSE_DOUBLES) if count > 1 else None
-    if rest is None:
-        rest = read_stamped_records(reader, max(count - 1, 0), 1, _PATH_ITEM, _POSE_DOUBLES)
+    rows = read_stamped_sequence(reader, count, _PATH_ITEM, _POSE_DOUBLES)
     reader.finish()
-    stamps = np.concatenate((first.stamps_ns, rest.stamps_ns))
-    values = np.concatenate((first.values, rest.values))
-    return PathData(header, *split_pose_rows(values), stamps, first.texts[0] + rest.texts[0])
+    return PathData(header, *split_pose_rows(rows.values), rows.stamps_ns, rows.texts[0])
 
 
 def numpy_to_pose(position, quat_xyzw):
@@ -281,22 +263,13 @@ def _uniform_path_bytes(prefix, stamps_ns, positions, quat_xyzw, frame_rows):
     Serialize a Path whose pose frame ids all have one byte length into one buffer.
 
     ``prefix`` is the CDR of the path header and pose count; ``frame_rows`` broadcasts to
-    ``(N, L)`` NUL-less frame id bytes. The first record may start 4 bytes off the 8-byte grid
-    that all later ones share, so it gets its own record layout; the others are one strided
-    record array written field by field.
+    ``(N, L)`` NUL-less frame id bytes. The records are written field by field.
     """
-    count = len(positions)
     string_length = frame_rows.shape[-1] + 1
-    first = _stamped_pose_dtype('<', string_length, len(prefix) - ENCAPSULATION_SIZE)
-    rest = _stamped_pose_dtype('<', string_length,
-                               len(prefix) - ENCAPSULATION_SIZE + first.itemsize)
-    split = len(prefix) + first.itemsize
-    # Zeros are the padding.
-    message = np.zeros(split + (count - 1) * rest.itemsize, np.uint8)
-    message[:len(prefix)] = np.frombuffer(prefix, np.uint8)
+    message, groups = record_block(prefix, len(positions),
+                                   stamped_fields((string_length,), _POSE_DOUBLES))
     sec, nanosec = split_stamps(stamps_ns)
-    for records, rows in ((message[len(prefix):split].view(first), slice(0, 1)),
-                          (message[split:].view(rest), slice(1, None))):
+    for records, rows in groups:
         records['sec'] = sec[rows]
         records['nanosec'] = nanosec[rows]
         records['length0'] = string_length

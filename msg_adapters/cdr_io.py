@@ -429,3 +429,66 @@ def read_stamped_block(reader, count, string_count, width):
     reader.pos = start + count * record.itemsize
     return StampedRows(joined_stamps(records['sec'], records['nanosec']), tuple(texts),
                        records['values'])
+
+
+def read_stamped_sequence(reader, count, item, width):
+    """
+    Read a sequence of ``count`` records like ``read_stamped_records``, in blocks where possible.
+
+    The first record may start 4 bytes off the 8-byte grid that all later ones share, so its
+    padding can differ: it is read on its own, the rest in one block when they allow it.
+
+    Returns
+    -------
+    StampedRows
+        Values in native float64.
+
+    """
+    first = read_stamped_records(reader, min(count, 1), 0, item, width)
+    rest = read_stamped_block(reader, count - 1, len(item.strings), width) if count > 1 else None
+    if rest is None:
+        rest = read_stamped_records(reader, max(count - 1, 0), 1, item, width)
+    return StampedRows(np.concatenate((first.stamps_ns, rest.stamps_ns)),
+                       tuple(a + b for a, b in zip(first.texts, rest.texts)),
+                       np.concatenate((first.values, rest.values)).astype(np.float64, copy=False))
+
+
+def record_block(prefix, count, fields):
+    """
+    Allocate a zeroed message: ``prefix`` then ``count >= 1`` records of ``fields``.
+
+    The first record may start 4 bytes off the 8-byte grid that all later ones share, so it gets
+    its own record layout; the later ones, which end on the grid, share one.
+
+    Parameters
+    ----------
+    prefix : bytes
+        The message up to the first record, encapsulation header included.
+    count : int
+        Number of records, at least 1.
+    fields : sequence
+        The record's fields, as :func:`record_dtype` takes them.
+
+    Returns
+    -------
+    message : ndarray of uint8
+        The message; zeros are the padding.
+    groups : tuple of (ndarray, slice)
+        Record views of the first record and of the others, each with the rows it holds.
+
+    """
+    start = len(prefix) - ENCAPSULATION_SIZE
+    first = record_dtype(fields, start)
+    rest = record_dtype(fields, start + first.itemsize)
+    split = len(prefix) + first.itemsize
+    message = np.zeros(split + (count - 1) * rest.itemsize, np.uint8)
+    message[:len(prefix)] = np.frombuffer(prefix, np.uint8)
+    return message, ((message[len(prefix):split].view(first), slice(0, 1)),
+                     (message[split:].view(rest), slice(1, None)))
+
+
+def split_records(records):
+    """Return the bytes of every record of a record array, as separate messages."""
+    blob = records.tobytes()
+    size = records.dtype.itemsize
+    return [blob[offset:offset + size] for offset in range(0, len(blob), size)]

@@ -131,7 +131,7 @@ def checked_path(positions, quat_xyzw, stamps_ns, frame_ids, copy=False):
     return positions, quat_xyzw, stamps, checked_frame_ids(frame_ids, count)
 
 
-def checked_stamps(stamps_ns, count, copy=False, int32_seconds=True):
+def checked_stamps(stamps_ns, count, copy=False, int32_seconds=True, name='stamps_ns'):
     """
     Validate nanosecond stamps.
 
@@ -146,6 +146,8 @@ def checked_stamps(stamps_ns, count, copy=False, int32_seconds=True):
     int32_seconds : bool
         Require stamps that a message's int32 ``sec`` field can hold, as encoding does;
         decoded stamps (``nanosec`` not normalised) may lie beyond.
+    name : str
+        Argument name for the error texts.
 
     Returns
     -------
@@ -161,12 +163,12 @@ def checked_stamps(stamps_ns, count, copy=False, int32_seconds=True):
     if stamps.size == 0:
         stamps = stamps.reshape(0).astype(np.int64)
     if stamps.dtype.kind not in 'iu':
-        raise AdapterError(f'stamps_ns must hold integer nanoseconds, got dtype {stamps.dtype}')
+        raise AdapterError(f'{name} must hold integer nanoseconds, got dtype {stamps.dtype}')
     if stamps.shape != (count,):
-        raise AdapterError(f'stamps_ns must have shape ({count},), got {stamps.shape}')
+        raise AdapterError(f'{name} must have shape ({count},), got {stamps.shape}')
     if int32_seconds and count and (stamps.min() < INT32_MIN * NS_PER_S
                                     or stamps.max() >= (INT32_MAX + 1) * NS_PER_S):
-        raise AdapterError('stamps_ns must fit an int32 sec field, got values in '
+        raise AdapterError(f'{name} must fit an int32 sec field, got values in '
                            f'[{stamps.min()}, {stamps.max()}]')
     stamps = stamps.astype(np.int64, copy=copy)
     if copy:
