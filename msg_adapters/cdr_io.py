@@ -448,9 +448,9 @@ def read_stamped_sequence(reader, count, item, width):
     rest = read_stamped_block(reader, count - 1, len(item.strings), width) if count > 1 else None
     if rest is None:
         rest = read_stamped_records(reader, max(count - 1, 0), 1, item, width)
+    values = np.concatenate((first.values, rest.values)).astype(np.float64, copy=False)
     return StampedRows(np.concatenate((first.stamps_ns, rest.stamps_ns)),
-                       tuple(a + b for a, b in zip(first.texts, rest.texts)),
-                       np.concatenate((first.values, rest.values)).astype(np.float64, copy=False))
+                       tuple(a + b for a, b in zip(first.texts, rest.texts)), values)
 
 
 def record_block(prefix, count, fields):
