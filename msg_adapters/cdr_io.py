@@ -489,6 +489,7 @@ def record_block(prefix, count, fields):
 
 def split_records(records):
     """Return the bytes of every record of a record array, as separate messages."""
-    blob = records.tobytes()
+    # Slices of a memoryview copy each message once; tobytes() and bytes slices would copy twice.
+    data = memoryview(np.ascontiguousarray(records).view(np.uint8))
     size = records.dtype.itemsize
-    return [blob[offset:offset + size] for offset in range(0, len(blob), size)]
+    return [bytes(data[offset:offset + size]) for offset in range(0, len(data), size)]

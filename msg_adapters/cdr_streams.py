@@ -1,0 +1,829 @@
+"""
+Raw CDR of pose streams <-> numpy: recorded robot motion in, timed trajectories out.
+
+Decoders, for single messages and for whole streams:
+
+- ``geometry_msgs/msg/PoseWithCovarianceStamped`` (the pose part), ``nav_msgs/msg/Odometry``
+  (pose and twist; covariances are not kept), ``geometry_msgs/msg/TransformStamped`` and
+  ``tf2_msgs/msg/TFMessage``; ``geometry_msgs/msg/PoseStamped`` singly is in
+  :mod:`msg_adapters.cdr`.
+- ``*_batch_to_numpy(messages)`` decode many serialized messages of one type into one stacked
+  container of :mod:`msg_adapters.stream_data`. Messages that share the first message's byte
+  layout (same size, byte order and frame id lengths: the usual case) are joined and read as
+  one numpy record array; the others are decoded one by one. Both ways make the same checks.
+
+Encoders build many messages of one type from arrays at once (``numpy_to_*_batch``, a list of
+bytes), and one ``trajectory_msgs/msg/MultiDOFJointTrajectory`` with many points.
+"""
+
+from dataclasses import dataclass
+from itertools import compress
+
+from msg_adapters.cdr_io import BYTE_ORDERS
+from msg_adapters.cdr_io import decode_texts
+from msg_adapters.cdr_io import ENCAPSULATION_LE
+from msg_adapters.cdr_io import ENCAPSULATION_SIZE
+from msg_adapters.cdr_io import encoded_text
+from msg_adapters.cdr_io import read_stamped_sequence
+from msg_adapters.cdr_io import Reader
+from msg_adapters.cdr_io import record_block
+from msg_adapters.cdr_io import record_dtype
+from msg_adapters.cdr_io import split_records
+from msg_adapters.cdr_io import stamped_fields
+from msg_adapters.cdr_io import stamped_record_size
+from msg_adapters.cdr_io import StampedItem
+from msg_adapters.cdr_io import StampedRows
+from msg_adapters.cdr_io import Writer
+from msg_adapters.errors import AdapterError
+from msg_adapters.errors import CdrError
+from msg_adapters.header import header_or_default
+from msg_adapters.pose_data import checked_poses
+from msg_adapters.pose_data import checked_stamps
+from msg_adapters.pose_data import float_array
+from msg_adapters.pose_data import joined_stamps
+from msg_adapters.pose_data import PoseStampedData
+from msg_adapters.pose_data import split_stamps
+from msg_adapters.stream_data import MalformedMessage
+from msg_adapters.stream_data import OdometryData
+from msg_adapters.stream_data import OdometryStream
+from msg_adapters.stream_data import PoseStream
+from msg_adapters.stream_data import TransformStampedData
+from msg_adapters.stream_data import TransformStream
+import numpy as np
+
+__all__ = [
+    'numpy_to_multi_dof_joint_trajectory', 'numpy_to_odometry_batch',
+    'numpy_to_pose_stamped_batch', 'numpy_to_tf_message_batch', 'odometry_batch_to_numpy',
+    'odometry_to_numpy', 'pose_stamped_batch_to_numpy',
+    'pose_with_covariance_stamped_batch_to_numpy', 'pose_with_covariance_stamped_to_numpy',
+    'tf_message_batch_to_numpy', 'tf_message_to_numpy', 'transform_stamped_batch_to_numpy',
+    'transform_stamped_to_numpy',
+]
+
+
+@dataclass(frozen=True)
+class _Flat:
+    """A message type that is a header, more strings and a block of float64."""
+
+    typename: str
+    strings: tuple
+    width: int
+    values: str
+    # Indices of the float64 values kept, e.g. not the covariances.
+    kept: tuple
+
+
+_POSE = 7
+_TWIST = 6
+_COVARIANCE = 36
+_POSE_STAMPED = _Flat('geometry_msgs/msg/PoseStamped', ('header.frame_id',), _POSE, 'pose',
+                      tuple(range(_POSE)))
+_POSE_WITH_COVARIANCE = _Flat('geometry_msgs/msg/PoseWithCovarianceStamped',
+                              ('header.frame_id',), _POSE + _COVARIANCE, 'pose',
+                              tuple(range(_POSE)))
+# Pose, pose covariance, twist (linear, angular), twist covariance; pose and twist are kept.
+_TWIST_START = _POSE + _COVARIANCE
+_ODOMETRY = _Flat('nav_msgs/msg/Odometry', ('header.frame_id', 'child_frame_id'),
+                  2 * _COVARIANCE + _POSE + _TWIST, 'pose and twist',
+                  tuple(range(_POSE)) + tuple(range(_TWIST_START, _TWIST_START + _TWIST)))
+# The twist in the Odometry message and in its kept values.
+_LINEAR = slice(_TWIST_START, _TWIST_START + 3)
+_ANGULAR = slice(_TWIST_START + 3, _TWIST_START + _TWIST)
+_KEPT_LINEAR = slice(_POSE, _POSE + 3)
+_KEPT_ANGULAR = slice(_POSE + 3, _POSE + _TWIST)
+_TRANSFORM_STAMPED = _Flat('geometry_msgs/msg/TransformStamped',
+                           ('header.frame_id', 'child_frame_id'), _POSE, 'transform',
+                           tuple(range(_POSE)))
+_TF_MESSAGE = 'tf2_msgs/msg/TFMessage'
+_TF_ITEM = StampedItem('transforms', ('header.frame_id', 'child_frame_id'), 'transform')
+# Byte layouts (frame id lengths, byte order, size) read as blocks before the rest of a batch
+# is decoded message by message.
+_MAX_LAYOUTS = 4
+
+
+def _read_flat(data, kind):
+    """Decode one message of ``kind``: its header, its other strings and its kept values."""
+    reader = Reader(data, kind.typename)
+    header = reader.header()
+    texts = tuple(reader.string(name) for name in kind.strings[1:])
+    values = reader.values(1, kind.width, kind.values)[0, list(kind.kept)]
+    reader.finish()
+    return header, texts, values
+
+
+def _flat_rows(data, kind):
+    header, texts, values = _read_flat(data, kind)
+    return StampedRows(np.array([header.stamp_ns], np.int64),
+                       tuple((text,) for text in (header.frame_id,) + texts), values[None])
+
+
+def _read_tf(data):
+    reader = Reader(data, _TF_MESSAGE)
+    count = reader.sequence_length('transforms', stamped_record_size(2, _POSE))
+    rows = read_stamped_sequence(reader, count, _TF_ITEM, _POSE)
+    reader.finish()
+    return rows
+
+
+def pose_with_covariance_stamped_to_numpy(data):
+    """
+    Decode the pose part of a serialized ``geometry_msgs/msg/PoseWithCovarianceStamped``.
+
+    Parameters
+    ----------
+    data : bytes-like
+        CDR data with its encapsulation header, either byte order.
+
+    Returns
+    -------
+    PoseStampedData
+        Header, position and orientation; the covariance is not kept.
+
+    Raises
+    ------
+    CdrError
+        Truncated or malformed data.
+
+    """
+    header, _, values = _read_flat(data, _POSE_WITH_COVARIANCE)
+    return PoseStampedData(header, values[:3], values[3:_POSE])
+
+
+def odometry_to_numpy(data):
+    """
+    Decode a serialized ``nav_msgs/msg/Odometry``.
+
+    Parameters
+    ----------
+    data : bytes-like
+        CDR data with its encapsulation header, either byte order.
+
+    Returns
+    -------
+    OdometryData
+        Header, child frame, pose and twist; the covariances are not kept.
+
+    Raises
+    ------
+    CdrError
+        Truncated or malformed data.
+
+    """
+    header, (child_frame_id,), values = _read_flat(data, _ODOMETRY)
+    return OdometryData(header, child_frame_id, values[:3], values[3:_POSE],
+                        values[_KEPT_LINEAR], values[_KEPT_ANGULAR])
+
+
+def transform_stamped_to_numpy(data):
+    """
+    Decode a serialized ``geometry_msgs/msg/TransformStamped``.
+
+    Parameters
+    ----------
+    data : bytes-like
+        CDR data with its encapsulation header, either byte order.
+
+    Returns
+    -------
+    TransformStampedData
+        Header, child frame, translation and rotation.
+
+    Raises
+    ------
+    CdrError
+        Truncated or malformed data.
+
+    """
+    header, (child_frame_id,), values = _read_flat(data, _TRANSFORM_STAMPED)
+    return TransformStampedData(header, child_frame_id, values[:3], values[3:_POSE])
+
+
+def tf_message_to_numpy(data):
+    """
+    Decode a serialized ``tf2_msgs/msg/TFMessage``.
+
+    Parameters
+    ----------
+    data : bytes-like
+        CDR data with its encapsulation header, either byte order.
+
+    Returns
+    -------
+    TransformStream
+        Every transform with its stamp and frames; ``message_indices`` all 0.
+
+    Raises
+    ------
+    CdrError
+        Truncated or malformed data.
+
+    """
+    rows = _read_tf(data)
+    return TransformStream(rows.stamps_ns, rows.texts[0], rows.texts[1], rows.values[:, :3],
+                           rows.values[:, 3:], np.zeros(len(rows.stamps_ns), np.int64))
+
+
+# Batch decoding ------------------------------------------------------------------------------
+
+def _same_layout(messages, template, fields):
+    """
+    View the messages of the template's size as records of ``fields``.
+
+    Returns
+    -------
+    indices : ndarray of intp, shape (B,)
+        The messages viewed.
+    records : ndarray, shape (B,)
+        Their records.
+    ok : ndarray of bool, shape (B,)
+        Which have the template's encapsulation; the callers check the rest of the layout.
+
+    """
+    size = len(template)
+    sizes = np.fromiter(map(len, messages), np.int64, len(messages))
+    same = sizes == size
+    if same.all():
+        indices = np.arange(len(messages))
+        joined = b''.join(messages)
+    else:
+        indices = np.flatnonzero(same)
+        joined = b''.join(compress(messages, same.tolist()))
+    order = BYTE_ORDERS[template[1]]
+    records = np.frombuffer(joined, record_dtype(fields, -ENCAPSULATION_SIZE, order, size))
+    ok = (records['encapsulation'][:, 0] == 0) & (records['encapsulation'][:, 1] == template[1])
+    return indices, records, ok
+
+
+def _block(messages, template, fields, lengths, counts, kept=None):
+    """
+    Read the messages laid out as ``template`` in one numpy pass.
+
+    Parameters
+    ----------
+    messages : list of bytes
+        The serialized messages.
+    template : bytes
+        A message that decoded, whose layout the others are compared with.
+    fields : list
+        Message fields for :func:`record_dtype`: the encapsulation, any sequence length, and
+        one or two groups of stamped records (``'first'``, then ``'rest'``), in the template's
+        byte order.
+    lengths : list of list of int
+        Stored string lengths of the records of every group.
+    counts : dict
+        Expected values of the sequence length fields.
+    kept : list of int, optional
+        The float64 values of a record to return; all if omitted.
+
+    Returns
+    -------
+    indices : ndarray of intp, shape (B,)
+        The messages read.
+    rows : StampedRows
+        Their records, message by message, values in native float64.
+
+    """
+    indices, records, ok = _same_layout(messages, template, fields)
+    for name, value in counts.items():
+        ok &= records[name] == value
+    # Each group as (B, k) records: one record, or the k after the first.
+    groups = [records['first'][:, None]] + (
+        [records['rest']] if 'rest' in records.dtype.names else [])
+    for group, group_lengths in zip(groups, lengths):
+        for index, length in enumerate(group_lengths):
+            ok &= np.all(group[f'length{index}'] == length, axis=1)
+            ok &= np.all(group[f'text{index}'][..., -1] == 0, axis=1)
+    columns = []
+    for index in range(len(lengths[0])):
+        texts = []
+        for group in groups:
+            rows = group[f'text{index}'][..., :-1]
+            column, valid = decode_texts(rows.reshape(group.size, rows.shape[-1]))
+            ok &= valid.reshape(group.shape).all(axis=1)
+            texts.append(np.array(column, dtype=object).reshape(group.shape))
+        columns.append(np.concatenate(texts, axis=1))
+    if not ok.all():
+        groups = [group[ok] for group in groups]
+        columns = [column[ok] for column in columns]
+    stamps = np.concatenate([joined_stamps(g['sec'], g['nanosec']) for g in groups], axis=1)
+    values = np.concatenate([g['values'] if kept is None else g['values'][..., kept]
+                             for g in groups], axis=1)
+    texts = tuple(tuple(column.ravel().tolist()) for column in columns)
+    return indices[ok], StampedRows(stamps.ravel(), texts,
+                                    values.reshape(-1, values.shape[-1]).astype(np.float64))
+
+
+def _flat_block(messages, kind, template):
+    header, texts, _ = _read_flat(template, kind)
+    lengths = [len(text.encode('utf-8')) + 1 for text in (header.frame_id,) + texts]
+    order = BYTE_ORDERS[template[1]]
+    fields = [('encapsulation', 'u1', ENCAPSULATION_SIZE),
+              ('first', record_dtype(stamped_fields(lengths, kind.width), 0, order), None)]
+    return _block(messages, template, fields, [lengths], {}, list(kind.kept))
+
+
+def _tf_block(messages, template):
+    rows = _read_tf(template)
+    lengths = [[len(text.encode('utf-8')) + 1 for text in pair] for pair in zip(*rows.texts)]
+    count = len(lengths)
+    fields = [('encapsulation', 'u1', ENCAPSULATION_SIZE), ('length', 'u4', None)]
+    if not count:
+        indices, records, ok = _same_layout(messages, template, fields)
+        ok &= records['length'] == 0
+        return indices[ok], rows
+    if count > 2 and any(pair != lengths[1] for pair in lengths[2:]):
+        # The records after the first differ in layout: no single record type for them.
+        return None
+    order = BYTE_ORDERS[template[1]]
+    first = record_dtype(stamped_fields(lengths[0], _POSE), 4, order)
+    fields.append(('first', first, None))
+    if count > 1:
+        fields.append(('rest', record_dtype(stamped_fields(lengths[1], _POSE),
+                                            4 + first.itemsize, order), count - 1))
+    return _block(messages, template, fields, lengths[:2], {'length': count})
+
+
+def _decode_batch(messages, read_one, read_block, strings, width, skip_malformed):
+    """
+    Decode every message, in one block where the layouts allow it, else one by one.
+
+    Returns
+    -------
+    rows : StampedRows
+        The records of every decoded message, in message order.
+    indices : ndarray of int64
+        The message of every record.
+    skipped : list of MalformedMessage
+
+    """
+    try:
+        messages = list(messages)
+    except TypeError:
+        raise CdrError(f'messages must be a sequence of bytes-like CDR data, got '
+                       f'{type(messages).__name__}') from None
+    parts = []
+    pending = np.arange(len(messages))
+    # Only bytes objects are joined: their len() is their size in bytes.
+    if messages and not set(map(type, messages)) - {bytes, bytearray}:
+        pending = _read_blocks(messages, read_one, read_block, parts)
+    skipped = []
+    for index in pending.tolist():
+        try:
+            rows = read_one(messages[index])
+        except CdrError as exc:
+            if not skip_malformed:
+                raise CdrError(f'messages[{index}]: {exc}') from None
+            skipped.append(MalformedMessage(index, str(exc)))
+            continue
+        parts.append((np.full(len(rows.stamps_ns), index, np.int64), rows))
+    return _joined(parts, strings, width) + (tuple(skipped),)
+
+
+def _read_blocks(messages, read_one, read_block, parts):
+    """
+    Read the messages in blocks of one layout each, up to ``_MAX_LAYOUTS`` layouts.
+
+    Each block's template is the first message left that decodes. Appends ``(message indices,
+    StampedRows)`` to ``parts`` and returns the indices of the messages left.
+    """
+    pending = np.arange(len(messages))
+    for _ in range(_MAX_LAYOUTS):
+        batch = messages if len(pending) == len(messages) else [
+            messages[index] for index in pending.tolist()]
+        template = _first_decodable(batch, read_one)
+        block = None if template is None else read_block(batch, batch[template])
+        if block is None:
+            break
+        indices, rows = block
+        per_message = len(rows.stamps_ns) // max(len(indices), 1)
+        parts.append((np.repeat(pending[indices], per_message), rows))
+        pending = np.delete(pending, indices)
+        if not len(pending):
+            break
+    return pending
+
+
+def _first_decodable(messages, read_one):
+    """Index of the first message that decodes: the template of the block, or None."""
+    for index, data in enumerate(messages):
+        try:
+            read_one(data)
+        except CdrError:
+            continue
+        return index
+    return None
+
+
+def _joined(parts, strings, width):
+    if len(parts) == 1:
+        indices, rows = parts[0]
+        return rows, indices.astype(np.int64)
+    if not parts:
+        return StampedRows(np.zeros(0, np.int64), ((),) * strings, np.zeros((0, width))), \
+            np.zeros(0, np.int64)
+    indices = np.concatenate([part[0] for part in parts])
+    order = np.argsort(indices, kind='stable')
+    texts = tuple(
+        tuple(np.concatenate([np.array(part[1].texts[column], dtype=object) for part in parts])
+              [order].tolist())
+        for column in range(strings))
+    return StampedRows(
+        np.concatenate([part[1].stamps_ns for part in parts])[order], texts,
+        np.concatenate([part[1].values.astype(np.float64) for part in parts])[order]), \
+        indices[order].astype(np.int64)
+
+
+def _flat_batch(messages, kind, skip_malformed):
+    return _decode_batch(messages, lambda data: _flat_rows(data, kind),
+                         lambda batch, template: _flat_block(batch, kind, template),
+                         len(kind.strings), kind.width, skip_malformed)
+
+
+def pose_stamped_batch_to_numpy(messages, skip_malformed=False):
+    """
+    Decode many serialized ``geometry_msgs/msg/PoseStamped`` into one stream.
+
+    Parameters
+    ----------
+    messages : sequence of bytes-like
+        Serialized messages (CDR with the encapsulation header, either byte order).
+    skip_malformed : bool
+        Leave out malformed messages, listed in ``skipped``; otherwise the first one raises.
+
+    Returns
+    -------
+    PoseStream
+        One row per message.
+
+    Raises
+    ------
+    CdrError
+        A malformed message (unless skipped), its index in ``messages`` first in the text.
+
+    """
+    rows, indices, skipped = _flat_batch(messages, _POSE_STAMPED, skip_malformed)
+    return PoseStream(rows.stamps_ns, rows.texts[0], rows.values[:, :3], rows.values[:, 3:],
+                      indices, skipped)
+
+
+def pose_with_covariance_stamped_batch_to_numpy(messages, skip_malformed=False):
+    """
+    Decode the poses of many serialized ``geometry_msgs/msg/PoseWithCovarianceStamped``.
+
+    Parameters
+    ----------
+    messages : sequence of bytes-like
+        Serialized messages (CDR with the encapsulation header, either byte order).
+    skip_malformed : bool
+        Leave out malformed messages, listed in ``skipped``; otherwise the first one raises.
+
+    Returns
+    -------
+    PoseStream
+        One row per message; the covariances are not kept.
+
+    Raises
+    ------
+    CdrError
+        A malformed message (unless skipped), its index in ``messages`` first in the text.
+
+    """
+    rows, indices, skipped = _flat_batch(messages, _POSE_WITH_COVARIANCE, skip_malformed)
+    return PoseStream(rows.stamps_ns, rows.texts[0], rows.values[:, :3],
+                      rows.values[:, 3:_POSE], indices, skipped)
+
+
+def odometry_batch_to_numpy(messages, skip_malformed=False):
+    """
+    Decode many serialized ``nav_msgs/msg/Odometry`` (pose and twist) into one stream.
+
+    Parameters
+    ----------
+    messages : sequence of bytes-like
+        Serialized messages (CDR with the encapsulation header, either byte order).
+    skip_malformed : bool
+        Leave out malformed messages, listed in ``skipped``; otherwise the first one raises.
+
+    Returns
+    -------
+    OdometryStream
+        One row per message; the covariances are not kept.
+
+    Raises
+    ------
+    CdrError
+        A malformed message (unless skipped), its index in ``messages`` first in the text.
+
+    """
+    rows, indices, skipped = _flat_batch(messages, _ODOMETRY, skip_malformed)
+    values = rows.values
+    return OdometryStream(rows.stamps_ns, rows.texts[0], rows.texts[1], values[:, :3],
+                          values[:, 3:_POSE], values[:, _KEPT_LINEAR],
+                          values[:, _KEPT_ANGULAR],
+                          indices, skipped)
+
+
+def transform_stamped_batch_to_numpy(messages, skip_malformed=False):
+    """
+    Decode many serialized ``geometry_msgs/msg/TransformStamped`` into one stream.
+
+    Parameters
+    ----------
+    messages : sequence of bytes-like
+        Serialized messages (CDR with the encapsulation header, either byte order).
+    skip_malformed : bool
+        Leave out malformed messages, listed in ``skipped``; otherwise the first one raises.
+
+    Returns
+    -------
+    TransformStream
+        One row per message.
+
+    Raises
+    ------
+    CdrError
+        A malformed message (unless skipped), its index in ``messages`` first in the text.
+
+    """
+    rows, indices, skipped = _flat_batch(messages, _TRANSFORM_STAMPED, skip_malformed)
+    return TransformStream(rows.stamps_ns, rows.texts[0], rows.texts[1], rows.values[:, :3],
+                           rows.values[:, 3:], indices, skipped)
+
+
+def tf_message_batch_to_numpy(messages, skip_malformed=False):
+    """
+    Decode the transforms of many serialized ``tf2_msgs/msg/TFMessage`` into one stream.
+
+    Parameters
+    ----------
+    messages : sequence of bytes-like
+        Serialized messages (CDR with the encapsulation header, either byte order).
+    skip_malformed : bool
+        Leave out malformed messages, listed in ``skipped``; otherwise the first one raises.
+
+    Returns
+    -------
+    TransformStream
+        One row per transform; ``message_indices`` gives its message.
+
+    Raises
+    ------
+    CdrError
+        A malformed message (unless skipped), its index in ``messages`` first in the text.
+
+    """
+    rows, indices, skipped = _decode_batch(messages, _read_tf, _tf_block, 2, _POSE,
+                                           skip_malformed)
+    return TransformStream(rows.stamps_ns, rows.texts[0], rows.texts[1], rows.values[:, :3],
+                           rows.values[:, 3:], indices, skipped)
+
+
+# Encoding ------------------------------------------------------------------------------------
+
+def _stamped_messages(prefix_fields, stamps_ns, texts, width, names):
+    """
+    Zeroed records of messages that are ``prefix_fields`` then one stamped record.
+
+    ``texts`` are the encoded strings, the same in every message; ``names`` name the
+    arguments for the error texts.
+    """
+    stamps = checked_stamps(stamps_ns, len(np.asarray(stamps_ns).reshape(-1)))
+    encoded = [encoded_text(text, name) for text, name in zip(texts, names)]
+    lengths = [len(text) + 1 for text in encoded]
+    fields = [('encapsulation', 'u1', ENCAPSULATION_SIZE)] + prefix_fields + \
+        stamped_fields(lengths, width)
+    records = np.zeros(len(stamps), record_dtype(fields, -ENCAPSULATION_SIZE))
+    records['encapsulation'] = np.frombuffer(ENCAPSULATION_LE, np.uint8)
+    records['sec'], records['nanosec'] = split_stamps(stamps)
+    for index, text in enumerate(encoded):
+        records[f'length{index}'] = len(text) + 1
+        records[f'text{index}'][:, :-1] = np.frombuffer(text, np.uint8)
+    return records
+
+
+def _rows(value, name, count, width):
+    array = float_array(value, name, (-1, width), False)
+    if len(array) != count:
+        raise AdapterError(f'{name} must have shape ({count}, {width}), got {array.shape}')
+    return array
+
+
+def numpy_to_pose_stamped_batch(stamps_ns, positions, quat_xyzw, frame_id=''):
+    """
+    Encode one ``geometry_msgs/msg/PoseStamped`` per row as little-endian CDR.
+
+    Parameters
+    ----------
+    stamps_ns : array_like of int, shape (M,)
+        Header stamps in nanoseconds.
+    positions : array_like, shape (M, 3)
+        Positions (x, y, z).
+    quat_xyzw : array_like, shape (M, 4)
+        Orientations (x, y, z, w), written as given.
+    frame_id : str
+        Header frame id of every message.
+
+    Returns
+    -------
+    list of bytes
+        M messages, each with its encapsulation header.
+
+    Raises
+    ------
+    AdapterError
+        Arrays of the wrong shape, length or type, stamps outside the int32 seconds range, or
+        a frame id that is not a str.
+
+    """
+    records = _stamped_messages([], stamps_ns, (frame_id,), _POSE, ('frame_id',))
+    positions, quat_xyzw = checked_poses(positions, quat_xyzw)
+    count = len(records)
+    records['values'][:, :3] = _rows(positions, 'positions', count, 3)
+    records['values'][:, 3:] = quat_xyzw
+    return split_records(records)
+
+
+def numpy_to_odometry_batch(stamps_ns, positions, quat_xyzw, linear, angular, frame_id='',
+                            child_frame_id=''):
+    """
+    Encode one ``nav_msgs/msg/Odometry`` per row as little-endian CDR, covariances zero.
+
+    Parameters
+    ----------
+    stamps_ns : array_like of int, shape (M,)
+        Header stamps in nanoseconds.
+    positions : array_like, shape (M, 3)
+        Positions (x, y, z) in ``frame_id``.
+    quat_xyzw : array_like, shape (M, 4)
+        Orientations (x, y, z, w), written as given.
+    linear : array_like, shape (M, 3)
+        Linear velocities in ``child_frame_id``, as nav_msgs requires.
+    angular : array_like, shape (M, 3)
+        Angular velocities in ``child_frame_id``.
+    frame_id : str
+        Header frame id of every message.
+    child_frame_id : str
+        Child frame id of every message.
+
+    Returns
+    -------
+    list of bytes
+        M messages, each with its encapsulation header.
+
+    Raises
+    ------
+    AdapterError
+        Arrays of the wrong shape, length or type, stamps outside the int32 seconds range, or
+        frame ids that are not str.
+
+    """
+    records = _stamped_messages([], stamps_ns, (frame_id, child_frame_id), _ODOMETRY.width,
+                                ('frame_id', 'child_frame_id'))
+    count = len(records)
+    values = records['values']
+    values[:, :3] = _rows(positions, 'positions', count, 3)
+    values[:, 3:_POSE] = _rows(quat_xyzw, 'quat_xyzw', count, 4)
+    values[:, _LINEAR] = _rows(linear, 'linear', count, 3)
+    values[:, _ANGULAR] = _rows(angular, 'angular', count, 3)
+    return split_records(records)
+
+
+def numpy_to_tf_message_batch(stamps_ns, translations, quat_xyzw, frame_id='',
+                              child_frame_id=''):
+    """
+    Encode one ``tf2_msgs/msg/TFMessage`` with one transform per row as little-endian CDR.
+
+    Parameters
+    ----------
+    stamps_ns : array_like of int, shape (M,)
+        Header stamps of the transforms in nanoseconds.
+    translations : array_like, shape (M, 3)
+        Translations (x, y, z) of ``child_frame_id`` in ``frame_id``.
+    quat_xyzw : array_like, shape (M, 4)
+        Rotations (x, y, z, w), written as given.
+    frame_id : str
+        Parent frame of every transform.
+    child_frame_id : str
+        Child frame of every transform.
+
+    Returns
+    -------
+    list of bytes
+        M messages, each with its encapsulation header.
+
+    Raises
+    ------
+    AdapterError
+        Arrays of the wrong shape, length or type, stamps outside the int32 seconds range, or
+        frame ids that are not str.
+
+    """
+    records = _stamped_messages([('length', 'u4', None)], stamps_ns, (frame_id, child_frame_id),
+                                _POSE, ('frame_id', 'child_frame_id'))
+    count = len(records)
+    records['length'] = 1
+    records['values'][:, :3] = _rows(translations, 'translations', count, 3)
+    records['values'][:, 3:] = _rows(quat_xyzw, 'quat_xyzw', count, 4)
+    return split_records(records)
+
+
+def _joint_rows(value, name, count, joints, width):
+    """Check ``(count, joints, width)`` values; ``(count, width)`` stands for one joint."""
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise AdapterError(f'{name} must be numeric, got {exc}') from None
+    if array.ndim == 2 and joints == 1:
+        array = array[:, None]
+    if array.shape != (count, joints, width):
+        raise AdapterError(f'{name} must have shape ({count}, {joints}, {width}), or '
+                           f'({count}, {width}) for one joint, got {array.shape}')
+    return array
+
+
+def _point_fields(joints):
+    return [('transforms_length', 'u4', None), ('transforms', 'f8', _POSE * joints),
+            ('velocities_length', 'u4', None), ('velocities', 'f8', _TWIST * joints),
+            ('accelerations_length', 'u4', None), ('accelerations', 'f8', _TWIST * joints),
+            ('sec', 'i4', None), ('nanosec', 'u4', None)]
+
+
+def numpy_to_multi_dof_joint_trajectory(
+        times_from_start_ns, translations, quat_xyzw, *, linear_velocities, angular_velocities,
+        linear_accelerations, angular_accelerations, joint_names, header=None):
+    """
+    Encode a ``trajectory_msgs/msg/MultiDOFJointTrajectory`` of N points as little-endian CDR.
+
+    Every point holds one transform, velocity and acceleration (a ``geometry_msgs/Twist``) per
+    joint. Arrays of shape ``(N, 3)`` or ``(N, 4)`` stand for a single joint.
+
+    Parameters
+    ----------
+    times_from_start_ns : array_like of int, shape (N,)
+        ``time_from_start`` of every point in nanoseconds.
+    translations : array_like, shape (N, J, 3)
+        Translations of the joints' transforms.
+    quat_xyzw : array_like, shape (N, J, 4)
+        Rotations (x, y, z, w), written as given.
+    linear_velocities, angular_velocities : array_like, shape (N, J, 3)
+        The velocities' twists.
+    linear_accelerations, angular_accelerations : array_like, shape (N, J, 3)
+        The accelerations' twists.
+    joint_names : sequence of str, length J
+        Names of the joints, e.g. ``['base_link']``.
+    header : Header, optional
+        Message header; stamp 0 and an empty frame id if omitted.
+
+    Returns
+    -------
+    bytes
+        CDR data with its encapsulation header.
+
+    Raises
+    ------
+    AdapterError
+        Arrays of the wrong shape, length or type, times outside the int32 seconds range,
+        joint names that are not str, or a header that is not a Header.
+
+    """
+    header = header_or_default(header)
+    if isinstance(joint_names, str):
+        raise AdapterError(f'joint_names must be a sequence of str, got the str {joint_names!r}')
+    try:
+        names = [encoded_text(name, f'joint_names[{index}]')
+                 for index, name in enumerate(joint_names)]
+    except TypeError:
+        raise AdapterError('joint_names must be a sequence of str, got '
+                           f'{type(joint_names).__name__}') from None
+    joints = len(names)
+    count = len(np.asarray(times_from_start_ns).reshape(-1))
+    times = checked_stamps(times_from_start_ns, count, name='times_from_start_ns')
+    pairs = {
+        'transforms': (('translations', translations, 3), ('quat_xyzw', quat_xyzw, 4)),
+        'velocities': (('linear_velocities', linear_velocities, 3),
+                       ('angular_velocities', angular_velocities, 3)),
+        'accelerations': (('linear_accelerations', linear_accelerations, 3),
+                          ('angular_accelerations', angular_accelerations, 3)),
+    }
+    # Every field of a point: per joint, (translation, rotation) or (linear, angular).
+    rows = {field: np.concatenate([_joint_rows(value, name, count, joints, width)
+                                   for name, value, width in pair], axis=2)
+            .reshape(count, joints * sum(width for _, _, width in pair))
+            for field, pair in pairs.items()}
+    writer = Writer()
+    writer.header(header)
+    writer.scalar('I', joints)
+    for name in names:
+        writer.string(name)
+    writer.scalar('I', count)
+    if not count:
+        return writer.getvalue()
+    message, groups = record_block(writer.getvalue(), count, _point_fields(joints))
+    sec, nanosec = split_stamps(times)
+    for records, selected in groups:
+        for name, values in rows.items():
+            records[name + '_length'] = joints
+            records[name] = values[selected]
+        records['sec'] = sec[selected]
+        records['nanosec'] = nanosec[selected]
+    return message.tobytes()
