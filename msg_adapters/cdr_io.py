@@ -408,7 +408,7 @@ def read_stamped_block(reader, count, string_count, width):
         if offset + 4 > len(reader.buffer):
             return None
         length, = _SCALARS[reader.order + 'I'].unpack_from(reader.buffer, offset)
-        if length == 0:
+        if length == 0 or offset + 4 + length > len(reader.buffer):
             return None
         lengths.append(length)
         offset += 4 + length
