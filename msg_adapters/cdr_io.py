@@ -241,6 +241,8 @@ class Writer:
 
 
 _SIZES = {'u1': 1, 'i4': 4, 'u4': 4, 'f8': 8}
+# Built once: a dtype's construction costs more than placing it in a record.
+_DTYPES = {(order, code): np.dtype(order + code) for order in '<>' for code in _SIZES}
 
 
 def record_dtype(fields, start, order='<', itemsize=None):
@@ -272,7 +274,7 @@ def record_dtype(fields, start, order='<', itemsize=None):
         if isinstance(code, np.dtype):
             element, size = code, code.itemsize
         else:
-            element, size = np.dtype(order + code), _SIZES[code]
+            element, size = _DTYPES[order, code], _SIZES[code]
             if count != 0:
                 offset += pad(start + offset, size)
         names.append(name)
@@ -305,22 +307,27 @@ def decode_texts(rows):
     -------
     texts : tuple of str or None, length N
         The texts; None for a row that is not UTF-8.
-    valid : ndarray of bool, shape (N,)
-        Which rows are UTF-8.
+    invalid : ndarray of intp
+        The rows that are not UTF-8, usually none.
 
     """
     if rows.shape[1] == 0:
-        return ('',) * len(rows), np.ones(len(rows), bool)
+        return ('',) * len(rows), _NONE
     if len(rows) and np.all(rows == rows[0]):
         # One text for every row, the usual case: nothing to sort.
         unique, inverse = rows[:1], np.zeros(len(rows), np.intp)
     else:
         unique, inverse = np.unique(
             np.ascontiguousarray(rows).view('V%d' % rows.shape[1]).ravel(), return_inverse=True)
-    texts = np.array([_utf8_or_none(value.tobytes()) for value in unique], dtype=object)
+    texts = [_utf8_or_none(value.tobytes()) for value in unique]
     inverse = inverse.ravel()
-    valid = np.not_equal(texts, None)[inverse]
-    return tuple(texts[inverse].tolist()), valid
+    invalid = _NONE
+    if None in texts:
+        invalid = np.flatnonzero(np.isin(inverse, [i for i, t in enumerate(texts) if t is None]))
+    return tuple(np.array(texts, dtype=object)[inverse].tolist()), invalid
+
+
+_NONE = np.zeros(0, np.intp)
 
 
 def _utf8_or_none(raw):
@@ -422,8 +429,8 @@ def read_stamped_block(reader, count, string_count, width):
         rows = records[f'text{index}']
         if np.any(records[f'length{index}'] != length) or np.any(rows[:, -1] != 0):
             return None
-        column, valid = decode_texts(rows[:, :-1])
-        if not valid.all():
+        column, invalid = decode_texts(rows[:, :-1])
+        if len(invalid):
             return None
         texts.append(column)
     reader.pos = start + count * record.itemsize

@@ -298,8 +298,8 @@ def _block(messages, template, fields, lengths, counts, kept=None):
         texts = []
         for group in groups:
             rows = group[f'text{index}'][..., :-1]
-            column, valid = decode_texts(rows.reshape(group.size, rows.shape[-1]))
-            ok &= valid.reshape(group.shape).all(axis=1)
+            column, invalid = decode_texts(rows.reshape(group.size, rows.shape[-1]))
+            ok[invalid // group.shape[1]] = False
             texts.append(np.array(column, dtype=object).reshape(group.shape))
         columns.append(np.concatenate(texts, axis=1))
     if not ok.all():
@@ -353,7 +353,7 @@ def _decode_batch(messages, read_one, read_block, strings, width, skip_malformed
         The records of every decoded message, in message order.
     indices : ndarray of int64
         The message of every record.
-    skipped : list of MalformedMessage
+    skipped : tuple of MalformedMessage
 
     """
     try:
