@@ -137,9 +137,10 @@ class Reader:
         count = self.scalar('I', what + ' length')
         if count * element_size > self.left():
             raise CdrError(
-                f'{self.typename}: {what} length at byte {start}: expected at most '
-                f'{self.left() // element_size} elements of at least {element_size} bytes in the '
-                f'{self.left()} bytes left, found a declared length of {count}')
+                f'{self.typename}: truncated or corrupt {what} length at byte {start}: '
+                f'expected at most {self.left() // element_size} elements of at least '
+                f'{element_size} bytes in the {self.left()} bytes left, found a declared length '
+                f'of {count}')
         return count
 
     def string(self, what):

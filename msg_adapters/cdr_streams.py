@@ -38,8 +38,8 @@ from msg_adapters.errors import AdapterError
 from msg_adapters.errors import CdrError
 from msg_adapters.header import header_or_default
 from msg_adapters.pose_data import checked_poses
+from msg_adapters.pose_data import checked_rows
 from msg_adapters.pose_data import checked_stamps
-from msg_adapters.pose_data import float_array
 from msg_adapters.pose_data import joined_stamps
 from msg_adapters.pose_data import PoseStampedData
 from msg_adapters.pose_data import split_stamps
@@ -601,13 +601,6 @@ def _stamped_messages(prefix_fields, stamps_ns, texts, width, names):
     return records
 
 
-def _rows(value, name, count, width):
-    array = float_array(value, name, (-1, width), False)
-    if len(array) != count:
-        raise AdapterError(f'{name} must have shape ({count}, {width}), got {array.shape}')
-    return array
-
-
 def numpy_to_pose_stamped_batch(stamps_ns, positions, quat_xyzw, frame_id=''):
     """
     Encode one ``geometry_msgs/msg/PoseStamped`` per row as little-endian CDR.
@@ -638,7 +631,7 @@ def numpy_to_pose_stamped_batch(stamps_ns, positions, quat_xyzw, frame_id=''):
     records = _stamped_messages([], stamps_ns, (frame_id,), _POSE, ('frame_id',))
     positions, quat_xyzw = checked_poses(positions, quat_xyzw)
     count = len(records)
-    records['values'][:, :3] = _rows(positions, 'positions', count, 3)
+    records['values'][:, :3] = checked_rows(positions, 'positions', count, 3)
     records['values'][:, 3:] = quat_xyzw
     return split_records(records)
 
@@ -681,10 +674,10 @@ def numpy_to_odometry_batch(stamps_ns, positions, quat_xyzw, linear, angular, fr
                                 ('frame_id', 'child_frame_id'))
     count = len(records)
     values = records['values']
-    values[:, :3] = _rows(positions, 'positions', count, 3)
-    values[:, 3:_POSE] = _rows(quat_xyzw, 'quat_xyzw', count, 4)
-    values[:, _LINEAR] = _rows(linear, 'linear', count, 3)
-    values[:, _ANGULAR] = _rows(angular, 'angular', count, 3)
+    values[:, :3] = checked_rows(positions, 'positions', count, 3)
+    values[:, 3:_POSE] = checked_rows(quat_xyzw, 'quat_xyzw', count, 4)
+    values[:, _LINEAR] = checked_rows(linear, 'linear', count, 3)
+    values[:, _ANGULAR] = checked_rows(angular, 'angular', count, 3)
     return split_records(records)
 
 
@@ -722,8 +715,8 @@ def numpy_to_tf_message_batch(stamps_ns, translations, quat_xyzw, frame_id='',
                                 _POSE, ('frame_id', 'child_frame_id'))
     count = len(records)
     records['length'] = 1
-    records['values'][:, :3] = _rows(translations, 'translations', count, 3)
-    records['values'][:, 3:] = _rows(quat_xyzw, 'quat_xyzw', count, 4)
+    records['values'][:, :3] = checked_rows(translations, 'translations', count, 3)
+    records['values'][:, 3:] = checked_rows(quat_xyzw, 'quat_xyzw', count, 4)
     return split_records(records)
 
 

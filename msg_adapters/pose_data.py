@@ -50,6 +50,24 @@ def float_array(value, name, shape, copy):
     return array
 
 
+def checked_rows(value, name, count, width, copy=False):
+    """
+    Check ``value`` as a ``(count, width)`` float64 array, e.g. positions or velocities.
+
+    ``copy`` as for ``float_array``.
+
+    Raises
+    ------
+    AdapterError
+        Not numeric, or another shape.
+
+    """
+    array = float_array(value, name, (-1, width), copy)
+    if len(array) != count:
+        raise AdapterError(f'{name} must have shape ({count}, {width}), got {array.shape}')
+    return array
+
+
 def _set(instance, name, value):
     # The dataclasses are frozen; their validated copies are stored through object.__setattr__.
     object.__setattr__(instance, name, value)

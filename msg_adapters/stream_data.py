@@ -14,6 +14,7 @@ from msg_adapters.errors import AdapterError
 from msg_adapters.header import check_header
 from msg_adapters.header import Header
 from msg_adapters.pose_data import checked_frame_ids
+from msg_adapters.pose_data import checked_rows
 from msg_adapters.pose_data import checked_stamps
 from msg_adapters.pose_data import float_array
 import numpy as np
@@ -27,13 +28,6 @@ def _set(instance, name, value):
 def _check_str(value, name):
     if not isinstance(value, str):
         raise AdapterError(f'{name} must be a str, got {type(value).__name__} {value!r}')
-
-
-def _rows(value, name, count, width):
-    array = float_array(value, name, (-1, width), True)
-    if len(array) != count:
-        raise AdapterError(f'{name} must have shape ({count}, {width}), got {array.shape}')
-    return array
 
 
 def _message_indices(value, count):
@@ -59,7 +53,7 @@ def _check_stream(stream, fields):
     _set(stream, 'stamps_ns', checked_stamps(stream.stamps_ns, count, True, False))
     _set(stream, 'frame_ids', checked_frame_ids(stream.frame_ids, count))
     for name, width in fields:
-        _set(stream, name, _rows(getattr(stream, name), name, count, width))
+        _set(stream, name, checked_rows(getattr(stream, name), name, count, width, True))
     _set(stream, 'message_indices', _message_indices(stream.message_indices, count))
     _set(stream, 'skipped', _skipped(stream.skipped))
 

@@ -219,9 +219,9 @@ def test_shorter_than_encapsulation_header():
 def test_huge_pose_count_is_truncation_not_allocation():
     data = bytearray(cdr.numpy_to_pose_array(np.zeros((1, 3)), np.ones((1, 4))))
     struct.pack_into('<I', data, 4 + 16, 2 ** 32 - 1)
-    with pytest.raises(CdrError, match='poses length at byte 20: expected at most 1 elements of '
-                       'at least 56 bytes in the 60 bytes left, found a declared length of '
-                       '4294967295'):
+    with pytest.raises(CdrError, match='PoseArray: truncated or corrupt poses length at byte 20: '
+                       'expected at most 1 elements of at least 56 bytes in the 60 bytes left, '
+                       'found a declared length of 4294967295'):
         cdr.pose_array_to_numpy(data)
 
 
@@ -317,9 +317,9 @@ def test_path_count_larger_than_the_records():
 def test_path_count_beyond_the_bytes_left_is_refused_before_allocating(count):
     data, _ = _path_bytes(3)
     struct.pack_into('<I', data, 4 + 16, count)
-    with pytest.raises(CdrError, match=r'poses length at byte 20: expected at most 3 elements '
-                       r'of at least 69 bytes in the 220 bytes left, found a declared length of '
-                       + str(count)):
+    with pytest.raises(CdrError, match=r'Path: truncated or corrupt poses length at byte 20: '
+                       r'expected at most 3 elements of at least 69 bytes in the 220 bytes left, '
+                       r'found a declared length of ' + str(count)):
         cdr.path_to_numpy(data)
 
 

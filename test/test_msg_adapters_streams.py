@@ -308,9 +308,9 @@ def test_a_block_message_with_bad_fields_is_left_to_the_message_reader():
     stream = cdr_streams.tf_message_batch_to_numpy(messages, skip_malformed=True)
     np.testing.assert_array_equal(stream.message_indices, [0])
     reasons = [s.reason for s in stream.skipped]
-    assert reasons[0] == ('tf2_msgs/msg/TFMessage: transforms length at byte 4: expected at '
-                          'most 1 elements of at least 74 bytes in the 92 bytes left, found a '
-                          'declared length of 16777216')
+    assert reasons[0] == ('tf2_msgs/msg/TFMessage: truncated or corrupt transforms length at '
+                          'byte 4: expected at most 1 elements of at least 74 bytes in the 92 '
+                          'bytes left, found a declared length of 16777216')
     assert 'transforms[0].header.frame_id at byte 20: expected UTF-8 text' in reasons[1]
     assert 'frame_id at byte 20: expected a NUL terminator at byte 24, found 0x78' in reasons[2]
 
