@@ -22,21 +22,27 @@ import tracemalloc
 import numpy as np
 from ratmotion_ros.core import HermiteData, interpolate_motion
 from ratmotion_ros.core.estimation import local_polynomial_derivatives
-from ratmotion_ros.core.quaternion import hemisphere_signs
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 
 
-def _best(func, repeats):
-    best = np.inf
+def best(func, repeats):
+    """Return the shortest of ``repeats`` timings (s) of ``func()``."""
+    shortest = np.inf
     for _ in range(repeats):
         start = time.perf_counter()
         func()
-        best = min(best, time.perf_counter() - start)
-    return best
+        shortest = min(shortest, time.perf_counter() - start)
+    return shortest
 
 
-def _keyframes(n, rng):
+def _hemisphere_signs(quat):
+    """Signs ``(N,)``, the first +1, that put consecutive quaternions on one hemisphere."""
+    flips = np.where(np.einsum('ij,ij->i', quat[:-1], quat[1:]) < 0.0, -1.0, 1.0)
+    return np.concatenate(([1.0], np.cumprod(flips)))
+
+
+def smooth_keyframes(n, rng):
     """Keyframes of a smooth motion (sums of sinusoids) and consistent Hermite data."""
     u = np.arange(n, dtype=float)
     freq = rng.uniform(0.01, 0.1, (2, 3, 3))
@@ -45,7 +51,7 @@ def _keyframes(n, rng):
     quat = Rotation.from_rotvec(0.8 * waves[:, 0]).as_quat()
     pos = 2.0 * waves[:, 1] + 0.1 * u[:, None]
     t, f = local_polynomial_derivatives(u, pos)
-    quat *= hemisphere_signs(quat)[:, None]
+    quat *= _hemisphere_signs(quat)[:, None]
     dq, ddq = local_polynomial_derivatives(u, quat)
     return u, pos, quat, HermiteData(T=t, F=f, U=dq, V=ddq)
 
@@ -66,19 +72,19 @@ def main(argv=None):
           '| RotationSpline eval | evaluate(u) (ratio) | sample(100) (ratio) | peak memory |')
     print('|---|---|---|---|---|---|---|---|---|')
     for n in args.sizes:
-        u, pos, quat, herm = _keyframes(n, rng)
+        u, pos, quat, herm = smooth_keyframes(n, rng)
         rot = Rotation.from_quat(quat)
         repeats = args.repeats if n < 100000 else max(2, args.repeats // 2)
-        t_rs = _best(lambda: RotationSpline(u, rot), repeats)
-        t_both = _best(lambda: (RotationSpline(u, rot), CubicSpline(u, pos)), repeats)
-        t_fit = _best(lambda: interpolate_motion(pos, quat, hermite=herm), repeats)
-        t_est = _best(lambda: interpolate_motion(pos, quat), repeats)
+        t_rs = best(lambda: RotationSpline(u, rot), repeats)
+        t_both = best(lambda: (RotationSpline(u, rot), CubicSpline(u, pos)), repeats)
+        t_fit = best(lambda: interpolate_motion(pos, quat, hermite=herm), repeats)
+        t_est = best(lambda: interpolate_motion(pos, quat), repeats)
         motion = interpolate_motion(pos, quat, hermite=herm)
         spline = RotationSpline(u, rot)
         samples = np.linspace(0.0, n - 1.0, (n - 1) * 100 + 1)
-        e_rs = _best(lambda: spline(samples).as_quat(), repeats)
-        e_ours = _best(lambda: motion.evaluate(samples), repeats)
-        e_sample = _best(lambda: motion.sample(100), repeats)
+        e_rs = best(lambda: spline(samples).as_quat(), repeats)
+        e_ours = best(lambda: motion.evaluate(samples), repeats)
+        e_sample = best(lambda: motion.sample(100), repeats)
         tracemalloc.start()
         interpolate_motion(pos, quat, hermite=herm)
         peak = tracemalloc.get_traced_memory()[1]

@@ -13,34 +13,33 @@ import sys
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_core import _best, _keyframes, size_arguments  # noqa: E402
+from bench_core import best, size_arguments, smooth_keyframes  # noqa: E402
 import numpy as np  # noqa: E402
-from ratmotion_ros.core import g2_scheme  # noqa: E402
-from ratmotion_ros.core import interpolate  # noqa: E402
 from ratmotion_ros.core import interpolate_motion  # noqa: E402
+from ratmotion_ros.core.estimation import estimate_knot_data  # noqa: E402
 from ratmotion_ros.core.g2_cubic import cramer_ratios  # noqa: E402
+from ratmotion_ros.core.g2_scheme import build_g2, solve_cubics  # noqa: E402
+from ratmotion_ros.core.validation import validate_motion  # noqa: E402
 from scipy.spatial.transform import Rotation, RotationSpline  # noqa: E402
 
 
 def phases(n, repeats, rng):
     """Return ``(RotationSpline s, whole fit s, [(phase, s)])`` for ``n`` keyframes."""
-    u, pos, quat, herm = _keyframes(n, rng)
-    prep = interpolate.prepare_motion(pos, quat, None, 'g2', herm)
-    knot_data = interpolate.complete_knot_data(prep)
+    u, pos, quat, herm = smooth_keyframes(n, rng)
+    valid = validate_motion(pos, quat, None, 'g2', herm)
+    knot_data = estimate_knot_data(valid.keyframes, valid.given)
     local = knot_data.local()
     args = (local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
     ratios = cramer_ratios(*args)
     rot = Rotation.from_quat(quat)
-    baseline = _best(lambda: RotationSpline(u, rot), repeats)
-    whole = _best(lambda: interpolate_motion(pos, quat, hermite=herm), repeats)
-    build = _best(lambda: g2_scheme.build_g2(knot_data), repeats)
+    baseline = best(lambda: RotationSpline(u, rot), repeats)
+    whole = best(lambda: interpolate_motion(pos, quat, hermite=herm), repeats)
+    build = best(lambda: build_g2(knot_data), repeats)
     parts = [
-        ('validation', _best(lambda: interpolate.prepare_motion(pos, quat, None, 'g2', herm),
-                             repeats)),
-        ('segment-local data', _best(knot_data.local, repeats)),
-        ('Cramer ratios', _best(lambda: cramer_ratios(*args), repeats)),
-        ('cubic, shape guard, translation', _best(lambda: g2_scheme._solve_all(local, ratios),
-                                                  repeats)),
+        ('validation', best(lambda: validate_motion(pos, quat, None, 'g2', herm), repeats)),
+        ('segment-local data', best(knot_data.local, repeats)),
+        ('Cramer ratios', best(lambda: cramer_ratios(*args), repeats)),
+        ('cubic, shape guard, translation', best(lambda: solve_cubics(local, ratios), repeats)),
     ]
     inside = sum(t for name, t in parts[1:4])
     parts.insert(4, ('rest of build_g2 (perturbation, fallbacks, table)', build - inside))

@@ -55,8 +55,9 @@ def test_quaternion_is_c2_and_meets_the_data():
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     kd = KnotData(knots=knots, c=rng.normal(size=(n, 3)), t=rng.normal(size=(n, 3)),
                   f=rng.normal(size=(n, 3)), q=q, u=rng.normal(size=(n, 4)),
-                  v=rng.normal(size=(n, 4)))
-    (group,), table = build_c2(kd)
+                  v=rng.normal(size=(n, 4)), active=np.ones(n - 1, dtype=bool))
+    build = build_c2(kd)
+    (group,), table = build.groups, build.table
     assert np.array_equal(group.index, np.arange(n - 1)) and group.q_ctrl.shape[1:] == (6, 4)
     h = np.diff(knots)[:, None, None]
     # Derivatives in u: the local parameter's by h^k.

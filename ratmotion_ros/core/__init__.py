@@ -6,9 +6,10 @@ uses the paper's scalar-first ``quat_wxyz``.
 """
 
 from .batch import interpolate_motions, sample_motions, SampledMotion
+from .constants import SCHEMES
 from .errors import MotionInputError
 from .hermite_data import HermiteData
-from .interpolate import interpolate_motion, sample_count, SCHEMES
+from .interpolate import interpolate_motion, sample_count
 from .spline_motion import MotionReport, SplineMotion
 
 __all__ = ['HermiteData', 'interpolate_motion', 'interpolate_motions', 'MotionInputError',

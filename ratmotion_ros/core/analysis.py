@@ -11,6 +11,7 @@ import numpy as np
 
 from .errors import MotionInputError
 from .quaternion import kinematic_bilinear, xyzw_to_wxyz
+from .validation import body_points_checked
 
 NEWTON_STEPS = 8
 # Central-difference step (in the reference's parameter) for the foot-point iteration: its
@@ -170,12 +171,7 @@ def continuity_report(motion, points):
         If ``points`` is not a finite ``(P, 3)`` array.
 
     """
-    try:
-        points = np.asarray(points, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise MotionInputError(f'points must be a numeric array: {exc}') from None
-    if points.ndim != 2 or points.shape[1] != 3 or not np.all(np.isfinite(points)):
-        raise MotionInputError(f'points must be a finite (P, 3) array, got shape {points.shape}')
+    points = body_points_checked(points)
     knots = np.arange(1, len(motion.knots) - 1)
     sides = ((knots - 1, np.ones(len(knots))), (knots, np.zeros(len(knots))))
     jumps = []

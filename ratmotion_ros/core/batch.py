@@ -1,28 +1,24 @@
 """
-Many independent motions solved in one pass: ``interpolate_motions`` and ``sample_motions``.
+Many independent motions through the stages of one: ``interpolate_motions``, ``sample_motions``.
 
-The entries are validated as one array and stored one after the other in one knot sequence,
-each shifted to begin one unit after the previous one ends; the segments that bridge two
-entries are solved as degenerate, so that no condition of theirs changes the data of either,
-and are dropped. For the short keyframe sequences of bag messages this is many times faster
-than one ``interpolate_motion`` call each, and the motions are the same.
+The valid entries' keyframes are stored one after the other in one knot sequence, each motion
+with its own knots; the segments that join two motions are marked inactive
+(``Keyframes.active``), so that the stages treat every motion as if it were alone. Estimation,
+scheme build and sampling then run once for all entries, and the joint build is cut into the
+motions. For the short keyframe sequences of bag messages this is many times faster than one
+``interpolate_motion`` call each, and the motions are the same.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from .c2_quintic import build_c2
 from .errors import MotionInputError
-from .g2_scheme import build_g2
-from .interpolate import ambiguity_warnings, complete_knot_data
-from .interpolate import AMBIGUOUS_DOT, interpolate_motion, MIN_QUAT_NORM
-from .interpolate import no_perturbations
-from .interpolate import prepare_motion, PreparedMotion, SCHEMES
-from .keyframes import aligned_keyframes
-from .quaternion import wxyz_to_xyzw
-from .spline_motion import MotionReport, sample_parameters, sample_poses
-from .spline_motion import samples_per_segment_checked, SplineMotion
+from .estimation import estimate_knot_data
+from .keyframes import Keyframes
+from .schemes import build_scheme
+from .spline_motion import MotionReport, sample_parameters, sample_poses, SplineMotion
+from .validation import samples_per_segment_checked, scheme_options, validate_entries
 
 
 @dataclass(frozen=True)
@@ -59,7 +55,7 @@ def interpolate_motions(keyframes, *, scheme='g2'):
         ``(positions (N_i + 1, 3), quat_xyzw (N_i + 1, 4), times (N_i + 1,) or None)`` per
         motion, as for ``interpolate_motion``.
     scheme : str
-        One of ``SCHEMES`` for every motion (``'g1'`` is solved entry by entry).
+        One of ``SCHEMES`` for every motion (``'g1'`` with its default options).
 
     Returns
     -------
@@ -73,14 +69,12 @@ def interpolate_motions(keyframes, *, scheme='g2'):
         For an unknown scheme.
 
     """
-    if scheme == 'g1':
-        return [_one(entry, scheme) for entry in keyframes]
-    results, joint = _solve_joint(keyframes, scheme)
+    results = validate_entries(keyframes, scheme)
+    joint = _joint_build(results, scheme)
     if joint is not None:
-        for i, start, size, prep in joint.entries():
-            results[i] = SplineMotion.from_part(
-                joint.knot_data, joint.groups, joint.table, joint.perturbations, start, size,
-                prep.knots, prep.warnings)
+        reports = joint.reports()
+        for i, first, size, report in zip(joint.index, joint.firsts, joint.sizes, reports):
+            results[i] = SplineMotion(joint.build.part(first, size), report)
     return results
 
 
@@ -99,7 +93,7 @@ def sample_motions(keyframes, samples_per_segment, *, scheme='g2'):
     samples_per_segment : int
         At least 1, as for ``SplineMotion.sample``.
     scheme : str
-        One of ``SCHEMES`` for every motion (``'g1'`` is solved entry by entry).
+        One of ``SCHEMES`` for every motion (``'g1'`` with its default options).
 
     Returns
     -------
@@ -114,174 +108,70 @@ def sample_motions(keyframes, samples_per_segment, *, scheme='g2'):
 
     """
     k = samples_per_segment_checked(samples_per_segment)
-    if scheme == 'g1':
-        return [_sampled(motion, k) if isinstance(motion, SplineMotion) else motion
-                for motion in (_one(entry, scheme) for entry in keyframes)]
-    results, joint = _solve_joint(keyframes, scheme)
+    results = validate_entries(keyframes, scheme)
+    joint = _joint_build(results, scheme)
     if joint is None:
         return results
-    poses = sample_poses(joint.groups, len(joint.table), k)
-    u = sample_parameters(joint.own_knots, k)
-    # Each motion ends on its last keyframe exactly, as ``SplineMotion.sample`` does; that row
-    # is the first sample of the bridge that follows.
-    ends = joint.starts + joint.sizes - 1
-    poses[ends * k, :3] = joint.knot_data.c[ends]
-    poses[ends * k, 3:] = wxyz_to_xyzw(joint.knot_data.q[ends])
-    reason = joint.table.fallback_reason
-    perturbed = _by_entry(joint.perturbations.knots, joint.starts, ends + 1)
-    fallback = _by_entry(np.flatnonzero(reason != ''), joint.starts, ends)
-    shape = _by_entry(np.flatnonzero(reason == 'shape'), joint.starts, ends)
-    for e, (i, start, size, prep) in enumerate(joint.entries()):
-        rows = slice(start * k, (start + size - 1) * k + 1)
-        report = MotionReport(perturbed_knots=perturbed[e], fallback_segments=fallback[e],
-                              shape_guard_segments=shape[e], warnings=tuple(prep.warnings))
-        results[i] = SampledMotion(u=u[rows], positions=poses[rows, :3],
-                                   quat_xyzw=poses[rows, 3:], report=report)
+    build = joint.build
+    first, last = joint.knot_range()
+    poses = sample_poses(build, k, last)
+    u = sample_parameters(build.knot_data.knots, k)
+    for i, lo, hi, report in zip(joint.index, (first * k).tolist(), (last * k + 1).tolist(),
+                                 joint.reports()):
+        results[i] = SampledMotion(u=u[lo:hi], positions=poses[lo:hi, :3],
+                                   quat_xyzw=poses[lo:hi, 3:], report=report)
     return results
 
 
-def _one(entry, scheme):
-    """``interpolate_motion`` of one entry, or the input error it raises."""
-    positions, quat_xyzw, times = entry
-    try:
-        return interpolate_motion(positions, quat_xyzw, times=times, scheme=scheme)
-    except MotionInputError as exc:
-        return exc
-
-
-def _sampled(motion, k):
-    u, positions, quat_xyzw = motion.sample(k)
-    return SampledMotion(u=u, positions=positions, quat_xyzw=quat_xyzw, report=motion.report)
-
-
-def _by_entry(sorted_index, lo, hi):
-    """Per entry ``e``, the values of ``sorted_index`` in ``[lo[e], hi[e])`` minus ``lo[e]``."""
-    a, b = np.searchsorted(sorted_index, lo), np.searchsorted(sorted_index, hi)
-    # Most entries have none: their empty slices need no arithmetic.
-    return [sorted_index[x:y] - low if y > x else sorted_index[x:y]
-            for x, y, low in zip(a.tolist(), b.tolist(), lo.tolist())]
-
-
 @dataclass(frozen=True)
-class _Joint:
-    """The valid entries' joint solution and where each entry lies in it."""
+class _JointBuild:
+    """
+    The build of the valid entries stored one after the other, and where each lies in it.
+
+    Attributes
+    ----------
+    index : list of int
+        The entries, in order.
+    firsts, sizes : list of int
+        First keyframe and number of keyframes of each in the joint sequence.
+    warnings : list of tuple of str
+        Each entry's validation notes.
+    build : SchemeBuild
+
+    """
 
     index: list
-    prepared: list
-    starts: np.ndarray
-    sizes: np.ndarray
-    own_knots: np.ndarray
-    knot_data: object
-    groups: tuple
-    table: object
-    perturbations: object
+    firsts: list
+    sizes: list
+    warnings: list
+    build: object
 
-    def entries(self):
-        """Yield ``(entry index, first knot, number of knots, PreparedMotion)``."""
-        return zip(self.index, self.starts.tolist(), self.sizes.tolist(), self.prepared)
+    def knot_range(self):
+        """Return the first and last knot ``(E,)`` of every entry in the joint build."""
+        firsts, sizes = np.array(self.firsts), np.array(self.sizes)
+        return self.build.pieces * firsts, self.build.pieces * (firsts + sizes - 1)
 
-
-def _solve_joint(keyframes, scheme):
-    """Per-entry errors (None where valid) and the joint solution of the valid entries."""
-    if scheme not in SCHEMES:
-        raise MotionInputError(f'scheme must be one of {SCHEMES}, got {scheme!r}')
-    results, index, prepared = _prepare_all(keyframes, scheme)
-    if not prepared:
-        return results, None
-    sizes = np.array([len(prep.knots) for prep in prepared])
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    own_knots = np.concatenate([prep.knots for prep in prepared])
-    # Each motion shifted to begin one unit after the previous one ends.
-    first, last = own_knots[starts], own_knots[starts + sizes - 1]
-    shift = np.concatenate([[0.0], np.cumsum(last - first + 1.0)[:-1]])
-    joined = PreparedMotion(
-        knots=own_knots - np.repeat(first - shift, sizes),
-        positions=np.concatenate([prep.positions for prep in prepared]),
-        q=np.concatenate([prep.q for prep in prepared]),
-        t=None, f=None, u=None, v=None, warnings=[], scheme=scheme, g1_phi=None,
-        g1_inserted=None)
-    bridges = np.zeros(len(joined.knots) - 1, dtype=bool)
-    bridges[starts[1:] - 1] = True
-    knot_data = complete_knot_data(joined, starts)
-    if scheme == 'g2':
-        groups, table, knot_data, perturbations = build_g2(knot_data, bridges)
-    else:
-        groups, table = build_c2(knot_data)
-        perturbations = no_perturbations()
-    return results, _Joint(index=index, prepared=prepared, starts=starts, sizes=sizes,
-                           own_knots=own_knots, knot_data=knot_data, groups=groups,
-                           table=table, perturbations=perturbations)
+    def reports(self):
+        """Return the ``MotionReport`` of every entry."""
+        first, last = self.knot_range()
+        return MotionReport.of(self.build).split(first, last, self.warnings)
 
 
-def _prepare_all(keyframes, scheme):
-    """
-    Validate every entry: errors by entry, and the valid entries' indices and preparations.
-
-    Entries of float arrays of consistent shapes are checked together, as one array; the
-    others, and those that fail a check, go through ``prepare_motion``, so that each error is
-    the one ``interpolate_motion`` raises.
-    """
-    results = [None] * len(keyframes)
-    plain = [i for i, entry in enumerate(keyframes) if _plain(*entry)]
-    together = dict(zip(plain, _check_together([keyframes[i] for i in plain], scheme)))
-    index, prepared = [], []
-    for i, entry in enumerate(keyframes):
-        prep = together.get(i)
-        if prep is None:
-            try:
-                prep = prepare_motion(*entry, scheme)
-            except MotionInputError as exc:
-                results[i] = exc
-                continue
-        index.append(i)
-        prepared.append(prep)
-    return results, index, prepared
-
-
-def _plain(positions, quat_xyzw, times):
-    """Whether an entry is made of float arrays of consistent shapes, at least 2 keyframes."""
-    if not (isinstance(positions, np.ndarray) and positions.dtype == np.float64
-            and isinstance(quat_xyzw, np.ndarray) and quat_xyzw.dtype == np.float64
-            and (times is None or isinstance(times, np.ndarray) and times.dtype == np.float64)):
-        return False
-    n = len(positions)
-    return (n >= 2 and positions.shape == (n, 3) and quat_xyzw.shape == (n, 4)
-            and (times is None or times.shape == (n,)))
-
-
-def _check_together(entries, scheme):
-    """
-    ``prepare_motion`` of plain entries as one array: per entry its result, or None.
-
-    None marks an entry that fails a check (``prepare_motion`` then says which); the others
-    get the values ``prepare_motion`` computes, row for row, from the same pass
-    (``keyframes.aligned_keyframes``).
-    """
-    if not entries:
-        return []
-    sizes = np.array([len(positions) for positions, _, _ in entries])
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    positions = np.concatenate([positions for positions, _, _ in entries])
-    quat_xyzw = np.concatenate([quat_xyzw for _, quat_xyzw, _ in entries])
-    if all(times is None for _, _, times in entries):
-        # Knots 0..N of every entry at once: the row number minus the entry's first row.
-        knots = (np.arange(len(positions)) - np.repeat(starts, sizes)).astype(float)
-    else:
-        knots = np.concatenate([np.arange(n, dtype=float) if times is None else times
-                                for (_, _, times), n in zip(entries, sizes)])
-    aligned = aligned_keyframes(positions, quat_xyzw, knots, starts, MIN_QUAT_NORM,
-                                AMBIGUOUS_DOT)
-    prepared = []
-    for start, size, bad, ambiguous in zip(starts.tolist(), sizes.tolist(),
-                                           aligned.bad.tolist(), aligned.ambiguous.tolist()):
-        if bad:
-            prepared.append(None)
-            continue
-        rows = slice(start, start + size)
-        warnings = ambiguity_warnings(aligned.dots[start:start + size - 1]) if ambiguous \
-            else []
-        prepared.append(PreparedMotion(knots=knots[rows], positions=positions[rows],
-                                       q=aligned.q[rows], t=None, f=None, u=None, v=None,
-                                       warnings=warnings, scheme=scheme, g1_phi=None,
-                                       g1_inserted=None))
-    return prepared
+def _joint_build(results, scheme):
+    """Build the entries that ``results`` holds ``Keyframes`` for, together; None if none."""
+    index = [i for i, r in enumerate(results) if not isinstance(r, MotionInputError)]
+    if not index:
+        return None
+    motions = [results[i] for i in index]
+    sizes = [len(m.knots) for m in motions]
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+    joined = Keyframes(knots=np.concatenate([m.knots for m in motions]),
+                       positions=np.concatenate([m.positions for m in motions]),
+                       q=np.concatenate([m.q for m in motions]),
+                       signs=np.concatenate([m.signs for m in motions]),
+                       norms=np.concatenate([m.norms for m in motions]),
+                       starts=starts, warnings=())
+    options = scheme_options(scheme, None, None, len(joined.knots))
+    build = build_scheme(estimate_knot_data(joined), options)
+    return _JointBuild(index=index, firsts=starts.tolist(), sizes=sizes,
+                       warnings=[m.warnings for m in motions], build=build)

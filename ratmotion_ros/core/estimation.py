@@ -1,10 +1,43 @@
-"""Derivatives at the keyframes from local polynomial fits (paper Section 8, SPEC section 6)."""
+"""The estimation stage: derivatives not given, from local polynomial fits (SPEC section 6)."""
 
 import numpy as np
 
+from .hermite_data import GivenDerivatives
 from .kernels import inline, kernel
+from .knot_data import KnotData
 
 WINDOW = 5
+_NOTHING_GIVEN = GivenDerivatives()
+
+
+def estimate_knot_data(keyframes, given=_NOTHING_GIVEN):
+    """
+    Complete the Hermite data of validated keyframes.
+
+    Parameters
+    ----------
+    keyframes : Keyframes
+        One or more motions stored one after the other; no fit reaches across two.
+    given : GivenDerivatives
+        Derivatives the caller supplied; the others are estimated.
+
+    Returns
+    -------
+    KnotData
+
+    """
+    t, f, u, v = given.t, given.f, given.u, given.v
+    if t is None or f is None or u is None or v is None:
+        # One fit for positions and quaternions: the weights depend on the knots only.
+        first, second = local_polynomial_derivatives(
+            keyframes.knots, np.concatenate([keyframes.positions, keyframes.q], axis=1),
+            keyframes.starts)
+        t = first[:, :3] if t is None else t
+        f = second[:, :3] if f is None else f
+        u = first[:, 3:] if u is None else u
+        v = second[:, 3:] if v is None else v
+    return KnotData(knots=keyframes.knots, c=keyframes.positions, t=t, f=f, q=keyframes.q,
+                    u=u, v=v, active=keyframes.active)
 
 
 def local_polynomial_derivatives(knots, values, starts=None):

@@ -42,13 +42,14 @@ piece's rotation changed the paper example's distances by at most 1.6%.)
 import numpy as np
 
 from .bezier import bernstein_basis, derivative_ctrl, product_weights
-from .g2_cubic import DEGENERATE_RATIO
+from .constants import DEGENERATE_RATIO
 from .knot_data import KnotData
+from .perturbation import Perturbations
+from .scheme_build import SchemeBuild
 from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape
 from .translation import weight_end_derivatives
 
-INSERTED = ('auto', 'keyframes')
 # t* (and the degenerate construction's s) stay this far from the interval ends: a piece
 # much shorter than its partner makes phi_A' extreme and the join visibly sharp.
 T_STAR_MARGIN = 0.05
@@ -56,6 +57,11 @@ REMARK4_SAMPLES = 64
 REMARK4_NEWTON_STEPS = 4
 # An inserted keyframe whose rotation the motion misses by more than this (rad) is reported.
 MISSED_ANGLE = 1e-9
+
+
+def pieces_per_interval(inserted):
+    """Segments per keyframe interval: two pieces per interval, whose ends are keyframes."""
+    return 1 if inserted == 'keyframes' else 2
 
 
 def c1_cubic_ctrl(p0, p1, d0, d1):
@@ -103,7 +109,9 @@ def remark4_parameter(r_ctrl, target):
     # control points' offsets: one small product per segment instead of one per sample.
     diff = r_ctrl - target[:, None]
     gram = np.einsum('sid,sjd->sij', diff, diff)
-    dist_sq = np.einsum('ijm,sij->sm', product_weights(3), gram) @ bernstein_basis(6, grid).T
+    coeffs = np.einsum('ijm,sij->sm', product_weights(3), gram)
+    # einsum, not a BLAS product: each row's rounding must not depend on the other rows.
+    dist_sq = np.einsum('sm,gm->sg', coeffs, bernstein_basis(6, grid))
     t = grid[np.argmin(dist_sq, axis=1)]
     d1, d2 = derivative_ctrl(r_ctrl, 1), derivative_ctrl(r_ctrl, 2)
     spacing = grid[1] - grid[0]
@@ -225,12 +233,12 @@ def collinear_pair(q0, q1, u0, u1, phi, target):
     return ctrl, s / (1.0 - s)
 
 
-def _inserted_points(kd, a, b, inserted, r_ctrl):
+def _inserted_points(kd, a, b, h, inserted, r_ctrl):
     """Rotation, knot, position and tangent of every inserted point."""
     if inserted == 'keyframes':
         m = a + 1
         return kd.q[m], kd.knots[m], kd.c[m], kd.t[m]
-    h = (kd.knots[b] - kd.knots[a])[:, None]
+    h = h[:, None]
     t_star = remark4_parameter(r_ctrl, _unit(kd.q[a] + kd.q[b]))
     pos_ctrl = c1_cubic_ctrl(kd.c[a], kd.c[b], h * kd.t[a], h * kd.t[b])
     return (_unit(bezier_at(r_ctrl, t_star)), kd.knots[a] + t_star * h[:, 0],
@@ -260,21 +268,17 @@ def build_g1(knot_data, phi, inserted):
 
     Returns
     -------
-    groups : tuple of SegmentGroup
-        One group of parabolic pieces, two per interval.
-    table : SegmentTable
-        One record per piece; ``fallback_reason`` ``'degenerate'`` or ``'shape'`` marks
-        the pieces of intervals joined on ``B_0 B_1``. ``phi`` and ``lam`` hold
-        ``(phi', phi', 0, 0)`` and ``(lambda', lambda', 0, 0)`` at the piece's start and
-        end: ``phi_0'`` and ``phi_A'`` for the first piece, ``1`` and ``phi_1'`` for the
-        second, whose start is the reference of ``phi_A'``; the ``lambda'`` likewise, ``0``
-        at the second piece's start.
-    knot_data : KnotData
-        The data at the motion's knots. At auto-inserted points ``c``, ``t`` and ``q`` are
-        the position, tangent and rotation the motion passes with; ``u``, ``f`` and ``v``
-        are NaN there, the scheme uses none of them.
-    warnings : list of str
-        Inserted keyframes whose rotation the motion misses.
+    SchemeBuild
+        One group of parabolic pieces, two per interval, inactive ones included. In the
+        table, ``fallback_reason`` ``'degenerate'`` or ``'shape'`` marks the pieces of
+        intervals joined on ``B_0 B_1``; ``phi`` and ``lam`` hold ``(phi', phi', 0, 0)`` and
+        ``(lambda', lambda', 0, 0)`` at the piece's start and end: ``phi_0'`` and ``phi_A'``
+        for the first piece, ``1`` and ``phi_1'`` for the second, whose start is the
+        reference of ``phi_A'``; the ``lambda'`` likewise, ``0`` at the second piece's start.
+        ``knot_data`` holds the data at the pieces' knots: at auto-inserted points ``c``,
+        ``t`` and ``q`` are the position, tangent and rotation the motion passes with; ``u``,
+        ``f`` and ``v`` are NaN there, the scheme uses none of them. ``warnings`` name the
+        inserted keyframes whose rotation the motion misses.
 
     """
     kd = knot_data
@@ -282,10 +286,11 @@ def build_g1(knot_data, phi, inserted):
     a = np.arange(0, len(kd.knots) - 1, step)
     b = a + step
     n_int = len(a)
-    h = kd.knots[b] - kd.knots[a]
+    # An interval of 'auto' is one segment, inactive ones of unit length (KnotData.h).
+    h = kd.h if step == 1 else kd.knots[b] - kd.knots[a]
     q0, q1 = kd.q[a], kd.q[b]
     r_ctrl = c1_cubic_ctrl(q0, q1, h[:, None] * kd.u[a], h[:, None] * kd.u[b])
-    target, u_mid, c_mid, t_mid = _inserted_points(kd, a, b, inserted, r_ctrl)
+    target, u_mid, c_mid, t_mid = _inserted_points(kd, a, b, h, inserted, r_ctrl)
     h0, h1 = u_mid - kd.knots[a], kd.knots[b] - u_mid
     u0, u1 = h0[:, None] * kd.u[a], h1[:, None] * kd.u[b]
     qa = target.copy()
@@ -314,7 +319,9 @@ def build_g1(knot_data, phi, inserted):
     q_mid = _unit(ctrl[:, 0, 2])
     q_ctrl = ctrl.reshape(2 * n_int, 3, 4)
 
-    speed = np.sqrt(h0 * h1 / phi_a)[:, None]
+    with np.errstate(invalid='ignore'):
+        # NaN only on inactive intervals, whose knots need not increase: nothing reads them.
+        speed = np.sqrt(h0 * h1 / phi_a)[:, None]
     pos = np.stack([np.stack([kd.c[a], c_mid], 1), np.stack([c_mid, kd.c[b]], 1)], 1)
     vel = np.stack([np.stack([phi[:, :1] * h0[:, None] * kd.t[a],
                               phi_a[:, None] * speed * t_mid], 1),
@@ -348,7 +355,8 @@ def build_g1(knot_data, phi, inserted):
                       f=interleave(kd.f[a], f_data, kd.f[-1]),
                       q=interleave(q0, q_mid, kd.q[-1]),
                       u=interleave(kd.u[a], u_data, kd.u[-1]),
-                      v=interleave(kd.v[a], v_data, kd.v[-1]))
+                      v=interleave(kd.v[a], v_data, kd.v[-1]),
+                      active=kd.active if keyframes else np.repeat(kd.active, 2))
     missed = []
     if keyframes:
         # Rotation angle between unit quaternions, accurate also for tiny angles.
@@ -360,4 +368,6 @@ def build_g1(knot_data, phi, inserted):
         missed = [f'keyframe {k}: the G1 motion misses its rotation by {np.degrees(x):.3g} '
                   f'degrees ({why[r]})' for k, x, r in zip(a + 1, angle, reason)
                   if x > MISSED_ANGLE]
-    return (group,), table, pieces, missed
+    return SchemeBuild(knot_data=pieces, groups=(group,), table=table,
+                       perturbations=Perturbations.none(), warnings=tuple(missed),
+                       pieces=pieces_per_interval(inserted))

@@ -9,21 +9,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .constants import DEGENERATE_RATIO
 from .kernels import dot4, inline, kernel
 
-# Columns of A_i that are nearly dependent make the closed form amplify rounding and noise
-# (SPEC section 5). Each column's part orthogonal to the columns before it (Gram-Schmidt in
-# the order Q_i, Q_{1-i}, U_i, V_i), relative to the column's length, measures this
-# independently of the segment length: consistent data
-# sampled at h = 1/128 keep it above 1e-4, while rotation about one axis or constant
-# orientation with 1e-9 noise give 1e-8 and below.
-DEGENERATE_RATIO = 1e-6
 
-
-@dataclass(frozen=True)
+@dataclass
 class CramerRatios:
     """
     The ratios ``D_{i,j}`` of SPEC section 3 and the conditioning of ``A_0, A_1``.
+
+    Build-local: each ``cramer_ratios`` call makes new arrays for its caller, which may
+    replace rows where the data change (``set_rows``).
 
     Attributes
     ----------
@@ -40,6 +36,17 @@ class CramerRatios:
     d: np.ndarray
     degenerate: np.ndarray
     normal: np.ndarray
+
+    def take(self, index):
+        """Return the ratios of the segments ``index``."""
+        return CramerRatios(d=self.d[index], degenerate=self.degenerate[index],
+                            normal=self.normal[index])
+
+    def set_rows(self, seg, ratios):
+        """Replace the rows ``seg`` by those of ``ratios`` (of these segments only)."""
+        self.d[seg] = ratios.d
+        self.degenerate[seg] = ratios.degenerate
+        self.normal[seg] = ratios.normal
 
 
 @inline

@@ -4,6 +4,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .quaternion import unit_curve_derivatives, xyzw_to_wxyz
+
 
 @dataclass(frozen=True)
 class HermiteData:
@@ -25,3 +27,59 @@ class HermiteData:
     F: np.ndarray = None
     U: np.ndarray = None
     V: np.ndarray = None
+
+
+@dataclass(frozen=True)
+class GivenDerivatives:
+    """
+    The given derivatives in the core's form; None where the estimation stage supplies them.
+
+    Attributes
+    ----------
+    t, f : ndarray, shape (N + 1, 3) or None
+        ``dc/du``, ``d^2c/du^2``.
+    u, v : ndarray, shape (N + 1, 4) or None
+        ``dq/du``, ``d^2q/du^2`` of the unit, hemisphere-aligned curve (``quat_wxyz``).
+
+    """
+
+    t: np.ndarray = None
+    f: np.ndarray = None
+    u: np.ndarray = None
+    v: np.ndarray = None
+
+
+def given_derivatives(hermite, quat_xyzw, keyframes):
+    """
+    Convert validated ``HermiteData`` to the derivatives of the aligned unit curve.
+
+    Given derivatives may belong to any representative curve through the keyframes; those of
+    the unit curve ``q / |q|`` are the ones the C2 scheme (no scaling freedom) needs, and G2 is
+    indifferent. Signs follow the hemisphere flips of ``keyframes.q``.
+
+    Parameters
+    ----------
+    hermite : HermiteData
+        Fields None or float arrays of the validated shapes.
+    quat_xyzw : ndarray, shape (N + 1, 4)
+        The keyframe rotations as given.
+    keyframes : Keyframes
+        The validated keyframes of this motion.
+
+    Returns
+    -------
+    GivenDerivatives
+
+    """
+    u = v = None
+    signs = keyframes.signs[:, None]
+    if hermite.U is not None:
+        du = xyzw_to_wxyz(hermite.U)
+        # Without V only the first derivative can be converted; V alone is just rescaled.
+        dv = np.zeros_like(du) if hermite.V is None else xyzw_to_wxyz(hermite.V)
+        _, u, v = unit_curve_derivatives(xyzw_to_wxyz(quat_xyzw), du, dv)
+        u = u * signs
+        v = None if hermite.V is None else v * signs
+    elif hermite.V is not None:
+        v = xyzw_to_wxyz(hermite.V) * (signs / keyframes.norms[:, None])
+    return GivenDerivatives(t=hermite.T, f=hermite.F, u=u, v=v)

@@ -1,6 +1,6 @@
 """Hermite data at the knots, in one parameter, and its segment-local form (SPEC section 2)."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 import functools
 
 import numpy as np
@@ -21,6 +21,10 @@ class KnotData:
         Positions and their first and second derivatives.
     q, u, v : ndarray, shape (N + 1, 4)
         Hemisphere-aligned unit quaternions (``quat_wxyz``) and their derivatives.
+    active : ndarray of bool, shape (N,)
+        Segments of the motion. An inactive segment joins two independent motions stored
+        one after the other (its knots need not increase): no scheme lets it constrain the
+        data of its knots, and nothing reads its curve.
 
     """
 
@@ -31,17 +35,25 @@ class KnotData:
     q: np.ndarray
     u: np.ndarray
     v: np.ndarray
+    active: np.ndarray
 
     @functools.cached_property
     def h(self):
-        """Segment lengths ``(N,)``."""
+        """Segment lengths ``(N,)``; 1 for inactive segments, so that their data stay finite."""
         # Cached: a G2 build reads them a dozen times.
-        return np.diff(self.knots)
+        return np.where(self.active, np.diff(self.knots), 1.0)
 
     def with_curvature(self, v):
         """Copy with the quaternion second derivatives replaced."""
-        # Spelled out: dataclasses.replace costs 15 us per call, which counts in small fits.
-        return KnotData(knots=self.knots, c=self.c, t=self.t, f=self.f, q=self.q, u=self.u, v=v)
+        # Field by field rather than dataclasses.replace, which is slower (design notes).
+        return KnotData(knots=self.knots, c=self.c, t=self.t, f=self.f, q=self.q, u=self.u, v=v,
+                        active=self.active)
+
+    def part(self, lo, hi):
+        """Return the data of knots ``lo .. hi - 1``."""
+        return KnotData(knots=self.knots[lo:hi], c=self.c[lo:hi], t=self.t[lo:hi],
+                        f=self.f[lo:hi], q=self.q[lo:hi], u=self.u[lo:hi], v=self.v[lo:hi],
+                        active=self.active[lo:hi - 1])
 
     def local(self):
         """
@@ -62,10 +74,13 @@ class KnotData:
                          f=f)
 
 
-@dataclass(frozen=True)
+@dataclass
 class LocalData:
     """
     Hermite data of every segment in its local parameter ``t in [0, 1]``.
+
+    Build-local: each ``KnotData.local`` call makes new arrays for its caller, and a build
+    that changes curvature data updates its own copy (``set_curvature``).
 
     Attributes
     ----------
@@ -85,6 +100,16 @@ class LocalData:
     c: np.ndarray
     t: np.ndarray
     f: np.ndarray
+
+    def set_curvature(self, seg, h, v):
+        """Take the curvature data ``v (N + 1, 4)`` (knot parameter) on segments ``seg``."""
+        h2 = h[seg, None] ** 2
+        self.v0[seg] = h2 * v[seg]
+        self.v1[seg] = h2 * v[seg + 1]
+
+    def take(self, index):
+        """Return the data of the segments ``index``."""
+        return LocalData(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
 
     def quaternion_ends(self, index):
         """``(K, 3, 4)`` stacks ``[q, q', q'']`` at the start and end of segments ``index``."""

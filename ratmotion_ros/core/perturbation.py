@@ -5,7 +5,7 @@ Knot ``k`` sees two conditions on its curvature quaternion ``V_k``: the left one
 ``D^L_{1,4}(V_k) > 0`` from segment ``k - 1`` and the right one ``D^R_{0,4}(V_k) < 0`` from
 segment ``k``. Both are sign conditions on ``<n, V_k>`` for a hyperplane normal ``n``, so the
 scale of the local parameter does not matter. End knots and knots next to a degenerate segment
-carry one condition only.
+carry one condition only, and so do knots next to an inactive segment (``KnotData.active``).
 """
 
 from dataclasses import dataclass
@@ -40,21 +40,31 @@ class Perturbations:
     v_old_wxyz: np.ndarray
     v_new_wxyz: np.ndarray
 
+    @classmethod
+    def none(cls):
+        """Return the record of a motion whose curvature data were not changed."""
+        return cls(knots=np.zeros(0, dtype=int), rules=np.zeros(0, str),
+                   v_old_wxyz=np.zeros((0, 4)), v_new_wxyz=np.zeros((0, 4)))
 
-def perturb_curvatures(q, u, v, h, ratios, knots=None):
+    def part(self, lo, hi):
+        """Return the rows of knots ``lo .. hi - 1``, renumbered from ``lo``."""
+        a, b = np.searchsorted(self.knots, [lo, hi])
+        return Perturbations(knots=self.knots[a:b] - lo, rules=self.rules[a:b],
+                             v_old_wxyz=self.v_old_wxyz[a:b], v_new_wxyz=self.v_new_wxyz[a:b])
+
+
+def perturb_curvatures(knot_data, ratios, knots=None):
     """
     Change ``V`` where Theorem 5's conditions fail, locally per knot.
 
     Parameters
     ----------
-    q, u, v : ndarray, shape (N + 1, 4)
+    knot_data : KnotData
         Hemisphere-aligned unit quaternions and their first and second derivatives with
-        respect to the knot parameter (``quat_wxyz``).
-    h : ndarray, shape (N,)
-        Segment lengths in the knot parameter.
+        respect to the knot parameter. Inactive segments impose no condition.
     ratios : CramerRatios
-        Of the unperturbed data: hyperplane normals, and the degenerate segments, which will
-        use the fallback whatever ``V`` is and whose conditions are therefore ignored.
+        Of ``knot_data``: hyperplane normals, and the degenerate segments, which will use the
+        fallback whatever ``V`` is and whose conditions are therefore ignored.
     knots : ndarray of int, optional
         Check these knots only, increasing (the others are known to meet their conditions);
         default all.
@@ -65,10 +75,12 @@ def perturb_curvatures(q, u, v, h, ratios, knots=None):
     perturbations : Perturbations
 
     """
+    q, u, v = knot_data.q, knot_data.u, knot_data.v
     checked = np.arange(len(q)) if knots is None else knots
     v_new = v.copy()
     rule = np.zeros(len(checked), dtype=np.int8)
-    _perturb_kernel(q, u, v, h, ratios.normal, ratios.degenerate, checked, v_new, rule)
+    ignored = ratios.degenerate | ~knot_data.active
+    _perturb_kernel(q, u, v, knot_data.h, ratios.normal, ignored, checked, v_new, rule)
     changed = np.flatnonzero(rule)
     k = checked[changed]
     return v_new, Perturbations(knots=k, rules=np.array(RULES)[rule[changed] - 1],
@@ -76,7 +88,7 @@ def perturb_curvatures(q, u, v, h, ratios, knots=None):
 
 
 @kernel
-def _perturb_kernel(q, u, v, h, normal, degenerate, knots, v_new, rule):
+def _perturb_kernel(q, u, v, h, normal, ignored, knots, v_new, rule):
     """
     Remark 6 at each of ``knots``: ``v_new`` and ``rule`` (1 + index in RULES, 0: unchanged).
 
@@ -88,8 +100,8 @@ def _perturb_kernel(q, u, v, h, normal, degenerate, knots, v_new, rule):
     candidate, v_pi = np.empty((2, 4))
     for i in range(knots.shape[0]):
         k = knots[i]
-        need_left = k > 0 and not degenerate[k - 1]
-        need_right = k < n_seg and not degenerate[k]
+        need_left = k > 0 and not ignored[k - 1]
+        need_right = k < n_seg and not ignored[k]
         n_left = normal[k - 1, 1] if k > 0 else zero
         n_right = normal[k, 0] if k < n_seg else zero
         num_left = dot4(n_left, u[k - 1]) if k > 0 else 0.0

@@ -23,27 +23,6 @@ def wxyz_to_xyzw(quat_wxyz):
     return np.asarray(quat_wxyz)[..., _WXYZ_TO_XYZW]
 
 
-def hemisphere_signs(quat):
-    """
-    Signs ``(N,)`` that put consecutive quaternions on one hemisphere.
-
-    Parameters
-    ----------
-    quat : ndarray, shape (N, 4)
-        Quaternions in any order convention.
-
-    Returns
-    -------
-    ndarray, shape (N,)
-        +1 or -1 per quaternion, the first one +1, such that
-        ``<s_i Q_i, s_{i+1} Q_{i+1}> >= 0``.
-
-    """
-    dots = np.einsum('ij,ij->i', quat[:-1], quat[1:])
-    flips = np.where(dots < 0.0, -1.0, 1.0)
-    return np.concatenate(([1.0], np.cumprod(flips)))
-
-
 def _rotation_tensor():
     """Symmetric ``G (3, 3, 4, 4)`` with ``M(q)[r, c] = q^T G[r, c] q`` (paper Section 2)."""
     g = np.zeros((3, 3, 4, 4))

@@ -115,3 +115,9 @@ class SegmentGroup:
     index: np.ndarray
     q_ctrl: np.ndarray
     w_ctrl: np.ndarray
+
+    def part(self, lo, hi):
+        """Return the segments ``lo .. hi - 1`` of this group, renumbered from ``lo``."""
+        a, b = np.searchsorted(self.index, [lo, hi])
+        return SegmentGroup(index=self.index[a:b] - lo, q_ctrl=self.q_ctrl[a:b],
+                            w_ctrl=self.w_ctrl[a:b])

@@ -1,16 +1,16 @@
 """The result of an interpolation: a piecewise rational motion and what was done to get it."""
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import functools
 from math import comb
 
 import numpy as np
 
 from .bezier import bernstein_basis, elevate, horner, monomial_planes_into, product_weights
-from .errors import MotionInputError
 from .kernels import inline, kernel
 from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
-from .segments import SegmentGroup
+from .validation import body_point_checked, order_checked, parameters_checked
+from .validation import samples_per_segment_checked, segments_checked
 
 
 @dataclass(frozen=True)
@@ -36,6 +36,60 @@ class MotionReport:
     shape_guard_segments: np.ndarray
     warnings: tuple
 
+    @classmethod
+    def of(cls, build, warnings=()):
+        """
+        Report a scheme build.
+
+        Parameters
+        ----------
+        build : SchemeBuild
+            The motion's segments and knot data.
+        warnings : tuple of str
+            Notes on the input, before the build's own.
+
+        Returns
+        -------
+        MotionReport
+
+        """
+        reason = build.table.fallback_reason
+        return cls(perturbed_knots=build.perturbations.knots,
+                   fallback_segments=np.flatnonzero(reason != ''),
+                   shape_guard_segments=np.flatnonzero(reason == 'shape'),
+                   warnings=tuple(warnings) + build.warnings)
+
+    def split(self, first_knots, last_knots, warnings):
+        """
+        Split the report of a joint build into those of its motions.
+
+        Parameters
+        ----------
+        first_knots, last_knots : ndarray of int, shape (E,)
+            First and last knot of every motion in the joint knot sequence.
+        warnings : sequence of tuple of str
+            Each motion's own notes.
+
+        Returns
+        -------
+        list of MotionReport
+
+        """
+        knots = _by_motion(self.perturbed_knots, first_knots, last_knots + 1)
+        fallback = _by_motion(self.fallback_segments, first_knots, last_knots)
+        shape = _by_motion(self.shape_guard_segments, first_knots, last_knots)
+        return [MotionReport(perturbed_knots=k, fallback_segments=f, shape_guard_segments=g,
+                             warnings=tuple(w))
+                for k, f, g, w in zip(knots, fallback, shape, warnings)]
+
+
+def _by_motion(sorted_index, lo, hi):
+    """Per motion ``e``, the values of ``sorted_index`` in ``[lo[e], hi[e])`` minus ``lo[e]``."""
+    a, b = np.searchsorted(sorted_index, lo), np.searchsorted(sorted_index, hi)
+    # Most motions have none: their empty slices need no arithmetic.
+    return [sorted_index[x:y] - low if y > x else sorted_index[x:y]
+            for x, y, low in zip(a.tolist(), b.tolist(), lo.tolist())]
+
 
 class SplineMotion:
     """
@@ -46,6 +100,8 @@ class SplineMotion:
     Attributes
     ----------
     knots : ndarray, shape (N + 1,)
+    knot_data : KnotData
+        The Hermite data the motion interpolates.
     segments : SegmentTable
         One record per segment (``len``, indexing, iteration, or whole columns).
     perturbations : Perturbations
@@ -55,64 +111,20 @@ class SplineMotion:
 
     """
 
-    def __init__(self, knot_data, groups, segments, perturbations, warnings):
-        self.knots = knot_data.knots
-        self.knot_data = knot_data
-        self.segments = segments
-        self.perturbations = perturbations
-        self._groups = groups
-        self._h = knot_data.h
-        fallback = np.flatnonzero(segments.fallback_reason != '')
-        self.report = MotionReport(
-            perturbed_knots=perturbations.knots,
-            fallback_segments=fallback,
-            shape_guard_segments=np.flatnonzero(segments.fallback_reason == 'shape'),
-            warnings=tuple(warnings))
-
-    @classmethod
-    def from_part(cls, knot_data, groups, segments, perturbations, start, size, knots,
-                  warnings):
-        """
-        Cut one motion out of several solved together (``interpolate_motions``).
-
-        Parameters
-        ----------
-        knot_data, groups, segments, perturbations
-            The joint solution.
-        start, size : int
-            First knot and number of knots of this motion in the joint knot sequence.
-        knots : ndarray, shape (size,)
-            This motion's own knots.
-        warnings : list of str
-            Its input warnings.
-
-        Returns
-        -------
-        SplineMotion
-
-        """
-        seg = slice(start, start + size - 1)
-        part = {f.name: getattr(knot_data, f.name)[start:start + size]
-                for f in fields(knot_data)}
-        part['knots'] = knots
-        own = []
-        for g in groups:
-            lo, hi = np.searchsorted(g.index, [start, start + size - 1])
-            if hi > lo:
-                own.append(SegmentGroup(index=g.index[lo:hi] - start, q_ctrl=g.q_ctrl[lo:hi],
-                                        w_ctrl=g.w_ctrl[lo:hi]))
-        lo, hi = np.searchsorted(perturbations.knots, [start, start + size])
-        mine = type(perturbations)(knots=perturbations.knots[lo:hi] - start,
-                                   rules=perturbations.rules[lo:hi],
-                                   v_old_wxyz=perturbations.v_old_wxyz[lo:hi],
-                                   v_new_wxyz=perturbations.v_new_wxyz[lo:hi])
-        return cls(type(knot_data)(**part), tuple(own), segments.take(seg), mine, warnings)
+    def __init__(self, build, report):
+        self.knots = build.knot_data.knots
+        self.knot_data = build.knot_data
+        self.segments = build.table
+        self.perturbations = build.perturbations
+        self.report = report
+        self._build = build
+        self._h = build.knot_data.h
 
     @functools.cached_property
     def _monomials(self):
         """Monomial planes ``(q_mono, w_mono)`` for ``evaluate`` and ``point`` (first use)."""
         # Not built with the motion: sample() and point_bezier() use the control points.
-        return segment_monomials(self._groups, len(self._h))
+        return segment_monomials(self._build.groups, len(self._h))
 
     @property
     def perturbed_knots(self):
@@ -121,22 +133,9 @@ class SplineMotion:
 
     def _locate(self, u):
         """Segment index and local parameter of each ``u (M,)``, validated."""
-        u = self._checked(u)
+        u = parameters_checked(u, self.knots[0], self.knots[-1])
         seg = np.clip(np.searchsorted(self.knots, u, side='right') - 1, 0, len(self._h) - 1)
         return seg, (u - self.knots[seg]) / self._h[seg]
-
-    def _checked(self, u):
-        """``u`` as a float array ``(M,)`` within the knot range, or MotionInputError."""
-        u = np.asarray(u, dtype=float)
-        if u.ndim != 1:
-            raise MotionInputError(f'u must be a 1-D array, got shape {u.shape}')
-        if not np.all(np.isfinite(u)):
-            raise MotionInputError('u contains NaN or inf')
-        if len(u) and (u.min() < self.knots[0] or u.max() > self.knots[-1]):
-            raise MotionInputError(
-                f'u must lie in [{self.knots[0]}, {self.knots[-1]}], the knot range; got '
-                f'values in [{u.min()}, {u.max()}]')
-        return np.ascontiguousarray(u)
 
     def evaluate(self, u):
         """
@@ -155,7 +154,7 @@ class SplineMotion:
             Unit quaternions of the body rotation.
 
         """
-        u = self._checked(u)
+        u = parameters_checked(u, self.knots[0], self.knots[-1])
         poses = np.empty((len(u), 7))
         _evaluate_kernel(self.knots, *self._monomials, u, poses)
         return poses[:, :3], poses[:, 3:]
@@ -177,11 +176,7 @@ class SplineMotion:
 
         """
         k = samples_per_segment_checked(samples_per_segment)
-        poses = sample_poses(self._groups, len(self._h), k)
-        # The motion interpolates its last keyframe: the pose at the last knot is that
-        # keyframe (hemisphere-aligned), exactly.
-        poses[-1, :3] = self.knot_data.c[-1]
-        poses[-1, 3:] = wxyz_to_xyzw(self.knot_data.q[-1])
+        poses = sample_poses(self._build, k, np.array([len(self._h)]))
         return sample_parameters(self.knots, k), poses[:, :3], poses[:, 3:]
 
     def point(self, p_hat, u, order=0):
@@ -228,20 +223,12 @@ class SplineMotion:
         ndarray, shape (M, 3)
 
         """
-        segment = np.asarray(segment)
-        if not np.all((segment >= 0) & (segment < len(self._h))):
-            raise MotionInputError(f'segment indices must lie in [0, {len(self._h) - 1}]')
-        t = np.asarray(t, dtype=float)
-        if not np.all((t >= 0.0) & (t <= 1.0)):
-            raise MotionInputError('t must lie in [0, 1]')
+        segment, t = segments_checked(segment, t, len(self._h))
         return self._point(p_hat, segment, t, order)
 
     def _point(self, p_hat, seg, t, order):
-        p_hat = np.asarray(p_hat, dtype=float)
-        if p_hat.shape != (3,) or not np.all(np.isfinite(p_hat)):
-            raise MotionInputError(f'p_hat must be a finite (3,) vector, got {p_hat!r}')
-        if order not in (0, 1, 2, 3):
-            raise MotionInputError(f'order must be 0, 1, 2 or 3, got {order!r}')
+        p_hat = body_point_checked(p_hat)
+        order = order_checked(order)
         g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
         qm, wm = (mono[:, :, seg] for mono in self._monomials)
         q = [horner(qm, t, k).T for k in range(order + 1)]
@@ -279,12 +266,10 @@ class SplineMotion:
             parameter ``t in [0, 1]``; ``d`` is ``segments[i].degree`` (6 for G2 segments).
 
         """
-        p_hat = np.asarray(p_hat, dtype=float)
-        if p_hat.shape != (3,) or not np.all(np.isfinite(p_hat)):
-            raise MotionInputError(f'p_hat must be a finite (3,) vector, got {p_hat!r}')
+        p_hat = body_point_checked(p_hat)
         g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
         out = [None] * len(self._h)
-        for group in self._groups:
+        for group in self._build.groups:
             q = group.q_ctrl
             n = q.shape[1] - 1
             weights = product_weights(n)
@@ -327,15 +312,6 @@ def _horner(mono, component, seg, t):
     return acc
 
 
-def samples_per_segment_checked(samples_per_segment):
-    """Return ``samples_per_segment`` as an int ``>= 1``, or raise MotionInputError."""
-    if isinstance(samples_per_segment, bool) or int(samples_per_segment) != \
-            samples_per_segment or samples_per_segment < 1:
-        raise MotionInputError(
-            f'samples_per_segment must be an integer >= 1, got {samples_per_segment!r}')
-    return int(samples_per_segment)
-
-
 def sample_parameters(knots, samples_per_segment):
     """
     Knot parameters of ``sample``: ``k`` uniform local parameters per segment, then the last knot.
@@ -369,34 +345,39 @@ def _parameters_kernel(knots, t, u):
     u[u.shape[0] - 1] = knots[knots.shape[0] - 1]
 
 
-def sample_poses(groups, n_seg, samples_per_segment):
+def sample_poses(build, samples_per_segment, last_knots):
     """
     Poses at ``k`` uniform local parameters of every segment, as ``sample`` returns them.
 
     Parameters
     ----------
-    groups : tuple of SegmentGroup
-        Partition of the ``n_seg`` segments.
-    n_seg : int
-        Number of segments.
+    build : SchemeBuild
+        One motion, or several stored one after the other.
     samples_per_segment : int
         ``k >= 1``.
+    last_knots : ndarray of int, shape (E,)
+        Last knot of every motion.
 
     Returns
     -------
-    ndarray, shape (n_seg * samples_per_segment + 1, 7)
-        Rows laid out as geometry_msgs/Pose (x y z, qx qy qz qw); the last row, the pose at
-        the last knot, is left for the caller to fill.
+    ndarray, shape (S * samples_per_segment + 1, 7)
+        Rows laid out as geometry_msgs/Pose (x y z, qx qy qz qw). Row ``k * last_knots[e]``
+        is motion ``e``'s last keyframe (hemisphere-aligned), exactly: the motion
+        interpolates it.
 
     """
     k = samples_per_segment
     t = np.arange(k) / k
+    n_seg = len(build.knot_data.knots) - 1
     poses = np.empty((n_seg * k + 1, 7))
     # Every segment shares the local parameters, so the Bernstein basis at them is computed
     # once per degree and the control points are used as they are.
-    for g in groups:
+    for g in build.groups:
         _sample_kernel(g.q_ctrl, g.w_ctrl, g.index, bernstein_basis(g.q_ctrl.shape[1] - 1, t),
                        bernstein_basis(g.w_ctrl.shape[1] - 1, t), poses)
+    rows = last_knots * k
+    poses[rows, :3] = build.knot_data.c[last_knots]
+    poses[rows, 3:] = wxyz_to_xyzw(build.knot_data.q[last_knots])
     return poses
 
 

@@ -3,7 +3,8 @@
 import numpy as np
 
 from .batch import sample_motions
-from .interpolate import interpolate_motion, SCHEMES
+from .constants import SCHEMES
+from .interpolate import interpolate_motion
 from .paper_example import pose
 
 

@@ -1,0 +1,336 @@
+"""
+Every check of the core's input, one function per rule, and the messages they raise.
+
+A motion's keyframes are checked by ``validate_motion``; many motions at once by
+``validate_entries``, which applies the same row-wise rules to all entries stored one after
+the other and lets ``validate_motion`` word the error of any entry that breaks one.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constants import AMBIGUOUS_DOT, G1_INSERTED, IDENTICAL_DOT, MIN_QUAT_NORM, SCHEMES
+from .errors import MotionInputError
+from .hermite_data import given_derivatives, GivenDerivatives, HermiteData
+from .keyframes import aligned_quaternions, Keyframes
+from .schemes import SchemeOptions
+
+_ONE_MOTION = np.zeros(1, dtype=np.int64)
+
+
+@dataclass(frozen=True)
+class ValidMotion:
+    """
+    One motion's validated input.
+
+    Attributes
+    ----------
+    keyframes : Keyframes
+    given : GivenDerivatives
+    options : SchemeOptions
+
+    """
+
+    keyframes: Keyframes
+    given: GivenDerivatives
+    options: SchemeOptions
+
+
+def validate_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=None,
+                    g1_inserted=None):
+    """Validate one motion's input (every ``MotionInputError`` of ``interpolate_motion``)."""
+    positions = _finite_array('positions', positions, 3)
+    n_knots = len(positions)
+    if n_knots < 2:
+        raise MotionInputError(f'positions must hold at least 2 keyframes, got {n_knots}')
+    quat_xyzw = _finite_array('quat_xyzw', quat_xyzw, 4, n_knots)
+    options = scheme_options(scheme, g1_phi, g1_inserted, n_knots)
+    knots = _knots(times, n_knots)
+    hermite = _hermite(hermite, n_knots)
+    aligned = aligned_quaternions(quat_xyzw, _ONE_MOTION)
+    zero = np.flatnonzero(_zero_rows(aligned.norms))
+    if len(zero):
+        raise MotionInputError(f'quat_xyzw[{zero[0]}] is a zero quaternion')
+    same = np.flatnonzero(_repeated_pairs(positions, aligned.dots))
+    if len(same):
+        raise MotionInputError(
+            f'keyframes {same[0]} and {same[0] + 1} of positions/quat_xyzw are identical; '
+            'remove the duplicate')
+    keyframes = Keyframes(knots=knots, positions=positions, q=aligned.q, signs=aligned.signs,
+                          norms=aligned.norms, starts=_ONE_MOTION,
+                          warnings=ambiguity_warnings(aligned.dots))
+    return ValidMotion(keyframes=keyframes, given=given_derivatives(hermite, quat_xyzw, keyframes),
+                       options=options)
+
+
+def validate_entries(entries, scheme):
+    """
+    Validate many motions given by keyframes alone.
+
+    Parameters
+    ----------
+    entries : sequence of tuple
+        ``(positions, quat_xyzw, times or None)`` per motion.
+    scheme : str
+        The scheme every motion will use.
+
+    Returns
+    -------
+    list
+        Per entry its ``Keyframes``, or the ``MotionInputError`` of ``validate_motion``.
+
+    Raises
+    ------
+    MotionInputError
+        For an unknown scheme.
+
+    """
+    scheme_checked(scheme)
+    plain = [i for i, entry in enumerate(entries) if _plain(*entry)]
+    results = [None] * len(entries)
+    for i, keyframes in zip(plain, _plain_entries([entries[i] for i in plain])):
+        results[i] = keyframes
+    for i, entry in enumerate(entries):
+        if results[i] is None:
+            try:
+                results[i] = validate_motion(*entry, scheme).keyframes
+            except MotionInputError as exc:
+                results[i] = exc
+    return results
+
+
+def _plain(positions, quat_xyzw, times):
+    """Whether an entry is made of float arrays of consistent shapes, at least 2 keyframes."""
+    if not (isinstance(positions, np.ndarray) and positions.dtype == np.float64
+            and isinstance(quat_xyzw, np.ndarray) and quat_xyzw.dtype == np.float64
+            and (times is None or isinstance(times, np.ndarray) and times.dtype == np.float64)):
+        return False
+    n = len(positions)
+    return (n >= 2 and positions.shape == (n, 3) and quat_xyzw.shape == (n, 4)
+            and (times is None or times.shape == (n,)))
+
+
+def _plain_entries(entries):
+    """
+    Per plain entry its ``Keyframes``, or None where it breaks a rule.
+
+    The rules of ``validate_motion`` are applied to all entries as one array.
+    """
+    if not entries:
+        return []
+    sizes = np.array([len(positions) for positions, _, _ in entries])
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+    positions = np.concatenate([positions for positions, _, _ in entries])
+    quat_xyzw = np.concatenate([quat_xyzw for _, quat_xyzw, _ in entries])
+    if all(times is None for _, _, times in entries):
+        # Knots 0..N of every entry at once: the row number minus the entry's first row.
+        knots = (np.arange(len(positions)) - np.repeat(starts, sizes)).astype(float)
+    else:
+        knots = np.concatenate([np.arange(n, dtype=float) if times is None else times
+                                for (_, _, times), n in zip(entries, sizes)])
+    aligned = aligned_quaternions(quat_xyzw, starts)
+    within = np.ones(len(knots) - 1, dtype=bool)
+    within[starts[1:] - 1] = False
+    broken = (_nonfinite_rows(positions) | _nonfinite_rows(quat_xyzw) | ~np.isfinite(knots)
+              | _zero_rows(aligned.norms))
+    # A pair of rows breaks a rule of its first row's motion.
+    broken[:-1] |= within & (_falling_pairs(knots) | _repeated_pairs(positions, aligned.dots))
+    bad = np.logical_or.reduceat(broken, starts)
+    ambiguous = np.logical_or.reduceat(np.append(aligned.dots <= AMBIGUOUS_DOT, False), starts)
+    out = []
+    for start, size, is_bad, is_ambiguous in zip(starts.tolist(), sizes.tolist(), bad.tolist(),
+                                                 ambiguous.tolist()):
+        if is_bad:
+            out.append(None)
+            continue
+        rows = slice(start, start + size)
+        warnings = ambiguity_warnings(aligned.dots[start:start + size - 1]) if is_ambiguous \
+            else ()
+        out.append(Keyframes(knots=knots[rows], positions=positions[rows], q=aligned.q[rows],
+                             signs=aligned.signs[rows], norms=aligned.norms[rows],
+                             starts=_ONE_MOTION, warnings=warnings))
+    return out
+
+
+def _nonfinite_rows(array):
+    """Rows ``(M,)`` of a 2-D array holding NaN or inf."""
+    return ~np.all(np.isfinite(array), axis=1)
+
+
+def _zero_rows(norms):
+    """Quaternions ``(M,)`` too short to give a rotation."""
+    return norms < MIN_QUAT_NORM
+
+
+def _falling_pairs(knots):
+    """Knot pairs ``(M - 1,)`` that do not increase."""
+    return ~(np.diff(knots) > 0.0)
+
+
+def _repeated_pairs(positions, dots):
+    """Neighbouring keyframes ``(M - 1,)`` that are the same keyframe twice."""
+    return np.all(positions[:-1] == positions[1:], axis=1) & (dots > IDENTICAL_DOT)
+
+
+def ambiguity_warnings(dots):
+    """
+    Warn of neighbouring rotations at least ``AMBIGUOUS_ANGLE`` apart.
+
+    Parameters
+    ----------
+    dots : ndarray, shape (N,)
+        Dot products of consecutive hemisphere-aligned unit quaternions of one motion.
+
+    Returns
+    -------
+    tuple of str
+
+    """
+    # Compare the dot products; take arccos of the few found only.
+    idx = np.flatnonzero(dots <= AMBIGUOUS_DOT)
+    angles = 2.0 * np.arccos(np.clip(dots[idx], -1.0, 1.0))
+    return tuple(f'keyframes {i} and {i + 1}: rotations {np.degrees(a):.1f} degrees apart, '
+                 'the direction of turn is ambiguous' for i, a in zip(idx, angles))
+
+
+def _finite_array(name, value, width, length=None):
+    """``value`` as a finite float array ``(length, width)``, or MotionInputError."""
+    array = _numeric(name, value)
+    expected = f'({"N + 1" if length is None else length}, {width})'
+    wrong_length = length is not None and array.shape[:1] != (length,)
+    if array.ndim != 2 or array.shape[1] != width or wrong_length:
+        raise MotionInputError(f'{name} must have shape {expected}, got {array.shape}')
+    bad = np.flatnonzero(_nonfinite_rows(array))
+    if len(bad):
+        raise MotionInputError(f'{name}[{bad[0]}] contains NaN or inf')
+    # One memory layout for every caller: each new layout would make numba compile the
+    # kernels again.
+    return np.ascontiguousarray(array)
+
+
+def _numeric(name, value):
+    """``value`` as a float array, or MotionInputError."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise MotionInputError(f'{name} must be a numeric array: {exc}') from None
+
+
+def _knots(times, n_knots):
+    """Return the validated knots ``(n_knots,)``: ``times`` or ``0 .. N``."""
+    if times is None:
+        return np.arange(n_knots, dtype=float)
+    knots = _numeric('times', times)
+    if knots.shape != (n_knots,):
+        raise MotionInputError(f'times must have shape ({n_knots},), got {knots.shape}')
+    if not np.all(np.isfinite(knots)):
+        raise MotionInputError('times contains NaN or inf')
+    step = np.flatnonzero(_falling_pairs(knots))
+    if len(step):
+        raise MotionInputError(
+            f'times must be strictly increasing: times[{step[0]}] = {knots[step[0]]} and '
+            f'times[{step[0] + 1}] = {knots[step[0] + 1]}')
+    return np.ascontiguousarray(knots)
+
+
+def _hermite(hermite, n_knots):
+    """``hermite`` with every given field a finite float array of its shape."""
+    if hermite is None:
+        return HermiteData()
+    if not isinstance(hermite, HermiteData):
+        raise MotionInputError(f'hermite must be a HermiteData, got {type(hermite).__name__}')
+    return HermiteData(**{
+        name: None if getattr(hermite, name) is None else
+        _finite_array(f'hermite.{name}', getattr(hermite, name), width, n_knots)
+        for name, width in (('T', 3), ('F', 3), ('U', 4), ('V', 4))})
+
+
+def scheme_checked(scheme):
+    """Return ``scheme`` if it is one of ``SCHEMES``, or raise MotionInputError."""
+    if scheme not in SCHEMES:
+        raise MotionInputError(f'scheme must be one of {SCHEMES}, got {scheme!r}')
+    return scheme
+
+
+def scheme_options(scheme, phi, inserted, n_knots):
+    """Validate the scheme and its options for a motion of ``n_knots`` keyframes."""
+    scheme_checked(scheme)
+    if scheme != 'g1':
+        for name, value in (('g1_phi', phi), ('g1_inserted', inserted)):
+            if value is not None:
+                raise MotionInputError(f"{name} applies to scheme='g1' only, got scheme "
+                                       f'{scheme!r}')
+        return SchemeOptions(scheme=scheme)
+    inserted = G1_INSERTED[0] if inserted is None else inserted
+    if inserted not in G1_INSERTED:
+        raise MotionInputError(f'g1_inserted must be one of {G1_INSERTED}, got {inserted!r}')
+    n_int = n_knots - 1
+    if inserted == 'keyframes':
+        if n_knots % 2 == 0:
+            raise MotionInputError("g1_inserted='keyframes' needs an odd number (>= 3) of "
+                                   f'keyframes, got {n_knots}')
+        n_int //= 2
+    phi = _numeric('g1_phi', (1.0, 1.0) if phi is None else phi)
+    if phi.shape not in ((2,), (n_int, 2)):
+        raise MotionInputError(f'g1_phi must have shape (2,) or ({n_int}, 2), got {phi.shape}')
+    if not np.all(np.isfinite(phi) & (phi > 0.0)):
+        raise MotionInputError('g1_phi must be finite and positive')
+    return SchemeOptions(scheme=scheme, g1_phi=np.broadcast_to(phi, (n_int, 2)),
+                         g1_inserted=inserted)
+
+
+def samples_per_segment_checked(samples_per_segment):
+    """Return ``samples_per_segment`` as an int ``>= 1``, or raise MotionInputError."""
+    if isinstance(samples_per_segment, bool) or int(samples_per_segment) != \
+            samples_per_segment or samples_per_segment < 1:
+        raise MotionInputError(
+            f'samples_per_segment must be an integer >= 1, got {samples_per_segment!r}')
+    return int(samples_per_segment)
+
+
+def parameters_checked(u, lo, hi):
+    """``u`` as a float array ``(M,)`` within ``[lo, hi]``, or MotionInputError."""
+    u = np.asarray(u, dtype=float)
+    if u.ndim != 1:
+        raise MotionInputError(f'u must be a 1-D array, got shape {u.shape}')
+    if not np.all(np.isfinite(u)):
+        raise MotionInputError('u contains NaN or inf')
+    if len(u) and (u.min() < lo or u.max() > hi):
+        raise MotionInputError(
+            f'u must lie in [{lo}, {hi}], the knot range; got values in [{u.min()}, {u.max()}]')
+    return np.ascontiguousarray(u)
+
+
+def segments_checked(segment, t, n_seg):
+    """Segment indices and local parameters, ``(M,)`` each, or MotionInputError."""
+    segment = np.asarray(segment)
+    if not np.all((segment >= 0) & (segment < n_seg)):
+        raise MotionInputError(f'segment indices must lie in [0, {n_seg - 1}]')
+    t = np.asarray(t, dtype=float)
+    if not np.all((t >= 0.0) & (t <= 1.0)):
+        raise MotionInputError('t must lie in [0, 1]')
+    return segment, t
+
+
+def body_point_checked(p_hat):
+    """``p_hat`` as a finite ``(3,)`` float vector, or MotionInputError."""
+    p_hat = np.asarray(p_hat, dtype=float)
+    if p_hat.shape != (3,) or not np.all(np.isfinite(p_hat)):
+        raise MotionInputError(f'p_hat must be a finite (3,) vector, got {p_hat!r}')
+    return p_hat
+
+
+def body_points_checked(points):
+    """``points`` as a finite ``(P, 3)`` float array, or MotionInputError."""
+    points = _numeric('points', points)
+    if points.ndim != 2 or points.shape[1] != 3 or not np.all(np.isfinite(points)):
+        raise MotionInputError(f'points must be a finite (P, 3) array, got shape {points.shape}')
+    return points
+
+
+def order_checked(order):
+    """Return the derivative order if it is 0, 1, 2 or 3, or raise MotionInputError."""
+    if order not in (0, 1, 2, 3):
+        raise MotionInputError(f'order must be 0, 1, 2 or 3, got {order!r}')
+    return order
