@@ -8,8 +8,9 @@ import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion, MotionInputError, paper_example
 from ratmotion_ros.core.analysis import continuity_report
 from ratmotion_ros.core.bezier import bernstein_basis
-from ratmotion_ros.core.g1_quartic import (c1_cubic_ctrl, collinear_pair, remark4_parameter,
-                                           theorem2_pair, theorem2_ratios)
+from ratmotion_ros.core.c1_cubic import c1_cubic_ctrl
+from ratmotion_ros.core.g1_quartic import (collinear_pair, remark4_parameter, theorem2_pair,
+                                           theorem2_ratios)
 from ratmotion_ros.core.quaternion import xyzw_to_wxyz
 from scipy.spatial.transform import Rotation
 

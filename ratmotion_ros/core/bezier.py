@@ -2,7 +2,10 @@
 Bernstein-Bézier polynomials: stacks of control points, one polynomial per segment.
 
 Control points are stored as ``(S, n + 1, dim)``: S segments, degree n, local parameter
-``t in [0, 1]``.
+``t in [0, 1]``. A segment is evaluated in one of two ways: from its control points and the
+Bernstein basis at the parameters (``bezier_point``: sampling, where many segments share the
+parameters, and the schemes' own evaluations), or from its monomial coefficients by Horner's
+rule (``horner``: any parameters, with derivatives, once the coefficients are built).
 """
 
 import functools
@@ -10,7 +13,7 @@ from math import comb
 
 import numpy as np
 
-from .kernels import kernel
+from .kernels import inline, kernel
 
 
 def bernstein_basis(degree, t):
@@ -19,6 +22,124 @@ def bernstein_basis(degree, t):
     j = np.arange(degree + 1)
     binom = np.array([comb(degree, k) for k in j], dtype=float)
     return binom * t ** j * (1.0 - t) ** (degree - j)
+
+
+@inline
+def bezier_point(ctrl, weights, out):
+    """
+    Write ``sum_j weights[j] ctrl[j]`` of control points ``ctrl (n + 1, dim)`` to ``out``.
+
+    ``dim`` is 1 to 4 (quaternions, positions, scalars): one accumulator per component, so
+    that the compiled loop keeps them in registers.
+    """
+    dim = ctrl.shape[1]
+    a0 = a1 = a2 = a3 = 0.0
+    for j in range(ctrl.shape[0]):
+        weight = weights[j]
+        a0 += weight * ctrl[j, 0]
+        if dim > 1:
+            a1 += weight * ctrl[j, 1]
+        if dim > 2:
+            a2 += weight * ctrl[j, 2]
+        if dim > 3:
+            a3 += weight * ctrl[j, 3]
+    out[0] = a0
+    if dim > 1:
+        out[1] = a1
+    if dim > 2:
+        out[2] = a2
+    if dim > 3:
+        out[3] = a3
+
+
+def bezier_at(ctrl, t):
+    """
+    Evaluate every curve of a stack at its own parameter.
+
+    Parameters
+    ----------
+    ctrl : ndarray, shape (S, n + 1, dim)
+        Control points.
+    t : ndarray, shape (S,)
+        Parameter of each curve.
+
+    Returns
+    -------
+    ndarray, shape (S, dim)
+
+    """
+    ctrl = np.ascontiguousarray(ctrl, dtype=float)
+    out = np.empty((len(ctrl), ctrl.shape[2]))
+    _at_kernel(ctrl, bernstein_basis(ctrl.shape[1] - 1, t), out)
+    return out
+
+
+@kernel
+def _at_kernel(ctrl, basis, out):
+    """``bezier_at`` with the Bernstein basis ``(S, n + 1)`` at each curve's parameter."""
+    for s in range(ctrl.shape[0]):
+        bezier_point(ctrl[s], basis[s], out[s])
+
+
+def bezier_on_grid(ctrl, t):
+    """
+    Evaluate every curve of a stack at the same parameters.
+
+    Parameters
+    ----------
+    ctrl : ndarray, shape (S, n + 1, dim)
+        Control points.
+    t : ndarray, shape (M,)
+        Parameters shared by all curves.
+
+    Returns
+    -------
+    ndarray, shape (S, M, dim)
+
+    """
+    ctrl = np.ascontiguousarray(ctrl, dtype=float)
+    out = np.empty((len(ctrl), len(t), ctrl.shape[2]))
+    _grid_kernel(ctrl, bernstein_basis(ctrl.shape[1] - 1, t), out)
+    return out
+
+
+@kernel
+def _grid_kernel(ctrl, basis, out):
+    """``bezier_on_grid`` with the Bernstein basis ``(M, n + 1)`` at the shared parameters."""
+    for s in range(ctrl.shape[0]):
+        for m in range(basis.shape[0]):
+            bezier_point(ctrl[s], basis[m], out[s, m])
+
+
+@inline
+def horner(mono, component, seg, t, order):
+    """
+    Value or derivative at ``t`` of one component of one segment's monomial coefficients.
+
+    ``mono (dim, n + 1, S)`` as ``monomial_planes_into`` writes it; ``order >= 0``.
+    """
+    n = mono.shape[1] - 1
+    if order > n:
+        return 0.0
+    acc = mono[component, n, seg]
+    # Values, the hot path of evaluation, need no factors.
+    if order == 0:
+        for k in range(n - 1, -1, -1):
+            acc = acc * t + mono[component, k, seg]
+        return acc
+    acc *= _falling_factorial(n, order)
+    for k in range(n - 1, order - 1, -1):
+        acc = acc * t + _falling_factorial(k, order) * mono[component, k, seg]
+    return acc
+
+
+@inline
+def _falling_factorial(k, order):
+    """``k (k - 1) ... (k - order + 1)``: the factor of ``t^(k - order)`` in ``(t^k)^(order)``."""
+    factor = 1.0
+    for j in range(order):
+        factor *= k - j
+    return factor
 
 
 def derivative_ctrl(ctrl, order):
@@ -173,33 +294,3 @@ def _take_kernel(ctrl, index, out):
         for j in range(ctrl.shape[1]):
             for s in range(index.shape[0]):
                 out[d, j, s] = ctrl[index[s], j, d]
-
-
-def horner(coeffs, t, order=0):
-    """
-    Evaluate monomial polynomials or their derivatives sample-wise.
-
-    Parameters
-    ----------
-    coeffs : ndarray, shape (dim, n + 1, M)
-        Coefficients per sample (already gathered by segment), laid out as
-        ``monomial_planes_into`` writes them.
-    t : ndarray, shape (M,)
-        Local parameters.
-    order : int
-        Derivative order, ``>= 0``.
-
-    Returns
-    -------
-    ndarray, shape (dim, M)
-
-    """
-    n = coeffs.shape[1] - 1
-    if order > n:
-        return np.zeros((coeffs.shape[0], coeffs.shape[2]))
-    factors = [float(np.prod(np.arange(k - order + 1, k + 1))) for k in range(order, n + 1)]
-    result = factors[-1] * coeffs[:, n]
-    for k in range(n - 1, order - 1, -1):
-        result *= t
-        result += coeffs[:, k] if order == 0 else factors[k - order] * coeffs[:, k]
-    return result

@@ -41,7 +41,8 @@ piece's rotation changed the paper example's distances by at most 1.6%.)
 
 import numpy as np
 
-from .bezier import bernstein_basis, derivative_ctrl, product_weights
+from .bezier import bezier_at, bezier_on_grid, derivative_ctrl, product_weights
+from .c1_cubic import c1_cubic_ctrl
 from .constants import DEGENERATE_RATIO
 from .knot_data import KnotData
 from .perturbation import Perturbations
@@ -62,20 +63,6 @@ MISSED_ANGLE = 1e-9
 def pieces_per_interval(inserted):
     """Segments per keyframe interval: two pieces per interval, whose ends are keyframes."""
     return 1 if inserted == 'keyframes' else 2
-
-
-def c1_cubic_ctrl(p0, p1, d0, d1):
-    """
-    Cubic Bézier ``(S, 4, dim)`` with ``p(0) = p0, p(1) = p1, p'(0) = d0, p'(1) = d1``.
-
-    With quaternion data this is ``r`` of (20).
-    """
-    return np.stack([p0, p0 + d0 / 3.0, p1 - d1 / 3.0, p1], axis=1)
-
-
-def bezier_at(ctrl, t):
-    """Evaluate curve ``s`` of the Bézier stack ``ctrl`` at its own ``t[s]``, ``(S, dim)``."""
-    return np.einsum('sj,sjd->sd', bernstein_basis(ctrl.shape[1] - 1, t), ctrl)
 
 
 def _dot(a, b):
@@ -110,8 +97,7 @@ def remark4_parameter(r_ctrl, target):
     diff = r_ctrl - target[:, None]
     gram = np.einsum('sid,sjd->sij', diff, diff)
     coeffs = np.einsum('ijm,sij->sm', product_weights(3), gram)
-    # einsum, not a BLAS product: each row's rounding must not depend on the other rows.
-    dist_sq = np.einsum('sm,gm->sg', coeffs, bernstein_basis(6, grid))
+    dist_sq = bezier_on_grid(coeffs[:, :, None], grid)[:, :, 0]
     t = grid[np.argmin(dist_sq, axis=1)]
     d1, d2 = derivative_ctrl(r_ctrl, 1), derivative_ctrl(r_ctrl, 2)
     spacing = grid[1] - grid[0]

@@ -5,8 +5,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bezier import take_segments
+from .c1_cubic import c1_curvatures
 from .c2_quintic import quintic_group, UNIT_PHI
-from .g2_cubic import c1_curvatures, cramer_ratios, g2_cubic_ctrl
+from .g2_cubic import cramer_ratios, g2_cubic_ctrl
 from .g2_cubic import g2_parameters, solvable
 from .perturbation import perturb_curvatures, Perturbations
 from .scheme_build import SchemeBuild

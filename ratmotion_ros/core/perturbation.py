@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .g2_cubic import c1_curvature
+from .c1_cubic import c1_curvature
 from .kernels import dot4, kernel
 
 # The first four are Remark 6's; 'c1_cubic_mean' is the shape remedy of ``build_g2``.

@@ -16,7 +16,7 @@ import functools
 
 import numpy as np
 
-from .bezier import bernstein_basis
+from .bezier import bernstein_basis, bezier_point
 from .kernels import dot4, inline, kernel, nan_max, nan_min
 
 # Allowed excursion from the arc: this many radians, or the arc's own angle if larger.
@@ -119,10 +119,7 @@ def _sample_segment(ctrl, cos_arc, basis, out):
     lo, hi, worst = np.inf, -np.inf, np.inf
     q = np.empty(4)
     for m in range(basis.shape[0]):
-        for k in range(4):
-            q[k] = 0.0
-            for j in range(ctrl.shape[0]):
-                q[k] += basis[m, j] * ctrl[j, k]
+        bezier_point(ctrl, basis[m], q)
         norm = np.sqrt(dot4(q, q))
         # Cosine of the S^3 distance from q / |q| to the arc: to the arc's great circle where
         # the point projects inside the arc, else to the nearer end.

@@ -6,7 +6,8 @@ from math import comb
 
 import numpy as np
 
-from .bezier import bernstein_basis, elevate, horner, monomial_planes_into, product_weights
+from .bezier import bernstein_basis, bezier_point, elevate, horner, monomial_planes_into
+from .bezier import product_weights
 from .kernels import inline, kernel
 from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
 from .validation import body_point_checked, order_checked, parameters_checked
@@ -230,9 +231,13 @@ class SplineMotion:
         p_hat = body_point_checked(p_hat)
         order = order_checked(order)
         g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
-        qm, wm = (mono[:, :, seg] for mono in self._monomials)
-        q = [horner(qm, t, k).T for k in range(order + 1)]
-        w = [horner(wm, t, k).T for k in range(order + 1)]
+        seg = np.ascontiguousarray(seg, dtype=np.int64)
+        t = np.ascontiguousarray(t, dtype=float)
+        q_mono, w_mono = self._monomials
+        q = np.empty((order + 1, len(t), 4))
+        w = np.empty((order + 1, len(t), 3))
+        _derivatives_kernel(q_mono, seg, t, q)
+        _derivatives_kernel(w_mono, seg, t, w)
 
         def rot(a, b):
             return np.einsum('rab,ma,mb->mr', g, a, b)
@@ -297,19 +302,19 @@ def _evaluate_kernel(knots, q_mono, w_mono, u, out):
                 # A knot belongs to the segment it starts; the last knot to the last segment.
                 seg = min(max(np.searchsorted(knots, at, side='right') - 1, 0), n_seg - 1)
         t = (at - knots[seg]) / (knots[seg + 1] - knots[seg])
-        _write_pose(out, m, _horner(q_mono, 0, seg, t), _horner(q_mono, 1, seg, t),
-                    _horner(q_mono, 2, seg, t), _horner(q_mono, 3, seg, t),
-                    _horner(w_mono, 0, seg, t), _horner(w_mono, 1, seg, t),
-                    _horner(w_mono, 2, seg, t))
+        _write_pose(out, m, horner(q_mono, 0, seg, t, 0), horner(q_mono, 1, seg, t, 0),
+                    horner(q_mono, 2, seg, t, 0), horner(q_mono, 3, seg, t, 0),
+                    horner(w_mono, 0, seg, t, 0), horner(w_mono, 1, seg, t, 0),
+                    horner(w_mono, 2, seg, t, 0))
 
 
-@inline
-def _horner(mono, component, seg, t):
-    """Value at ``t`` of one component of one segment's monomial planes."""
-    acc = mono[component, mono.shape[1] - 1, seg]
-    for k in range(mono.shape[1] - 2, -1, -1):
-        acc = acc * t + mono[component, k, seg]
-    return acc
+@kernel
+def _derivatives_kernel(mono, seg, t, out):
+    """Write derivatives ``0 .. K - 1`` at ``t (M,)`` of segments ``seg`` to ``out (K, M, dim)``."""
+    for order in range(out.shape[0]):
+        for m in range(t.shape[0]):
+            for component in range(out.shape[2]):
+                out[order, m, component] = horner(mono, component, seg[m], t[m], order)
 
 
 def sample_parameters(knots, samples_per_segment):
@@ -388,20 +393,14 @@ def _sample_kernel(q_ctrl, w_ctrl, index, q_basis, w_basis, out):
     # One segment's control points, copied once into contiguous scratch arrays.
     q = np.empty((q_ctrl.shape[1], 4))
     w = np.empty((w_ctrl.shape[1], 3))
+    qv, wv = np.empty(4), np.empty(3)
     for s in range(index.shape[0]):
         q[:, :] = q_ctrl[s]
         w[:, :] = w_ctrl[s]
         for j in range(k):
-            qw = qx = qy = qz = 0.0
-            for i in range(q.shape[0]):
-                b = q_basis[j, i]
-                qw, qx, qy, qz = (qw + b * q[i, 0], qx + b * q[i, 1], qy + b * q[i, 2],
-                                  qz + b * q[i, 3])
-            px = py = pz = 0.0
-            for i in range(w.shape[0]):
-                b = w_basis[j, i]
-                px, py, pz = px + b * w[i, 0], py + b * w[i, 1], pz + b * w[i, 2]
-            _write_pose(out, index[s] * k + j, qw, qx, qy, qz, px, py, pz)
+            bezier_point(q, q_basis[j], qv)
+            bezier_point(w, w_basis[j], wv)
+            _write_pose(out, index[s] * k + j, qv[0], qv[1], qv[2], qv[3], wv[0], wv[1], wv[2])
 
 
 @inline
