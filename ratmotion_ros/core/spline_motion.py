@@ -310,7 +310,7 @@ def _evaluate_kernel(knots, q_mono, w_mono, u, out):
 
 @kernel
 def _derivatives_kernel(mono, seg, t, out):
-    """Write derivatives ``0 .. K - 1`` at ``t (M,)`` of segments ``seg`` to ``out (K, M, dim)``."""
+    """Write derivatives ``0 .. K - 1`` at ``t (M,)`` of segments ``seg`` to ``out (K, M, d)``."""
     for order in range(out.shape[0]):
         for m in range(t.shape[0]):
             for component in range(out.shape[2]):
