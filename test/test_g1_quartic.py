@@ -45,7 +45,8 @@ def test_theorem2_pair_meets_the_g1_conditions():
     rng = np.random.default_rng(1)
     q0, q1, u0, u1 = _random_data(rng, 200)
     qa = _unit(q0 + q1 + 0.3 * rng.normal(size=q0.shape))
-    d, degenerate = theorem2_ratios(q0, qa, q1, u0, u1)
+    ratios = theorem2_ratios(q0, qa, q1, u0, u1)
+    d, degenerate = ratios.d, ratios.degenerate
     keep = ~degenerate & (d[:, 3] > 0.0)
     assert 20 < keep.sum() < 200
     q0, qa, q1, u0, u1, d = q0[keep], qa[keep], q1[keep], u0[keep], u1[keep], d[keep]
@@ -65,7 +66,8 @@ def test_each_shape_parameter_moves_only_its_own_parabola():
     rng = np.random.default_rng(2)
     q0, q1, u0, u1 = _random_data(rng, 50)
     qa = _unit(q0 + q1 + 0.3 * rng.normal(size=q0.shape))
-    d, degenerate = theorem2_ratios(q0, qa, q1, u0, u1)
+    ratios = theorem2_ratios(q0, qa, q1, u0, u1)
+    d, degenerate = ratios.d, ratios.degenerate
     assert not degenerate.any()
     base = np.ones((50, 2))
     ctrl, _, _ = theorem2_pair(q0, qa, q1, u0, u1, base, d)
@@ -83,7 +85,8 @@ def test_remark4_gives_d4_equal_to_t_over_one_minus_t():
     qa = np.einsum('sj,sjd->sd', bernstein_basis(3, t_star), r)
     # Any scale of Q_A: the ratio does not depend on it, so the core may normalise.
     for scale in (1.0, 1.0 / np.linalg.norm(qa, axis=1, keepdims=True)):
-        d, degenerate = theorem2_ratios(q0, scale * qa, q1, u0, u1)
+        ratios = theorem2_ratios(q0, scale * qa, q1, u0, u1)
+        d, degenerate = ratios.d, ratios.degenerate
         assert not degenerate.any()
         assert np.allclose(d[:, 3], t_star / (1.0 - t_star), rtol=1e-9)
 
@@ -108,7 +111,7 @@ def test_collinear_pair_is_g1_and_keeps_planar_rotations():
     q = np.stack([np.cos(angles / 2), 0 * angles, 0 * angles, np.sin(angles / 2)], axis=-1)
     u = 0.5 * np.stack([-np.sin(angles / 2), 0 * angles, 0 * angles, np.cos(angles / 2)], -1)
     u0, u1 = u[:, 0] * 0.5, u[:, 2] * 0.6
-    _, degenerate = theorem2_ratios(q[:, 0], q[:, 1], q[:, 2], u0, u1)
+    degenerate = theorem2_ratios(q[:, 0], q[:, 1], q[:, 2], u0, u1).degenerate
     assert degenerate.all()
     ctrl, phi_a = collinear_pair(q[:, 0], q[:, 2], u0, u1, np.ones((2, 2)), q[:, 1])
     d0_end = 2 * (ctrl[:, 0, 2] - ctrl[:, 0, 1])
@@ -175,8 +178,8 @@ def test_remark4_replaces_an_inserted_keyframe_with_d4_below_zero():
     kd = motion.knot_data
     u0, u1 = kd.u[0] * (times[1] - times[0]), kd.u[2] * (times[2] - times[1])
     keyframe = _unit(xyzw_to_wxyz(q[1]))
-    d_keyframe, _ = theorem2_ratios(kd.q[:1], keyframe[None], kd.q[2:], u0[None], u1[None])
-    d_used, _ = theorem2_ratios(kd.q[:1], kd.q[1:2], kd.q[2:], u0[None], u1[None])
+    d_keyframe = theorem2_ratios(kd.q[:1], keyframe[None], kd.q[2:], u0[None], u1[None]).d
+    d_used = theorem2_ratios(kd.q[:1], kd.q[1:2], kd.q[2:], u0[None], u1[None]).d
     assert d_keyframe[0, 3] < 0.0 < d_used[0, 3]
     _assert_g1(motion)
     pos, _ = motion.evaluate(times[:3])

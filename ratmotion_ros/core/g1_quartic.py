@@ -39,11 +39,14 @@ speed ``h_1 T_A`` when ``phi_A' = h_0 / h_1``. (Matching it instead to the speed
 piece's rotation changed the paper example's distances by at most 1.6%.)
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .bezier import bezier_at, bezier_on_grid, derivative_ctrl, product_weights
 from .c1_cubic import c1_cubic_ctrl
-from .constants import DEGENERATE_RATIO
+from .gram_schmidt import copy4, ill_conditioned, normalise, remove, worse
+from .kernels import dot4, kernel
 from .knot_data import KnotData
 from .perturbation import Perturbations
 from .scheme_build import SchemeBuild
@@ -111,6 +114,24 @@ def remark4_parameter(r_ctrl, target):
     return t
 
 
+@dataclass(frozen=True)
+class Theorem2Ratios:
+    """
+    The ratios ``D_i`` of Section 5 and the conditioning of ``A``.
+
+    Attributes
+    ----------
+    d : ndarray, shape (S, 4)
+        ``d[:, i - 1] = D_i = det A^(i)(U_0) / det A``; NaN where ``degenerate``.
+    degenerate : ndarray of bool, shape (S,)
+        ``A`` is singular or ill-conditioned (``gram_schmidt``).
+
+    """
+
+    d: np.ndarray
+    degenerate: np.ndarray
+
+
 def theorem2_ratios(q0, qa, q1, u0, u1):
     """
     Solve ``A x = U_0`` with ``A = (Q_0, Q_A, Q_1, U_1)``: ``x_i = D_i`` of Section 5.
@@ -124,24 +145,44 @@ def theorem2_ratios(q0, qa, q1, u0, u1):
 
     Returns
     -------
-    d : ndarray, shape (S, 4)
-        ``d[:, i - 1] = D_i = det A^(i)(U_0) / det A``; NaN where ``degenerate``.
-    degenerate : ndarray of bool, shape (S,)
-        ``A`` is singular or ill-conditioned.
+    Theorem2Ratios
 
     """
-    a = np.stack([q0, qa, q1, u1], axis=-1)
-    # |R_jj| of A = QR is the part of column j orthogonal to the columns before it; relative
-    # to the column's length it is the conditioning measure of the G2 scheme.
-    length = np.linalg.norm(a, axis=-2)
-    part = np.abs(np.diagonal(np.linalg.qr(a)[1], axis1=-2, axis2=-1))
-    degenerate = ~np.all((part >= DEGENERATE_RATIO * length) & (length > 0.0), axis=-1)
-    # Solved against the identity where degenerate, so one bad interval does not abort the
-    # batch; those ratios are masked below.
-    safe = np.where(degenerate[:, None, None], np.eye(4), a)
-    d = np.linalg.solve(safe, u0[..., None])[..., 0]
-    d[degenerate] = np.nan
-    return d, degenerate
+    columns = np.ascontiguousarray(np.stack([q0, qa, q1, u1], axis=1))
+    d = np.empty((len(q0), 4))
+    degenerate = np.empty(len(q0), dtype=bool)
+    _theorem2_kernel(columns, np.ascontiguousarray(u0), d, degenerate)
+    return Theorem2Ratios(d=d, degenerate=degenerate)
+
+
+@kernel
+def _theorem2_kernel(columns, rhs, d, degenerate):
+    """
+    ``theorem2_ratios`` into ``d, degenerate``, one interval at a time.
+
+    Modified Gram-Schmidt in the column order, the right-hand side swept along (Björck's
+    augmented form), then back-substitution.
+    """
+    e = np.empty((4, 4))
+    r = np.zeros((4, 4))
+    b, y = np.empty((2, 4))
+    for s in range(columns.shape[0]):
+        worst = np.inf
+        for j in range(4):
+            copy4(e[j], columns[s, j])
+            for i in range(j):
+                r[i, j] = remove(e[j], e[i])
+            r[j, j] = normalise(e[j])
+            worst = worse(worst, r[j, j], np.sqrt(dot4(columns[s, j], columns[s, j])))
+        copy4(b, rhs[s])
+        for j in range(4):
+            y[j] = remove(b, e[j])
+        degenerate[s] = ill_conditioned(worst)
+        for j in range(3, -1, -1):
+            x = y[j]
+            for i in range(j + 1, 4):
+                x -= r[j, i] * d[s, i]
+            d[s, j] = np.nan if degenerate[s] else x / r[j, j]
 
 
 def theorem2_pair(q0, qa, q1, u0, u1, phi, d):
@@ -280,12 +321,13 @@ def build_g1(knot_data, phi, inserted):
     h0, h1 = u_mid - kd.knots[a], kd.knots[b] - u_mid
     u0, u1 = h0[:, None] * kd.u[a], h1[:, None] * kd.u[b]
     qa = target.copy()
-    d, degenerate = theorem2_ratios(q0, qa, q1, u0, u1)
-    replace = ~degenerate & ~(d[:, 3] > 0.0)
+    ratios = theorem2_ratios(q0, qa, q1, u0, u1)
+    replace = ~ratios.degenerate & ~(ratios.d[:, 3] > 0.0)
     if np.any(replace):
         qa[replace] = _unit(bezier_at(r_ctrl[replace],
                                       remark4_parameter(r_ctrl[replace], target[replace])))
-        d, degenerate = theorem2_ratios(q0, qa, q1, u0, u1)
+        ratios = theorem2_ratios(q0, qa, q1, u0, u1)
+    d, degenerate = ratios.d, ratios.degenerate
     # D_4 > 0 holds now in exact arithmetic; a rounding-level D_4 means A is too close to
     # singular for the conditioning test, and the construction that needs no A serves.
     reason = np.where(degenerate | ~(d[:, 3] > 0.0), 'degenerate', '').astype('<U10')

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constants import DEGENERATE_RATIO
+from .gram_schmidt import copy4, ill_conditioned, normalise, remove, worse
 from .kernels import dot4, inline, kernel
 
 
@@ -50,37 +50,12 @@ class CramerRatios:
 
 
 @inline
-def _copy(dst, src):
-    """Copy a 4-vector (numba's slice assignment is slower at this size)."""
-    for k in range(4):
-        dst[k] = src[k]
-
-
-@inline
-def _remove(x, e):
-    """Remove from ``x`` (in place) its component along unit ``e``; return that component."""
-    c = dot4(e, x)
-    for k in range(4):
-        x[k] -= c * e[k]
-    return c
-
-
-@inline
-def _normalise(x):
-    """Scale ``x`` to unit length in place; return its length."""
-    length = np.sqrt(dot4(x, x))
-    for k in range(4):
-        x[k] /= length
-    return length
-
-
-@inline
 def _project(x, e0, e1, out, coords, length, c):
     """Copy ``x`` into ``out`` off the plane of ``e0, e1``; its coordinates, its length."""
     length[c] = np.sqrt(dot4(x, x))
-    _copy(out, x)
-    coords[0] = _remove(out, e0)
-    coords[1] = _remove(out, e1)
+    copy4(out, x)
+    coords[0] = remove(out, e0)
+    coords[1] = remove(out, e1)
 
 
 def cramer_ratios(q0, q1, u0, u1, v0, v1):
@@ -121,12 +96,12 @@ def _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal):
     length = np.empty(4)
     e0, e1, f0, f1, b = np.empty((5, 4))
     for s in range(q0.shape[0]):
-        _copy(e0, q0[s])
-        r00 = _normalise(e0)
-        _copy(e1, q1[s])
-        r01 = _remove(e1, e0)
-        r11 = _normalise(e1)
-        worst = r11 / np.sqrt(dot4(q1[s], q1[s]))
+        copy4(e0, q0[s])
+        r00 = normalise(e0)
+        copy4(e1, q1[s])
+        r01 = remove(e1, e0)
+        r11 = normalise(e1)
+        worst = worse(np.inf, r11, np.sqrt(dot4(q1[s], q1[s])))
         # Inputs may differ in memory layout, so each column is copied by its own call.
         _project(u0[s], e0, e1, cols[0], plane[0], length, 0)
         _project(u1[s], e0, e1, cols[1], plane[1], length, 1)
@@ -135,13 +110,13 @@ def _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal):
         for i in range(2):
             # Columns U_i, V_i and right-hand side U_{1-i} of end i.
             cu, cv, cb = (0, 2, 1) if i == 0 else (1, 3, 0)
-            _copy(f0, cols[cu])
-            r22 = _normalise(f0)
-            _copy(f1, cols[cv])
-            r23 = _remove(f1, f0)
-            r33 = _normalise(f1)
-            _copy(b, cols[cb])
-            y2 = _remove(b, f0)
+            copy4(f0, cols[cu])
+            r22 = normalise(f0)
+            copy4(f1, cols[cv])
+            r23 = remove(f1, f0)
+            r33 = normalise(f1)
+            copy4(b, cols[cb])
+            y2 = remove(b, f0)
             y3 = dot4(f1, b)
             x4 = y3 / r33
             x3 = (y2 - r23 * x4) / r22
@@ -153,13 +128,9 @@ def _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal):
             x_q0 = (s0 - r01 * x_q1) / r00
             d[s, i, 0], d[s, i, 1] = (x_q0, x_q1) if i == 0 else (x_q1, x_q0)
             d[s, i, 2], d[s, i, 3] = x3, x4
-            _copy(normal[s, i], f1)
-            for r, col in ((r22, cu), (r33, cv)):
-                ratio = r / length[col] if length[col] > 0.0 else 0.0
-                # NaN (a zero column earlier) must win, as it marks the segment degenerate.
-                if not ratio >= worst:
-                    worst = ratio
-        degenerate[s] = not worst >= DEGENERATE_RATIO
+            copy4(normal[s, i], f1)
+            worst = worse(worse(worst, r22, length[cu]), r33, length[cv])
+        degenerate[s] = ill_conditioned(worst)
         if degenerate[s]:
             d[s] = np.nan
 
