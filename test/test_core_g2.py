@@ -70,7 +70,8 @@ def _random_solvable(rng, count):
 def test_closed_form_matches_direct_solve_of_22():
     rng = np.random.default_rng(7)
     for q0, q1, u0, u1, v0, v1 in _random_solvable(rng, 20):
-        phi1, lam1, phi2, lam2 = g2_parameters(cramer_ratios(q0, q1, u0, u1, v0, v1).d)
+        p = g2_parameters(cramer_ratios(q0, q1, u0, u1, v0, v1).d)
+        phi1, lam1, phi2, lam2 = p.phi1, p.lam1, p.phi2, p.lam2
         ctrl = g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1)[0]
 
         def equations(x):

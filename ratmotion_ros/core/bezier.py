@@ -176,18 +176,19 @@ def end_derivatives(ctrl):
     return np.stack([start, end], axis=1)
 
 
-def quintic_hermite_ctrl(start, end):
+def quintic_hermite_ctrl(ends):
     """
     Quintic control points ``(S, 6, dim)`` matching value, first and second derivative.
 
     Parameters
     ----------
-    start, end : ndarray, shape (S, 3, dim)
-        ``[:, order]`` value, first and second derivative at ``t = 0`` and ``t = 1``.
+    ends : ndarray, shape (S, 2, 3, dim)
+        ``[:, end, order]`` value, first and second derivative at ``t = 0`` and ``t = 1``,
+        as ``end_derivatives`` gives them.
 
     """
-    p0, d0, dd0 = start[:, 0], start[:, 1], start[:, 2]
-    p5, d5, dd5 = end[:, 0], end[:, 1], end[:, 2]
+    p0, d0, dd0 = ends[:, 0, 0], ends[:, 0, 1], ends[:, 0, 2]
+    p5, d5, dd5 = ends[:, 1, 0], ends[:, 1, 1], ends[:, 1, 2]
     p1 = p0 + d0 / 5.0
     p2 = dd0 / 20.0 + 2.0 * p1 - p0
     p4 = p5 - d5 / 5.0

@@ -34,7 +34,7 @@ def quintic_group(local, index):
     SegmentGroup
 
     """
-    q_ctrl = quintic_hermite_ctrl(*local.quaternion_ends(index))
+    q_ctrl = quintic_hermite_ctrl(local.quaternion_ends(index))
     ones, zeros = np.ones((len(index), 2)), np.zeros((len(index), 2))
     part = local.take(index)
     rd = hermite_weight_derivatives(ones, zeros, zeros, zeros, part.q0, part.q1, part.u0,

@@ -59,18 +59,17 @@ def local_polynomial_derivatives(knots, values, starts=None):
 
     Returns
     -------
-    first, second : ndarray, shape (N + 1, k)
-        ``p'(u_i)`` and ``p''(u_i)``, not normalised.
+    ndarray, shape (2, N + 1, k)
+        ``p'(u_i)`` and ``p''(u_i)`` (by order), not normalised.
 
     """
     n_knots = len(knots)
     bounds = np.append(np.zeros(1, dtype=np.int64) if starts is None else starts, n_knots)
-    first = np.empty(values.shape)
-    second = np.empty(values.shape)
+    out = np.empty((2,) + values.shape)
     _derivatives_kernel(np.ascontiguousarray(knots, dtype=float),
                         np.ascontiguousarray(values, dtype=float), bounds.astype(np.int64),
-                        first, second)
-    return first, second
+                        out[0], out[1])
+    return out
 
 
 @kernel

@@ -135,6 +135,24 @@ def _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal):
             d[s] = np.nan
 
 
+@dataclass(frozen=True)
+class G2Parameters:
+    """
+    Reparameterization and scaling derivatives of G2 cubics at both ends.
+
+    Attributes
+    ----------
+    phi1, lam1, phi2, lam2 : ndarray, shape (S, 2)
+        ``phi_i'``, ``lambda_i'``, ``phi_i''``, ``lambda_i''`` at ``t = i``.
+
+    """
+
+    phi1: np.ndarray
+    lam1: np.ndarray
+    phi2: np.ndarray
+    lam2: np.ndarray
+
+
 def solvable(ratios):
     """Theorem 5's condition ``D_{0,4} < 0 < D_{1,4}`` on non-degenerate segments, ``(S,)``."""
     return ~ratios.degenerate & (ratios.d[:, 0, 3] < 0.0) & (ratios.d[:, 1, 3] > 0.0)
@@ -151,13 +169,12 @@ def g2_parameters(d):
 
     Returns
     -------
-    phi1, lam1, phi2, lam2 : ndarray, shape (S, 2)
-        ``phi_i'``, ``lambda_i'``, ``phi_i''``, ``lambda_i''`` at ``t = i``.
+    G2Parameters
 
     """
     out = np.empty((4, len(d), 2))
     _parameters_kernel(d, out)
-    return tuple(out)
+    return G2Parameters(phi1=out[0], lam1=out[1], phi2=out[2], lam2=out[3])
 
 
 @kernel

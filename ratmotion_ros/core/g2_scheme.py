@@ -127,7 +127,8 @@ def build_g2(knot_data):
 def solve_cubics(local, ratios):
     """Solve Theorem 5's cubic, its shape check and its translation on every segment."""
     with np.errstate(invalid='ignore', divide='ignore'):
-        phi1, lam1, phi2, lam2 = g2_parameters(ratios.d)
+        p = g2_parameters(ratios.d)
+        phi1, lam1, phi2, lam2 = p.phi1, p.lam1, p.phi2, p.lam2
         q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.u0, local.u1, phi1, lam1)
         shape = check_shape(q_ctrl)
         rd = hermite_weight_derivatives(phi1, lam1, phi2, lam2, local.q0, local.q1, local.u0,
@@ -158,9 +159,11 @@ def _with_curvature(knot_data, local, ratios, v, knots):
 
 def _perturb(knot_data, local, ratios, knots=None):
     """Remark 6 where the conditions fail (among ``knots``); local data and ratios follow."""
-    v_new, perturbations = perturb_curvatures(knot_data, ratios, knots)
+    perturbations = perturb_curvatures(knot_data, ratios, knots)
     if len(perturbations.knots):
-        knot_data = _with_curvature(knot_data, local, ratios, v_new, perturbations.knots)
+        v = knot_data.v.copy()
+        v[perturbations.knots] = perturbations.v_new_wxyz
+        knot_data = _with_curvature(knot_data, local, ratios, v, perturbations.knots)
     return knot_data, perturbations
 
 

@@ -71,8 +71,7 @@ def perturb_curvatures(knot_data, ratios, knots=None):
 
     Returns
     -------
-    v_new : ndarray, shape (N + 1, 4)
-    perturbations : Perturbations
+    Perturbations
 
     """
     q, u, v = knot_data.q, knot_data.u, knot_data.v
@@ -83,8 +82,8 @@ def perturb_curvatures(knot_data, ratios, knots=None):
     _perturb_kernel(q, u, v, knot_data.h, ratios.normal, ignored, checked, v_new, rule)
     changed = np.flatnonzero(rule)
     k = checked[changed]
-    return v_new, Perturbations(knots=k, rules=np.array(RULES)[rule[changed] - 1],
-                                v_old_wxyz=v[k], v_new_wxyz=v_new[k])
+    return Perturbations(knots=k, rules=np.array(RULES)[rule[changed] - 1], v_old_wxyz=v[k],
+                         v_new_wxyz=v_new[k])
 
 
 @kernel

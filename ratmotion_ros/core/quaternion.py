@@ -81,14 +81,15 @@ def unit_curve_derivatives(q, dq, ddq):
 
     Returns
     -------
-    unit, d_unit, dd_unit : ndarray, shape (N, 4)
-        ``q / |q|`` and its first and second derivatives, in the same order.
+    ndarray, shape (3, N, 4)
+        ``q / |q|`` and its first and second derivatives (by order), in the same storage
+        order.
 
     """
     out = np.empty((3,) + np.shape(q))
     _unit_kernel(np.asarray(q, dtype=float), np.asarray(dq, dtype=float),
                  np.asarray(ddq, dtype=float), out)
-    return tuple(out)
+    return out
 
 
 @kernel
