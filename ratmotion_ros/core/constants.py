@@ -17,8 +17,8 @@ AMBIGUOUS_ANGLE = np.deg2rad(175.0)
 # The angle is 2 arccos(dot): the dot products at most this are the ambiguous ones.
 AMBIGUOUS_DOT = np.cos(AMBIGUOUS_ANGLE / 2.0)
 
-# Conditioning of the linear systems of Theorems 2 and 5 (SPEC section 5): each column's part
-# orthogonal to the columns before it, relative to the column's length. Consistent data
-# sampled at h = 1/128 keep it above 1e-4, while rotation about one axis or constant
-# orientation with 1e-9 noise give 1e-8 and below.
+# Conditioning of the linear systems of Theorems 2 and 5 (SPEC section 5, ``gram_schmidt``):
+# below this, a column's part orthogonal to the columns before it, relative to its length,
+# marks the system degenerate. It lies between what consistent data on short segments and
+# nearly planar rotations give (design notes).
 DEGENERATE_RATIO = 1e-6

@@ -27,16 +27,12 @@ orientation, rotation about one axis) take ``lambda' = 0``, ``B_0 = Q_a + phi_0'
 direction is nearest the inserted rotation (left unnormalised, on the segment);
 ``q_0'(1) = s / (1 - s) q_1'(0)`` makes the join G1 whatever the data. On exactly planar
 data (one fixed axis) that point has the inserted rotation itself. Intervals whose Theorem 2
-pair fails the shape guard take the same construction. Measured on rough rotation walks
-(30 walks of 35 keyframes, steps of about 0.4 rad per axis, estimated data): with every
-second keyframe inserted 63 of 1020 Theorem 2 pieces failed the guard and 1 did after the
-replacement; with ``'auto'`` none of 2040 failed.
+pair fails the shape guard take the same construction (how often: design notes).
 
 Translation (SPEC section 9): a cubic ``w`` per piece with ``c' = phi' T`` at the interval
 ends and, at the inserted point, ``c_0'(1) = phi_A' c_1'(0)`` along the tangent ``T_A``. The
 split ``c_1'(0) = sqrt(h_0 h_1 / phi_A') T_A`` treats both pieces alike and equals the data's
-speed ``h_1 T_A`` when ``phi_A' = h_0 / h_1``. (Matching it instead to the speed of the second
-piece's rotation changed the paper example's distances by at most 1.6%.)
+speed ``h_1 T_A`` when ``phi_A' = h_0 / h_1``.
 """
 
 from dataclasses import dataclass

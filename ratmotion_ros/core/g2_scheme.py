@@ -66,8 +66,8 @@ def build_g2(knot_data):
     Returns
     -------
     SchemeBuild
-        ``knot_data`` with the curvature quaternions perturbed; inactive segments are left
-        in the cubic group as they came out.
+        ``knot_data`` with the curvature quaternions perturbed; inactive segments are in no
+        group.
 
     """
     n_seg = len(knot_data.knots) - 1
@@ -99,19 +99,18 @@ def build_g2(knot_data):
     perturbations = _merge(steps, original_v, knot_data.v)
     ok = solvable(ratios) & active
     passed = cubics.shape.passed
-    # Codes into _REASONS: a lookup is several times faster than np.where on strings.
+    # Codes into _REASONS: one lookup instead of string operations per segment.
     code = np.where(ratios.degenerate, 1, 2)
     code[ok] = np.where(passed[ok], 0, 3)
     ok &= passed
     cubics.phi[~ok], cubics.lam[~ok] = UNIT_PHI, 0.0
-    # Nothing reads an inactive segment's curve: it stays among the cubics (design notes).
-    kept = ok | ~active
-    cubic = np.flatnonzero(kept)
+    cubic = np.flatnonzero(ok)
     q_ctrl, w_ctrl = cubics.q_ctrl, cubics.w_ctrl
     if len(cubic) < n_seg:
         q_ctrl, w_ctrl = take_segments(q_ctrl, cubic), take_segments(w_ctrl, cubic)
     groups = [SegmentGroup(index=cubic, q_ctrl=q_ctrl, w_ctrl=w_ctrl)]
-    fallback = np.flatnonzero(~kept)
+    # Inactive segments get no curve: nothing reads them.
+    fallback = np.flatnonzero(active & ~ok)
     if len(fallback):
         group = quintic_group(local, fallback)
         groups.append(group)
@@ -144,7 +143,7 @@ def _adjacent(knots, n_seg):
     """Return the segments ``(K,)`` sharing one of the knots, whose curvature enters only them."""
     touched = np.zeros(n_seg + 1, dtype=bool)
     touched[knots] = True
-    # Segment s touches knots s and s + 1 (np.unique would sort: slower for small fits).
+    # Segment s touches knots s and s + 1 (a mask: np.unique would sort).
     return np.flatnonzero(touched[:-1] | touched[1:])
 
 

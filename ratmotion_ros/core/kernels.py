@@ -3,11 +3,10 @@ How the core compiles its per-segment and per-sample loops (numba, machine code 
 
 A G2 segment needs a few hundred flops on 4-vectors; as whole-array numpy that is hundreds
 of passes over memory, each with a fixed cost per call. Compiled loops keep one segment's data
-in registers and make a fit from Hermite data several times faster than RotationSpline's
-construction. Every kernel keeps numpy's floating-point semantics (``error_model='numpy'``:
-a division by zero gives inf or NaN, masked afterwards, instead of raising) and is compiled
-once per machine (``cache=True``: next to the sources, or in the user's cache directory where
-those are read-only).
+in registers (the benchmark floors: ``benchmarks/README.md``). Every kernel keeps numpy's
+floating-point semantics (``error_model='numpy'``: a division by zero gives inf or NaN,
+masked afterwards, instead of raising) and is compiled once per machine (``cache=True``: next
+to the sources, or in the user's cache directory where those are read-only).
 """
 
 import numba

@@ -1,5 +1,6 @@
 """Hermite data at the knots, in one parameter, and its segment-local form (SPEC section 2)."""
 
+import dataclasses
 from dataclasses import dataclass, fields
 import functools
 
@@ -45,9 +46,7 @@ class KnotData:
 
     def with_curvature(self, v):
         """Copy with the quaternion second derivatives replaced."""
-        # Field by field rather than dataclasses.replace, which is slower (design notes).
-        return KnotData(knots=self.knots, c=self.c, t=self.t, f=self.f, q=self.q, u=self.u, v=v,
-                        active=self.active)
+        return dataclasses.replace(self, v=v)
 
     def part(self, lo, hi):
         """Return the data of knots ``lo .. hi - 1``."""

@@ -18,8 +18,9 @@ class SchemeBuild:
         The data at the motion's knots: the input data, with the G2 scheme's perturbed
         curvature quaternions, or the G1 scheme's knots of the pieces.
     groups : tuple of SegmentGroup
-        Partition of the active segments by degree, with their control points. Inactive
-        segments (``knot_data.active``) belong to no group.
+        The segments by degree, with their control points: every active segment once.
+        Inactive segments (``knot_data.active``) are in a group where building them costs
+        less than leaving them out, and nothing reads their curves.
     table : SegmentTable
         One record per segment; those of inactive segments are unspecified.
     perturbations : Perturbations

@@ -21,9 +21,9 @@ from .kernels import dot4, inline, kernel, nan_max, nan_min
 
 # Allowed excursion from the arc: this many radians, or the arc's own angle if larger.
 MIN_EXCURSION_BOUND = 0.5
-# A cubic that balloons (|q| >> 1, measured up to 1e4 on rough rotation walks) keeps its
-# rotations near the arc but drags the origin's trajectory w / r, r = |q|^2, far off: past
-# |q| = 4 the origin strayed by more than a chord length from the C2 motion on such walks.
+# A cubic that balloons (|q| >> 1) keeps its rotations near the arc but drags the origin's
+# trajectory w / r, r = |q|^2, far off; |q| within this factor of 1 keeps it near (design
+# notes).
 NORM_RANGE = 4.0
 SAMPLES = 16
 
