@@ -16,6 +16,7 @@ import numpy as np
 from .errors import MotionInputError
 from .estimation import estimate_knot_data
 from .keyframes import Keyframes
+from .scheme_build import SchemeBuild
 from .schemes import build_scheme
 from .spline_motion import MotionReport, sample_parameters, sample_poses, SplineMotion
 from .validation import samples_per_segment_checked, scheme_options, validate_entries
@@ -144,7 +145,7 @@ class _JointBuild:
     firsts: list
     sizes: list
     warnings: list
-    build: object
+    build: SchemeBuild
 
     def knot_range(self):
         """Return the first and last knot ``(E,)`` of every entry in the joint build."""

@@ -60,7 +60,12 @@ MISSED_ANGLE = 1e-9
 
 
 def pieces_per_interval(inserted):
-    """Segments per keyframe interval: two pieces per interval, whose ends are keyframes."""
+    """
+    Segments per keyframe interval for the ``inserted`` option.
+
+    ``'auto'`` splits every keyframe interval into two pieces; with ``'keyframes'`` each
+    interval spans two keyframe intervals, one piece each.
+    """
     return 1 if inserted == 'keyframes' else 2
 
 
