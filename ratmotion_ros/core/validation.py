@@ -155,7 +155,11 @@ def _plain_entries(entries):
 
 def _nonfinite_rows(array):
     """Rows ``(M,)`` of a 2-D array holding NaN or inf."""
-    return ~np.all(np.isfinite(array), axis=1)
+    finite = np.isfinite(array)
+    # The common case in one reduction: a reduction along the short rows is much slower.
+    if finite.all():
+        return np.zeros(len(array), dtype=bool)
+    return ~finite.all(axis=1)
 
 
 def _zero_rows(norms):
@@ -170,7 +174,11 @@ def _falling_pairs(knots):
 
 def _repeated_pairs(positions, dots):
     """Neighbouring keyframes ``(M - 1,)`` that are the same keyframe twice."""
-    return np.all(positions[:-1] == positions[1:], axis=1) & (dots > IDENTICAL_DOT)
+    repeated = dots > IDENTICAL_DOT
+    # Positions are compared where the rotations repeat only: few pairs, if any.
+    pairs = np.flatnonzero(repeated)
+    repeated[pairs] = np.all(positions[pairs] == positions[pairs + 1], axis=1)
+    return repeated
 
 
 def ambiguity_warnings(dots):
