@@ -82,21 +82,7 @@ def _at_kernel(ctrl, basis, out):
 
 
 def bezier_on_grid(ctrl, t):
-    """
-    Evaluate every curve of a stack at the same parameters.
-
-    Parameters
-    ----------
-    ctrl : ndarray, shape (S, n + 1, dim)
-        Control points.
-    t : ndarray, shape (M,)
-        Parameters shared by all curves.
-
-    Returns
-    -------
-    ndarray, shape (S, M, dim)
-
-    """
+    """Evaluate every curve of ``ctrl (S, n + 1, dim)`` at shared ``t (M,)``: ``(S, M, dim)``."""
     ctrl = np.ascontiguousarray(ctrl, dtype=float)
     out = np.empty((len(ctrl), len(t), ctrl.shape[2]))
     _grid_kernel(ctrl, bernstein_basis(ctrl.shape[1] - 1, t), out)
