@@ -27,28 +27,29 @@ orientation, rotation about one axis) take ``lambda' = 0``, ``B_0 = Q_a + phi_0'
 direction is nearest the inserted rotation (left unnormalised, on the segment);
 ``q_0'(1) = s / (1 - s) q_1'(0)`` makes the join G1 whatever the data. On exactly planar
 data (one fixed axis) that point has the inserted rotation itself. Intervals whose Theorem 2
-pair fails the shape guard take the same construction. Measured on rough rotation walks
-(30 walks of 35 keyframes, steps of about 0.4 rad per axis, estimated data): with every
-second keyframe inserted 63 of 1020 Theorem 2 pieces failed the guard and 1 did after the
-replacement; with ``'auto'`` none of 2040 failed.
+pair fails the shape guard take the same construction (how often: design notes).
 
 Translation (SPEC section 9): a cubic ``w`` per piece with ``c' = phi' T`` at the interval
 ends and, at the inserted point, ``c_0'(1) = phi_A' c_1'(0)`` along the tangent ``T_A``. The
 split ``c_1'(0) = sqrt(h_0 h_1 / phi_A') T_A`` treats both pieces alike and equals the data's
-speed ``h_1 T_A`` when ``phi_A' = h_0 / h_1``. (Matching it instead to the speed of the second
-piece's rotation changed the paper example's distances by at most 1.6%.)
+speed ``h_1 T_A`` when ``phi_A' = h_0 / h_1``.
 """
+
+from dataclasses import dataclass
 
 import numpy as np
 
-from .bezier import bernstein_basis, derivative_ctrl, product_weights
-from .g2_cubic import DEGENERATE_RATIO
+from .bezier import bezier_at, bezier_on_grid, derivative_ctrl, product_weights
+from .c1_cubic import c1_cubic_ctrl
+from .gram_schmidt import copy4, ill_conditioned, normalise, remove, worse
+from .kernels import dot4, kernel
 from .knot_data import KnotData
+from .perturbation import Perturbations
+from .scheme_build import SchemeBuild
 from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape
 from .translation import weight_end_derivatives
 
-INSERTED = ('auto', 'keyframes')
 # t* (and the degenerate construction's s) stay this far from the interval ends: a piece
 # much shorter than its partner makes phi_A' extreme and the join visibly sharp.
 T_STAR_MARGIN = 0.05
@@ -58,18 +59,14 @@ REMARK4_NEWTON_STEPS = 4
 MISSED_ANGLE = 1e-9
 
 
-def c1_cubic_ctrl(p0, p1, d0, d1):
+def pieces_per_interval(inserted):
     """
-    Cubic Bézier ``(S, 4, dim)`` with ``p(0) = p0, p(1) = p1, p'(0) = d0, p'(1) = d1``.
+    Segments per keyframe interval for the ``inserted`` option.
 
-    With quaternion data this is ``r`` of (20).
+    ``'auto'`` splits every keyframe interval into two pieces; with ``'keyframes'`` each
+    interval spans two keyframe intervals, one piece each.
     """
-    return np.stack([p0, p0 + d0 / 3.0, p1 - d1 / 3.0, p1], axis=1)
-
-
-def bezier_at(ctrl, t):
-    """Evaluate curve ``s`` of the Bézier stack ``ctrl`` at its own ``t[s]``, ``(S, dim)``."""
-    return np.einsum('sj,sjd->sd', bernstein_basis(ctrl.shape[1] - 1, t), ctrl)
+    return 1 if inserted == 'keyframes' else 2
 
 
 def _dot(a, b):
@@ -103,7 +100,8 @@ def remark4_parameter(r_ctrl, target):
     # control points' offsets: one small product per segment instead of one per sample.
     diff = r_ctrl - target[:, None]
     gram = np.einsum('sid,sjd->sij', diff, diff)
-    dist_sq = np.einsum('ijm,sij->sm', product_weights(3), gram) @ bernstein_basis(6, grid).T
+    coeffs = np.einsum('ijm,sij->sm', product_weights(3), gram)
+    dist_sq = bezier_on_grid(coeffs[:, :, None], grid)[:, :, 0]
     t = grid[np.argmin(dist_sq, axis=1)]
     d1, d2 = derivative_ctrl(r_ctrl, 1), derivative_ctrl(r_ctrl, 2)
     spacing = grid[1] - grid[0]
@@ -115,6 +113,24 @@ def remark4_parameter(r_ctrl, target):
         step = np.where(curv > 0.0, grad / np.where(curv > 0.0, curv, 1.0), 0.0)
         t = np.clip(t - np.clip(step, -spacing, spacing), lo, hi)
     return t
+
+
+@dataclass(frozen=True)
+class Theorem2Ratios:
+    """
+    The ratios ``D_i`` of Section 5 and the conditioning of ``A``.
+
+    Attributes
+    ----------
+    d : ndarray, shape (S, 4)
+        ``d[:, i - 1] = D_i = det A^(i)(U_0) / det A``; NaN where ``degenerate``.
+    degenerate : ndarray of bool, shape (S,)
+        ``A`` is singular or ill-conditioned (``gram_schmidt``).
+
+    """
+
+    d: np.ndarray
+    degenerate: np.ndarray
 
 
 def theorem2_ratios(q0, qa, q1, u0, u1):
@@ -130,24 +146,44 @@ def theorem2_ratios(q0, qa, q1, u0, u1):
 
     Returns
     -------
-    d : ndarray, shape (S, 4)
-        ``d[:, i - 1] = D_i = det A^(i)(U_0) / det A``; NaN where ``degenerate``.
-    degenerate : ndarray of bool, shape (S,)
-        ``A`` is singular or ill-conditioned.
+    Theorem2Ratios
 
     """
-    a = np.stack([q0, qa, q1, u1], axis=-1)
-    # |R_jj| of A = QR is the part of column j orthogonal to the columns before it; relative
-    # to the column's length it is the conditioning measure of the G2 scheme.
-    length = np.linalg.norm(a, axis=-2)
-    part = np.abs(np.diagonal(np.linalg.qr(a)[1], axis1=-2, axis2=-1))
-    degenerate = ~np.all((part >= DEGENERATE_RATIO * length) & (length > 0.0), axis=-1)
-    # Solved against the identity where degenerate, so one bad interval does not abort the
-    # batch; those ratios are masked below.
-    safe = np.where(degenerate[:, None, None], np.eye(4), a)
-    d = np.linalg.solve(safe, u0[..., None])[..., 0]
-    d[degenerate] = np.nan
-    return d, degenerate
+    columns = np.ascontiguousarray(np.stack([q0, qa, q1, u1], axis=1))
+    d = np.empty((len(q0), 4))
+    degenerate = np.empty(len(q0), dtype=bool)
+    _theorem2_kernel(columns, np.ascontiguousarray(u0), d, degenerate)
+    return Theorem2Ratios(d=d, degenerate=degenerate)
+
+
+@kernel
+def _theorem2_kernel(columns, rhs, d, degenerate):
+    """
+    ``theorem2_ratios`` into ``d, degenerate``, one interval at a time.
+
+    Modified Gram-Schmidt in the column order, the right-hand side swept along (Björck's
+    augmented form), then back-substitution.
+    """
+    e = np.empty((4, 4))
+    r = np.zeros((4, 4))
+    b, y = np.empty((2, 4))
+    for s in range(columns.shape[0]):
+        worst = np.inf
+        for j in range(4):
+            copy4(e[j], columns[s, j])
+            for i in range(j):
+                r[i, j] = remove(e[j], e[i])
+            r[j, j] = normalise(e[j])
+            worst = worse(worst, r[j, j], np.sqrt(dot4(columns[s, j], columns[s, j])))
+        copy4(b, rhs[s])
+        for j in range(4):
+            y[j] = remove(b, e[j])
+        degenerate[s] = ill_conditioned(worst)
+        for j in range(3, -1, -1):
+            x = y[j]
+            for i in range(j + 1, 4):
+                x -= r[j, i] * d[s, i]
+            d[s, j] = np.nan if degenerate[s] else x / r[j, j]
 
 
 def theorem2_pair(q0, qa, q1, u0, u1, phi, d):
@@ -225,12 +261,12 @@ def collinear_pair(q0, q1, u0, u1, phi, target):
     return ctrl, s / (1.0 - s)
 
 
-def _inserted_points(kd, a, b, inserted, r_ctrl):
+def _inserted_points(kd, a, b, h, inserted, r_ctrl):
     """Rotation, knot, position and tangent of every inserted point."""
     if inserted == 'keyframes':
         m = a + 1
         return kd.q[m], kd.knots[m], kd.c[m], kd.t[m]
-    h = (kd.knots[b] - kd.knots[a])[:, None]
+    h = h[:, None]
     t_star = remark4_parameter(r_ctrl, _unit(kd.q[a] + kd.q[b]))
     pos_ctrl = c1_cubic_ctrl(kd.c[a], kd.c[b], h * kd.t[a], h * kd.t[b])
     return (_unit(bezier_at(r_ctrl, t_star)), kd.knots[a] + t_star * h[:, 0],
@@ -260,21 +296,17 @@ def build_g1(knot_data, phi, inserted):
 
     Returns
     -------
-    groups : tuple of SegmentGroup
-        One group of parabolic pieces, two per interval.
-    table : SegmentTable
-        One record per piece; ``fallback_reason`` ``'degenerate'`` or ``'shape'`` marks
-        the pieces of intervals joined on ``B_0 B_1``. ``phi`` and ``lam`` hold
-        ``(phi', phi', 0, 0)`` and ``(lambda', lambda', 0, 0)`` at the piece's start and
-        end: ``phi_0'`` and ``phi_A'`` for the first piece, ``1`` and ``phi_1'`` for the
-        second, whose start is the reference of ``phi_A'``; the ``lambda'`` likewise, ``0``
-        at the second piece's start.
-    knot_data : KnotData
-        The data at the motion's knots. At auto-inserted points ``c``, ``t`` and ``q`` are
-        the position, tangent and rotation the motion passes with; ``u``, ``f`` and ``v``
-        are NaN there, the scheme uses none of them.
-    warnings : list of str
-        Inserted keyframes whose rotation the motion misses.
+    SchemeBuild
+        One group of parabolic pieces, two per interval, inactive ones included. In the
+        table, ``fallback_reason`` ``'degenerate'`` or ``'shape'`` marks the pieces of
+        intervals joined on ``B_0 B_1``; ``phi`` and ``lam`` hold ``(phi', phi', 0, 0)`` and
+        ``(lambda', lambda', 0, 0)`` at the piece's start and end: ``phi_0'`` and ``phi_A'``
+        for the first piece, ``1`` and ``phi_1'`` for the second, whose start is the
+        reference of ``phi_A'``; the ``lambda'`` likewise, ``0`` at the second piece's start.
+        ``knot_data`` holds the data at the pieces' knots: at auto-inserted points ``c``,
+        ``t`` and ``q`` are the position, tangent and rotation the motion passes with; ``u``,
+        ``f`` and ``v`` are NaN there, the scheme uses none of them. ``warnings`` name the
+        inserted keyframes whose rotation the motion misses.
 
     """
     kd = knot_data
@@ -282,19 +314,21 @@ def build_g1(knot_data, phi, inserted):
     a = np.arange(0, len(kd.knots) - 1, step)
     b = a + step
     n_int = len(a)
-    h = kd.knots[b] - kd.knots[a]
+    # An interval of 'auto' is one segment, inactive ones of unit length (KnotData.h).
+    h = kd.h if step == 1 else kd.knots[b] - kd.knots[a]
     q0, q1 = kd.q[a], kd.q[b]
     r_ctrl = c1_cubic_ctrl(q0, q1, h[:, None] * kd.u[a], h[:, None] * kd.u[b])
-    target, u_mid, c_mid, t_mid = _inserted_points(kd, a, b, inserted, r_ctrl)
+    target, u_mid, c_mid, t_mid = _inserted_points(kd, a, b, h, inserted, r_ctrl)
     h0, h1 = u_mid - kd.knots[a], kd.knots[b] - u_mid
     u0, u1 = h0[:, None] * kd.u[a], h1[:, None] * kd.u[b]
     qa = target.copy()
-    d, degenerate = theorem2_ratios(q0, qa, q1, u0, u1)
-    replace = ~degenerate & ~(d[:, 3] > 0.0)
+    ratios = theorem2_ratios(q0, qa, q1, u0, u1)
+    replace = ~ratios.degenerate & ~(ratios.d[:, 3] > 0.0)
     if np.any(replace):
         qa[replace] = _unit(bezier_at(r_ctrl[replace],
                                       remark4_parameter(r_ctrl[replace], target[replace])))
-        d, degenerate = theorem2_ratios(q0, qa, q1, u0, u1)
+        ratios = theorem2_ratios(q0, qa, q1, u0, u1)
+    d, degenerate = ratios.d, ratios.degenerate
     # D_4 > 0 holds now in exact arithmetic; a rounding-level D_4 means A is too close to
     # singular for the conditioning test, and the construction that needs no A serves.
     reason = np.where(degenerate | ~(d[:, 3] > 0.0), 'degenerate', '').astype('<U10')
@@ -314,7 +348,9 @@ def build_g1(knot_data, phi, inserted):
     q_mid = _unit(ctrl[:, 0, 2])
     q_ctrl = ctrl.reshape(2 * n_int, 3, 4)
 
-    speed = np.sqrt(h0 * h1 / phi_a)[:, None]
+    with np.errstate(invalid='ignore'):
+        # NaN only on inactive intervals, whose knots need not increase: nothing reads them.
+        speed = np.sqrt(h0 * h1 / phi_a)[:, None]
     pos = np.stack([np.stack([kd.c[a], c_mid], 1), np.stack([c_mid, kd.c[b]], 1)], 1)
     vel = np.stack([np.stack([phi[:, :1] * h0[:, None] * kd.t[a],
                               phi_a[:, None] * speed * t_mid], 1),
@@ -348,7 +384,8 @@ def build_g1(knot_data, phi, inserted):
                       f=interleave(kd.f[a], f_data, kd.f[-1]),
                       q=interleave(q0, q_mid, kd.q[-1]),
                       u=interleave(kd.u[a], u_data, kd.u[-1]),
-                      v=interleave(kd.v[a], v_data, kd.v[-1]))
+                      v=interleave(kd.v[a], v_data, kd.v[-1]),
+                      active=kd.active if keyframes else np.repeat(kd.active, 2))
     missed = []
     if keyframes:
         # Rotation angle between unit quaternions, accurate also for tiny angles.
@@ -360,4 +397,6 @@ def build_g1(knot_data, phi, inserted):
         missed = [f'keyframe {k}: the G1 motion misses its rotation by {np.degrees(x):.3g} '
                   f'degrees ({why[r]})' for k, x, r in zip(a + 1, angle, reason)
                   if x > MISSED_ANGLE]
-    return (group,), table, pieces, missed
+    return SchemeBuild(knot_data=pieces, groups=(group,), table=table,
+                       perturbations=Perturbations.none(), warnings=tuple(missed),
+                       pieces=pieces_per_interval(inserted))

@@ -9,21 +9,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .gram_schmidt import copy4, ill_conditioned, normalise, remove, worse
 from .kernels import dot4, inline, kernel
 
-# Columns of A_i that are nearly dependent make the closed form amplify rounding and noise
-# (SPEC section 5). Each column's part orthogonal to the columns before it (Gram-Schmidt in
-# the order Q_i, Q_{1-i}, U_i, V_i), relative to the column's length, measures this
-# independently of the segment length: consistent data
-# sampled at h = 1/128 keep it above 1e-4, while rotation about one axis or constant
-# orientation with 1e-9 noise give 1e-8 and below.
-DEGENERATE_RATIO = 1e-6
 
-
-@dataclass(frozen=True)
+@dataclass
 class CramerRatios:
     """
     The ratios ``D_{i,j}`` of SPEC section 3 and the conditioning of ``A_0, A_1``.
+
+    Build-local: each ``cramer_ratios`` call makes new arrays for its caller, which may
+    replace rows where the data change (``set_rows``).
 
     Attributes
     ----------
@@ -41,39 +37,25 @@ class CramerRatios:
     degenerate: np.ndarray
     normal: np.ndarray
 
+    def take(self, index):
+        """Return the ratios of the segments ``index``."""
+        return CramerRatios(d=self.d[index], degenerate=self.degenerate[index],
+                            normal=self.normal[index])
 
-@inline
-def _copy(dst, src):
-    """Copy a 4-vector (numba's slice assignment is slower at this size)."""
-    for k in range(4):
-        dst[k] = src[k]
-
-
-@inline
-def _remove(x, e):
-    """Remove from ``x`` (in place) its component along unit ``e``; return that component."""
-    c = dot4(e, x)
-    for k in range(4):
-        x[k] -= c * e[k]
-    return c
-
-
-@inline
-def _normalise(x):
-    """Scale ``x`` to unit length in place; return its length."""
-    length = np.sqrt(dot4(x, x))
-    for k in range(4):
-        x[k] /= length
-    return length
+    def set_rows(self, seg, ratios):
+        """Replace the rows ``seg`` by those of ``ratios`` (of these segments only)."""
+        self.d[seg] = ratios.d
+        self.degenerate[seg] = ratios.degenerate
+        self.normal[seg] = ratios.normal
 
 
 @inline
 def _project(x, e0, e1, out, coords, length, c):
     """Copy ``x`` into ``out`` off the plane of ``e0, e1``; its coordinates, its length."""
     length[c] = np.sqrt(dot4(x, x))
-    _copy(out, x)
-    coords[0] = _remove(out, e0)
-    coords[1] = _remove(out, e1)
+    copy4(out, x)
+    coords[0] = remove(out, e0)
+    coords[1] = remove(out, e1)
 
 
 def cramer_ratios(q0, q1, u0, u1, v0, v1):
@@ -114,12 +96,12 @@ def _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal):
     length = np.empty(4)
     e0, e1, f0, f1, b = np.empty((5, 4))
     for s in range(q0.shape[0]):
-        _copy(e0, q0[s])
-        r00 = _normalise(e0)
-        _copy(e1, q1[s])
-        r01 = _remove(e1, e0)
-        r11 = _normalise(e1)
-        worst = r11 / np.sqrt(dot4(q1[s], q1[s]))
+        copy4(e0, q0[s])
+        r00 = normalise(e0)
+        copy4(e1, q1[s])
+        r01 = remove(e1, e0)
+        r11 = normalise(e1)
+        worst = worse(np.inf, r11, np.sqrt(dot4(q1[s], q1[s])))
         # Inputs may differ in memory layout, so each column is copied by its own call.
         _project(u0[s], e0, e1, cols[0], plane[0], length, 0)
         _project(u1[s], e0, e1, cols[1], plane[1], length, 1)
@@ -128,13 +110,13 @@ def _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal):
         for i in range(2):
             # Columns U_i, V_i and right-hand side U_{1-i} of end i.
             cu, cv, cb = (0, 2, 1) if i == 0 else (1, 3, 0)
-            _copy(f0, cols[cu])
-            r22 = _normalise(f0)
-            _copy(f1, cols[cv])
-            r23 = _remove(f1, f0)
-            r33 = _normalise(f1)
-            _copy(b, cols[cb])
-            y2 = _remove(b, f0)
+            copy4(f0, cols[cu])
+            r22 = normalise(f0)
+            copy4(f1, cols[cv])
+            r23 = remove(f1, f0)
+            r33 = normalise(f1)
+            copy4(b, cols[cb])
+            y2 = remove(b, f0)
             y3 = dot4(f1, b)
             x4 = y3 / r33
             x3 = (y2 - r23 * x4) / r22
@@ -146,15 +128,29 @@ def _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal):
             x_q0 = (s0 - r01 * x_q1) / r00
             d[s, i, 0], d[s, i, 1] = (x_q0, x_q1) if i == 0 else (x_q1, x_q0)
             d[s, i, 2], d[s, i, 3] = x3, x4
-            _copy(normal[s, i], f1)
-            for r, col in ((r22, cu), (r33, cv)):
-                ratio = r / length[col] if length[col] > 0.0 else 0.0
-                # NaN (a zero column earlier) must win, as it marks the segment degenerate.
-                if not ratio >= worst:
-                    worst = ratio
-        degenerate[s] = not worst >= DEGENERATE_RATIO
+            copy4(normal[s, i], f1)
+            worst = worse(worse(worst, r22, length[cu]), r33, length[cv])
+        degenerate[s] = ill_conditioned(worst)
         if degenerate[s]:
             d[s] = np.nan
+
+
+@dataclass(frozen=True)
+class G2Parameters:
+    """
+    Reparameterization and scaling derivatives of G2 cubics at both ends.
+
+    Attributes
+    ----------
+    phi1, lam1, phi2, lam2 : ndarray, shape (S, 2)
+        ``phi_i'``, ``lambda_i'``, ``phi_i''``, ``lambda_i''`` at ``t = i``.
+
+    """
+
+    phi1: np.ndarray
+    lam1: np.ndarray
+    phi2: np.ndarray
+    lam2: np.ndarray
 
 
 def solvable(ratios):
@@ -173,13 +169,12 @@ def g2_parameters(d):
 
     Returns
     -------
-    phi1, lam1, phi2, lam2 : ndarray, shape (S, 2)
-        ``phi_i'``, ``lambda_i'``, ``phi_i''``, ``lambda_i''`` at ``t = i``.
+    G2Parameters
 
     """
     out = np.empty((4, len(d), 2))
     _parameters_kernel(d, out)
-    return tuple(out)
+    return G2Parameters(phi1=out[0], lam1=out[1], phi2=out[2], lam2=out[3])
 
 
 @kernel
@@ -222,51 +217,3 @@ def _cubic_kernel(q0, q1, u0, u1, phi1, lam1, ctrl):
             ctrl[k, 1, s] = q0[s, k] + (lam1[s, 0] * q0[s, k] + phi1[s, 0] * u0[s, k]) / 3.0
             ctrl[k, 2, s] = q1[s, k] - (lam1[s, 1] * q1[s, k] + phi1[s, 1] * u1[s, k]) / 3.0
             ctrl[k, 3, s] = q1[s, k]
-
-
-def c1_curvatures(q, u, h, seg, end):
-    """
-    Second derivatives of the C1 cubics (20) at one end of chosen segments.
-
-    Parameters
-    ----------
-    q, u : ndarray, shape (N + 1, 4)
-        Unit quaternions and their first derivatives at the knots.
-    h : ndarray, shape (N,)
-        Segment lengths.
-    seg : ndarray of int, shape (K,)
-        Segments.
-    end : int
-        0 for ``r''(0)``, 1 for ``r''(1)``.
-
-    Returns
-    -------
-    ndarray, shape (K, 4)
-        ``V^L_i``-type replacements of Remark 6, in the knot parameter; in the local one,
-        ``D_{0,4}(r''(0)) = -1/2`` and ``D_{1,4}(r''(1)) = 1/2``.
-
-    """
-    out = np.empty((len(seg), 4))
-    _c1_kernel(q, u, h, seg, end, out)
-    return out
-
-
-@kernel
-def _c1_kernel(q, u, h, seg, end, out):
-    """``c1_curvatures`` into ``out (K, 4)``."""
-    for i in range(seg.shape[0]):
-        c1_curvature(q, u, h, seg[i], end, out[i])
-
-
-@inline
-def c1_curvature(q, u, h, seg, end, out):
-    """``r''`` at ``end`` of segment ``seg``'s C1 cubic (knot parameter) into 4-vector ``out``."""
-    hs = h[seg]
-    for k in range(4):
-        q0, q1 = q[seg, k], q[seg + 1, k]
-        u0, u1 = u[seg, k] * hs, u[seg + 1, k] * hs
-        if end == 0:
-            r = 6.0 * (q1 - q0) - 2.0 * (u1 + 2.0 * u0)
-        else:
-            r = 6.0 * (q0 - q1) + 2.0 * (u0 + 2.0 * u1)
-        out[k] = r / hs ** 2
