@@ -1,4 +1,10 @@
-"""ament_python set-up: executables go to lib/ratmotion_ros, data to share/ratmotion_ros."""
+"""
+ament_python set-up: executables go to lib/ratmotion_ros, data to share/ratmotion_ros.
+
+``colcon build`` installs the console scripts into lib/ratmotion_ros (setup.cfg), where
+``ros2 run`` looks; ``pip install --editable .`` (``make venv``) puts them into the
+environment's bin directory.
+"""
 
 from glob import glob
 import os
@@ -27,6 +33,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/launch', sorted(glob('launch/*.launch.*'))),
     ] + _tree('bags'),
     install_requires=['setuptools'],
     # Compiled kernels are cached next to their sources (numba), so the package stays unzipped.
@@ -35,7 +42,6 @@ setup(
     maintainer_email='ratmotion@example.com',
     description='G2 rational spline motions of degree 6 through rigid-body keyframes.',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'ratmotion_node = ratmotion_ros.node.node:main',

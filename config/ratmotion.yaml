@@ -1,7 +1,9 @@
-# Parameters of ratmotion_node (node name `ratmotion`); every one can be changed at runtime.
+# Parameters of ratmotion_node; every one can be changed at runtime.
 #   ros2 run ratmotion_ros ratmotion_node --ros-args \
 #     --params-file $(ros2 pkg prefix ratmotion_ros)/share/ratmotion_ros/config/ratmotion.yaml
-ratmotion:
+# `/**` applies them to the node under any name and namespace (`-r __ns:=/robot`, launch files);
+# a plain `ratmotion:` key would match the node in the root namespace only.
+/**:
   ros__parameters:
     # Interpolation scheme of the output motion ('g2').
     scheme: g2

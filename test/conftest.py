@@ -5,8 +5,6 @@
 """Session fixtures: one colcon build of the package, and the loopback DDS environment."""
 
 import os
-import subprocess
-import sys
 
 import pytest
 import ros_env
@@ -24,18 +22,36 @@ def colcon_install(tmp_path_factory):
     return install_base
 
 
-@pytest.fixture(scope='session')
-def node_env(colcon_install, tmp_path_factory):
-    """Environment of a node process: loopback DDS and the built package's ament prefix."""
+def _node_env(colcon_install, tmp_path_factory):
     env = ros_env.installed_env(colcon_install, base=ros_env.loopback_env())
     env['ROS_LOG_DIR'] = str(tmp_path_factory.mktemp('ros_log'))
-    # The fresh install has no compiled kernels yet: compile them once, as a user's first run
-    # would, so that no node start waits seconds for the compiler within a test's timeout.
-    # (Run outside the source tree, so that the installed copy is the one imported.)
-    subprocess.run([sys.executable, '-c', 'from ratmotion_ros.core.warm_up import '
-                    'compile_kernels; compile_kernels()'], env=env, check=True, timeout=600,
-                   cwd=str(tmp_path_factory.mktemp('warm_up')))
     return env
+
+
+@pytest.fixture(scope='session')
+def first_node_start(colcon_install, tmp_path_factory):
+    """
+    Start the node once on the fresh install, as a user's first ``ros2 run`` would; return its log.
+
+    That start compiles the kernels (the install has none cached yet), so that no later node
+    start waits for the compiler within a test's timeout.
+    """
+    folder = tmp_path_factory.mktemp('first_start')
+    process = ros_env.start_ratmotion_node(_node_env(colcon_install, tmp_path_factory), folder,
+                                           [])
+    try:
+        served = process.wait_for_log('serving', timeout=900.0)
+    finally:
+        code = process.stop()
+    if not served or code != 0:
+        pytest.fail('the first node start failed (%s):\n%s' % (code, process.log_text()))
+    return process.log_text()
+
+
+@pytest.fixture(scope='session')
+def node_env(colcon_install, first_node_start, tmp_path_factory):
+    """Environment of a node process: loopback DDS and the built package's ament prefix."""
+    return _node_env(colcon_install, tmp_path_factory)
 
 
 @pytest.fixture(scope='session', autouse=True)

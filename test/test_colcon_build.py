@@ -10,6 +10,7 @@ import subprocess
 import sys
 
 import pytest
+from ratmotion_ros.core.warm_up import COMPILE_NOTICE
 import ros_env
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -48,3 +49,26 @@ def test_ros2_run_path_refuses_a_missing_executable(colcon_install):
     env = ros_env.installed_env(colcon_install)
     with pytest.raises(FileNotFoundError, match='no_such_node'):
         ros_env.ros2_run_path('ratmotion_ros', 'no_such_node', env)
+
+
+def test_launch_files_are_installed(colcon_install):
+    share = os.path.join(colcon_install, 'ratmotion_ros', 'share', 'ratmotion_ros', 'launch')
+    for name in ('ratmotion.launch.py', 'ratmotion.launch.xml'):
+        assert filecmp.cmp(os.path.join(share, name), os.path.join(ROOT, 'launch', name),
+                           shallow=False)
+
+
+def test_the_first_node_start_says_it_compiles_before_anything_else(first_node_start):
+    lines = first_node_start.splitlines()
+    assert lines[0].endswith('[ratmotion]: ' + COMPILE_NOTICE), first_node_start
+    assert 'serving keyframes' in lines[1], first_node_start
+
+
+def test_later_node_starts_do_not_compile(node_env, tmp_path):
+    process = ros_env.start_ratmotion_node(node_env, tmp_path, [])
+    try:
+        served = process.wait_for_log('serving', timeout=60.0)
+    finally:
+        process.stop()
+    assert served, process.log_text()
+    assert COMPILE_NOTICE not in process.log_text()

@@ -21,6 +21,7 @@ from .processing import STORAGES
 from ..cli import ArgumentParser
 from ..cli import parse_or_report
 from ..core import SCHEMES
+from ..core.warm_up import warm_up
 
 # Redraws of the progress line at most this often (s): a terminal is slow to scroll.
 PROGRESS_PERIOD_S = 0.1
@@ -141,6 +142,7 @@ def main(argv=None):
     args = parse_or_report(_parser(), argv)
     if args is None:
         return 1
+    warm_up(lambda notice: print(notice, file=sys.stderr, flush=True), preload=False)
     progress = _ProgressLine(sys.stderr) if sys.stderr.isatty() else None
     keep_freed_memory()
     try:

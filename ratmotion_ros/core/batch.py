@@ -261,8 +261,8 @@ def _check_together(entries, scheme):
         return []
     sizes = np.array([len(positions) for positions, _, _ in entries])
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    positions = np.concatenate([positions for positions, _, _ in entries])
-    quat_xyzw = np.concatenate([quat_xyzw for _, quat_xyzw, _ in entries])
+    positions = np.ascontiguousarray(np.concatenate([positions for positions, _, _ in entries]))
+    quat_xyzw = np.ascontiguousarray(np.concatenate([quat_xyzw for _, quat_xyzw, _ in entries]))
     if all(times is None for _, _, times in entries):
         # Knots 0..N of every entry at once: the row number minus the entry's first row.
         knots = (np.arange(len(positions)) - np.repeat(starts, sizes)).astype(float)

@@ -175,6 +175,7 @@ def complete_knot_data(prep, starts=None):
         f = second[:, :3] if f is None else f
         u = first[:, 3:] if u is None else u
         v = second[:, 3:] if v is None else v
+    t, f, u, v = (np.ascontiguousarray(x) for x in (t, f, u, v))
     return KnotData(knots=prep.knots, c=prep.positions, t=t, f=f, q=prep.q, u=u, v=v)
 
 
@@ -214,7 +215,7 @@ def _finite_array(name, value, width, length=None):
         raise MotionInputError(f'{name}[{bad[0]}] contains NaN or inf')
     # One memory layout for every caller: each new layout would make numba compile the
     # kernels again.
-    return np.ascontiguousarray(array)
+    return np.require(array, requirements='CW')
 
 
 def _g1_options(scheme, phi, inserted, n_knots):
@@ -262,7 +263,7 @@ def _knots(times, n_knots):
         raise MotionInputError(
             f'times must be strictly increasing: times[{step[0]}] = {knots[step[0]]} and '
             f'times[{step[0] + 1}] = {knots[step[0] + 1]}')
-    return np.ascontiguousarray(knots)
+    return np.require(knots, requirements='CW')
 
 
 def ambiguity_warnings(dots):

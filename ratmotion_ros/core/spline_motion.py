@@ -99,8 +99,9 @@ class SplineMotion:
         for g in groups:
             lo, hi = np.searchsorted(g.index, [start, start + size - 1])
             if hi > lo:
-                own.append(SegmentGroup(index=g.index[lo:hi] - start, q_ctrl=g.q_ctrl[lo:hi],
-                                        w_ctrl=g.w_ctrl[lo:hi]))
+                own.append(SegmentGroup(index=g.index[lo:hi] - start,
+                                        q_ctrl=np.ascontiguousarray(g.q_ctrl[lo:hi]),
+                                        w_ctrl=np.ascontiguousarray(g.w_ctrl[lo:hi])))
         lo, hi = np.searchsorted(perturbations.knots, [start, start + size])
         mine = type(perturbations)(knots=perturbations.knots[lo:hi] - start,
                                    rules=perturbations.rules[lo:hi],

@@ -27,7 +27,7 @@ from .throttle import CauseThrottle
 from ..core import interpolate_motion
 from ..core import MotionInputError
 from ..core import sample_count
-from ..core.warm_up import compile_kernels
+from ..core.warm_up import warm_up
 
 INPUT_DEPTH = 10
 LOG_PERIOD_S = 5.0
@@ -50,9 +50,9 @@ class RatMotionNode(Node):
         self._create_trajectory_publisher()
         self._create_path_publisher()
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        # Compiled (seconds, once per install) or loaded from numba's cache before the first
+        # Compiled (once per install, saying so) or loaded from numba's cache before the first
         # keyframe message can arrive.
-        compile_kernels()
+        warm_up(self.get_logger().info)
         self.create_subscription(
             PoseArray, 'keyframes', self._on_keyframes, INPUT_DEPTH, raw=True)
         self.create_subscription(
