@@ -21,7 +21,7 @@ from .interpolate import interpolate_motion, SCHEMES
 from .paper_example import keyframes
 
 # Logged once, before a process compiles the kernels.
-COMPILE_NOTICE = 'compiling numerical kernels (once per install, about 60 s)'
+COMPILE_NOTICE = 'compiling numerical kernels (once per install, 20 to 60 s)'
 # A body point for point() and point_bezier().
 _POINT = (0.1, -0.2, 0.3)
 

@@ -4,9 +4,14 @@
 Writes into the source tree's ``demo_output/``, replacing the demo's own previous files there
 (and nothing else): ``trajectory_bag/`` (the tool's output, other topics copied) and
 ``trajectories.png`` (each keyframe message's poses as small frames on its dense trajectory).
+It then prints commands to try next, as the shell can run them from the working directory;
+their outputs (``NEXT_OUTPUTS``) are the demo's own too, removed by its next run so that the
+commands run again.
 """
 
+import os
 from pathlib import Path
+import shlex
 import shutil
 import sys
 
@@ -22,6 +27,8 @@ INPUT_BAG = SOURCE_ROOT / 'bags' / 'sample_keyframes'
 OUTPUT_DIR = SOURCE_ROOT / 'demo_output'
 OUTPUT_BAG = OUTPUT_DIR / 'trajectory_bag'
 FIGURE = OUTPUT_DIR / 'trajectories.png'
+# Outputs of the commands printed at the end, below OUTPUT_DIR.
+NEXT_OUTPUTS = ('trajectory_g1_bag', 'trajectory_path_bag', 'report')
 TITLES = ('paper example, h = 1/2', 'pick and place', 'turntable (yaw only)', 'wrist turns')
 # Axis triads drawn this long, as a share of each panel's largest extent.
 FRAME_SCALE = 0.08
@@ -119,6 +126,65 @@ def draw(input_bag, output_bag, figure_path):
     return len(pairs)
 
 
+def shell_path(path):
+    """
+    Spell ``path`` as a shell takes it in the working directory: relative below it.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        An absolute path.
+
+    Returns
+    -------
+    str
+        Quoted for a POSIX shell where needed; a relative path always holds a ``/``, so that
+        an executable is not looked up on ``PATH``.
+
+    """
+    try:
+        text = str(Path(path).relative_to(Path.cwd()))
+    except ValueError:
+        return shlex.quote(str(path))
+    return shlex.quote(text if os.sep in text else os.path.join('.', text))
+
+
+def command(name, module):
+    """
+    Spell the command ``name`` as installed beside this interpreter, or as ``python -m``.
+
+    Parameters
+    ----------
+    name : str
+        Console script, e.g. ``'ratmotion_bag'``.
+    module : str
+        Module that ``python -m`` runs instead where the script is not installed.
+
+    Returns
+    -------
+    str
+
+    """
+    # Not resolved: a venv's interpreter is a symbolic link out of the venv.
+    script = Path(sys.executable).parent / name
+    if script.is_file():
+        return shell_path(script)
+    return f'{shell_path(sys.executable)} -m {module}'
+
+
+def next_commands():
+    """Return the commands printed at the end of the demo, each writing one of NEXT_OUTPUTS."""
+    bag_tool_command = command('ratmotion_bag', 'ratmotion_ros.bag_tool')
+    g1, path, report = (shell_path(OUTPUT_DIR / name) for name in NEXT_OUTPUTS)
+    mcap = shell_path(INPUT_BAG.with_name(INPUT_BAG.name + '_mcap'))
+    return [
+        f'{bag_tool_command} {shell_path(INPUT_BAG)} {g1} --scheme g1 --samples-per-segment 5',
+        f'{bag_tool_command} {mcap} {path} --topic /keyframes_path '
+        '--output-topic /trajectory_path --storage mcap',
+        f'{command("ratmotion_report", "ratmotion_ros.tools.report")} {report}',
+    ]
+
+
 def main(argv=None):
     """
     Run the demo.
@@ -143,15 +209,21 @@ def main(argv=None):
               file=sys.stderr)
         return 1
     OUTPUT_DIR.mkdir(exist_ok=True)
-    if OUTPUT_BAG.exists():
-        shutil.rmtree(OUTPUT_BAG)
+    for own in (OUTPUT_BAG,) + tuple(OUTPUT_DIR / name for name in NEXT_OUTPUTS):
+        if own.exists():
+            shutil.rmtree(own)
     FIGURE.unlink(missing_ok=True)
-    print(f'$ ratmotion_bag {INPUT_BAG} {OUTPUT_BAG} --copy-other-topics')
+    print(f'$ {command("ratmotion_bag", "ratmotion_ros.bag_tool")} {shell_path(INPUT_BAG)} '
+          f'{shell_path(OUTPUT_BAG)} --copy-other-topics')
     status = bag_tool.main([str(INPUT_BAG), str(OUTPUT_BAG), '--copy-other-topics'])
     if status:
         return status
     panels = draw(INPUT_BAG, OUTPUT_BAG, FIGURE)
-    print(f'\nbag:    {OUTPUT_BAG}\nfigure: {FIGURE} ({panels} trajectories)')
+    print(f'\nbag:    {shell_path(OUTPUT_BAG)}\nfigure: {shell_path(FIGURE)} ({panels} '
+          'trajectories)')
+    print('\nNext, from this directory:')
+    for line in next_commands():
+        print(f'  {line}')
     return 0
 
 
