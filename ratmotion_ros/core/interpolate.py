@@ -213,8 +213,8 @@ def _finite_array(name, value, width, length=None):
     if not np.isfinite(array).all():
         bad = np.flatnonzero(~np.all(np.isfinite(array), axis=1))
         raise MotionInputError(f'{name}[{bad[0]}] contains NaN or inf')
-    # One memory layout for every caller: each new layout would make numba compile the
-    # kernels again.
+    # One memory layout (C order, writeable) for every caller: each new layout, or a read-only
+    # array, would make numba compile the kernels again.
     return np.require(array, requirements='CW')
 
 
