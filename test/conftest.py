@@ -6,6 +6,7 @@
 
 import os
 
+import log_wait
 import pytest
 import ros_env
 
@@ -40,7 +41,7 @@ def first_node_start(colcon_install, tmp_path_factory):
     process = ros_env.start_ratmotion_node(_node_env(colcon_install, tmp_path_factory), folder,
                                            [])
     try:
-        served = process.wait_for_log('serving', timeout=900.0)
+        served = log_wait.wait_for_text(process.log_text, process.process, 'serving', 900.0)
     finally:
         code = process.stop()
     if not served or code != 0:

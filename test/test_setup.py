@@ -16,9 +16,9 @@ import signal
 import subprocess
 import sys
 import sysconfig
-import time
 import xml.etree.ElementTree as ElementTree
 
+import log_wait
 import pytest
 import ros_env
 
@@ -88,12 +88,7 @@ def test_node_starts_from_any_directory_and_stops_on_ctrl_c(command, tmp_path):
                                    stdin=subprocess.DEVNULL, stdout=log,
                                    stderr=subprocess.STDOUT)
         try:
-            # Polled: the node's log is the only sign of its start-up (compiling, at worst).
-            deadline = time.monotonic() + 600.0
-            while ('serving' not in log_path.read_text() and process.poll() is None
-                   and time.monotonic() < deadline):
-                time.sleep(0.05)
-            served = 'serving' in log_path.read_text()
+            served = log_wait.wait_for_text(log_path.read_text, process, 'serving', 600.0)
         finally:
             process.send_signal(signal.SIGINT)
             code = process.wait(30)
