@@ -9,10 +9,42 @@ masked afterwards, instead of raising) and is compiled once per machine (``cache
 to the sources, or in the user's cache directory where those are read-only).
 """
 
+import functools
+
 import numba
+import numpy as np
+
+_compile = numba.njit(cache=True, error_model='numpy', nogil=True)
+
+
+class Kernel:
+    """
+    A loop over segments or samples, called from Python, with one memory layout.
+
+    numba compiles one variant per array layout (C, F or strided; writable or read-only), so
+    every array argument is passed C-contiguous and writable: arrays already so (all the
+    outputs the callers allocate) go through as they are, others are copied. One variant per
+    kernel is what ``warm_up.compile_kernels`` compiles once per install.
+    """
+
+    def __init__(self, function):
+        self.dispatcher = _compile(function)
+        functools.update_wrapper(self, function)
+
+    def __call__(self, *args):
+        """Run the compiled loop on ``args``."""
+        return self.dispatcher(*map(_one_layout, args))
+
+
+def _one_layout(value):
+    if isinstance(value, np.ndarray) and not (value.flags.c_contiguous
+                                              and value.flags.writeable):
+        return np.array(value, order='C')
+    return value
+
 
 # Loops over segments or samples, called from Python.
-kernel = numba.njit(cache=True, error_model='numpy', nogil=True)
+kernel = Kernel
 # Small helpers called from kernels, compiled into them.
 inline = numba.njit(cache=True, error_model='numpy', inline='always')
 
