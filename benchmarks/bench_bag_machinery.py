@@ -1,22 +1,31 @@
 """
-Interleaved A/B of the bag tool's speed machinery: each piece on against off, pair by pair.
+Interleaved A/B of speed machinery for the bag tool: each piece on against off, pair by pair.
 
     .venv/bin/python benchmarks/bench_bag_machinery.py [--pairs 10] [--messages 1000]
-        [--poses 100] [--samples-per-segment 10] [--storage sqlite3] [--smoke]
+        [--poses 100] [--samples-per-segment 10] [--storage sqlite3] [--pieces ...] [--smoke]
 
-Pieces: ``allocator`` (glibc ``mallopt`` top pad of 64 MiB, set in the process),
-``writeback`` (Linux ``sync_file_range`` after every batch written) and ``worker`` (one batch
-converted on a worker thread while the one before is written). Every run is a fresh process
-that converts a small bag first (imports, compiled kernels, caches) and then times
-``process_bag`` on the benchmark's input (the one of ``bench_bag_tool.py``). For every piece
-the pairs alternate which of the two runs first, so load from other processes falls on both
-alike. Printed per pair: seconds without and with the piece and their ratio (without / with,
-above 1 when the piece helps); then the median ratio. A piece earns its place with a median
-of at least 1.15.
+The pieces, each added here to the plain tool (``process_bag``), which has none of them:
+
+- ``allocator``: glibc ``mallopt(M_TOP_PAD, 64 MiB)``, so freed memory stays at the top of the
+  heap for the next batch instead of being returned to the kernel and faulted in again;
+- ``writeback``: Linux ``sync_file_range(SYNC_FILE_RANGE_WRITE)`` on the bag's storage file
+  after every batch written, so the disk works while the next batch is computed and the
+  commit at the end waits for less;
+- ``worker``: every batch decoded, solved, sampled and encoded on a worker thread while the
+  batch before it is written on the main thread.
+
+Every run is a fresh process that converts a small bag first (imports, compiled kernels,
+caches) and then times ``process_bag`` on the benchmark's input (that of
+``bench_bag_tool.py``). For every piece the pairs alternate which of the two runs goes first,
+so load from other processes falls on both alike. Printed per pair: seconds without and with
+the piece and their ratio (without / with, above 1 when the piece helps); then the median
+ratio. A piece earns its place in the tool with a median of at least 1.15.
 """
 
 import argparse
+from concurrent.futures import ThreadPoolExecutor
 import ctypes
+import os
 from pathlib import Path
 import shutil
 import statistics
@@ -29,52 +38,98 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'benchmarks'))
 
+from ratmotion_ros.bag_tool import processing  # noqa: E402
+
 PIECES = ('allocator', 'writeback', 'worker')
 # glibc malloc.h: the top pad parameter of mallopt.
 M_TOP_PAD = -2
 TOP_PAD_BYTES = 64 << 20
+# linux/fs.h: start writeback of the dirty pages of a range, without waiting for it.
+SYNC_FILE_RANGE_WRITE = 2
 GAIN_FLOOR = 1.15
 
 
-class _InlineExecutor:
-    """A stand-in for the worker thread's executor: every task runs when it is submitted."""
+def _keep_freed_memory():
+    mallopt = ctypes.CDLL(None).mallopt
+    mallopt.argtypes, mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
+    if not mallopt(M_TOP_PAD, TOP_PAD_BYTES):
+        raise OSError('mallopt refused M_TOP_PAD')
 
-    def __init__(self, *args, **kwargs):
-        pass
 
-    def submit(self, function, *args):
-        from concurrent.futures import Future
+def _sync_file_range():
+    function = ctypes.CDLL(None, use_errno=True).sync_file_range
+    function.argtypes = (ctypes.c_int, ctypes.c_int64, ctypes.c_int64, ctypes.c_uint)
+    function.restype = ctypes.c_int
+    return function
 
-        future = Future()
-        try:
-            future.set_result(function(*args))
-        except BaseException as error:
-            future.set_exception(error)
-        return future
 
-    def shutdown(self, cancel_futures=False):
-        pass
+class _WritebackBatches(processing._BatchWriter):
+    """After every batch written, start the writeback of the bag's storage files."""
+
+    sync_file_range = None
+
+    def write(self, held, conversions):
+        super().write(held, conversions)
+        for path in self.writer.path.iterdir():
+            if path.suffix in ('.db3', '.mcap'):
+                fd = os.open(path, os.O_RDONLY)
+                try:
+                    # Offset 0 and length 0: the whole file, however far it has grown.
+                    self.sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE)
+                finally:
+                    os.close(fd)
+
+
+class _WorkerBatches(processing._BatchWriter):
+    """Convert each batch on a worker thread while the main thread writes the one before."""
+
+    def __init__(self, *args):
+        super().__init__(*args)
+        self.executor = ThreadPoolExecutor(max_workers=1)
+        self.pending = None
+
+    def add(self, connection, timestamp, data):
+        self.held.append(processing._Held(connection.id in self.input_ids, connection.id,
+                                          timestamp, data))
+        self.held_bytes += len(data)
+        if len(self.held) >= processing.BATCH_MESSAGES or \
+                self.held_bytes >= processing.BATCH_BYTES:
+            self._submit()
+
+    def flush(self):
+        # process_bag calls this once, after the last message read.
+        self._submit()
+        self._write_pending()
+        self.executor.shutdown()
+
+    def _submit(self):
+        held, self.held, self.held_bytes = self.held, [], 0
+        converting = self.executor.submit(lambda: list(self.convert(held)))
+        self._write_pending()
+        self.pending = held, converting
+
+    def _write_pending(self):
+        if self.pending is not None:
+            (held, converting), self.pending = self.pending, None
+            self.write(held, iter(converting.result()))
 
 
 def _configure(piece, on):
-    """Switch ``piece`` on or off in this process; the other pieces are off."""
-    from ratmotion_ros.bag_tool import processing
-
-    active = {name: name == piece and on for name in PIECES}
-    if active['allocator']:
-        mallopt = ctypes.CDLL(None).mallopt
-        mallopt.argtypes, mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
-        mallopt(M_TOP_PAD, TOP_PAD_BYTES)
-    if not active['writeback']:
-        processing.start_writeback = lambda bag_dir: 0
-    if not active['worker']:
-        processing.ThreadPoolExecutor = _InlineExecutor
+    """Add ``piece`` to the tool in this process if ``on``."""
+    if not on:
+        return
+    if piece == 'allocator':
+        _keep_freed_memory()
+    elif piece == 'writeback':
+        _WritebackBatches.sync_file_range = _sync_file_range()
+        processing._BatchWriter = _WritebackBatches
+    else:
+        processing._BatchWriter = _WorkerBatches
 
 
 def child(args):
     """Time one run of ``process_bag`` with ``args.piece`` on or off; print the seconds."""
-    from ratmotion_ros.bag_tool.processing import process_bag
-
+    process_bag = processing.process_bag
     _configure(args.piece, args.on == 'on')
     workdir = Path(args.workdir)
     process_bag(workdir / 'warm_up', workdir / f'warm_{args.tag}',

@@ -2,7 +2,7 @@
 Wall time of ``ratmotion_bag`` against two baselines, on one generated bag (run by hand).
 
     .venv/bin/python benchmarks/bench_bag_tool.py [--messages 1000] [--poses 100]
-        [--samples-per-segment 10] [--storage sqlite3] [--repeat 3] [--default-allocator]
+        [--samples-per-segment 10] [--storage sqlite3] [--repeat 3] [--smoke]
 
 The input bag holds ``--messages`` PoseArray messages of ``--poses`` keyframes each (the paper's
 example motion, shifted per message). Every variant reads that bag with rosbags and writes a
@@ -19,9 +19,7 @@ bag of the same messages sizes, so the ratios compare only what differs:
   replaced by a pre-computed trajectory, which isolates what the adapters cost.
 
 The best of ``--repeat`` runs is reported for each; every output is deleted after its run.
-Every variant runs in this one process, with the allocator setting the ``ratmotion_bag``
-command makes for its own process (``allocator.keep_freed_memory``), unless
-``--default-allocator``.
+``--smoke`` runs 20 messages of 10 keyframes once, to check that the script runs.
 """
 
 import argparse
@@ -38,7 +36,6 @@ from msg_adapters import Header  # noqa: E402
 from msg_adapters import rosbags_msgs  # noqa: E402
 from msg_adapters.rosbags_msgs import TYPESTORE  # noqa: E402
 import numpy as np  # noqa: E402
-from ratmotion_ros.bag_tool.allocator import keep_freed_memory  # noqa: E402
 from ratmotion_ros.bag_tool.processing import BATCH_MESSAGES  # noqa: E402
 from ratmotion_ros.bag_tool.processing import process_bag  # noqa: E402
 from ratmotion_ros.bag_tool.processing import STORAGES  # noqa: E402
@@ -143,7 +140,7 @@ def _best(run, repeat, workdir):
     return min(times)
 
 
-def main():
+def main(argv=None):
     """Build the input, time every variant, print the table."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
     parser.add_argument('--messages', type=int, default=1000)
@@ -151,11 +148,11 @@ def main():
     parser.add_argument('--samples-per-segment', type=int, default=10)
     parser.add_argument('--storage', default='sqlite3', choices=tuple(STORAGES))
     parser.add_argument('--repeat', type=int, default=3)
-    parser.add_argument('--default-allocator', action='store_true',
-                        help='leave the C library allocator as it is')
-    args = parser.parse_args()
-    allocator = 'default' if args.default_allocator or not keep_freed_memory() else \
-        "ratmotion_bag's (freed memory kept)"
+    parser.add_argument('--smoke', action='store_true',
+                        help='20 messages of 10 keyframes, once: checks that the script runs')
+    args = parser.parse_args(argv)
+    if args.smoke:
+        args.messages, args.poses, args.repeat = 20, 10, 1
     samples = args.samples_per_segment
     output_poses = (args.poses - 1) * samples + 1
     with tempfile.TemporaryDirectory() as tmp:
@@ -187,7 +184,7 @@ def main():
     tool = rows['ratmotion_bag']
     print(f'{args.messages} PoseArray messages x {args.poses} keyframes, '
           f'{samples} samples per segment ({output_poses} poses out), {args.storage}, '
-          f'best of {args.repeat}, allocator: {allocator}')
+          f'best of {args.repeat}')
     print(f'{"variant":<18}{"wall s":>9}{"ms/msg":>9}{"tool / this":>13}')
     for name, seconds in rows.items():
         print(f'{name:<18}{seconds:>9.3f}{1e3 * seconds / args.messages:>9.3f}'
@@ -203,4 +200,4 @@ def main():
 
 
 if __name__ == '__main__':
-    main()
+    raise SystemExit(main())

@@ -6,7 +6,6 @@
 
 import os
 from pathlib import Path
-import threading
 
 import bag_tool_bags as bags
 from msg_adapters import cdr
@@ -385,24 +384,24 @@ def test_failing_conversion_leaves_no_bag(tmp_path, monkeypatch):
     assert _listing(tmp_path) == ['in']
 
 
-def test_failure_on_the_worker_thread_leaves_no_bag_and_no_thread(tmp_path, monkeypatch):
+def test_a_failure_in_the_core_mid_run_leaves_no_bag(tmp_path, monkeypatch):
     source = _keyframe_bag(tmp_path / 'in', messages=5)
     monkeypatch.setattr(bag_tool_processing, 'BATCH_MESSAGES', 2)
     solve = bag_tool_conversion.sample_motions
     calls = []
 
     def failing(*args, **kwargs):
-        calls.append(threading.current_thread().name)
+        calls.append(len(args[0]))
         if len(calls) == 2:
-            raise MemoryError('out of memory on the worker')
+            raise MemoryError('out of memory in the second batch')
         return solve(*args, **kwargs)
 
     monkeypatch.setattr(bag_tool_conversion, 'sample_motions', failing)
-    with pytest.raises(MemoryError, match='on the worker'):
+    with pytest.raises(MemoryError, match='in the second batch'):
         process_bag(source, tmp_path / 'out')
-    assert len(calls) == 2 and all(name.startswith('ratmotion_bag') for name in calls)
+    # The first batch was converted and written, the second failed, the third never started.
+    assert calls == [2, 2]
     assert _listing(tmp_path) == ['in']
-    assert not [t for t in threading.enumerate() if t.name.startswith('ratmotion_bag')]
 
 
 def _mixed_bag(path):
@@ -459,10 +458,10 @@ def test_ctrl_c_in_the_cli(tmp_path, capsys, monkeypatch):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(bag_tool, 'process_bag', interrupted)
+    monkeypatch.setattr(bag_tool_processing, 'process_bag', interrupted)
     status, _, err = _run(capsys, source, tmp_path / 'out')
     assert status == 130
-    assert err == f'ERROR: interrupted; {tmp_path / "out"} was not written\n'
+    assert err == f'ERROR: interrupted (SIGINT); {tmp_path / "out"} was not written\n'
 
 
 def test_output_that_appears_while_writing_is_not_replaced(tmp_path):
@@ -486,28 +485,10 @@ def test_write_failure_is_a_bag_tool_error(tmp_path, monkeypatch):
         raise OSError(28, 'No space left on device')
 
     monkeypatch.setattr(bag_tool_processing.os, 'rename', no_rename)
-    with pytest.raises(BagToolError, match=r'failed writing .*out from .*in: \[Errno 28\] No '
-                                           'space left on device'):
+    with pytest.raises(BagToolError, match=r'cannot write output bag .*out: the disk is full '
+                                           r'\(\[Errno 28\] No space left on device\); '
+                                           'nothing was written'):
         process_bag(source, tmp_path / 'out')
-    assert _listing(tmp_path) == ['in']
-
-
-def test_a_writeback_failure_is_a_bag_tool_error(tmp_path, monkeypatch):
-    source = _keyframe_bag(tmp_path / 'in', messages=3)
-    monkeypatch.setattr(bag_tool_processing, 'BATCH_MESSAGES', 1)
-    calls = []
-
-    def failing(bag_dir):
-        calls.append(bag_dir)
-        if len(calls) == 2:
-            raise OSError(5, 'Input/output error')
-        return 1
-
-    monkeypatch.setattr(bag_tool_processing, 'start_writeback', failing)
-    with pytest.raises(BagToolError, match=r'failed writing .*out from .*in: \[Errno 5\] '
-                                           'Input/output error'):
-        process_bag(source, tmp_path / 'out')
-    assert len(calls) == 2
     assert _listing(tmp_path) == ['in']
 
 
@@ -544,11 +525,23 @@ def test_progress_bar_only_on_a_terminal(tmp_path, capsys, monkeypatch):
     assert (status, err) == (0, '')
     terminal = _Terminal()
     monkeypatch.setattr(bag_tool.sys, 'stderr', terminal)
+    # No redraw between the first and the last message.
+    monkeypatch.setattr(bag_tool, 'PROGRESS_PERIOD_S', float('inf'))
     assert bag_tool.main([str(source), str(tmp_path / 'loud')]) == 0
-    # Drawn at the first message, then throttled, then always at the last.
-    assert terminal.text.startswith('\r[')
-    assert terminal.text.endswith('] 100% 3/3 messages\n')
-    assert terminal.text.count('\r') == 2
+    assert terminal.text == ('\r[' + '#' * 10 + '.' * 20 + ']  33% 1/3 messages'
+                             '\r[' + '#' * 30 + '] 100% 3/3 messages\n')
+
+
+def test_progress_bar_is_redrawn_at_most_once_a_period():
+    terminal = _Terminal()
+    now = [100.0]
+    line = bag_tool._ProgressLine(terminal, clock=lambda: now[0])
+    for done, at in ((1, 100.0), (2, 100.05), (3, 100.11), (4, 100.12), (5, 100.13)):
+        now[0] = at
+        line(done, 5)
+    # 1 is the first, 3 comes a period after 1, 5 is the last; 2 and 4 are throttled.
+    drawn = [part.split()[-2] for part in terminal.text.split('\r')[1:]]
+    assert drawn == ['1/5', '3/5', '5/5']
 
 
 def test_progress_bar_ends_its_line_before_an_error(tmp_path, monkeypatch):

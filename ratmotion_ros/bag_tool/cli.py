@@ -3,28 +3,36 @@
 
     ratmotion_bag INPUT_BAG OUTPUT_BAG [--topic /keyframes] [--output-topic /trajectory]
         [--scheme g2|g1|c2] [--samples-per-segment 20] [--storage sqlite3|mcap]
-        [--copy-other-topics]
+        [--max-output-bytes 268435456] [--copy-other-topics]
 
 The command-line half; the work is :func:`ratmotion_ros.bag_tool.processing.process_bag`.
 Exit status 0 on success, 1 with ``ERROR: ...`` on stderr for anything that stops the run,
-130 when interrupted (no output is left behind then).
+130 on SIGINT (Ctrl-C) and 143 on SIGTERM; no output is left behind then.
+
+The signal handlers are installed before the core and rosbags are imported, so a signal at
+start-up is handled like one later on; :func:`main` restores the previous handlers on return.
 """
 
 import argparse
+import signal
 import sys
+import threading
 import time
 
-from .allocator import keep_freed_memory
-from .processing import BagToolError
-from .processing import process_bag
-from .processing import STORAGES
 from ..cli import ArgumentParser
 from ..cli import parse_or_report
-from ..core import SCHEMES
+from ..limits import MAX_OUTPUT_BYTES
 
 # Redraws of the progress line at most this often (s): a terminal is slow to scroll.
 PROGRESS_PERIOD_S = 0.1
 PROGRESS_WIDTH = 30
+# Exit status of a run stopped by a signal: 128 + the signal's number, as a shell reports it.
+EXIT_SIGINT = 128 + signal.SIGINT
+EXIT_SIGTERM = 128 + signal.SIGTERM
+
+
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread as KeyboardInterrupt is for SIGINT."""
 
 
 def _positive_int(text):
@@ -37,7 +45,7 @@ def _positive_int(text):
     return value
 
 
-def _parser():
+def _parser(schemes, storages):
     parser = ArgumentParser(
         prog='ratmotion_bag',
         description='Interpolate every geometry_msgs/PoseArray (knots 0..N) or nav_msgs/Path '
@@ -50,13 +58,17 @@ def _parser():
     parser.add_argument('--topic', default='/keyframes', help='keyframe topic (%(default)s)')
     parser.add_argument('--output-topic', default='/trajectory',
                         help='trajectory topic, of the input type (%(default)s)')
-    parser.add_argument('--scheme', default='g2', choices=SCHEMES,
+    parser.add_argument('--scheme', default='g2', choices=schemes,
                         help='interpolation scheme (%(default)s)')
     parser.add_argument('--samples-per-segment', type=_positive_int, default=20, metavar='S',
                         help='samples per segment: K + 1 keyframes give K * S + 1 poses '
                              '(%(default)s)')
-    parser.add_argument('--storage', default='sqlite3', choices=tuple(STORAGES),
+    parser.add_argument('--storage', default='sqlite3', choices=storages,
                         help='storage of the output bag (%(default)s)')
+    parser.add_argument('--max-output-bytes', type=_positive_int, default=MAX_OUTPUT_BYTES,
+                        metavar='B',
+                        help='largest trajectory message, encoded; a keyframe message whose '
+                             'trajectory would be larger is skipped (%(default)s)')
     parser.add_argument('--copy-other-topics', action='store_true',
                         help='also copy every topic but the keyframe topic, byte for byte')
     return parser
@@ -65,14 +77,15 @@ def _parser():
 class _ProgressLine:
     """Progress bar redrawn in place (carriage return) on a terminal stream."""
 
-    def __init__(self, stream):
+    def __init__(self, stream, clock=time.monotonic):
         self.stream = stream
-        self.last = 0.0
+        self.clock = clock
+        self.last = None
         self.drawn = False
 
     def __call__(self, done, total):
-        now = time.monotonic()
-        if done < total and now - self.last < PROGRESS_PERIOD_S:
+        now = self.clock()
+        if done < total and self.last is not None and now - self.last < PROGRESS_PERIOD_S:
             return
         self.last = now
         fraction = done / total if total else 1.0
@@ -121,11 +134,71 @@ def format_summary(summary):
     return '\n'.join(lines)
 
 
+def _on_signal(signum, frame):
+    # A second signal would interrupt the clean-up that the first one starts.
+    for other in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(other, signal.SIG_IGN)
+    raise KeyboardInterrupt if signum == signal.SIGINT else Terminated()
+
+
+def _install_handlers():
+    """Route SIGINT and SIGTERM to ``_on_signal``; return the handlers to restore."""
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    return {signum: signal.signal(signum, _on_signal)
+            for signum in (signal.SIGINT, signal.SIGTERM)}
+
+
+class _Run:
+    """One invocation: parse, clean stale staging, process, report."""
+
+    def __init__(self):
+        self.args = None
+        self.progress = None
+
+    def __call__(self, argv):
+        # Imported here, after the signal handlers are in place: the core and rosbags take
+        # most of the start-up.
+        from . import processing
+        from ..core import SCHEMES
+
+        self.args = parse_or_report(_parser(SCHEMES, tuple(processing.STORAGES)), argv)
+        if self.args is None:
+            return 1
+        args = self.args
+        for removed in processing.remove_stale_staging(args.output_bag):
+            print(f'removed {removed.path}: staging directory of process {removed.pid}, which '
+                  'no longer runs', file=sys.stderr)
+        self.progress = _ProgressLine(sys.stderr) if sys.stderr.isatty() else None
+        try:
+            summary = processing.process_bag(
+                args.input_bag, args.output_bag, topic=args.topic,
+                output_topic=args.output_topic, scheme=args.scheme,
+                samples_per_segment=args.samples_per_segment, storage=args.storage,
+                copy_other_topics=args.copy_other_topics,
+                max_output_bytes=args.max_output_bytes, progress=self.progress)
+        except processing.BagToolError as error:
+            self.end_progress()
+            print(f'ERROR: {error}', file=sys.stderr)
+            return 1
+        self.end_progress()
+        print(format_summary(summary))
+        return 0
+
+    def end_progress(self):
+        if self.progress is not None:
+            self.progress.end()
+
+    def stopped(self, what, status):
+        self.end_progress()
+        target = f'{self.args.output_bag} was not written' if self.args else 'nothing written'
+        print(f'ERROR: {what}; {target}', file=sys.stderr)
+        return status
+
+
 def main(argv=None):
     """
     Run ``ratmotion_bag``.
-
-    The process keeps freed heap memory for the next batch (``allocator.keep_freed_memory``).
 
     Parameters
     ----------
@@ -135,35 +208,20 @@ def main(argv=None):
     Returns
     -------
     int
-        0 on success, 1 on an error, 130 when interrupted.
+        0 on success, 1 on an error, 130 on SIGINT, 143 on SIGTERM.
 
     """
-    args = parse_or_report(_parser(), argv)
-    if args is None:
-        return 1
-    progress = _ProgressLine(sys.stderr) if sys.stderr.isatty() else None
-    keep_freed_memory()
+    previous = _install_handlers()
+    run = _Run()
     try:
-        summary = process_bag(
-            args.input_bag, args.output_bag, topic=args.topic, output_topic=args.output_topic,
-            scheme=args.scheme, samples_per_segment=args.samples_per_segment,
-            storage=args.storage, copy_other_topics=args.copy_other_topics, progress=progress)
-    except BagToolError as error:
-        _end(progress)
-        print(f'ERROR: {error}', file=sys.stderr)
-        return 1
+        return run(argv)
     except KeyboardInterrupt:
-        _end(progress)
-        print(f'ERROR: interrupted; {args.output_bag} was not written', file=sys.stderr)
-        return 130
-    _end(progress)
-    print(format_summary(summary))
-    return 0
-
-
-def _end(progress):
-    if progress is not None:
-        progress.end()
+        return run.stopped('interrupted (SIGINT)', EXIT_SIGINT)
+    except Terminated:
+        return run.stopped('terminated (SIGTERM)', EXIT_SIGTERM)
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 if __name__ == '__main__':

@@ -3,47 +3,57 @@ Bag in, bag out: every keyframe message on one topic becomes a trajectory messag
 
 The library half of ``ratmotion_bag`` (the CLI is :mod:`ratmotion_ros.bag_tool.cli`): it raises
 :class:`BagToolError` with a full message for anything that stops the run, and returns a
-:class:`BagSummary` otherwise. Invalid keyframe messages are skipped and counted, not fatal.
+:class:`BagSummary` otherwise. Invalid keyframe messages, and messages whose trajectory would
+exceed the output cap or cannot be encoded, are skipped and listed, not fatal.
 
-The output is written into a hidden temporary directory beside the output path and renamed into
-place only once the writer has closed it, so an interrupted or failed run leaves nothing that
-looks like a complete bag: the temporary directory is removed on any exception, Ctrl-C included.
+The output is written into a hidden staging directory beside the output path, named
+``.NAME.PID.XXXXXXXX.partial`` after the output and the writing process, and renamed into place
+only once the writer has closed it, so an interrupted or failed run leaves nothing that looks
+like a complete bag: the staging directory is removed on any exception, Ctrl-C included. One
+that a killed process left behind is removed by :func:`remove_stale_staging`.
 """
 
-from concurrent.futures import ThreadPoolExecutor
+from contextlib import suppress
 from dataclasses import dataclass
+import errno
 import os
 from pathlib import Path
 import re
 import shutil
+import sqlite3
 import tempfile
 import time
 
 from msg_adapters.rosbags_msgs import TYPESTORE
 from rosbags.interfaces import MessageDefinitionFormat
 from rosbags.rosbag2 import Reader
-from rosbags.rosbag2 import ReaderError
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2 import WriterError
 
 from .conversion import CODECS
 from .conversion import convert_messages
-from .writeback import start_writeback
+from .conversion import smallest_output_bytes
 from ..core import SCHEMES
+from ..limits import MAX_OUTPUT_BYTES
 
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
 # Messages are read in batches of at most this many (of every selected topic) or, past the
-# message that crosses it, this many bytes: one core call per batch, bounded memory. For 1,000
-# PoseArrays of 100 keyframes (benchmarks/bench_bag_tool.py), batches of 128 took the tool
-# 0.25 s at best and 0.29 s in the median of 7 runs here, against 0.27 and 0.33 s with 64
-# and 0.27 and 0.32 s with 256.
+# message that crosses it, this many bytes: few core calls per batch, bounded memory
+# (doc/design-notes.md, Bag tool).
 BATCH_MESSAGES = 128
 BATCH_BYTES = 4 << 20
 # rosbag2 metadata version 9 is the one ROS 2 Jazzy writes.
 BAG_VERSION = 9
 # A fully qualified ROS 2 topic name: '/'-separated tokens that do not start with a digit.
 _TOPIC_NAME = re.compile(r'(/[A-Za-z_][A-Za-z0-9_]*)+')
+# A staging directory: '.', the output's name, the writer's pid, mkdtemp's 8 random characters.
+_STAGING = re.compile(r'\.(?P<name>.+)\.(?P<pid>[0-9]+)\.[a-z0-9_]{8}\.partial')
+_STAGING_SUFFIX = '.partial'
+# Bytes the tool's files add to the output name: the sqlite journal, and the staging directory
+# with a pid of up to 7 digits (Linux's pid_max is at most 2**22).
+_JOURNAL_SUFFIX = '.db3-journal'
+_STAGING_EXTRA = len('..1234567.') + 8 + len(_STAGING_SUFFIX)
 
 
 class BagToolError(Exception):
@@ -121,19 +131,77 @@ class BagSummary:
     elapsed_s: float
 
 
-def _check_arguments(topic, output_topic, scheme, samples_per_segment, storage):
+@dataclass(frozen=True)
+class ConversionOptions:
+    """
+    How every keyframe message of a run is converted.
+
+    Attributes
+    ----------
+    scheme : str
+        Interpolation scheme, one of the core's ``SCHEMES``.
+    samples_per_segment : int
+        Samples per segment.
+    max_output_bytes : int
+        Largest encoded trajectory message.
+
+    """
+
+    scheme: str
+    samples_per_segment: int
+    max_output_bytes: int
+
+
+@dataclass(frozen=True)
+class RemovedStaging:
+    """
+    A staging directory of a process that no longer runs, removed by a later run.
+
+    Attributes
+    ----------
+    path : str
+        The directory.
+    pid : int
+        The process that created it.
+
+    """
+
+    path: str
+    pid: int
+
+
+def _is_count(value):
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 1
+
+
+def _check_arguments(topic, output_topic, options, storage):
     for name, value in (('topic', topic), ('output topic', output_topic)):
         if not isinstance(value, str) or not _TOPIC_NAME.fullmatch(value):
             raise BagToolError(f'{name} {value!r} is not a fully qualified ROS 2 topic name '
                                '(like /keyframes)')
-    if scheme not in SCHEMES:
-        raise BagToolError(f'scheme {scheme!r} is not one of {", ".join(SCHEMES)}')
-    if isinstance(samples_per_segment, bool) or not isinstance(samples_per_segment, int) \
-            or samples_per_segment < 1:
+    if options.scheme not in SCHEMES:
+        raise BagToolError(f'scheme {options.scheme!r} is not one of {", ".join(SCHEMES)}')
+    if not _is_count(options.samples_per_segment):
+        raise BagToolError('samples per segment must be an integer >= 1, got '
+                           f'{options.samples_per_segment!r}')
+    if not _is_count(options.max_output_bytes):
+        raise BagToolError('max output bytes must be an integer >= 1, got '
+                           f'{options.max_output_bytes!r}')
+    smallest = smallest_output_bytes(options.samples_per_segment)
+    if smallest > options.max_output_bytes:
         raise BagToolError(
-            f'samples per segment must be an integer >= 1, got {samples_per_segment!r}')
+            f'samples per segment {options.samples_per_segment} is too large: a message of '
+            f'just 2 keyframes would give {options.samples_per_segment + 1} poses, '
+            f'{smallest} bytes, and the output cap is {options.max_output_bytes} bytes (max '
+            'output bytes)')
     if storage not in STORAGES:
         raise BagToolError(f'storage {storage!r} is not one of {", ".join(STORAGES)}')
+
+
+def _unreadable(input_bag, error):
+    detail = str(error) or 'no detail'
+    return BagToolError(f'cannot read input bag {input_bag}: expected a rosbag2 bag, found '
+                        f'damaged or truncated data ({type(error).__name__}: {detail})')
 
 
 def _open_reader(input_bag):
@@ -142,9 +210,25 @@ def _open_reader(input_bag):
     try:
         reader = Reader(input_bag)
         reader.open()
-    except (ReaderError, OSError) as error:
-        raise BagToolError(f'cannot read input bag {input_bag}: {error}') from None
+    # The storage parses the input's bytes: whatever it raises is a fault of the input
+    # (ReaderError, OSError, UnicodeDecodeError, apsw errors, MemoryError of a damaged length).
+    except Exception as error:  # noqa: B902
+        raise _unreadable(input_bag, error) from None
     return reader
+
+
+def _read_messages(reader, connections, input_bag):
+    """Yield the reader's messages of ``connections``; a storage failure is a BagToolError."""
+    messages = reader.messages(connections)
+    while True:
+        try:
+            item = next(messages)
+        except StopIteration:
+            return
+        # As in _open_reader: a damaged storage file can fail in any way while it is read.
+        except Exception as error:  # noqa: B902
+            raise _unreadable(input_bag, error) from None
+        yield item
 
 
 def _input_connections(reader, input_bag, topic):
@@ -175,17 +259,101 @@ def _definition(connection):
             TYPESTORE.hash_rihs01(connection.msgtype))
 
 
+def _pid_running(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        # Another user's process.
+        return True
+    except OverflowError:
+        return False
+    return True
+
+
+def _is_stale_staging(entry):
+    """Whether ``entry`` is a staging directory of a dead process, holding only its bag."""
+    match = _STAGING.fullmatch(entry.name)
+    if match is None or entry.is_symlink() or not entry.is_dir():
+        return None
+    pid = int(match['pid'])
+    if _pid_running(pid):
+        return None
+    try:
+        content = [child.name for child in entry.iterdir()]
+    except OSError:
+        return None
+    return pid if content in ([], [match['name']]) else None
+
+
+def remove_stale_staging(output_bag):
+    """
+    Remove the staging directories that killed runs left beside ``output_bag``.
+
+    A staging directory is stale when the process named by the pid in its name no longer runs
+    (a run killed by SIGKILL, or a crashed machine). Only directories that hold nothing but the
+    bag being written are removed.
+
+    Parameters
+    ----------
+    output_bag : str or os.PathLike
+        An output bag path; its parent directory is searched.
+
+    Returns
+    -------
+    tuple of RemovedStaging
+        The directories removed.
+
+    """
+    parent = Path(output_bag).parent
+    try:
+        entries = sorted(parent.iterdir())
+    except OSError:
+        return ()
+    removed = []
+    for entry in entries:
+        pid = _is_stale_staging(entry)
+        if pid is not None:
+            shutil.rmtree(entry, ignore_errors=True)
+            removed.append(RemovedStaging(str(entry), pid))
+    return tuple(removed)
+
+
+def _check_name_length(output_bag):
+    name_bytes = len(os.fsencode(output_bag.name))
+    extra = max(_STAGING_EXTRA, len(_JOURNAL_SUFFIX))
+    try:
+        name_max = os.pathconf(output_bag.parent, 'PC_NAME_MAX')
+    except (OSError, ValueError):
+        return
+    if name_bytes + extra > name_max:
+        raise BagToolError(
+            f'output bag name {output_bag.name[:40]}... is {name_bytes} bytes long; '
+            f'{output_bag.parent} allows file names of at most {name_max} bytes, and the tool '
+            f'adds up to {extra} for its staging directory and storage files, so the name may '
+            f'have at most {name_max - extra} bytes')
+
+
 def _staging_dir(output_bag):
     if output_bag.exists() or output_bag.is_symlink():
         raise BagToolError(f'output bag {output_bag} exists already; not overwriting it')
     parent = output_bag.parent
     if not parent.is_dir():
         raise BagToolError(f'directory {parent} of the output bag does not exist')
+    _check_name_length(output_bag)
     try:
-        return Path(tempfile.mkdtemp(prefix=f'.{output_bag.name}.', suffix='.partial',
-                                     dir=parent))
+        return Path(tempfile.mkdtemp(prefix=f'.{output_bag.name}.{os.getpid()}.',
+                                     suffix=_STAGING_SUFFIX, dir=parent))
     except OSError as error:
-        raise BagToolError(f'cannot write into {parent}: {error}') from None
+        raise BagToolError(f'cannot write into {parent}: {_os_reason(error)}') from None
+
+
+def _os_reason(error):
+    if isinstance(error, OSError) and error.errno == errno.ENOSPC or \
+            isinstance(error, sqlite3.Error) and 'full' in str(error):
+        return f'the disk is full ({error})'
+    return str(error)
 
 
 class _Tally:
@@ -212,75 +380,70 @@ class _Tally:
         self.warnings.extend(f'message {index}: {text}' for text in conversion.warnings)
 
 
+@dataclass(frozen=True)
+class _Held:
+    """A message read and held until its batch is converted and written."""
+
+    is_input: bool
+    connection_id: int
+    timestamp: int
+    data: bytes
+
+
 class _BatchWriter:
     """
     Messages in read order, held until a batch is full, then converted and written in order.
 
-    The keyframe messages of a batch are converted (decoded, solved, sampled and encoded) on
-    the worker thread while this thread writes the batch before them: the core's compiled
-    loops and sqlite release the GIL, so both cores work. The other topics' messages are held
-    with their batch so that the output is written in the input's order.
+    The other topics' messages are held with their batch so that the output is written in
+    the input's order.
     """
 
-    def __init__(self, writer, output, inputs, copies, options, progress, total, executor):
+    def __init__(self, writer, output, inputs, copies, options, progress, total):
         self.writer, self.output, self.copies = writer, output, copies
         self.msgtype = inputs[0].msgtype
         self.input_ids = {c.id for c in inputs}
         self.options, self.progress, self.total = options, progress, total
-        self.executor = executor
         self.tally = _Tally()
         self.held = []
         self.held_bytes = 0
-        self.pending = None
         self.done = 0
 
     def add(self, connection, timestamp, data):
-        self.held.append((connection.id in self.input_ids, connection.id, timestamp, data))
+        self.held.append(_Held(connection.id in self.input_ids, connection.id, timestamp, data))
         self.held_bytes += len(data)
         if len(self.held) >= BATCH_MESSAGES or self.held_bytes >= BATCH_BYTES:
             self.flush()
 
     def flush(self):
-        """Start converting the held messages, then write the batch before them."""
+        """Convert and write the held messages."""
         held, self.held, self.held_bytes = self.held, [], 0
-        inputs = [data for is_input, _, _, data in held if is_input]
-        converting = self.executor.submit(_converted, self.msgtype, inputs, self.options)
-        self._write_pending()
-        self.pending = held, converting
+        self.write(held, self.convert(held))
 
-    def finish(self):
-        """Convert and write everything still held."""
-        if self.held:
-            self.flush()
-        self._write_pending()
+    def convert(self, held):
+        """Return an iterator of the Conversion of every keyframe message of ``held``, in order."""
+        options = self.options
+        return convert_messages(self.msgtype, [item.data for item in held if item.is_input],
+                                options.scheme, options.samples_per_segment,
+                                options.max_output_bytes)
 
-    def _write_pending(self):
-        if self.pending is None:
-            return
-        (held, converting), self.pending = self.pending, None
-        conversions = iter(converting.result())
-        for is_input, connection_id, timestamp, data in held:
-            if is_input:
+    def write(self, held, conversions):
+        """Write ``held`` in order: the keyframe messages as their ``conversions``."""
+        for item in held:
+            if item.is_input:
                 conversion = next(conversions)
-                self.tally.add(conversion, timestamp)
+                self.tally.add(conversion, item.timestamp)
                 if conversion.data is not None:
-                    self.writer.write(self.output, timestamp, conversion.data)
+                    self.writer.write(self.output, item.timestamp, conversion.data)
             else:
-                self.writer.write(self.copies[connection_id], timestamp, data)
+                self.writer.write(self.copies[item.connection_id], item.timestamp, item.data)
                 self.tally.copied += 1
             self.done += 1
             if self.progress is not None:
                 self.progress(self.done, self.total)
-        start_writeback(self.writer.path)
 
 
-def _converted(msgtype, messages, options):
-    # Encoding here too measured faster than on the writing thread: 0.24 s against 0.25 to
-    # 0.28 s in the median for the benchmark's 1,000 messages.
-    return list(convert_messages(msgtype, messages, *options))
-
-
-def _write(reader, writer, inputs, copy_other_topics, output_topic, options, progress):
+def _write(reader, writer, inputs, copy_other_topics, output_topic, options, progress,
+           input_bag):
     input_ids = {c.id for c in inputs}
     output = writer.add_connection(output_topic, inputs[0].msgtype, typestore=TYPESTORE,
                                    offered_qos_profiles=inputs[0].ext.offered_qos_profiles)
@@ -298,22 +461,34 @@ def _write(reader, writer, inputs, copy_other_topics, output_topic, options, pro
                 serialization_format=connection.ext.serialization_format,
                 offered_qos_profiles=connection.ext.offered_qos_profiles)
     selected = [c for c in reader.connections if c.id in input_ids or c.id in copies]
-    executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix='ratmotion_bag')
-    try:
-        batches = _BatchWriter(writer, output, inputs, copies, options, progress,
-                               sum(c.msgcount for c in selected), executor)
-        for connection, timestamp, data in reader.messages(selected):
-            batches.add(connection, timestamp, data)
-        batches.finish()
-    finally:
-        # On an error or Ctrl-C: drop the batch not started, wait for the one running.
-        executor.shutdown(cancel_futures=True)
+    batches = _BatchWriter(writer, output, inputs, copies, options, progress,
+                           sum(c.msgcount for c in selected))
+    for connection, timestamp, data in _read_messages(reader, selected, input_bag):
+        batches.add(connection, timestamp, data)
+    batches.flush()
     return batches.tally
+
+
+def _write_staged(reader, bag_dir, inputs, copy_other_topics, output_topic, options, storage,
+                  progress, input_bag):
+    """Write the output bag at ``bag_dir``; abort the writer on any exception."""
+    writer = Writer(bag_dir, version=BAG_VERSION, storage_plugin=STORAGES[storage])
+    writer.open()
+    try:
+        tally = _write(reader, writer, inputs, copy_other_topics, output_topic, options,
+                       progress, input_bag)
+    except BaseException:
+        # The error that stopped the run is the one to report, not a failing abort's.
+        with suppress(Exception):
+            writer.abort()
+        raise
+    writer.close()
+    return tally
 
 
 def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/trajectory',
                 scheme='g2', samples_per_segment=20, storage='sqlite3', copy_other_topics=False,
-                progress=None):
+                max_output_bytes=MAX_OUTPUT_BYTES, progress=None):
     """
     Write a bag with one trajectory message per valid keyframe message of ``topic``.
 
@@ -337,6 +512,9 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
     copy_other_topics : bool
         Also copy every other topic's messages byte for byte, with their types, definitions
         and QoS profiles (the keyframe topic itself is not copied).
+    max_output_bytes : int
+        Largest encoded trajectory message (a Path's repeated frame ids included); a message
+        whose trajectory would be larger is skipped before it is computed.
     progress : callable, optional
         Called as ``progress(done, total)`` after every message written, copied or skipped.
 
@@ -348,40 +526,36 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
     Raises
     ------
     BagToolError
-        Bad arguments, a missing or unreadable input, an unknown topic or one of an
-        unsupported type, an existing output, or a failure to write.
+        Bad arguments (``samples_per_segment`` whose smallest trajectory exceeds
+        ``max_output_bytes`` among them), a missing, unreadable or damaged input, an unknown
+        topic or one of an unsupported type, an existing output, or a failure to write
+        (a full disk, an output name too long). Nothing is left behind then.
 
     """
     start = time.perf_counter()
-    _check_arguments(topic, output_topic, scheme, samples_per_segment, storage)
+    options = ConversionOptions(scheme, samples_per_segment, max_output_bytes)
+    _check_arguments(topic, output_topic, options, storage)
     input_bag, output_bag = Path(input_bag), Path(output_bag)
     reader = _open_reader(input_bag)
     try:
         inputs = _input_connections(reader, input_bag, topic)
         staging = _staging_dir(output_bag)
         try:
-            writer = Writer(staging / output_bag.name, version=BAG_VERSION,
-                            storage_plugin=STORAGES[storage])
-            writer.open()
-            try:
-                tally = _write(reader, writer, inputs, copy_other_topics, output_topic,
-                               (scheme, samples_per_segment), progress)
-            except BaseException:
-                writer.abort()
-                raise
-            writer.close()
+            tally = _write_staged(reader, staging / output_bag.name, inputs, copy_other_topics,
+                                  output_topic, options, storage, progress, input_bag)
             # A rename cannot refuse to replace an empty directory, so check just before it.
             if output_bag.exists():
                 raise BagToolError(f'output bag {output_bag} appeared while writing; not '
                                    'overwriting it')
             os.rename(staging / output_bag.name, output_bag)
-        except (ReaderError, WriterError, OSError) as error:
-            raise BagToolError(f'failed writing {output_bag} from {input_bag}: {error}') \
-                from None
+        except (WriterError, OSError, sqlite3.Error) as error:
+            raise BagToolError(f'cannot write output bag {output_bag}: {_os_reason(error)}; '
+                               'nothing was written') from None
         finally:
             shutil.rmtree(staging, ignore_errors=True)
     finally:
-        reader.close()
+        with suppress(Exception):
+            reader.close()
     return BagSummary(
         output_bag=str(output_bag), topic=topic, msgtype=inputs[0].msgtype,
         output_topic=output_topic, processed=tally.processed, written=tally.written,
