@@ -14,9 +14,10 @@ The pieces, each added here to the plain tool (``process_bag``), which has none 
 - ``worker``: every batch decoded, solved, sampled and encoded on a worker thread while the
   batch before it is written on the main thread.
 
-Every run is a fresh process that converts a small bag first (imports, compiled kernels,
-caches) and then times ``process_bag`` on the benchmark's input (that of
-``bench_bag_tool.py``). For every piece the pairs alternate which of the two runs goes first,
+Every measurement is a fresh process that converts a small bag first (imports, compiled
+kernels, caches) and then times ``process_bag`` on the benchmark's input (that of
+``bench_bag_tool.py``) ``--runs`` times, reporting the best, which load from other processes
+inflates least. For every piece the pairs alternate which of the two processes goes first,
 so load from other processes falls on both alike. Printed per pair: seconds without and with
 the piece and their ratio (without / with, above 1 when the piece helps); then the median
 ratio. A piece earns its place in the tool with a median of at least 1.15.
@@ -128,25 +129,29 @@ def _configure(piece, on):
 
 
 def child(args):
-    """Time one run of ``process_bag`` with ``args.piece`` on or off; print the seconds."""
+    """Print the best of ``args.runs`` runs of ``process_bag`` with ``args.piece`` on or off."""
     process_bag = processing.process_bag
     _configure(args.piece, args.on == 'on')
     workdir = Path(args.workdir)
-    process_bag(workdir / 'warm_up', workdir / f'warm_{args.tag}',
-                samples_per_segment=args.samples_per_segment, storage=args.storage)
-    start = time.perf_counter()
-    process_bag(workdir / 'input', workdir / f'out_{args.tag}',
-                samples_per_segment=args.samples_per_segment, storage=args.storage)
-    print(f'{time.perf_counter() - start:.6f}')
+    options = {'samples_per_segment': args.samples_per_segment, 'storage': args.storage}
+    process_bag(workdir / 'warm_up', workdir / f'warm_{args.tag}', **options)
+    times = []
+    for run in range(args.runs):
+        output = workdir / f'out_{args.tag}_{run}'
+        start = time.perf_counter()
+        process_bag(workdir / 'input', output, **options)
+        times.append(time.perf_counter() - start)
+        # Deleted, its pages are not written back during the next run.
+        shutil.rmtree(output)
+    print(f'{min(times):.6f}')
 
 
 def _timed(args, workdir, piece, on, tag):
     command = [sys.executable, __file__, '--child', piece, 'on' if on else 'off',
-               '--workdir', str(workdir), '--tag', tag,
+               '--workdir', str(workdir), '--tag', tag, '--runs', str(args.runs),
                '--samples-per-segment', str(args.samples_per_segment), '--storage', args.storage]
     result = subprocess.run(command, check=True, capture_output=True, text=True)
-    for name in (f'warm_{tag}', f'out_{tag}'):
-        shutil.rmtree(workdir / name, ignore_errors=True)
+    shutil.rmtree(workdir / f'warm_{tag}', ignore_errors=True)
     return float(result.stdout.split()[-1])
 
 
@@ -158,6 +163,8 @@ def _parser():
     parser.add_argument('--samples-per-segment', type=int, default=10)
     parser.add_argument('--storage', default='sqlite3', choices=('sqlite3', 'mcap'))
     parser.add_argument('--pieces', nargs='+', choices=PIECES, default=list(PIECES))
+    parser.add_argument('--runs', type=int, default=3, help='timed runs per process, best '
+                        'taken (%(default)s)')
     parser.add_argument('--smoke', action='store_true',
                         help='tiny sizes, 1 pair: checks that the script runs')
     parser.add_argument('--child', nargs=2, metavar=('PIECE', 'ON'), help=argparse.SUPPRESS)
@@ -174,7 +181,7 @@ def main(argv=None):
         child(args)
         return 0
     if args.smoke:
-        args.pairs, args.messages, args.poses = 1, 20, 10
+        args.pairs, args.messages, args.poses, args.runs = 1, 20, 10, 1
     from bench_bag_tool import make_input
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -183,7 +190,8 @@ def main(argv=None):
         make_input(workdir / 'warm_up', 10, args.poses, args.storage)
         print(f'{args.messages} PoseArray messages x {args.poses} keyframes, '
               f'{args.samples_per_segment} samples per segment, {args.storage}, '
-              f'{args.pairs} interleaved pairs per piece, one fresh process per run')
+              f'{args.pairs} interleaved pairs per piece, one fresh process each, best of '
+              f'{args.runs} runs in it')
         # One untimed run first: it fills the compiled kernels' cache all runs then load.
         _timed(args, workdir, args.pieces[0], False, 'cache')
         medians = {}

@@ -461,7 +461,7 @@ def test_ctrl_c_in_the_cli(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(bag_tool_processing, 'process_bag', interrupted)
     status, _, err = _run(capsys, source, tmp_path / 'out')
     assert status == 130
-    assert err == f'ERROR: interrupted (SIGINT); {tmp_path / "out"} was not written\n'
+    assert err == 'ERROR: interrupted (SIGINT); nothing was written\n'
 
 
 def test_output_that_appears_while_writing_is_not_replaced(tmp_path):

@@ -153,7 +153,6 @@ class _Run:
     """One invocation: parse, clean stale staging, process, report."""
 
     def __init__(self):
-        self.args = None
         self.progress = None
 
     def __call__(self, argv):
@@ -162,10 +161,9 @@ class _Run:
         from . import processing
         from ..core import SCHEMES
 
-        self.args = parse_or_report(_parser(SCHEMES, tuple(processing.STORAGES)), argv)
-        if self.args is None:
+        args = parse_or_report(_parser(SCHEMES, tuple(processing.STORAGES)), argv)
+        if args is None:
             return 1
-        args = self.args
         for removed in processing.remove_stale_staging(args.output_bag):
             print(f'removed {removed.path}: staging directory of process {removed.pid}, which '
                   'no longer runs', file=sys.stderr)
@@ -191,8 +189,7 @@ class _Run:
 
     def stopped(self, what, status):
         self.end_progress()
-        target = f'{self.args.output_bag} was not written' if self.args else 'nothing written'
-        print(f'ERROR: {what}; {target}', file=sys.stderr)
+        print(f'ERROR: {what}; nothing was written', file=sys.stderr)
         return status
 
 

@@ -7,7 +7,7 @@ The library half of ``ratmotion_bag`` (the CLI is :mod:`ratmotion_ros.bag_tool.c
 exceed the output cap or cannot be encoded, are skipped and listed, not fatal.
 
 The output is written into a hidden staging directory beside the output path, named
-``.NAME.PID.XXXXXXXX.partial`` after the output and the writing process, and renamed into place
+``.ratmotion_bag.PID.XXXXXXXX.partial`` after the writing process, and renamed into place
 only once the writer has closed it, so an interrupted or failed run leaves nothing that looks
 like a complete bag: the staging directory is removed on any exception, Ctrl-C included. One
 that a killed process left behind is removed by :func:`remove_stale_staging`.
@@ -47,13 +47,14 @@ BATCH_BYTES = 4 << 20
 BAG_VERSION = 9
 # A fully qualified ROS 2 topic name: '/'-separated tokens that do not start with a digit.
 _TOPIC_NAME = re.compile(r'(/[A-Za-z_][A-Za-z0-9_]*)+')
-# A staging directory: '.', the output's name, the writer's pid, mkdtemp's 8 random characters.
-_STAGING = re.compile(r'\.(?P<name>.+)\.(?P<pid>[0-9]+)\.[a-z0-9_]{8}\.partial')
+# A staging directory: the tool's name, the writer's pid, mkdtemp's 8 random characters.
+_STAGING_PREFIX = '.ratmotion_bag.'
 _STAGING_SUFFIX = '.partial'
-# Bytes the tool's files add to the output name: the sqlite journal, and the staging directory
-# with a pid of up to 7 digits (Linux's pid_max is at most 2**22).
-_JOURNAL_SUFFIX = '.db3-journal'
-_STAGING_EXTRA = len('..1234567.') + 8 + len(_STAGING_SUFFIX)
+_STAGING = re.compile(r'\.ratmotion_bag\.(?P<pid>[0-9]+)\.[a-z0-9_]{8}\.partial')
+# The longest name the writer gives a file of the bag, after the bag's name, per storage.
+_LONGEST_SUFFIX = {'sqlite3': '.db3-journal', 'mcap': '.mcap'}
+# SQLite's unix VFS opens no longer path (MAX_PATHNAME in sqlite3.c).
+SQLITE_MAX_PATH = 512
 
 
 class BagToolError(Exception):
@@ -205,13 +206,15 @@ def _unreadable(input_bag, error):
 
 
 def _open_reader(input_bag):
-    if not input_bag.exists():
-        raise BagToolError(f'input bag {input_bag} does not exist')
     try:
+        if not input_bag.exists():
+            raise BagToolError(f'input bag {input_bag} does not exist')
         reader = Reader(input_bag)
         reader.open()
     # The storage parses the input's bytes: whatever it raises is a fault of the input
     # (ReaderError, OSError, UnicodeDecodeError, apsw errors, MemoryError of a damaged length).
+    except BagToolError:
+        raise
     except Exception as error:  # noqa: B902
         raise _unreadable(input_bag, error) from None
     return reader
@@ -272,8 +275,8 @@ def _pid_running(pid):
     return True
 
 
-def _is_stale_staging(entry):
-    """Whether ``entry`` is a staging directory of a dead process, holding only its bag."""
+def _stale_staging_pid(entry):
+    """Return the pid of a dead process whose staging directory ``entry`` is, else None."""
     match = _STAGING.fullmatch(entry.name)
     if match is None or entry.is_symlink() or not entry.is_dir():
         return None
@@ -281,10 +284,12 @@ def _is_stale_staging(entry):
     if _pid_running(pid):
         return None
     try:
-        content = [child.name for child in entry.iterdir()]
+        content = list(entry.iterdir())
     except OSError:
         return None
-    return pid if content in ([], [match['name']]) else None
+    if len(content) > 1 or content and (content[0].is_symlink() or not content[0].is_dir()):
+        return None
+    return pid
 
 
 def remove_stale_staging(output_bag):
@@ -313,37 +318,50 @@ def remove_stale_staging(output_bag):
         return ()
     removed = []
     for entry in entries:
-        pid = _is_stale_staging(entry)
+        pid = _stale_staging_pid(entry)
         if pid is not None:
             shutil.rmtree(entry, ignore_errors=True)
             removed.append(RemovedStaging(str(entry), pid))
     return tuple(removed)
 
 
-def _check_name_length(output_bag):
+def _longest_name(output_bag, storage):
+    """Bytes the output bag's name may have, and the limits that set it."""
+    suffix = len(_LONGEST_SUFFIX[storage])
+    name_max = os.pathconf(output_bag.parent, 'PC_NAME_MAX')
+    longest, limits = name_max - suffix, f'file names of at most {name_max} bytes'
+    if storage == 'sqlite3':
+        # While written: PARENT/.ratmotion_bag.PID.XXXXXXXX.partial/NAME/NAME.db3-journal.
+        staging = len(os.fsencode(os.path.abspath(output_bag.parent))) + 1 + \
+            len(f'{_STAGING_PREFIX}{os.getpid()}.') + 8 + len(_STAGING_SUFFIX)
+        by_path = (SQLITE_MAX_PATH - staging - 2 - suffix) // 2
+        if by_path < longest:
+            longest = by_path
+            limits = (f'SQLite opens paths of at most {SQLITE_MAX_PATH} bytes, and the storage '
+                      'file is written two directories below the output directory; a shorter '
+                      'directory or --storage mcap allows more')
+    return longest, limits
+
+
+def _check_name_length(output_bag, storage):
     name_bytes = len(os.fsencode(output_bag.name))
-    extra = max(_STAGING_EXTRA, len(_JOURNAL_SUFFIX))
-    try:
-        name_max = os.pathconf(output_bag.parent, 'PC_NAME_MAX')
-    except (OSError, ValueError):
-        return
-    if name_bytes + extra > name_max:
+    longest, limits = _longest_name(output_bag, storage)
+    if name_bytes > longest:
         raise BagToolError(
-            f'output bag name {output_bag.name[:40]}... is {name_bytes} bytes long; '
-            f'{output_bag.parent} allows file names of at most {name_max} bytes, and the tool '
-            f'adds up to {extra} for its staging directory and storage files, so the name may '
-            f'have at most {name_max - extra} bytes')
+            f'output bag name {output_bag.name[:40]}... is {name_bytes} bytes long; in '
+            f'{output_bag.parent} with {storage} storage it may have at most {longest} bytes '
+            f'({limits})')
 
 
-def _staging_dir(output_bag):
-    if output_bag.exists() or output_bag.is_symlink():
-        raise BagToolError(f'output bag {output_bag} exists already; not overwriting it')
+def _staging_dir(output_bag, storage):
     parent = output_bag.parent
-    if not parent.is_dir():
-        raise BagToolError(f'directory {parent} of the output bag does not exist')
-    _check_name_length(output_bag)
     try:
-        return Path(tempfile.mkdtemp(prefix=f'.{output_bag.name}.{os.getpid()}.',
+        if not parent.is_dir():
+            raise BagToolError(f'directory {parent} of the output bag does not exist')
+        _check_name_length(output_bag, storage)
+        if output_bag.exists() or output_bag.is_symlink():
+            raise BagToolError(f'output bag {output_bag} exists already; not overwriting it')
+        return Path(tempfile.mkdtemp(prefix=f'{_STAGING_PREFIX}{os.getpid()}.',
                                      suffix=_STAGING_SUFFIX, dir=parent))
     except OSError as error:
         raise BagToolError(f'cannot write into {parent}: {_os_reason(error)}') from None
@@ -477,12 +495,13 @@ def _write_staged(reader, bag_dir, inputs, copy_other_topics, output_topic, opti
     try:
         tally = _write(reader, writer, inputs, copy_other_topics, output_topic, options,
                        progress, input_bag)
+        writer.close()
     except BaseException:
-        # The error that stopped the run is the one to report, not a failing abort's.
+        # Closes the storage file, whatever the writer got through. The error that stopped
+        # the run is the one to report, not a failing abort's.
         with suppress(Exception):
             writer.abort()
         raise
-    writer.close()
     return tally
 
 
@@ -539,7 +558,7 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
     reader = _open_reader(input_bag)
     try:
         inputs = _input_connections(reader, input_bag, topic)
-        staging = _staging_dir(output_bag)
+        staging = _staging_dir(output_bag, storage)
         try:
             tally = _write_staged(reader, staging / output_bag.name, inputs, copy_other_topics,
                                   output_topic, options, storage, progress, input_bag)
