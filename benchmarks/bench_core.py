@@ -51,11 +51,16 @@ def _keyframes(n, rng):
 
 
 def size_arguments(argv, doc, repeats):
-    """Parse ``--sizes`` (keyframe counts) and ``--repeats`` for the benchmark ``doc``."""
+    """Parse ``--sizes`` (keyframe counts), ``--repeats`` and ``--smoke`` for ``doc``."""
     parser = argparse.ArgumentParser(description=doc.split('\n\n')[0])
     parser.add_argument('--sizes', type=int, nargs='+', default=[1000, 10000, 100000])
     parser.add_argument('--repeats', type=int, default=repeats)
-    return parser.parse_args(argv)
+    parser.add_argument('--smoke', action='store_true',
+                        help='200 keyframes, once: checks that the script runs')
+    args = parser.parse_args(argv)
+    if args.smoke:
+        args.sizes, args.repeats = [200], 1
+    return args
 
 
 def main(argv=None):

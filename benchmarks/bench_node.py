@@ -12,6 +12,7 @@ receive the same pre-encoded input bytes and are timed by the same raw subscript
 just before ``publish`` to the trajectory callback. Run by hand (DDS stays on loopback)::
 
     .venv/bin/python benchmarks/bench_node.py [--runs 30] [--keyframes 1000] [--samples 100]
+        [--smoke]
 """
 
 import argparse
@@ -212,9 +213,13 @@ def main():
     parser.add_argument('--naive-runs', type=int, default=10)
     parser.add_argument('--keyframes', type=int, default=1000)
     parser.add_argument('--samples', type=int, default=100, help='samples per segment')
+    parser.add_argument('--smoke', action='store_true',
+                        help='20 keyframes, 2 runs: checks that the script runs')
     parser.add_argument('--serve', choices=('fast', 'naive'), help=argparse.SUPPRESS)
     parser.add_argument('ros_args', nargs='*', help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.smoke:
+        args.runs, args.naive_runs, args.keyframes, args.samples = 2, 1, 20, 5
     # Run as a script from anywhere: the package is imported from this source tree.
     sys.path.insert(0, ROOT)
     if args.serve:
