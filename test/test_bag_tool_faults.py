@@ -179,8 +179,7 @@ def test_damaged_storage_is_an_error_or_skipped_messages_never_a_traceback(tmp_p
         status, out, err = _run(capsys, source, target)
         outcomes.append(status)
         if status == 1:
-            _assert_error(status, out, err, f'cannot read input bag {source}: expected a '
-                                            'rosbag2 bag, found damaged or truncated data (')
+            _assert_error(status, out, err, f'cannot read input bag {source}: ')
             assert not target.exists()
         else:
             # Damage inside a message's bytes: the message is skipped, the run completes.
@@ -204,8 +203,8 @@ def test_a_storage_text_that_is_not_utf8_is_an_error(tmp_path, capsys, storage):
     assert os.listdir(tmp_path) == ['in']
 
 
-@pytest.mark.parametrize('metadata', ['directory', 'not utf-8', 'empty', 'a number',
-                                      'missing keys', 'version 99'])
+@pytest.mark.parametrize('metadata', ['directory', 'missing', 'not utf-8', 'not yaml', 'empty',
+                                      'a number', 'missing keys', 'version 99'])
 def test_unreadable_metadata_is_an_error(tmp_path, capsys, metadata):
     source = _keyframe_bag(tmp_path / 'in')
     path = source / 'metadata.yaml'
@@ -213,9 +212,11 @@ def test_unreadable_metadata_is_an_error(tmp_path, capsys, metadata):
     path.unlink()
     if metadata == 'directory':
         path.mkdir()
-    else:
+    elif metadata != 'missing':
         path.write_bytes({
             'not utf-8': b'\xff\xfe' + text.encode(),
+            # Its parser's message spans lines: the error is still one line.
+            'not yaml': b'rosbag2_bagfile_information: [',
             'empty': b'',
             'a number': b'42\n',
             'missing keys': b'rosbag2_bagfile_information:\n  version: 9\n',
@@ -223,6 +224,9 @@ def test_unreadable_metadata_is_an_error(tmp_path, capsys, metadata):
         }[metadata])
     status, out, err = _run(capsys, source, tmp_path / 'out')
     _assert_error(status, out, err, f'cannot read input bag {source}: ')
+    if metadata == 'missing':
+        assert err.endswith('expected a rosbag2 bag directory, with a metadata.yaml, found '
+                            'none\n')
     assert os.listdir(tmp_path) == ['in']
 
 

@@ -27,6 +27,7 @@ import time
 from msg_adapters.rosbags_msgs import TYPESTORE
 from rosbags.interfaces import MessageDefinitionFormat
 from rosbags.rosbag2 import Reader
+from rosbags.rosbag2 import ReaderError
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2 import WriterError
@@ -200,7 +201,11 @@ def _check_arguments(topic, output_topic, options, storage):
 
 
 def _unreadable(input_bag, error):
-    detail = str(error) or 'no detail'
+    # One line: a YAML parser's message spans several.
+    detail = ' '.join(str(error).split()) or 'no detail'
+    if isinstance(error, (ReaderError, OSError)):
+        # rosbags' and the system's own texts say what is missing or refused.
+        return BagToolError(f'cannot read input bag {input_bag}: {detail}')
     return BagToolError(f'cannot read input bag {input_bag}: expected a rosbag2 bag, found '
                         f'damaged or truncated data ({type(error).__name__}: {detail})')
 
@@ -209,6 +214,9 @@ def _open_reader(input_bag):
     try:
         if not input_bag.exists():
             raise BagToolError(f'input bag {input_bag} does not exist')
+        if input_bag.is_dir() and not (input_bag / 'metadata.yaml').exists():
+            raise BagToolError(f'cannot read input bag {input_bag}: expected a rosbag2 bag '
+                               'directory, with a metadata.yaml, found none')
         reader = Reader(input_bag)
         reader.open()
     # The storage parses the input's bytes: whatever it raises is a fault of the input
