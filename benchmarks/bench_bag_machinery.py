@@ -4,23 +4,27 @@ Interleaved A/B of speed machinery for the bag tool: each piece on against off, 
     .venv/bin/python benchmarks/bench_bag_machinery.py [--pairs 10] [--messages 1000]
         [--poses 100] [--samples-per-segment 10] [--storage sqlite3] [--pieces ...] [--smoke]
 
-The pieces, each added here to the plain tool (``process_bag``), which has none of them:
+The pieces, each added to the plain tool (``process_bag``), which has none of them:
 
-- ``allocator``: glibc ``mallopt(M_TOP_PAD, 64 MiB)``, so freed memory stays at the top of the
-  heap for the next batch instead of being returned to the kernel and faulted in again;
-- ``writeback``: Linux ``sync_file_range(SYNC_FILE_RANGE_WRITE)`` on the bag's storage file
-  after every batch written, so the disk works while the next batch is computed and the
-  commit at the end waits for less;
-- ``worker``: every batch decoded, solved, sampled and encoded on a worker thread while the
-  batch before it is written on the main thread.
+- ``allocator``: the library's opt-in ``allocator.keep_freed_memory()`` (glibc ``mallopt``
+  top pad of 64 MiB), so freed memory stays at the top of the heap for the next batch instead
+  of being returned to the kernel and faulted in again;
+- ``writeback`` (rejected, re-implemented here): Linux
+  ``sync_file_range(SYNC_FILE_RANGE_WRITE)`` on the bag's storage file after every batch
+  written, so the disk works while the next batch is computed and the commit at the end waits
+  for less;
+- ``worker`` (rejected, re-implemented here): every batch decoded, solved, sampled and encoded
+  on a worker thread while the batch before it is written on the main thread.
 
 Every measurement is a fresh process that converts a small bag first (imports, compiled
 kernels, caches) and then times ``process_bag`` on the benchmark's input (that of
-``bench_bag_tool.py``) ``--runs`` times, reporting the best, which load from other processes
-inflates least. For every piece the pairs alternate which of the two processes goes first,
-so load from other processes falls on both alike. Printed per pair: seconds without and with
-the piece and their ratio (without / with, above 1 when the piece helps); then the median
-ratio. A piece earns its place in the tool with a median of at least 1.15.
+``bench_bag_tool.py``) ``--runs`` times, reporting the best: ``--runs 1`` is the command's
+case, one conversion per process; more runs are the case of a program that converts bag after
+bag, and load from other processes inflates the best of them least. For every piece the pairs
+alternate which of the two processes goes first, so load from other processes falls on both
+alike. Printed per pair: seconds without and with the piece and their ratio (without / with,
+above 1 when the piece helps); then the median ratio. A piece earns its place with a median
+of at least 1.15 (doc/design-notes.md, Bag tool).
 """
 
 import argparse
@@ -40,21 +44,12 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / 'benchmarks'))
 
 from ratmotion_ros.bag_tool import processing  # noqa: E402
+from ratmotion_ros.bag_tool.allocator import keep_freed_memory  # noqa: E402
 
 PIECES = ('allocator', 'writeback', 'worker')
-# glibc malloc.h: the top pad parameter of mallopt.
-M_TOP_PAD = -2
-TOP_PAD_BYTES = 64 << 20
 # linux/fs.h: start writeback of the dirty pages of a range, without waiting for it.
 SYNC_FILE_RANGE_WRITE = 2
 GAIN_FLOOR = 1.15
-
-
-def _keep_freed_memory():
-    mallopt = ctypes.CDLL(None).mallopt
-    mallopt.argtypes, mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
-    if not mallopt(M_TOP_PAD, TOP_PAD_BYTES):
-        raise OSError('mallopt refused M_TOP_PAD')
 
 
 def _sync_file_range():
@@ -120,7 +115,8 @@ def _configure(piece, on):
     if not on:
         return
     if piece == 'allocator':
-        _keep_freed_memory()
+        if not keep_freed_memory():
+            raise OSError('the C library refused mallopt(M_TOP_PAD)')
     elif piece == 'writeback':
         _WritebackBatches.sync_file_range = _sync_file_range()
         processing._BatchWriter = _WritebackBatches
