@@ -477,3 +477,24 @@ def test_staging_left_by_sigkill_is_removed_by_the_next_run(tmp_path, capsys):
     assert err == (f'removed {tmp_path / staging}: staging directory of process '
                    f'{process.pid}, which no longer runs\n')
     assert sorted(os.listdir(tmp_path)) == ['in', 'out', 'small']
+
+
+def test_the_handlers_are_restored_and_an_ignored_signal_stays_ignored(tmp_path, capsys,
+                                                                       monkeypatch):
+    source = _keyframe_bag(tmp_path / 'in', messages=1)
+    before = signal.getsignal(signal.SIGINT)
+    previous = signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    seen = []
+
+    def look(*args, **kwargs):
+        seen.append((signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)))
+        raise bag_tool_processing.BagToolError('stop here')
+
+    monkeypatch.setattr(bag_tool_processing, 'process_bag', look)
+    try:
+        assert _run(capsys, source, tmp_path / 'out')[0] == 1
+        assert seen == [(bag_tool._on_signal, signal.SIG_IGN)]
+        assert signal.getsignal(signal.SIGINT) is before
+        assert signal.getsignal(signal.SIGTERM) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGTERM, previous)

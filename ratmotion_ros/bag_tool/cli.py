@@ -145,8 +145,10 @@ def _install_handlers():
     """Route SIGINT and SIGTERM to ``_on_signal``; return the handlers to restore."""
     if threading.current_thread() is not threading.main_thread():
         return {}
+    # A signal the parent made this process ignore (nohup, a background job) stays ignored.
     return {signum: signal.signal(signum, _on_signal)
-            for signum in (signal.SIGINT, signal.SIGTERM)}
+            for signum in (signal.SIGINT, signal.SIGTERM)
+            if signal.getsignal(signum) is not signal.SIG_IGN}
 
 
 class _Run:
