@@ -53,7 +53,8 @@ def _assert_error(status, out, err, prefix):
     assert err.count('\n') == 1 and 'Traceback' not in err
 
 
-def _mount_tmpfs(mount_point, options):
+def _tmpfs(mount_point, options):
+    """Mount a tmpfs at ``mount_point``, yield it, unmount it; skip where mount fails."""
     mount_point.mkdir()
     if shutil.which('mount') is None:
         pytest.skip('no mount command')
@@ -61,24 +62,20 @@ def _mount_tmpfs(mount_point, options):
                             capture_output=True, text=True)
     if result.returncode != 0:
         pytest.skip(f'cannot mount a tmpfs here: {result.stderr.strip()}')
+    yield mount_point
+    subprocess.run(['umount', str(mount_point)], check=True)
 
 
 @pytest.fixture
 def small_disk(tmp_path):
-    """Mount a 256 kB tmpfs (needs the right to mount); skip where it cannot be mounted."""
-    mount_point = tmp_path / 'small'
-    _mount_tmpfs(mount_point, 'size=256k')
-    yield mount_point
-    subprocess.run(['umount', str(mount_point)], check=True)
+    """Mount a 256 kB tmpfs (needs the right to mount)."""
+    yield from _tmpfs(tmp_path / 'small', 'size=256k')
 
 
 @pytest.fixture
 def read_only_disk(tmp_path):
-    """Mount a read-only tmpfs, refused even to root; skip where it cannot be mounted."""
-    mount_point = tmp_path / 'read_only'
-    _mount_tmpfs(mount_point, 'ro,size=64k')
-    yield mount_point
-    subprocess.run(['umount', str(mount_point)], check=True)
+    """Mount a read-only tmpfs, refused even to root."""
+    yield from _tmpfs(tmp_path / 'read_only', 'ro,size=64k')
 
 
 # --- Output: full disk, read-only disk, names too long --------------------------------------
@@ -420,6 +417,15 @@ def _staging_bytes(directory):
                if path.suffix in ('.db3', '.mcap'))
 
 
+def _assert_stopped(process, signum, status, what, directory):
+    """Send ``signum``; assert the exit status, the one ERROR line, and nothing left."""
+    process.send_signal(signum)
+    out, err = process.communicate(timeout=TIMEOUT_S)
+    assert (process.returncode, out) == (status, '')
+    assert err == f'ERROR: {what}; nothing was written\n'
+    assert os.listdir(directory) == ['in']
+
+
 def _big_bag(path, storage):
     # Trajectories of 218 kB each, 300 MB in all: the run is far from done at 4 MB.
     return _keyframe_bag(path, storage, messages=1500, poses=40)
@@ -438,11 +444,7 @@ def test_a_signal_at_start_up(tmp_path, signum, status, what):
     process = _start_tool(source, tmp_path / 'out')
     # The handlers are installed first thing, before the core and rosbags are imported.
     _wait_for(process, lambda: _catches(process.pid, signal.SIGTERM), 'signal handlers')
-    process.send_signal(signum)
-    out, err = process.communicate(timeout=TIMEOUT_S)
-    assert (process.returncode, out) == (status, '')
-    assert err == f'ERROR: {what}; nothing was written\n'
-    assert os.listdir(tmp_path) == ['in']
+    _assert_stopped(process, signum, status, what, tmp_path)
 
 
 @needs_proc
@@ -455,11 +457,7 @@ def test_a_signal_mid_computation_removes_the_staging(tmp_path, signum, status, 
     process = _start_tool(source, tmp_path / 'out', '--samples-per-segment', 100,
                           '--storage', storage)
     _wait_for(process, lambda: _staging_bytes(tmp_path) > 4 << 20, 'output being written')
-    process.send_signal(signum)
-    out, err = process.communicate(timeout=TIMEOUT_S)
-    assert (process.returncode, out) == (status, '')
-    assert err == f'ERROR: {what}; nothing was written\n'
-    assert os.listdir(tmp_path) == ['in']
+    _assert_stopped(process, signum, status, what, tmp_path)
 
 
 @needs_proc
