@@ -271,6 +271,15 @@ def test_output_directory_must_exist(tmp_path, capsys):
     assert err == f'ERROR: directory {tmp_path / "no"} of the output bag does not exist\n'
 
 
+def test_output_directory_must_be_a_directory(tmp_path, capsys):
+    source = _keyframe_bag(tmp_path / 'in')
+    (tmp_path / 'file').write_text('not a directory')
+    status, _, err = _run(capsys, source, tmp_path / 'file' / 'out')
+    assert status == 1
+    assert err == (f'ERROR: {tmp_path / "file"} is not a directory; the output bag needs an '
+                   'existing directory to be written into\n')
+
+
 @pytest.mark.parametrize('arguments, message', [
     (['--samples-per-segment', '0'], 'argument --samples-per-segment: expected an integer >= 1, '
                                      'got 0'),

@@ -367,6 +367,18 @@ def test_no_stale_staging_when_the_output_directory_is_missing(tmp_path):
     assert bag_tool_processing.remove_stale_staging(tmp_path / 'missing' / 'out') == ()
 
 
+def test_an_entry_that_cannot_be_examined_is_left_alone(tmp_path, monkeypatch):
+    stale = tmp_path / f'.ratmotion_bag.{_dead_pid()}.abcdefgh.partial'
+    stale.mkdir()
+
+    def refuse(entry):
+        raise PermissionError(13, 'Permission denied', str(entry))
+
+    monkeypatch.setattr(bag_tool_processing, '_stale_staging_pid', refuse)
+    assert bag_tool_processing.remove_stale_staging(tmp_path / 'out') == ()
+    assert stale.is_dir()
+
+
 def test_staging_directories_carry_the_pid(tmp_path):
     source = _keyframe_bag(tmp_path / 'in', messages=2)
     seen = []

@@ -326,7 +326,11 @@ def remove_stale_staging(output_bag):
         return ()
     removed = []
     for entry in entries:
-        pid = _stale_staging_pid(entry)
+        try:
+            pid = _stale_staging_pid(entry)
+        except OSError:
+            # Not ours to judge: an entry this process may not even look into.
+            continue
         if pid is not None:
             shutil.rmtree(entry, ignore_errors=True)
             removed.append(RemovedStaging(str(entry), pid))
@@ -364,6 +368,9 @@ def _check_name_length(output_bag, storage):
 def _staging_dir(output_bag, storage):
     parent = output_bag.parent
     try:
+        if parent.exists() and not parent.is_dir():
+            raise BagToolError(f'{parent} is not a directory; the output bag needs an existing '
+                               'directory to be written into')
         if not parent.is_dir():
             raise BagToolError(f'directory {parent} of the output bag does not exist')
         _check_name_length(output_bag, storage)
