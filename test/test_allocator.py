@@ -1,8 +1,11 @@
-"""The command's allocator setting: glibc's top pad, left alone where there is no mallopt."""
+"""The opt-in allocator setting: glibc's top pad, left alone where there is no mallopt."""
 
 import ctypes
 import platform
+import subprocess
+import sys
 
+import bag_tool_bags as bags
 import pytest
 from ratmotion_ros.bag_tool import allocator
 from ratmotion_ros.bag_tool import cli as bag_tool
@@ -27,7 +30,12 @@ class _Libc:
 
 @pytest.mark.skipif(platform.libc_ver()[0] != 'glibc', reason='mallopt is glibc only')
 def test_glibc_takes_the_setting():
-    assert allocator.keep_freed_memory(allocator.TOP_PAD_BYTES)
+    # In a process of its own: the setting would outlive the test in this one.
+    result = subprocess.run(
+        [sys.executable, '-c', 'from ratmotion_ros.bag_tool.allocator import '
+         'keep_freed_memory; print(keep_freed_memory())'],
+        capture_output=True, text=True, check=True)
+    assert result.stdout == 'True\n'
 
 
 @pytest.mark.parametrize('result, taken', [(1, True), (0, False)])
@@ -47,14 +55,10 @@ def test_a_c_library_without_mallopt_is_left_alone(monkeypatch, error):
     assert allocator.keep_freed_memory() is False
 
 
-def test_the_command_sets_it_before_processing(monkeypatch, tmp_path):
-    events = []
-    monkeypatch.setattr(bag_tool, 'keep_freed_memory', lambda: events.append('allocator'))
-
-    def process_bag(*args, **kwargs):
-        events.append('process')
-        raise bag_tool.BagToolError('stop here')
-
-    monkeypatch.setattr(bag_tool, 'process_bag', process_bag)
-    assert bag_tool.main([str(tmp_path / 'in'), str(tmp_path / 'out')]) == 1
-    assert events == ['allocator', 'process']
+def test_the_command_leaves_the_allocator_alone(monkeypatch, tmp_path, capsys):
+    source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.POSE_ARRAY,
+                                               [(1, bags.pose_array())], [])])
+    libc = _Libc(1)
+    monkeypatch.setattr(ctypes, 'CDLL', lambda *args, **kwargs: libc)
+    assert bag_tool.main([str(source), str(tmp_path / 'out')]) == 0
+    assert libc.mallopt.calls == []

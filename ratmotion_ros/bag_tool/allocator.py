@@ -1,16 +1,14 @@
 """
-The batch tool's process-wide allocator setting: freed memory is kept for the next batch.
+Opt-in allocator setting for a program that converts bag after bag: freed memory is kept.
 
-Every batch of ``ratmotion_bag`` allocates and frees megabytes of arrays. glibc returns free
-memory at the top of its heap to the kernel as soon as more than a threshold of it is free, and
-the next batch then faults every page back in, at about 2.5 us per 4 kB page on the machines
-this was measured on. For the bag benchmark's 1,000 PoseArrays of 100 keyframes that was 4,600
-faults per run, against 1 to 158 (usually under 10) with ``TOP_PAD_BYTES`` kept at the top
-of the heap, and the best of 11 runs went from 0.23 to 0.19 s.
-
-The setting belongs to the whole process, so only the command sets it (``bag_tool.main``),
-never the library: ``process_bag`` called from another program leaves its allocator alone
-(setting ``MALLOC_TOP_PAD_`` in the environment has the same effect there).
+Every batch of :func:`~ratmotion_ros.bag_tool.processing.process_bag` allocates and frees
+megabytes of arrays. glibc returns free memory at the top of its heap to the kernel as soon as
+more than a threshold of it is free, and the next batch then faults every page in again.
+:func:`keep_freed_memory` keeps up to ``TOP_PAD_BYTES`` of it instead. It pays in a process
+that runs several conversions one after the other, not in a single run, so neither
+``process_bag`` nor the ``ratmotion_bag`` command makes the setting (doc/design-notes.md, Bag
+tool). It belongs to the whole process: call it once, at the start of the program (setting
+``MALLOC_TOP_PAD_`` in the environment has the same effect).
 """
 
 import ctypes
