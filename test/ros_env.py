@@ -255,7 +255,7 @@ class RosProcess:
         while time.monotonic() < deadline:
             if text in self.log_text():
                 return True
-            time.sleep(0.05)
+            time.sleep(0.01)
         return text in self.log_text()
 
     def stop(self, timeout=10.0):

@@ -9,6 +9,8 @@ One node process serves the whole module; it is started from the colcon install 
 ``ros2 run ratmotion_ros ratmotion_node`` starts it, with the installed parameter file.
 """
 
+import time
+
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseArray
@@ -19,6 +21,10 @@ from nav_msgs.msg import Path
 import numpy as np
 import pytest
 from ratmotion_ros.core import interpolate_motion
+from ratmotion_ros.limits import MAX_OUTPUT_BYTES
+from ratmotion_ros.node.node import LOG_PERIOD_S
+from ratmotion_ros.node.params import MAX_OUTPUT_BYTES_LIMIT
+from ratmotion_ros.node.params import MAX_OUTPUT_POSES_LIMIT
 from rclpy.parameter import Parameter
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
@@ -29,11 +35,16 @@ import ros_env
 from scipy.spatial.transform import Rotation
 
 SAMPLES = 6
+BURST = 2000
 MAX_POSES = 5000
 TIMEOUT = 10.0
+# Deep enough that no answer the test waits for is replaced unread, a burst's included.
+DEEP = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE,
+                  durability=DurabilityPolicy.TRANSIENT_LOCAL)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 HEADER = Header(12, 345, 'map')
+INPUT_TOPICS = ('keyframes', 'keyframes_path')
 
 
 def keyframes(count=5, seed=0):
@@ -44,6 +55,13 @@ def keyframes(count=5, seed=0):
     return positions, rotations.as_quat()
 
 
+def planar(count):
+    """Return keyframes of a mobile robot: in the plane z = 0, turning about z only."""
+    steps = np.arange(count, dtype=float)
+    positions = np.c_[steps, np.sin(steps), np.zeros(count)]
+    return positions, Rotation.from_euler('z', np.linspace(0.0, 2.0, count)[:, None]).as_quat()
+
+
 def pose_array(positions, quat_xyzw, header=HEADER):
     return rclpy_msgs.numpy_to_pose_array(positions, quat_xyzw, header)
 
@@ -52,6 +70,17 @@ def trajectory_of(message):
     """Return ``(positions, quat_xyzw)`` of a PoseArray message object."""
     data = rclpy_msgs.pose_array_to_numpy(message)
     return data.positions, data.quat_xyzw
+
+
+def values_of(status):
+    return {item.key: item.value for item in status.values}
+
+
+def peak_memory(process):
+    """Peak resident memory (VmHWM) of a ``RosProcess`` so far, in bytes."""
+    with open('/proc/%d/status' % process.process.pid) as status:
+        line = next(line for line in status if line.startswith('VmHWM:'))
+    return int(line.split()[1]) * 1024
 
 
 class Probe:
@@ -66,11 +95,11 @@ class Probe:
         }
         self.received = {}
         self.subscriptions = [
-            self._record('trajectory', PoseArray, LATCHED, False),
-            self._record('trajectory_raw', PoseArray, LATCHED, True, 'trajectory'),
-            self._record('path', Path, LATCHED, False, 'trajectory_path'),
-            self._record('path_raw', Path, LATCHED, True, 'trajectory_path'),
-            self._record('diagnostics', DiagnosticArray, 10, False, '/diagnostics'),
+            self._record('trajectory', PoseArray, DEEP, False),
+            self._record('trajectory_raw', PoseArray, DEEP, True, 'trajectory'),
+            self._record('path', Path, DEEP, False, 'trajectory_path'),
+            self._record('path_raw', Path, DEEP, True, 'trajectory_path'),
+            self._record('diagnostics', DiagnosticArray, 100, False, '/diagnostics'),
         ]
         self.parameters = AsyncParameterClient(self.node, 'ratmotion')
 
@@ -88,30 +117,60 @@ class Probe:
     def counts(self):
         return {key: len(values) for key, values in self.received.items()}
 
+    def status(self, topic):
+        """Return the last diagnostic status of input ``topic``, or None."""
+        for array in reversed(self.received['diagnostics']):
+            for status in array.status:
+                if status.name == 'ratmotion: ' + topic:
+                    return status
+        return None
+
+    def counter(self, topic, *keys):
+        """Sum of the counters ``keys`` in the last status of ``topic`` (0 before any)."""
+        status = self.status(topic)
+        values = {} if status is None else values_of(status)
+        return sum(int(values.get(key, 0)) for key in keys)
+
+    def answered(self, topic):
+        return self.counter(topic, 'served', 'rejected')
+
     def handshake(self):
-        """Wait until both sides of every topic have matched, then until inputs are answered."""
+        """
+        Wait until both sides of every topic have matched and every answer has arrived.
+
+        Our side having matched does not mean the node's has, so each input is resent until
+        answered. Resent inputs are told apart by their stamp; once one is answered, the later
+        ones follow in order on the same writer, and the wait lasts until the last one's.
+        """
         self.wait(lambda: all(p.get_subscription_count() for p in self.inputs.values())
-                  and all(s.get_publisher_count() for s in self.subscriptions),
-                  "the node's endpoints")
-        # Our side having matched does not mean the node's has: resend until answered.
+                  and all(s.get_publisher_count() for s in self.subscriptions)
+                  and self.status('keyframes') and self.status('keyframes_path'),
+                  "the node's endpoints and first statuses")
         positions, quat_xyzw = keyframes()
         stamps = np.arange(len(positions), dtype=np.int64) * 10 ** 9
-        for topic, message in (
-                ('keyframes', pose_array(positions, quat_xyzw)),
-                ('keyframes_path', rclpy_msgs.numpy_to_path(positions, quat_xyzw, stamps))):
-            for _ in range(10):
-                before = self.counts()['diagnostics']
-                self.inputs[topic].publish(message)
-                if ros_env.spin_until(self.executor,
-                                      lambda: self.counts()['diagnostics'] > before, 1.0):
+        for topic in INPUT_TOPICS:
+            before = self.answered(topic)
+            for attempt in range(1, 11):
+                header = Header(attempt, 0, 'handshake ' + topic)
+                self.inputs[topic].publish(
+                    pose_array(positions, quat_xyzw, header) if topic == 'keyframes' else
+                    rclpy_msgs.numpy_to_path(positions, quat_xyzw, stamps, header))
+                if ros_env.spin_until(self.executor, lambda: self.answered(topic) > before,
+                                      1.0, self.process):
                     break
             else:
                 pytest.fail('no answer on %s; node log:\n%s' % (topic, self.process.log_text()))
-        self.settle()
+            frame_id = header.frame_id
+            self.wait(lambda: all(attempt in self.stamps_of(key, frame_id)
+                                  for key in ('trajectory', 'path')),
+                      'the last handshake answer on %s' % topic)
+            self.wait(lambda: self.answered(topic) - before
+                      == len(self.stamps_of('trajectory', frame_id)),
+                      'the diagnostics of every handshake answer on %s' % topic)
 
-    def settle(self, seconds=0.2):
-        """Spin for a while so that stray messages arrive before counts are compared."""
-        ros_env.spin_until(self.executor, lambda: False, seconds)
+    def stamps_of(self, key, frame_id):
+        """Header seconds of the messages received on ``key`` with header ``frame_id``."""
+        return [m.header.stamp.sec for m in self.received[key] if m.header.frame_id == frame_id]
 
     def send(self, message, topic='keyframes', path=True):
         """
@@ -124,9 +183,10 @@ class Probe:
             ``received`` (``None`` where nothing arrived).
         """
         before = self.counts()
+        answered = self.answered(topic)
         self.inputs[topic].publish(message)
-        self.wait(lambda: self.counts()['diagnostics'] > before['diagnostics'], 'diagnostics')
-        status = self.received['diagnostics'][-1].status[0]
+        self.wait(lambda: self.answered(topic) > answered, 'diagnostics')
+        status = self.status(topic)
         if status.level != DiagnosticStatus.ERROR:
             wanted = ['trajectory', 'trajectory_raw'] + (['path', 'path_raw'] if path else [])
             self.wait(lambda: all(self.counts()[key] > before[key] for key in wanted),
@@ -261,25 +321,57 @@ def test_timed_keyframes_from_a_path(probe):
     assert path.header == header
 
 
+def _expected_level(report, reasons):
+    others = set(reasons.tolist()) - {'', 'degenerate'}
+    adjusted = len(report.perturbed_knots) or others
+    return DiagnosticStatus.WARN if adjusted else DiagnosticStatus.OK
+
+
 def test_diagnostics_report_what_the_library_reports(probe):
-    # Constant orientation: the library falls back on every segment (WARN).
-    straight = (np.array([[0, 0, 0], [1, 1, 0], [2, 4, 0], [3, 9, 0.0]]),
-                np.tile([0, 0, 0, 1.0], (4, 1)))
+    # Planar keyframes fall back on every (degenerate) segment: OK. Seed 11 perturbs a knot.
     levels = set()
-    for positions, quat_xyzw in (straight, keyframes(seed=5)):
-        report = interpolate_motion(positions, quat_xyzw).report
+    for positions, quat_xyzw in (planar(6), keyframes(seed=5), keyframes(seed=11)):
+        motion = interpolate_motion(positions, quat_xyzw)
+        reasons = motion.segments.fallback_reason
         status = probe.send(pose_array(positions, quat_xyzw))['diagnostics']
-        values = {item.key: item.value for item in status.values}
+        values = values_of(status)
+        assert status.name == 'ratmotion: keyframes'
+        assert values['last input'] == 'served'
         assert values['keyframes'] == str(len(positions))
         assert values['segments'] == str(len(positions) - 1)
         assert values['output poses'] == str((len(positions) - 1) * SAMPLES + 1)
-        assert values['perturbed knots'] == ', '.join(map(str, report.perturbed_knots))
-        assert values['fallback segments'] == ', '.join(map(str, report.fallback_segments))
+        assert values['perturbed knots'] == ', '.join(map(str, motion.report.perturbed_knots))
+        assert values['degenerate segments'] == ', '.join(
+            map(str, np.flatnonzero(reasons == 'degenerate')))
         assert float(values['processing time ms']) > 0.0
-        adjusted = len(report.perturbed_knots) or len(report.fallback_segments)
-        assert status.level == (DiagnosticStatus.WARN if adjusted else DiagnosticStatus.OK)
+        assert status.level == _expected_level(motion.report, reasons)
         levels.add(status.level)
     assert levels == {DiagnosticStatus.OK, DiagnosticStatus.WARN}
+
+
+def test_long_index_lists_are_cut_to_ten_and_counted(probe):
+    positions, quat_xyzw = planar(500)
+    status = probe.send(pose_array(positions, quat_xyzw))['diagnostics']
+    assert status.level == DiagnosticStatus.OK
+    assert values_of(status)['degenerate segments'] == (
+        '0, 1, 2, 3, 4, 5, 6, 7, 8, 9 ... (499 in all)')
+    assert status.message == 'served: 499 degenerate segments'
+
+
+def test_each_input_topic_has_its_status_republished_every_second(probe):
+    probe.send(pose_array(*keyframes(seed=12)))
+    first = len(probe.received['diagnostics'])
+    probe.wait(lambda: len(probe.received['diagnostics']) >= first + 2, 'two more statuses')
+    ages = []
+    for array in probe.received['diagnostics'][first:first + 2]:
+        statuses = {status.name: status for status in array.status}
+        assert set(statuses) == {'ratmotion: keyframes', 'ratmotion: keyframes_path'}
+        values = values_of(statuses['ratmotion: keyframes'])
+        assert values['last input'] == 'served'
+        ages.append(float(values['last input age s']))
+        assert values_of(statuses['ratmotion: keyframes_path'])['topic'] == 'keyframes_path'
+    # Without input in between, the second is a timer's, a period after the first.
+    assert ages[1] > ages[0]
 
 
 def _with(index, value, array):
@@ -292,6 +384,8 @@ def _bad_inputs():
     positions, quat_xyzw = keyframes()
     stamps = np.arange(len(positions), dtype=np.int64) * 10 ** 9
     many = keyframes(count=MAX_POSES // SAMPLES + 2)
+    # The last output stamp would round 1 ns past the int32 seconds of builtin_interfaces/Time.
+    late = np.array([0, 10 ** 9, (2 ** 31 - 1) * 10 ** 9 + 999_999_999])
     return {
         'empty': ('keyframes', pose_array(positions[:0], quat_xyzw[:0]),
                   'at least 2 keyframes'),
@@ -313,6 +407,10 @@ def _bad_inputs():
         'decreasing stamps': ('keyframes_path',
                               rclpy_msgs.numpy_to_path(positions, quat_xyzw, stamps[::-1]),
                               'times must be strictly increasing'),
+        'output stamps past int32': ('keyframes_path',
+                                     cdr.numpy_to_path(positions[:3], quat_xyzw[:3], late,
+                                                       HEADER),
+                                     'cannot be encoded'),
         'truncated bytes': ('keyframes',
                             cdr.numpy_to_pose_array(positions, quat_xyzw, HEADER)[:-9],
                             'truncated'),
@@ -329,46 +427,104 @@ BAD_INPUTS = _bad_inputs()
 def test_bad_input_is_rejected_and_the_next_input_served(probe, case):
     topic, message, reason = BAD_INPUTS[case]
     before = probe.counts()
+    rejected = probe.counter(topic, 'rejected')
     status = probe.send(message, topic)['diagnostics']
     assert status.level == DiagnosticStatus.ERROR
     assert reason in status.message, status.message
+    values = values_of(status)
+    assert values['last input'] == 'rejected'
+    assert reason in values['rejection']
+    assert int(values['rejected']) == rejected + 1
     assert probe.process.wait_for_log('rejected input on %s: ' % topic), probe.process.log_text()
     assert reason in probe.process.log_text()
 
     positions, quat_xyzw = keyframes(seed=6)
     answers = probe.send(pose_array(positions, quat_xyzw))
     assert answers['diagnostics'].level != DiagnosticStatus.ERROR
-    probe.settle()
-    # The valid input after it arrived; had the rejected one published, there would be two.
-    assert probe.counts()['trajectory'] == before['trajectory'] + 1
+    # Each output has one writer, which delivers in order: had the rejected input published
+    # anything, it would have arrived before this answer.
+    for key in ('trajectory', 'trajectory_raw', 'path', 'path_raw'):
+        assert probe.counts()[key] == before[key] + 1, key
     _, want_positions, want_quat = interpolate_motion(positions, quat_xyzw).sample(SAMPLES)
     assert_same_motion(answers['trajectory'], want_positions, want_quat)
 
 
-def test_too_many_poses_are_rejected_before_computing(probe):
+def test_too_many_poses_or_bytes_are_rejected_before_computing(probe):
     positions, quat_xyzw = keyframes(count=50)
+    peak = peak_memory(probe.process)
     try:
         assert probe.set_parameters(samples_per_segment=1_000_000)[0].successful
-        status = probe.send(pose_array(positions, quat_xyzw))['diagnostics']
+        by_poses = probe.send(pose_array(positions, quat_xyzw))['diagnostics']
+        assert all(result.successful for result in probe.set_parameters(
+            samples_per_segment=100_000, max_output_poses=MAX_OUTPUT_POSES_LIMIT))
+        by_bytes = probe.send(pose_array(positions, quat_xyzw))['diagnostics']
     finally:
-        assert probe.set_parameters(samples_per_segment=SAMPLES)[0].successful
-    assert status.level == DiagnosticStatus.ERROR
-    assert '49000001 poses' in status.message
-    # Building 49 million poses would take seconds and gigabytes; the check takes none.
-    values = {item.key: item.value for item in status.values}
-    assert float(values['processing time ms']) < 500.0
+        assert all(result.successful for result in probe.set_parameters(
+            samples_per_segment=SAMPLES, max_output_poses=MAX_POSES))
+    assert by_poses.level == by_bytes.level == DiagnosticStatus.ERROR
+    assert ('50 keyframes at samples_per_segment=1000000 give 49000001 poses, more than '
+            'max_output_poses=%d' % MAX_POSES) in by_poses.message
+    assert ('the trajectory message of 4900001 poses (frame_id of 3 bytes) would be %d bytes, '
+            'more than max_output_bytes=%d' % (cdr.pose_array_size(4900001, 'map'),
+                                               MAX_OUTPUT_BYTES)) in by_bytes.message
+    # Computing either would take gigabytes; the node's peak memory did not move by 100 MB.
+    assert peak_memory(probe.process) - peak < 100e6
+
+
+def test_a_path_repeating_a_long_frame_id_is_bounded_by_max_output_bytes(probe):
+    positions, quat_xyzw = keyframes(count=251, seed=13)
+    header = Header(1, 2, 'f' * 100_000)
+    try:
+        assert probe.set_parameters(max_output_bytes=50_000_000)[0].successful
+        status = probe.send(pose_array(positions, quat_xyzw, header))['diagnostics']
+        assert status.level == DiagnosticStatus.ERROR
+        assert ('the trajectory_path message of 1501 poses (frame_id of 100000 bytes) would be '
+                '%d bytes, more than max_output_bytes=50000000'
+                % cdr.path_size(1501, header.frame_id)) in status.message
+        # Without the Path, the same input fits.
+        assert probe.set_parameters(publish_path=False)[0].successful
+        answers = probe.send(pose_array(positions, quat_xyzw, header), path=False)
+        assert answers['diagnostics'].level != DiagnosticStatus.ERROR
+        assert len(answers['trajectory_raw']) == cdr.pose_array_size(1501, header.frame_id)
+    finally:
+        assert all(result.successful for result in probe.set_parameters(
+            max_output_bytes=MAX_OUTPUT_BYTES, publish_path=True))
 
 
 def test_a_repeated_cause_is_logged_once_per_period(probe):
     positions, quat_xyzw = keyframes()
     line = 'quat_xyzw[1] contains NaN or inf'
+    start = time.monotonic()
     for _ in range(3):
         status = probe.send(pose_array(positions, _with((1, 2), np.inf, quat_xyzw)))
         assert status['diagnostics'].level == DiagnosticStatus.ERROR
         assert line in status['diagnostics'].message
-    assert probe.process.wait_for_log(line)
-    probe.settle()
-    assert probe.process.log_text().count(line) == 1
+    elapsed = time.monotonic() - start
+    # The node logs a rejection before it publishes its status, so the log is complete.
+    lines = [text for text in probe.process.log_text().splitlines() if line in text]
+    if elapsed < LOG_PERIOD_S:
+        assert len(lines) == 1, lines
+    else:
+        assert all('similar suppressed' in text for text in lines[1:]), lines
+
+
+def test_a_burst_is_counted_as_dropped_not_lost_silently(probe):
+    # Large enough that the node cannot serve them as fast as they are published.
+    header = Header(3, 0, 'burst')
+    payload = cdr.numpy_to_pose_array(*keyframes(count=800, seed=14), header)
+    keys = ('served', 'rejected', 'dropped')
+    before = {key: probe.counter('keyframes', key) for key in keys}
+    for _ in range(BURST):
+        probe.inputs['keyframes'].publish(payload)
+    probe.wait(lambda: sum(probe.counter('keyframes', key) - before[key] for key in keys)
+               == BURST, 'every message of the burst accounted for', timeout=60.0)
+    counts = {key: probe.counter('keyframes', key) - before[key] for key in keys}
+    assert counts['rejected'] == 0
+    assert 0 < counts['served'] < BURST
+    assert probe.process.wait_for_log('were replaced unread in the input history')
+    # Every served one is answered, and nothing else of the burst arrives later.
+    probe.wait(lambda: all(len(probe.stamps_of(key, 'burst')) == counts['served']
+                           for key in ('trajectory', 'path')), 'the answers to the burst')
 
 
 def test_a_late_subscriber_gets_the_last_trajectory(probe):
@@ -400,11 +556,14 @@ def test_a_parameter_change_applies_to_the_next_input(probe):
 
 
 @pytest.mark.parametrize('name, value, reason', [
-    ('scheme', 'g7', "scheme 'g7' is not one of"),
+    ('scheme', 'g7', 'scheme must be one of g2, '),
     ('samples_per_segment', 0, 'out of range'),
     ('samples_per_segment', 'ten', 'Wrong parameter type'),
     ('qos_depth', 0, 'out of range'),
     ('max_output_poses', 1, 'out of range'),
+    ('max_output_poses', MAX_OUTPUT_POSES_LIMIT + 1, 'out of range'),
+    ('max_output_bytes', 1023, 'out of range'),
+    ('max_output_bytes', MAX_OUTPUT_BYTES_LIMIT + 1, 'out of range'),
     ('publish_path', 1, 'Wrong parameter type'),
 ])
 def test_a_rejected_parameter_keeps_the_old_value(probe, name, value, reason):
@@ -417,15 +576,20 @@ def test_a_rejected_parameter_keeps_the_old_value(probe, name, value, reason):
 
 def test_publish_path_false_stops_the_path(probe):
     positions, quat_xyzw = keyframes(seed=9)
+    path_subscription = probe.subscriptions[2]
     try:
         assert probe.set_parameters(publish_path=False)[0].successful
+        # The node destroys its Path publisher: once that is seen, no Path can come.
+        probe.wait(lambda: path_subscription.get_publisher_count() == 0,
+                   'the Path publisher gone')
         before = probe.counts()['path']
         answers = probe.send(pose_array(positions, quat_xyzw), path=False)
-        probe.settle()
         assert answers['trajectory'] is not None
         assert probe.counts()['path'] == before
     finally:
         assert probe.set_parameters(publish_path=True)[0].successful
+        probe.wait(lambda: path_subscription.get_publisher_count() == 1,
+                   'the Path publisher back')
 
 
 def test_a_new_qos_depth_keeps_the_latched_trajectory(probe):

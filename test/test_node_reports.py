@@ -6,14 +6,20 @@
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
+import numpy as np
+from ratmotion_ros.core import interpolate_motion
 from ratmotion_ros.core import SCHEMES
+from ratmotion_ros.limits import MAX_OUTPUT_BYTES
 from ratmotion_ros.node.diagnostics import diagnostic_array
+from ratmotion_ros.node.diagnostics import Indices
+from ratmotion_ros.node.diagnostics import InputCounters
 from ratmotion_ros.node.diagnostics import InputReport
 from ratmotion_ros.node.params import check_parameters
 from ratmotion_ros.node.params import DESCRIPTORS
 from ratmotion_ros.node.params import NodeSettings
 from ratmotion_ros.node.throttle import CauseThrottle
 from rclpy.parameter import Parameter
+from scipy.spatial.transform import Rotation
 
 
 def test_every_setting_has_a_descriptor_with_a_description():
@@ -27,37 +33,117 @@ def test_every_core_scheme_is_accepted_and_others_are_not():
     result = check_parameters([Parameter('samples_per_segment', value=3),
                                Parameter('scheme', value='G2')])
     assert not result.successful
-    assert "scheme 'G2'" in result.reason
+    assert result.reason == "scheme must be one of %s, got 'G2'" % ', '.join(SCHEMES)
+
+
+def test_max_output_bytes_defaults_to_the_shared_limit():
+    assert NodeSettings().max_output_bytes == MAX_OUTPUT_BYTES
+    (bounds,) = DESCRIPTORS['max_output_bytes'].integer_range
+    assert bounds.from_value <= MAX_OUTPUT_BYTES <= bounds.to_value
+
+
+def test_index_lists_show_ten_and_count_the_rest():
+    assert str(Indices.of([])) == ''
+    assert str(Indices.of([4, 7])) == '4, 7'
+    assert str(Indices.of(np.arange(10))) == '0, 1, 2, 3, 4, 5, 6, 7, 8, 9'
+    many = Indices.of(np.arange(5, 150_005))
+    assert (many.count, len(many.head)) == (150_000, 10)
+    assert str(many) == '5, 6, 7, 8, 9, 10, 11, 12, 13, 14 ... (150000 in all)'
 
 
 def test_the_level_follows_rejection_perturbation_and_fallback():
+    shape = (('shape', Indices.of([2])),)
     cases = [
-        (InputReport('keyframes', 4, segments=3), DiagnosticStatus.OK, 'ok'),
-        (InputReport('keyframes', 4, perturbed_knots=(1, 2)), DiagnosticStatus.WARN,
-         'perturbed knots 1, 2'),
-        (InputReport('keyframes', 4, fallback_segments=(0,)), DiagnosticStatus.WARN,
-         'fallback segments 0'),
-        (InputReport('keyframes', 4, perturbed_knots=(3,), fallback_segments=(2,)),
-         DiagnosticStatus.WARN, 'perturbed knots 3; fallback segments 2'),
-        (InputReport('keyframes', 1, rejection='too few'), DiagnosticStatus.ERROR,
-         'rejected: too few'),
+        (InputReport(4, segments=3), DiagnosticStatus.OK, 'served'),
+        (InputReport(4, degenerate_segments=Indices.of([0, 1, 2])), DiagnosticStatus.OK,
+         'served: 3 degenerate segments'),
+        (InputReport(4, perturbed_knots=Indices.of([1, 2])), DiagnosticStatus.WARN,
+         'served: 2 perturbed knots [1, 2]'),
+        (InputReport(4, fallback_segments=shape), DiagnosticStatus.WARN,
+         'served: 1 shape fallback segments [2]'),
+        (InputReport(4, perturbed_knots=Indices.of([3]), fallback_segments=shape,
+                     degenerate_segments=Indices.of([0])), DiagnosticStatus.WARN,
+         'served: 1 perturbed knots [3]; 1 shape fallback segments [2]; 1 degenerate segments'),
+        (InputReport(1, rejection='too few'), DiagnosticStatus.ERROR, 'rejected: too few'),
     ]
     for report, level, summary in cases:
         assert (report.level, report.summary) == (level, summary)
 
 
-def test_the_diagnostic_array_carries_every_value():
-    report = InputReport('keyframes_path', 5, segments=4, output_poses=81,
-                         perturbed_knots=(2,), warnings=('a', 'b'), processing_ms=1.25)
-    array = diagnostic_array(report, 'ratmotion: keyframes', '/ratmotion', Time(sec=3, nanosec=4))
+def test_a_served_report_keeps_degenerate_fallbacks_apart():
+    rng = np.random.default_rng(23)
+    rough = interpolate_motion(
+        np.cumsum(rng.normal(size=(8, 3)), axis=0),
+        Rotation.from_rotvec(np.cumsum(rng.normal(size=(8, 3)), axis=0)).as_quat())
+    reasons = rough.segments.fallback_reason
+    assert 'shape' in reasons
+    report = InputReport.served(8, rough, 71, 2.5)
+    assert report.fallback_segments == (('shape', Indices.of(np.flatnonzero(reasons == 'shape'))),)
+    assert report.perturbed_knots == Indices.of(rough.report.perturbed_knots)
+    assert (report.segments, report.output_poses, report.level) == (7, 71, DiagnosticStatus.WARN)
+    steps = np.arange(6.0)
+    flat = interpolate_motion(np.c_[steps, np.sin(steps), 0 * steps],
+                              Rotation.from_euler('z', steps[:, None] / 3).as_quat())
+    report = InputReport.served(6, flat, 51, 1.0)
+    assert report.degenerate_segments == Indices.of(np.arange(5))
+    assert (report.fallback_segments, report.level) == ((), DiagnosticStatus.OK)
+
+
+def _values(status):
+    return {item.key: item.value for item in status.values}
+
+
+def test_a_topic_status_carries_its_counters_and_the_last_outcome():
+    counters = InputCounters('keyframes_path')
+    status = counters.status('ratmotion: keyframes_path', '/ratmotion', 10.0)
+    assert (status.level, status.message) == (DiagnosticStatus.OK, 'waiting for input')
+    assert _values(status) == {'topic': 'keyframes_path', 'last input': 'none yet',
+                               'last input age s': '', 'served': '0', 'rejected': '0',
+                               'lost': '0', 'dropped': '0'}
+    counters.record(InputReport(5, segments=4, output_poses=81,
+                                perturbed_knots=Indices.of([2]), warnings=('a', 'b'),
+                                warning_count=12, processing_ms=1.25), 10.0)
+    counters.record(InputReport(0, rejection='truncated'), 11.0)
+    counters.record(InputReport(3, segments=2, output_poses=41), 12.0)
+    status = counters.status('ratmotion: keyframes_path', '/ratmotion', 14.5)
+    assert (status.level, status.name, status.hardware_id, status.message) == (
+        DiagnosticStatus.OK, 'ratmotion: keyframes_path', '/ratmotion', 'served')
+    values = _values(status)
+    assert (values['served'], values['rejected'], values['last input age s']) == ('2', '1', '2.5')
+    counters.record(InputReport(5, perturbed_knots=Indices.of([2]), warnings=('a', 'b'),
+                                warning_count=12, processing_ms=1.25), 15.0)
+    values = _values(counters.status('n', 'h', 15.0))
+    assert values['perturbed knots'] == '2'
+    assert values['warnings'] == 'a | b ... (12 in all)'
+    assert values['processing time ms'] == '1.250'
+
+
+def test_sequence_gaps_count_as_dropped_while_one_publisher_is_matched():
+    counters = InputCounters('keyframes')
+    counters.note_sequence(7, 1)
+    counters.note_sequence(8, 1)
+    assert counters.dropped == 0
+    counters.note_sequence(20, 1)
+    assert counters.dropped == 11
+    # Two publishers: their numbers interleave, and no gap is counted.
+    counters.note_sequence(3, 2)
+    counters.note_sequence(25, 2)
+    assert counters.dropped == 11
+    # A number that does not increase is a new publisher: it starts over.
+    counters.note_sequence(1, 1)
+    counters.note_sequence(2, 1)
+    counters.note_sequence(None, 1)
+    counters.note_sequence(4, 1)
+    assert counters.dropped == 12
+
+
+def test_the_diagnostic_array_carries_every_status():
+    statuses = [InputCounters(topic).status('ratmotion: ' + topic, '/ratmotion', 0.0)
+                for topic in ('keyframes', 'keyframes_path')]
+    array = diagnostic_array(statuses, Time(sec=3, nanosec=4))
     assert (array.header.stamp.sec, array.header.stamp.nanosec) == (3, 4)
-    (status,) = array.status
-    values = {item.key: item.value for item in status.values}
-    assert (status.level, status.name, status.hardware_id) == (
-        DiagnosticStatus.WARN, 'ratmotion: keyframes', '/ratmotion')
-    assert values == {'topic': 'keyframes_path', 'keyframes': '5', 'segments': '4',
-                      'output poses': '81', 'perturbed knots': '2', 'fallback segments': '',
-                      'warnings': 'a | b', 'processing time ms': '1.250'}
+    assert [status.name for status in array.status] == ['ratmotion: keyframes',
+                                                        'ratmotion: keyframes_path']
 
 
 class FakeClock:

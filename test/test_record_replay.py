@@ -16,6 +16,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseArray
 from msg_adapters import cdr
+from msg_adapters import Header
 from msg_adapters.rosbags_msgs import TYPESTORE
 from nav_msgs.msg import Path
 import numpy as np
@@ -32,7 +33,7 @@ from rosbags.rosbag2 import Writer
 SAMPLES = 20
 TIMEOUT = 10.0
 SOURCE = bag_tool_samples.SOURCE_BAGS / 'sample_keyframes'
-LATCHED = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+LATCHED = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 # Input topic in the bag -> (node input, node output answering it, its type, output topic).
 ROUTES = {
@@ -67,28 +68,58 @@ class Recorder:
         if not ros_env.spin_until(self.executor, condition, TIMEOUT, self.process):
             pytest.fail(f'timed out waiting for {what}; node log:\n{self.process.log_text()}')
 
-    def handshake(self, data):
-        """Match every endpoint, then resend ``data`` until the node answers it."""
+    def status(self, node_input):
+        """Return the last diagnostic status of ``node_input``, or None."""
+        for array in reversed(self.received['diagnostics']):
+            for status in array.status:
+                if status.name == f'ratmotion: {node_input}':
+                    return status
+        return None
+
+    def answered(self, node_input):
+        """Return how many inputs on ``node_input`` the node served or rejected, by its status."""
+        status = self.status(node_input)
+        values = {} if status is None else {item.key: item.value for item in status.values}
+        return int(values.get('served', 0)) + int(values.get('rejected', 0))
+
+    def handshake(self):
+        """
+        Match every endpoint, then resend keyframes until the node answers, and wait for all.
+
+        Resent inputs carry their attempt as stamp: once one is answered, the later ones
+        follow in order on the same writer, so the last attempt's answer is the last answer.
+        """
         self.wait(lambda: all(p.get_subscription_count() for p in self.publishers.values())
-                  and all(s.get_publisher_count() for s in self.subscriptions), 'endpoints')
-        for _ in range(10):
-            before = len(self.received['diagnostics'])
-            self.publishers['keyframes'].publish(data)
-            if ros_env.spin_until(self.executor,
-                                  lambda: len(self.received['diagnostics']) > before, 1.0):
+                  and all(s.get_publisher_count() for s in self.subscriptions)
+                  and self.status('keyframes'), 'endpoints')
+        positions = np.array([[0.0, 0, 0], [1, 0, 0], [1, 2, 0]])
+        quat_xyzw = np.array([[0.0, 0, 0, 1], [0, 0, 0.6, 0.8], [0.6, 0, 0, 0.8]])
+        for attempt in range(1, 11):
+            self.publishers['keyframes'].publish(
+                cdr.numpy_to_pose_array(positions, quat_xyzw, Header(attempt, 0, 'handshake')))
+            if ros_env.spin_until(self.executor, lambda: self.answered('keyframes'), 1.0,
+                                  self.process):
                 break
         else:
             pytest.fail(f'the node never answered; its log:\n{self.process.log_text()}')
-        # Let the answers to the handshake arrive before anything is counted.
-        ros_env.spin_until(self.executor, lambda: False, 0.3)
+
+        def stamps():
+            return [cdr.pose_array_to_numpy(raw).header.sec
+                    for raw in self.received['trajectory']]
+
+        self.wait(lambda: attempt in stamps(), 'the last handshake answer')
+        self.wait(lambda: self.answered('keyframes') == len(stamps())
+                  and len(self.received['trajectory_path']) == len(stamps()),
+                  'every handshake answer')
 
     def send(self, node_input, output, data):
         """Publish one input; return the node's answer on ``output``, or None if rejected."""
         before = {key: len(values) for key, values in self.received.items()}
+        answered = self.answered(node_input)
         self.publishers[node_input].publish(data)
-        self.wait(lambda: len(self.received['diagnostics']) > before['diagnostics'],
+        self.wait(lambda: self.answered(node_input) > answered,
                   f'diagnostics for an input on {node_input}')
-        if self.received['diagnostics'][-1].status[0].level == DiagnosticStatus.ERROR:
+        if self.status(node_input).level == DiagnosticStatus.ERROR:
             return None
         self.wait(lambda: len(self.received[output]) > before[output], f'an answer on {output}')
         return bytes(self.received[output][-1])
@@ -112,10 +143,7 @@ def node_process(node_env, colcon_install, tmp_path_factory):
 def recorder(node_process):
     context = ros_env.init_rclpy()
     recorder = Recorder(context, node_process)
-    with Reader(SOURCE) as reader:
-        first = next(data for connection, _, data in reader.messages()
-                     if connection.topic == '/keyframes')
-    recorder.handshake(first)
+    recorder.handshake()
     yield recorder
     recorder.close()
     context.try_shutdown()

@@ -1,5 +1,7 @@
 """``python -m ratmotion_ros.node``: run the node, as ``ros2 run ratmotion_ros ratmotion_node``."""
 
+import sys
+
 from .node import main
 
-main()
+sys.exit(main())

@@ -1,9 +1,11 @@
 """The ``ratmotion`` node: answers each keyframe message with the densely sampled G2 motion."""
 
+import functools
 import re
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseArray
 from msg_adapters import AdapterError
 from msg_adapters import cdr
@@ -12,24 +14,41 @@ from msg_adapters.stamps import stamps_after
 from nav_msgs.msg import Path
 import numpy as np
 import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy
+from rclpy.qos import HistoryPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from .diagnostics import diagnostic_array
+from .diagnostics import InputCounters
 from .diagnostics import InputReport
 from .params import check_parameters
 from .params import declare_node_parameters
 from .params import settings_of
+from .signals import ExecutorWaker
+from .signals import handle_stop_signals
 from .throttle import CauseThrottle
 from ..core import interpolate_motion
 from ..core import MotionInputError
 from ..core import sample_count
 from ..core.warm_up import compile_kernels
 
-INPUT_DEPTH = 10
+# Reliable and volatile, the newest 10 kept: under a burst faster than the node serves, older
+# unread messages are replaced, and counted as dropped.
+INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)
+# Input topic -> (message type, decoder, whether the poses' stamps are the knots).
+INPUTS = {
+    'keyframes': (PoseArray, cdr.pose_array_to_numpy, False),
+    'keyframes_path': (Path, cdr.path_to_numpy, True),
+}
+DIAGNOSTICS_PERIOD_S = 1.0
 LOG_PERIOD_S = 5.0
 NUMBER = re.compile(r'[-+]?\d[\d.]*(?:e[-+]?\d+)?')
 
@@ -50,13 +69,18 @@ class RatMotionNode(Node):
         self._create_trajectory_publisher()
         self._create_path_publisher()
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._inputs = {topic: InputCounters(topic) for topic in INPUTS}
         # Compiled (seconds, once per install) or loaded from numba's cache before the first
         # keyframe message can arrive.
         compile_kernels()
-        self.create_subscription(
-            PoseArray, 'keyframes', self._on_keyframes, INPUT_DEPTH, raw=True)
-        self.create_subscription(
-            Path, 'keyframes_path', self._on_keyframes_path, INPUT_DEPTH, raw=True)
+        self._input_subscriptions = {
+            topic: self.create_subscription(
+                msg_type, topic, functools.partial(self._on_input, topic), INPUT_QOS, raw=True,
+                event_callbacks=SubscriptionEventCallbacks(
+                    message_lost=functools.partial(self._on_lost, topic)))
+            for topic, (msg_type, _, _) in INPUTS.items()}
+        self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
+        self._publish_diagnostics()
         self.get_logger().info('serving keyframes: %s' % (self._settings,))
 
     def _output_qos(self):
@@ -91,81 +115,109 @@ class RatMotionNode(Node):
                                                  self._settings.publish_path):
             self._create_path_publisher()
 
-    def _on_keyframes(self, raw):
+    def _on_input(self, topic, raw, info):
         start = time.perf_counter()
-        try:
-            keyframes = cdr.pose_array_to_numpy(raw)
-        except AdapterError as error:
-            self._reject(InputReport('keyframes', 0), 'undecodable', str(error), start)
-            return
-        self._serve('keyframes', keyframes.header, keyframes.positions, keyframes.quat_xyzw,
-                    None, start)
+        counters = self._inputs[topic]
+        dropped = counters.dropped
+        counters.note_sequence(info.get('publication_sequence_number'),
+                               self._input_subscriptions[topic].get_publisher_count())
+        if counters.dropped > dropped:
+            text = self._throttled(
+                ('dropped', topic),
+                '%d messages on %s were replaced unread in the input history (depth %d): '
+                'they came faster than the node serves them' % (
+                    counters.dropped - dropped, topic, INPUT_QOS.depth))
+            if text:
+                self.get_logger().warning(text)
+        counters.record(self._serve(topic, raw, start), time.monotonic())
+        self._publish_diagnostics()
 
-    def _on_keyframes_path(self, raw):
-        start = time.perf_counter()
-        try:
-            keyframes = cdr.path_to_numpy(raw)
-        except AdapterError as error:
-            self._reject(InputReport('keyframes_path', 0), 'undecodable', str(error), start)
-            return
-        self._serve('keyframes_path', keyframes.header, keyframes.positions,
-                    keyframes.quat_xyzw, keyframes.stamps_ns, start)
+    def _on_lost(self, topic, status):
+        self._inputs[topic].lost = status.total_count
+        text = self._throttled(('lost', topic), 'the middleware lost %d messages on %s' % (
+            status.total_count_change, topic))
+        if text:
+            self.get_logger().warning(text)
 
-    def _serve(self, topic, header, positions, quat_xyzw, stamps_ns, start):
+    def _serve(self, topic, raw, start):
+        """Answer one input message; return its :class:`InputReport`."""
+        msg_type, decode, timed = INPUTS[topic]
+        try:
+            keyframes = decode(raw)
+        except AdapterError as error:
+            return self._reject(topic, 0, 'undecodable', str(error), start)
+        count = len(keyframes.positions)
+        header = keyframes.header
+        self.get_logger().debug('serving %d keyframes from %s' % (count, topic))
         settings = self._settings
-        count = len(positions)
-        report = InputReport(topic, count)
-        poses = sample_count(count, settings.samples_per_segment, settings.scheme)
-        if poses > settings.max_output_poses:
-            self._reject(report, 'too_many_poses',
-                         '%d keyframes at samples_per_segment=%d give %d poses, more than '
-                         'max_output_poses=%d' % (count, settings.samples_per_segment, poses,
-                                                  settings.max_output_poses), start)
-            return
+        limit = self._output_limit(count, header.frame_id, settings)
+        if limit:
+            return self._reject(topic, count, limit[0], limit[1], start)
+        stamps_ns = keyframes.stamps_ns if timed else None
         times = None if stamps_ns is None else relative_seconds(stamps_ns)
         try:
-            motion = interpolate_motion(positions, quat_xyzw, times=times,
+            motion = interpolate_motion(keyframes.positions, keyframes.quat_xyzw, times=times,
                                         scheme=settings.scheme)
         except MotionInputError as error:
             # Indices and values vary within one cause; masking them keys the throttle by cause.
-            self._reject(report, NUMBER.sub('#', str(error)), str(error), start)
-            return
+            return self._reject(topic, count, NUMBER.sub('#', str(error)), str(error), start)
         u, samples, samples_quat = motion.sample(settings.samples_per_segment)
-        trajectory = cdr.numpy_to_pose_array(samples, samples_quat, header)
+        # Every output is encoded before any is published: an input whose output cannot be
+        # encoded publishes nothing.
+        try:
+            trajectory = cdr.numpy_to_pose_array(samples, samples_quat, header)
+            path = None
+            if self._path_pub is not None:
+                if stamps_ns is None:
+                    stamps = np.full(len(u), header.stamp_ns, dtype=np.int64)
+                else:
+                    stamps = stamps_after(stamps_ns[0], u)
+                path = cdr.numpy_to_path(samples, samples_quat, stamps, header)
+        except AdapterError as error:
+            return self._reject(topic, count, 'unencodable',
+                                'the trajectory of %d poses cannot be encoded: %s'
+                                % (len(u), error), start)
+        self.get_logger().debug('publishing %d poses' % len(u))
         self._trajectory_pub.publish(trajectory)
-        path = None
-        if self._path_pub is not None:
-            if stamps_ns is None:
-                stamps = np.full(len(u), header.stamp_ns, dtype=np.int64)
-            else:
-                stamps = stamps_after(stamps_ns[0], u)
-            path = cdr.numpy_to_path(samples, samples_quat, stamps, header)
+        if path is not None:
             self._path_pub.publish(path)
         self._latched = (trajectory, path)
-        perturbed = tuple(motion.report.perturbed_knots.tolist())
-        fallback = tuple(motion.report.fallback_segments.tolist())
-        self._publish_diagnostics(InputReport(
-            topic, count, segments=len(motion.segments), output_poses=len(u),
-            perturbed_knots=perturbed, fallback_segments=fallback,
-            warnings=motion.report.warnings,
-            processing_ms=(time.perf_counter() - start) * 1e3))
-        if perturbed or fallback:
-            text = self._throttled(
-                'adjusted', 'served %d keyframes from %s with %d perturbed knots %s and %d '
-                'fallback segments %s' % (count, topic, len(perturbed), _head(perturbed),
-                                          len(fallback), _head(fallback)))
+        report = InputReport.served(count, motion, len(u), (time.perf_counter() - start) * 1e3)
+        if report.level == DiagnosticStatus.WARN:
+            text = self._throttled('adjusted', 'served %d keyframes from %s with %s' % (
+                count, topic, '; '.join(report.adjustments())))
             if text:
                 self.get_logger().warning(text)
+        return report
 
-    def _reject(self, report, cause, reason, start):
+    def _output_limit(self, count, frame_id, settings):
+        """Return ``(cause, reason)`` if the output would pass a limit, else None."""
+        if count < 2:
+            return None
+        poses = sample_count(count, settings.samples_per_segment, settings.scheme)
+        if poses > settings.max_output_poses:
+            return 'too_many_poses', (
+                '%d keyframes at samples_per_segment=%d give %d poses, more than '
+                'max_output_poses=%d' % (count, settings.samples_per_segment, poses,
+                                         settings.max_output_poses))
+        sizes = {'trajectory': cdr.pose_array_size(poses, frame_id)}
+        if self._path_pub is not None:
+            sizes['trajectory_path'] = cdr.path_size(poses, frame_id)
+        for output, size in sizes.items():
+            if size > settings.max_output_bytes:
+                return 'too_many_bytes', (
+                    'the %s message of %d poses (frame_id of %d bytes) would be %d bytes, more '
+                    'than max_output_bytes=%d' % (output, poses, len(frame_id.encode('utf-8')),
+                                                  size, settings.max_output_bytes))
+        return None
+
+    def _reject(self, topic, keyframes, cause, reason, start):
         # Keyed by topic too: two producers with the same fault are two problems to see.
-        text = self._throttled((report.topic, cause),
-                               'rejected input on %s: %s' % (report.topic, reason))
+        text = self._throttled((topic, cause), 'rejected input on %s: %s' % (topic, reason))
         if text:
             self.get_logger().error(text)
-        self._publish_diagnostics(InputReport(
-            report.topic, report.keyframes, rejection=reason,
-            processing_ms=(time.perf_counter() - start) * 1e3))
+        return InputReport(keyframes, rejection=reason,
+                           processing_ms=(time.perf_counter() - start) * 1e3)
 
     def _throttled(self, cause, text):
         # rclpy fixes the severity per call site, so the callers log what this returns.
@@ -176,25 +228,32 @@ class RatMotionNode(Node):
             text += ' (%d similar suppressed since the last report)' % suppressed
         return text
 
-    def _publish_diagnostics(self, report):
-        self._diagnostics_pub.publish(diagnostic_array(
-            report, '%s: keyframes' % self.get_name(), self.get_fully_qualified_name(),
-            self.get_clock().now().to_msg()))
-
-
-def _head(values, shown=10):
-    """Format the first ``shown`` values of a tuple, so that log lines stay short."""
-    return '[%s%s]' % (', '.join(map(str, values[:shown])), ', ...' if len(values) > shown else '')
+    def _publish_diagnostics(self):
+        now = time.monotonic()
+        statuses = [counters.status('%s: %s' % (self.get_name(), topic),
+                                    self.get_fully_qualified_name(), now)
+                    for topic, counters in self._inputs.items()]
+        self._diagnostics_pub.publish(diagnostic_array(statuses, self.get_clock().now().to_msg()))
 
 
 def main(args=None):
-    """Run the node until Ctrl-C or an external shutdown."""
-    rclpy.init(args=args)
-    node = RatMotionNode()
+    """Run the node until SIGINT, SIGTERM or an external shutdown, all of which exit 0."""
+    handle_stop_signals()
+    node = waker = None
     try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        node = RatMotionNode()
+        waker = ExecutorWaker(node)
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except ParameterException as error:
+        rclpy.logging.get_logger('ratmotion').fatal('cannot start: %s' % error)
+        return 1
     finally:
-        node.destroy_node()
+        if waker is not None:
+            waker.close()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
+    return 0

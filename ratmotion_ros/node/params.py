@@ -8,10 +8,13 @@ from rcl_interfaces.msg import ParameterType
 from rcl_interfaces.msg import SetParametersResult
 
 from ..core import SCHEMES
+from ..limits import MAX_OUTPUT_BYTES
 
-# A trajectory this long is already ~170 MB as a PoseArray; the range caps what one
-# parameter change can make the node allocate.
-MAX_OUTPUT_POSES_LIMIT = 50_000_000
+# Upper ends of the ranges: what one parameter change can make the node allocate. Serving
+# one input peaks at about 415 bytes per output pose and 6 times its largest message
+# (doc/design-notes.md, Node): up to about 8 GB at either end.
+MAX_OUTPUT_POSES_LIMIT = 20_000_000
+MAX_OUTPUT_BYTES_LIMIT = 2 ** 30
 
 
 @dataclass(frozen=True)
@@ -31,6 +34,9 @@ class NodeSettings:
         History depth of the reliable, transient-local output topics.
     max_output_poses : int
         Largest trajectory the node builds; larger inputs are rejected before computing.
+    max_output_bytes : int
+        Largest encoded output message (a Path repeats the frame id in every pose); larger
+        outputs are rejected before computing.
 
     """
 
@@ -39,6 +45,7 @@ class NodeSettings:
     publish_path: bool = True
     qos_depth: int = 1
     max_output_poses: int = 3_000_000
+    max_output_bytes: int = MAX_OUTPUT_BYTES
 
 
 def _integer(description, low, high):
@@ -64,6 +71,10 @@ DESCRIPTORS = {
     'max_output_poses': _integer(
         'Inputs whose trajectory would have more poses are rejected before computing '
         '(protects memory).', 2, MAX_OUTPUT_POSES_LIMIT),
+    'max_output_bytes': _integer(
+        'Inputs whose trajectory or trajectory_path message would be larger, in encoded bytes '
+        '(a Path repeats the frame_id in every pose), are rejected before computing.',
+        1024, MAX_OUTPUT_BYTES_LIMIT),
 }
 
 
@@ -102,5 +113,6 @@ def check_parameters(parameters):
         if parameter.name == 'scheme' and parameter.value not in SCHEMES:
             return SetParametersResult(
                 successful=False,
-                reason='scheme %r is not one of %s' % (parameter.value, ', '.join(SCHEMES)))
+                reason='scheme must be one of %s, got %r' % (', '.join(SCHEMES),
+                                                             parameter.value))
     return SetParametersResult(successful=True)
