@@ -11,5 +11,8 @@ ratmotion:
     publish_path: true
     # History depth of the reliable, transient-local outputs (1..1000).
     qos_depth: 1
-    # Inputs whose trajectory would be longer are rejected before computing (2..50000000).
+    # Inputs whose trajectory would be longer are rejected before computing (2..20000000).
     max_output_poses: 3000000
+    # Inputs whose trajectory or trajectory_path message would be larger, in encoded bytes
+    # (a Path repeats the frame_id in every pose), are rejected before computing (1024..2^30).
+    max_output_bytes: 268435456

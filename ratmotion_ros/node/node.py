@@ -130,7 +130,8 @@ class RatMotionNode(Node):
             if text:
                 self.get_logger().warning(text)
         counters.record(self._serve(topic, raw, start), time.monotonic())
-        self._publish_diagnostics()
+        # The timer republishes every topic's status; an input updates its own at once.
+        self._publish_diagnostics((topic,))
 
     def _on_lost(self, topic, status):
         self._inputs[topic].lost = status.total_count
@@ -228,11 +229,11 @@ class RatMotionNode(Node):
             text += ' (%d similar suppressed since the last report)' % suppressed
         return text
 
-    def _publish_diagnostics(self):
+    def _publish_diagnostics(self, topics=tuple(INPUTS)):
         now = time.monotonic()
-        statuses = [counters.status('%s: %s' % (self.get_name(), topic),
-                                    self.get_fully_qualified_name(), now)
-                    for topic, counters in self._inputs.items()]
+        statuses = [self._inputs[topic].status('%s: %s' % (self.get_name(), topic),
+                                               self.get_fully_qualified_name(), now)
+                    for topic in topics]
         self._diagnostics_pub.publish(diagnostic_array(statuses, self.get_clock().now().to_msg()))
 
 

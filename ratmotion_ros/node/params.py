@@ -10,9 +10,8 @@ from rcl_interfaces.msg import SetParametersResult
 from ..core import SCHEMES
 from ..limits import MAX_OUTPUT_BYTES
 
-# Upper ends of the ranges: what one parameter change can make the node allocate. Serving
-# one input peaks at about 415 bytes per output pose and 6 times its largest message
-# (doc/design-notes.md, Node): up to about 8 GB at either end.
+# Upper ends of the ranges: what one parameter change can make the node allocate, set from
+# the measured peak memory per output pose and per output byte (doc/design-notes.md, Node).
 MAX_OUTPUT_POSES_LIMIT = 20_000_000
 MAX_OUTPUT_BYTES_LIMIT = 2 ** 30
 
