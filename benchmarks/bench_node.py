@@ -9,9 +9,14 @@ The node runs in its own process and answers a 1,000-keyframe PoseArray with a ~
 trajectory. The node (raw CDR bytes in and out, numpy codecs) is measured against a baseline
 built the naive way: the same core behind message-object subscriptions and publishers. Both
 receive the same pre-encoded input bytes and are timed by the same raw subscription here, from
-just before ``publish`` to the trajectory callback. Run by hand (DDS stays on loopback)::
+just before ``publish`` to the trajectory callback. ``--memory`` measures instead the node's
+peak memory per output pose, and ``--rate`` the input rate it sustains for 10-, 100- and
+1000-keyframe messages, with its ``/diagnostics`` counters. Run by hand (DDS stays on
+loopback)::
 
     .venv/bin/python benchmarks/bench_node.py [--runs 30] [--keyframes 1000] [--samples 100]
+    .venv/bin/python benchmarks/bench_node.py --memory
+    .venv/bin/python benchmarks/bench_node.py --rate
 """
 
 import argparse

@@ -9,6 +9,7 @@ One node process serves the whole module; it is started from the colcon install 
 ``ros2 run ratmotion_ros ratmotion_node`` starts it, with the installed parameter file.
 """
 
+import struct
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -417,7 +418,21 @@ def _bad_inputs():
         'truncated path bytes': ('keyframes_path',
                                  cdr.numpy_to_path(positions, quat_xyzw, stamps, HEADER)[:-9],
                                  'truncated'),
+        'random bytes': ('keyframes', np.random.default_rng(15).bytes(400),
+                         'geometry_msgs/msg/PoseArray'),
+        'pose count 2**31': ('keyframes', _declared_count(
+            cdr.numpy_to_pose_array(positions, quat_xyzw, HEADER), 2 ** 31), 'truncated'),
+        'frame_id not UTF-8': ('keyframes', cdr.numpy_to_pose_array(
+            positions, quat_xyzw, Header(1, 0, 'mXX')).replace(b'mXX', b'm\xff\xfe'),
+            'not UTF-8'),
     }
+
+
+def _declared_count(data, count):
+    """Return PoseArray CDR ``data`` (frame id 'map') with its pose count set to ``count``."""
+    data = bytearray(data)
+    struct.pack_into('<I', data, 20, count)
+    return bytes(data)
 
 
 BAD_INPUTS = _bad_inputs()

@@ -4,9 +4,12 @@
 
 """The node's helpers without a process: parameter checks, diagnostics, log throttling."""
 
+from types import SimpleNamespace
+
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
+import pytest
 from ratmotion_ros.core import interpolate_motion
 from ratmotion_ros.core import SCHEMES
 from ratmotion_ros.limits import MAX_OUTPUT_BYTES
@@ -14,11 +17,13 @@ from ratmotion_ros.node.diagnostics import diagnostic_array
 from ratmotion_ros.node.diagnostics import Indices
 from ratmotion_ros.node.diagnostics import InputCounters
 from ratmotion_ros.node.diagnostics import InputReport
+from ratmotion_ros.node.node import RatMotionNode
 from ratmotion_ros.node.params import check_parameters
 from ratmotion_ros.node.params import DESCRIPTORS
 from ratmotion_ros.node.params import NodeSettings
 from ratmotion_ros.node.throttle import CauseThrottle
 from rclpy.parameter import Parameter
+import ros_env
 from scipy.spatial.transform import Rotation
 
 
@@ -169,3 +174,24 @@ def test_the_throttle_admits_each_cause_once_per_period_and_counts_the_rest():
     assert throttle.admit('nan') == 2
     assert throttle.admit('zero') == 1
     assert throttle.admit('nan') is None
+
+
+@pytest.fixture
+def node_in_process():
+    """Create a RatMotionNode in the test process (never spun), on its own context."""
+    context = ros_env.init_rclpy()
+    node = RatMotionNode(context=context)
+    yield node
+    node.destroy_node()
+    context.try_shutdown()
+
+
+def test_messages_the_middleware_reports_lost_are_counted(node_in_process):
+    # Fast DDS raises the event only for messages that never reached the subscription, which
+    # a test on one machine cannot provoke: the callback is called as the executor would.
+    node_in_process._on_lost('keyframes_path', SimpleNamespace(total_count=3,
+                                                               total_count_change=3))
+    counters = node_in_process._inputs
+    assert (counters['keyframes_path'].lost, counters['keyframes'].lost) == (3, 0)
+    values = _values(counters['keyframes_path'].status('n', 'h', 0.0))
+    assert values['lost'] == '3'

@@ -54,10 +54,14 @@ NUMBER = re.compile(r'[-+]?\d[\d.]*(?:e[-+]?\d+)?')
 
 
 class RatMotionNode(Node):
-    """Subscribe keyframes, publish the motion through them as ``trajectory``."""
+    """
+    Subscribe keyframes, publish the motion through them as ``trajectory``.
 
-    def __init__(self):
-        super().__init__('ratmotion')
+    :param context: rclpy context of the node; the default context if None.
+    """
+
+    def __init__(self, context=None):
+        super().__init__('ratmotion', context=context)
         # Registered before declaring, so that a bad value in a parameter file fails start-up.
         self.add_on_set_parameters_callback(check_parameters)
         self._settings = declare_node_parameters(self)
@@ -146,7 +150,8 @@ class RatMotionNode(Node):
         try:
             keyframes = decode(raw)
         except AdapterError as error:
-            return self._reject(topic, 0, 'undecodable', str(error), start)
+            # Offsets and lengths vary within one cause; masking them keys the throttle by it.
+            return self._reject(topic, 0, NUMBER.sub('#', str(error)), str(error), start)
         count = len(keyframes.positions)
         header = keyframes.header
         self.get_logger().debug('serving %d keyframes from %s' % (count, topic))
@@ -160,7 +165,6 @@ class RatMotionNode(Node):
             motion = interpolate_motion(keyframes.positions, keyframes.quat_xyzw, times=times,
                                         scheme=settings.scheme)
         except MotionInputError as error:
-            # Indices and values vary within one cause; masking them keys the throttle by cause.
             return self._reject(topic, count, NUMBER.sub('#', str(error)), str(error), start)
         u, samples, samples_quat = motion.sample(settings.samples_per_segment)
         # Every output is encoded before any is published: an input whose output cannot be
