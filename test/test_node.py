@@ -362,17 +362,19 @@ def test_long_index_lists_are_cut_to_ten_and_counted(probe):
 def test_each_input_topic_has_its_status_republished_every_second(probe):
     probe.send(pose_array(*keyframes(seed=12)))
     first = len(probe.received['diagnostics'])
-    probe.wait(lambda: len(probe.received['diagnostics']) >= first + 2, 'two more statuses')
-    ages = []
-    for array in probe.received['diagnostics'][first:first + 2]:
+
+    def age():
+        return float(values_of(probe.status('keyframes'))['last input age s'])
+
+    # Without input, every later status comes from the timer, and ages the last input.
+    probe.wait(lambda: len(probe.received['diagnostics']) > first, 'a status from the timer')
+    start = age()
+    probe.wait(lambda: age() > start, 'a status a period later')
+    for array in probe.received['diagnostics'][first:]:
         statuses = {status.name: status for status in array.status}
         assert set(statuses) == {'ratmotion: keyframes', 'ratmotion: keyframes_path'}
-        values = values_of(statuses['ratmotion: keyframes'])
-        assert values['last input'] == 'served'
-        ages.append(float(values['last input age s']))
+        assert values_of(statuses['ratmotion: keyframes'])['last input'] == 'served'
         assert values_of(statuses['ratmotion: keyframes_path'])['topic'] == 'keyframes_path'
-    # Without input in between, the second is a timer's, a period after the first.
-    assert ages[1] > ages[0]
 
 
 def _with(index, value, array):
