@@ -146,7 +146,7 @@ class RatMotionNode(Node):
 
     def _serve(self, topic, raw, start):
         """Answer one input message; return its :class:`InputReport`."""
-        msg_type, decode, timed = INPUTS[topic]
+        _, decode, timed = INPUTS[topic]
         try:
             keyframes = decode(raw)
         except AdapterError as error:
