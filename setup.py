@@ -44,7 +44,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'ratmotion_node = ratmotion_ros.node.node:main',
+            'ratmotion_node = ratmotion_ros.node:main',
             'ratmotion_bag = ratmotion_ros.bag_tool.cli:main',
             'ratmotion_report = ratmotion_ros.tools.report:main',
         ],
