@@ -428,12 +428,12 @@ def _bad_inputs():
             cdr.numpy_to_path(positions, quat_xyzw, stamps, HEADER), 2 ** 31), 'truncated'),
         'frame_id not UTF-8': ('keyframes', cdr.numpy_to_pose_array(
             positions, quat_xyzw, Header(1, 0, 'mXX')).replace(b'mXX', b'm\xff\xfe'),
-            'not UTF-8'),
+            'expected UTF-8 text'),
     }
 
 
 def _declared_count(data, count):
-    """Return PoseArray or Path CDR ``data`` (frame id 'map') with its pose count set to ``count``."""
+    """Return PoseArray or Path CDR ``data`` (frame id 'map'), pose count set to ``count``."""
     data = bytearray(data)
     struct.pack_into('<I', data, 20, count)
     return bytes(data)
