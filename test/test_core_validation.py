@@ -1,12 +1,17 @@
 """Every validation branch of the core's public boundary, and its independence from ROS."""
 
+import re
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
-from ratmotion_ros.core import HermiteData, interpolate_motion, MotionInputError
+from ratmotion_ros.core import HermiteData, interpolate_motion, interpolate_motions
+from ratmotion_ros.core import MotionInputError, sample_motions
+from ratmotion_ros.core.constants import MAX_POSITION, MAX_QUAT_RATE, MAX_SAMPLES
+from ratmotion_ros.core.constants import MIN_GAP_RATIO, TIME_SPAN
+from ratmotion_ros.core.validation import validate_entries, validate_motion
 
 POS = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 1.0, 0.0], [3.0, 1.0, 1.0]])
 QUAT = np.array([[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.2, 0.98], [0.1, 0.0, 0.4, 0.9],
@@ -57,6 +62,167 @@ def test_rejected_input(changes, match):
         _call(**changes)
 
 
+_NOT_REAL = {
+    'complex': lambda a: np.asarray(a, dtype=float) + 0j,
+    'datetime': lambda a: np.asarray(a, dtype=float).astype('datetime64[s]'),
+    'timedelta': lambda a: np.asarray(a, dtype=float).astype('timedelta64[s]'),
+    'object': lambda a: np.asarray(a, dtype=float).astype(object),
+    'bool': lambda a: np.asarray(a, dtype=float) != 0.0,
+    'string': lambda a: np.asarray(a, dtype=float).astype(str),
+}
+_ARGUMENTS = {
+    'positions': lambda f: {'positions': f(POS)},
+    'quat_xyzw': lambda f: {'quat_xyzw': f(QUAT)},
+    'times': lambda f: {'times': f([0.0, 1.0, 2.0, 3.0])},
+    'hermite.T': lambda f: {'hermite': HermiteData(T=f(np.ones((4, 3))))},
+    'hermite.F': lambda f: {'hermite': HermiteData(F=f(np.ones((4, 3))))},
+    'hermite.U': lambda f: {'hermite': HermiteData(U=f(np.ones((4, 4))))},
+    'hermite.V': lambda f: {'hermite': HermiteData(V=f(np.ones((4, 4))))},
+    'g1_phi': lambda f: {'scheme': 'g1', 'g1_phi': f([1.0, 2.0])},
+}
+
+
+@pytest.mark.parametrize('kind', _NOT_REAL)
+@pytest.mark.parametrize('name', _ARGUMENTS)
+def test_arrays_not_of_real_numbers_are_rejected(kind, name):
+    with pytest.raises(MotionInputError, match=rf'^{name} must be a numeric array of real '
+                                               r'numbers \(int or float\), got dtype '):
+        _call(**_ARGUMENTS[name](_NOT_REAL[kind]))
+
+
+def test_int_and_float32_arrays_are_taken_as_floats():
+    plain = _call(times=[0.0, 1.0, 2.0, 3.0])
+    converted = _call(positions=POS.astype(np.float32).astype(float),
+                      quat_xyzw=QUAT.astype(np.float32).astype(float))
+    other = _call(positions=POS.astype(np.float32), quat_xyzw=QUAT.astype(np.float32),
+                  times=np.arange(4))
+    assert np.array_equal(converted.sample(3)[1], other.sample(3)[1])
+    assert np.array_equal(plain.knots, other.knots)
+
+
+@pytest.mark.parametrize('row', [[1e200, 0.0, 0.0, 1e200], [0.0, 0.0, 0.0, 1e308],
+                                 [1e308, -1e308, 1e308, 1e308], [-1e-11, 0.0, 0.0, 0.0]])
+def test_quaternions_of_any_finite_size_give_unit_quaternions(row):
+    quat = _with(QUAT, 1, row)
+    _, pos, quat_out = _call(quat_xyzw=quat).sample(7)
+    assert np.all(np.isfinite(pos))
+    assert np.max(np.abs(np.linalg.norm(quat_out, axis=1) - 1.0)) < 1e-15
+    unit = np.array(row) / np.max(np.abs(row))
+    assert abs(abs(np.dot(quat_out[7], unit / np.linalg.norm(unit))) - 1.0) < 1e-15
+
+
+@pytest.mark.parametrize('changes, match', [
+    ({'positions': _with(POS, (1, 2), -1e308)},
+     r'^positions must be at most 1e\+150 in absolute value \(larger ones overflow\), got '
+     r'positions\[1\] = \[1.0, 0.0, -1e\+308\]$'),
+    ({'positions': _with(POS, 3, MAX_POSITION * 1.0000001)}, r'positions\[3\] = '),
+    ({'times': [0.0, 5e-324, 1.0, 2.0]},
+     r'^consecutive times must be at least 1e-09 of the span 2 apart, got times\[0\] = 0.0 '
+     r'and times\[1\] = 5e-324$'),
+    ({'times': [0.0, 1.0, 2.0, 1e300]},
+     r'^times must span 1e-12 to 1e\+12 \(times\[-1\] - times\[0\]\), got 1e\+300$'),
+    ({'times': [0.0, 1e-13, 2e-13, 3e-13]}, r'times must span .* got 3e-13$'),
+    ({'times': [-1e308, 0.0, 1.0, 1e308]}, r'times must span .* got inf$'),
+    ({'times': [0.0, 1.0, 1.0 + 2e-9, 2.0]}, r'got times\[1\] = 1.0 and times\[2\]'),
+    ({'hermite': HermiteData(T=_with(np.zeros((4, 3)), (2, 0), 1e150))},
+     r'^\|hermite.T\| \(times\[-1\] - times\[0\]\) must be at most 1e\+150, got 3e\+150 '
+     r'at hermite.T\[2\] = \[1e\+150, 0.0, 0.0\]$'),
+    ({'hermite': HermiteData(F=np.full((4, 3), 2e149))},
+     r'^\|hermite.F\| \(times\[-1\] - times\[0\]\)\^2 must be at most 1e\+150, got 1.8e\+150'),
+    ({'hermite': HermiteData(U=np.full((4, 4), 1e9))},
+     r'^\|hermite.U\| \(times\[-1\] - times\[0\]\) / \|quat_xyzw\| must be at most '
+     r'1e\+09, got 3e\+09 at hermite.U\[0\]'),
+    ({'hermite': HermiteData(V=np.full((4, 4), 1e8)), 'quat_xyzw': QUAT * 0.1},
+     r'hermite.V\| \(times\[-1\] - times\[0\]\)\^2 / \|quat_xyzw\| .* got 9e\+09 at .*V\[0\]'),
+])
+def test_input_past_the_limits_is_rejected(changes, match):
+    with pytest.raises(MotionInputError, match=match):
+        _call(**changes)
+
+
+def test_input_at_the_limits_is_accepted():
+    span = TIME_SPAN[0] * 1.5
+    times = np.array([0.0, MIN_GAP_RATIO * 1.01, 0.5, 1.0]) * span
+    motion = _call(positions=POS / 3.0 * MAX_POSITION, times=times,
+                   hermite=HermiteData(U=np.full((4, 4), MAX_QUAT_RATE / 4 / span)))
+    _, pos, quat = motion.sample(5)
+    assert np.all(np.isfinite(pos)) and np.all(np.isfinite(quat))
+    _call(times=np.array([0.0, 0.25, 0.5, 1.0]) * TIME_SPAN[1])
+    # Relative to |q|: the V rejected for quat_xyzw / 10.
+    _call(hermite=HermiteData(V=np.full((4, 4), 1e8)))
+
+
+@pytest.mark.parametrize('spoil', [
+    lambda p, q, k: p.__setitem__((1, 0), -2.0 * MAX_POSITION),
+    lambda p, q, k: k.__setitem__(slice(None), k * 1e13),
+    lambda p, q, k: k.__setitem__(slice(None), k * 1e-13),
+    lambda p, q, k: k.__setitem__(1, k[0] + MIN_GAP_RATIO * (k[-1] - k[0]) / 2.0),
+])
+def test_limits_mark_only_their_entry_with_the_error_of_one_motion(spoil):
+    entries = [(POS.copy(), QUAT.copy(), np.array([0.0, 1.0, 2.5, 3.0])) for _ in range(3)]
+    spoil(*entries[1])
+    results = validate_entries(entries, 'g2')
+    assert not isinstance(results[0], MotionInputError)
+    assert not isinstance(results[2], MotionInputError)
+    with pytest.raises(MotionInputError) as single:
+        validate_motion(*entries[1], 'g2')
+    assert isinstance(results[1], MotionInputError) and str(results[1]) == str(single.value)
+
+
+@pytest.mark.parametrize('entry, found', [
+    (None, 'NoneType'),
+    ((POS, QUAT), 'a tuple of length 2'),
+    ((POS, QUAT, None, None), 'a tuple of length 4'),
+    (POS, 'ndarray'),
+    ('motion', 'str'),
+])
+def test_malformed_entries_get_their_own_error(entry, found):
+    good = (POS, QUAT, None)
+    expected = ('each entry must be a tuple (positions, quat_xyzw, times or None), got '
+                + found)
+    for results in (interpolate_motions([good, entry, good]),
+                    sample_motions([good, entry, good], 2)):
+        assert not isinstance(results[0], MotionInputError)
+        assert not isinstance(results[2], MotionInputError)
+        assert isinstance(results[1], MotionInputError) and str(results[1]) == expected
+
+
+def test_entries_as_lists_and_a_non_sequence():
+    results = sample_motions([[POS, QUAT, None]], 2)
+    assert not isinstance(results[0], MotionInputError)
+    with pytest.raises(MotionInputError, match=r'^keyframes must be a sequence of a tuple '
+                                               r'\(positions, quat_xyzw, times or None\) per '
+                                               'motion, got NoneType$'):
+        sample_motions(None, 2)
+
+
+@pytest.mark.parametrize('k', [float('inf'), float('nan'), None, '3', 2.5, True, 0, -1,
+                               np.float64(1.5), [3]])
+def test_samples_per_segment_must_be_an_integer(k):
+    match = rf'^samples_per_segment must be an integer >= 1, got {re.escape(repr(k))}$'
+    with pytest.raises(MotionInputError, match=match):
+        _call().sample(k)
+    with pytest.raises(MotionInputError, match=match):
+        sample_motions([(POS, QUAT, None)], k)
+
+
+@pytest.mark.parametrize('k', [10 ** 30, 1e30, MAX_SAMPLES // 3 + 1])
+def test_samples_per_segment_too_many_to_allocate(k):
+    match = (rf'^samples_per_segment must give at most {MAX_SAMPLES} poses, got {int(k)}: '
+             rf'3 segments x {int(k)} \+ 1 poses$')
+    with pytest.raises(MotionInputError, match=match):
+        _call().sample(k)
+    with pytest.raises(MotionInputError, match=match):
+        sample_motions([(POS, QUAT, None)], k)
+
+
+def test_integral_samples_per_segment_of_any_type_are_taken():
+    u, pos, _ = _call().sample(3)
+    for k in (np.int64(3), 3.0, np.float64(3.0), np.uint8(3)):
+        u2, pos2, _ = _call().sample(k)
+        assert np.array_equal(u, u2) and np.array_equal(pos, pos2)
+
+
 def test_error_type_is_a_value_error():
     assert issubclass(MotionInputError, ValueError)
 
@@ -93,6 +259,22 @@ def test_near_half_turn_neighbours_warn_but_do_not_fail():
     (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [3], [0.5]), r'segment indices .*\[0, 2\]'),
     (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [0], [1.5]), r't must lie in \[0, 1\]'),
     (lambda m: m.point_bezier([1.0]), 'p_hat must be a finite'),
+    (lambda m: m.evaluate([0.5j]), r'^u must be a numeric array of real numbers'),
+    (lambda m: m.evaluate(np.array([1], dtype='datetime64[s]')), 'u must be a numeric array'),
+    (lambda m: m.evaluate(['1']), 'u must be a numeric array'),
+    (lambda m: m.point([0.0, 0.0, 0.0], [True]), 'u must be a numeric array'),
+    (lambda m: m.point([0.0, 0.0, 0.0j], [0.5]), 'p_hat must be a numeric array'),
+    (lambda m: m.point([0.0, 0.0, 0.0], [0.5], order=True), r'order must be .*got True$'),
+    (lambda m: m.point([0.0, 0.0, 0.0], [0.5], order=1.0), r'order must be .*got 1.0$'),
+    (lambda m: m.point([0.0, 0.0, 0.0], [0.5], order='1'), 'order must be 0, 1, 2 or 3'),
+    (lambda m: m.point([0.0, 0.0, 0.0], [0.5], order=None), 'order must be 0, 1, 2 or 3'),
+    (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [0.0], [0.5]),
+     r'^segment must be a 1-D array of integers, got dtype float64 and shape \(1,\)$'),
+    (lambda m: m.point_on_segment([0.0, 0.0, 0.0], 0, 0.5), 'segment must be a 1-D array'),
+    (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [0, 1], [0.5]),
+     r'^t must have the shape of segment, \(2,\), got \(1,\)$'),
+    (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [0], [0.5j]), 't must be a numeric array'),
+    (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [0], [np.nan]), 't must lie in'),
 ])
 def test_rejected_evaluation(call, match):
     with pytest.raises(MotionInputError, match=match):

@@ -114,6 +114,7 @@ def sample_motions(keyframes, samples_per_segment, *, scheme='g2'):
     if joint is None:
         return results
     build = joint.build
+    samples_per_segment_checked(k, len(build.table))
     first, last = joint.knot_range()
     poses = sample_poses(build, k, last)
     u = sample_parameters(build.knot_data.knots, k)

@@ -6,6 +6,20 @@ SCHEMES = ('g2', 'g1', 'c2')
 # Where the G1 scheme's inserted points come from (``g1_quartic``); the first is the default.
 G1_INSERTED = ('auto', 'keyframes')
 
+# Input limits (design notes, "Input limits"): past them, the finite arithmetic of estimation,
+# solve and sampling overflows. Positions, and position derivatives times the span to their
+# order (their size over one segment), at most this in absolute value:
+MAX_POSITION = 1e150
+# Quaternion derivatives over one segment, relative to the quaternion: ``|U| span / |q|`` and
+# ``|V| span^2 / |q|`` at most this.
+MAX_QUAT_RATE = 1e9
+# ``times[-1] - times[0]`` within this range...
+TIME_SPAN = (1e-12, 1e12)
+# ...and every gap between consecutive times at least this fraction of it.
+MIN_GAP_RATIO = 1e-9
+# Most poses one ``sample`` call can lay out (7 floats each) in an addressable array.
+MAX_SAMPLES = np.iinfo(np.intp).max // (7 * 8)
+
 # Quaternions shorter than this are taken for zero: no rotation can be read from them.
 MIN_QUAT_NORM = 1e-12
 # Consecutive keyframes at the same position whose rotations have a dot product above this

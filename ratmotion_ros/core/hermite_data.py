@@ -49,7 +49,7 @@ class GivenDerivatives:
     v: np.ndarray = None
 
 
-def given_derivatives(hermite, quat_xyzw, keyframes):
+def given_derivatives(hermite, keyframes):
     """
     Convert validated ``HermiteData`` to the derivatives of the aligned unit curve.
 
@@ -61,8 +61,6 @@ def given_derivatives(hermite, quat_xyzw, keyframes):
     ----------
     hermite : HermiteData
         Fields None or float arrays of the validated shapes.
-    quat_xyzw : ndarray, shape (N + 1, 4)
-        The keyframe rotations as given.
     keyframes : Keyframes
         The validated keyframes of this motion.
 
@@ -72,14 +70,15 @@ def given_derivatives(hermite, quat_xyzw, keyframes):
 
     """
     u = v = None
-    signs = keyframes.signs[:, None]
+    # The curve scaled by sign / |q| at each keyframe has the same unit curve: it passes
+    # through the aligned unit quaternions, and no square of a large |q| can overflow.
+    scale = keyframes.signs[:, None] / keyframes.norms[:, None]
     if hermite.U is not None:
-        du = xyzw_to_wxyz(hermite.U)
+        du = xyzw_to_wxyz(hermite.U) * scale
         # Without V only the first derivative can be converted; V alone is just rescaled.
-        dv = np.zeros_like(du) if hermite.V is None else xyzw_to_wxyz(hermite.V)
-        _, u, v = unit_curve_derivatives(xyzw_to_wxyz(quat_xyzw), du, dv)
-        u = u * signs
-        v = None if hermite.V is None else v * signs
+        dv = np.zeros_like(du) if hermite.V is None else xyzw_to_wxyz(hermite.V) * scale
+        _, u, v = unit_curve_derivatives(keyframes.q, du, dv)
+        v = None if hermite.V is None else v
     elif hermite.V is not None:
-        v = xyzw_to_wxyz(hermite.V) * (signs / keyframes.norms[:, None])
+        v = xyzw_to_wxyz(hermite.V) * scale
     return GivenDerivatives(t=hermite.T, f=hermite.F, u=u, v=v)

@@ -5,6 +5,7 @@ One motion, or several stored one after the other.
 """
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -25,7 +26,8 @@ class Keyframes:
         ``quat_wxyz / |quat|``, signs flipped so that neighbours in a motion have a
         non-negative dot product (the first of each motion as given).
     signs, norms : ndarray, shape (M,)
-        The flips (+1 or -1) and ``|quat_xyzw|`` of every row.
+        The flips (+1 or -1) and ``|quat_xyzw|`` of every row (inf where ``|quat_xyzw|``
+        exceeds the float range; ``q`` is a unit quaternion all the same).
     starts : ndarray of int, shape (E,)
         First row of every motion, increasing from 0.
     warnings : tuple of str
@@ -105,9 +107,15 @@ def _aligned_kernel(quat_xyzw, bounds, q, signs, norms, dots):
         pw = px = py = pz = 0.0
         for m in range(bounds[e], bounds[e + 1]):
             x, y, z, w = quat_xyzw[m, 0], quat_xyzw[m, 1], quat_xyzw[m, 2], quat_xyzw[m, 3]
-            # The summation order of np.linalg.norm, so the norms are the same to the bit.
+            # Scaled by the power of two of the largest component, the squares neither
+            # overflow nor underflow. The scaling is exact, so the norm and the unit
+            # quaternion equal those of np.linalg.norm's summation order to the bit wherever
+            # that does not overflow.
+            _, exponent = math.frexp(max(abs(x), abs(y), abs(z), abs(w)))
+            x, y, z, w = math.ldexp(x, -exponent), math.ldexp(y, -exponent), \
+                math.ldexp(z, -exponent), math.ldexp(w, -exponent)
             norm = np.sqrt(x * x + y * y + z * z + w * w)
-            norms[m] = norm
+            norms[m] = math.ldexp(norm, exponent)
             w, x, y, z = w / norm, x / norm, y / norm, z / norm
             if m > bounds[e]:
                 raw = pw * w + px * x + py * y + pz * z

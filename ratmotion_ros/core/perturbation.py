@@ -129,6 +129,10 @@ def _perturb_kernel(q, u, v, h, normal, ignored, knots, v_new, rule):
         gl0, gl1 = dot4(n_left, v[k]), dot4(n_left, candidate)
         gr0, gr1 = dot4(n_right, v[k]), dot4(n_right, candidate)
         step = 0.5 * (gl0 / (gl0 - gl1) + gr0 / (gr0 - gr1))
+        if not np.isfinite(step):
+            # v -> candidate parallel to a hyperplane (nearly constant rotations): no
+            # crossing. The candidate keeps the data finite; an unsolvable segment falls back.
+            step = 1.0
         for c in range(4):
             v_pi[c] = v[k, c] + step * (candidate[c] - v[k, c])
         flip = not ((not need_left or num_left * dot4(n_left, v_pi) > 0.0)

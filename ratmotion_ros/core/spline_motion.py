@@ -158,6 +158,11 @@ class SplineMotion:
         u = parameters_checked(u, self.knots[0], self.knots[-1])
         poses = np.empty((len(u), 7))
         _evaluate_kernel(self.knots, *self._monomials, u, poses)
+        # The last knot ends the last segment (t = 1), where the monomial form rounds with the
+        # size of the coefficients: it is the last keyframe exactly, as in ``sample``.
+        last = u == self.knots[-1]
+        poses[last, :3] = self.knot_data.c[-1]
+        poses[last, 3:] = wxyz_to_xyzw(self.knot_data.q[-1])
         return poses[:, :3], poses[:, 3:]
 
     def sample(self, samples_per_segment):
@@ -176,7 +181,7 @@ class SplineMotion:
         quat_xyzw : ndarray, shape (N * samples_per_segment + 1, 4)
 
         """
-        k = samples_per_segment_checked(samples_per_segment)
+        k = samples_per_segment_checked(samples_per_segment, len(self._h))
         poses = sample_poses(self._build, k, np.array([len(self._h)]))
         return sample_parameters(self.knots, k), poses[:, :3], poses[:, 3:]
 

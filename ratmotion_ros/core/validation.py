@@ -7,16 +7,22 @@ the other and lets ``validate_motion`` word the error of any entry that breaks o
 """
 
 from dataclasses import dataclass
+import numbers
 
 import numpy as np
 
-from .constants import AMBIGUOUS_DOT, G1_INSERTED, IDENTICAL_DOT, MIN_QUAT_NORM, SCHEMES
+from .constants import AMBIGUOUS_DOT, G1_INSERTED, IDENTICAL_DOT, MAX_POSITION, MAX_QUAT_RATE
+from .constants import MAX_SAMPLES, MIN_GAP_RATIO, MIN_QUAT_NORM, SCHEMES, TIME_SPAN
 from .errors import MotionInputError
 from .hermite_data import given_derivatives, GivenDerivatives, HermiteData
 from .keyframes import aligned_quaternions, Keyframes
 from .schemes import SchemeOptions
 
 _ONE_MOTION = np.zeros(1, dtype=np.int64)
+# dtype kinds taken for real numbers: signed and unsigned integers, floats. Not bool,
+# complex, datetime, timedelta, object, string or void.
+_REAL_KINDS = 'iuf'
+_ENTRY = 'a tuple (positions, quat_xyzw, times or None)'
 
 
 @dataclass(frozen=True)
@@ -44,6 +50,11 @@ def validate_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=No
     n_knots = len(positions)
     if n_knots < 2:
         raise MotionInputError(f'positions must hold at least 2 keyframes, got {n_knots}')
+    large = np.flatnonzero(_large_rows(positions, MAX_POSITION))
+    if len(large):
+        raise MotionInputError(
+            f'positions must be at most {MAX_POSITION:g} in absolute value (larger ones '
+            f'overflow), got positions[{large[0]}] = {positions[large[0]].tolist()}')
     quat_xyzw = _finite_array('quat_xyzw', quat_xyzw, 4, n_knots)
     options = scheme_options(scheme, g1_phi, g1_inserted, n_knots)
     knots = _knots(times, n_knots)
@@ -52,6 +63,7 @@ def validate_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=No
     zero = np.flatnonzero(_zero_rows(aligned.norms))
     if len(zero):
         raise MotionInputError(f'quat_xyzw[{zero[0]}] is a zero quaternion')
+    _hermite_bounded(hermite, knots[-1] - knots[0], aligned.norms)
     same = np.flatnonzero(_repeated_pairs(positions, aligned.dots))
     if len(same):
         raise MotionInputError(
@@ -60,7 +72,7 @@ def validate_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=No
     keyframes = Keyframes(knots=knots, positions=positions, q=aligned.q, signs=aligned.signs,
                           norms=aligned.norms, starts=_ONE_MOTION,
                           warnings=ambiguity_warnings(aligned.dots))
-    return ValidMotion(keyframes=keyframes, given=given_derivatives(hermite, quat_xyzw, keyframes),
+    return ValidMotion(keyframes=keyframes, given=given_derivatives(hermite, keyframes),
                        options=options)
 
 
@@ -87,21 +99,38 @@ def validate_entries(entries, scheme):
 
     """
     scheme_checked(scheme)
-    plain = [i for i, entry in enumerate(entries) if _plain(*entry)]
+    try:
+        entries = list(entries)
+    except TypeError:
+        raise MotionInputError(f'keyframes must be a sequence of {_ENTRY} per motion, got '
+                               f'{type(entries).__name__}') from None
+    plain = [i for i, entry in enumerate(entries) if _plain(entry)]
     results = [None] * len(entries)
     for i, keyframes in zip(plain, _plain_entries([entries[i] for i in plain])):
         results[i] = keyframes
     for i, entry in enumerate(entries):
         if results[i] is None:
             try:
-                results[i] = validate_motion(*entry, scheme).keyframes
+                results[i] = validate_motion(*_entry_checked(entry), scheme).keyframes
             except MotionInputError as exc:
                 results[i] = exc
     return results
 
 
-def _plain(positions, quat_xyzw, times):
+def _entry_checked(entry):
+    """``entry`` if it is a tuple (or list) of three, or MotionInputError."""
+    if isinstance(entry, (tuple, list)) and len(entry) == 3:
+        return entry
+    found = (f'a {type(entry).__name__} of length {len(entry)}'
+             if isinstance(entry, (tuple, list)) else type(entry).__name__)
+    raise MotionInputError(f'each entry must be {_ENTRY}, got {found}')
+
+
+def _plain(entry):
     """Whether an entry is made of float arrays of consistent shapes, at least 2 keyframes."""
+    if not (isinstance(entry, (tuple, list)) and len(entry) == 3):
+        return False
+    positions, quat_xyzw, times = entry
     if not (isinstance(positions, np.ndarray) and positions.dtype == np.float64
             and isinstance(quat_xyzw, np.ndarray) and quat_xyzw.dtype == np.float64
             and (times is None or isinstance(times, np.ndarray) and times.dtype == np.float64)):
@@ -132,11 +161,13 @@ def _plain_entries(entries):
     aligned = aligned_quaternions(quat_xyzw, starts)
     within = np.ones(len(knots) - 1, dtype=bool)
     within[starts[1:] - 1] = False
+    spans = _span(knots, starts, starts + sizes - 1)
     broken = (_nonfinite_rows(positions) | _nonfinite_rows(quat_xyzw) | ~np.isfinite(knots)
-              | _zero_rows(aligned.norms))
+              | _large_rows(positions, MAX_POSITION) | _zero_rows(aligned.norms))
     # A pair of rows breaks a rule of its first row's motion.
-    broken[:-1] |= within & (_falling_pairs(knots) | _repeated_pairs(positions, aligned.dots))
-    bad = np.logical_or.reduceat(broken, starts)
+    broken[:-1] |= within & (_falling_pairs(knots) | _close_pairs(knots, np.repeat(spans, sizes))
+                             | _repeated_pairs(positions, aligned.dots))
+    bad = np.logical_or.reduceat(broken, starts) | _bad_spans(spans)
     ambiguous = np.logical_or.reduceat(np.append(aligned.dots <= AMBIGUOUS_DOT, False), starts)
     out = []
     for start, size, is_bad, is_ambiguous in zip(starts.tolist(), sizes.tolist(), bad.tolist(),
@@ -162,6 +193,14 @@ def _nonfinite_rows(array):
     return ~finite.all(axis=1)
 
 
+def _large_rows(array, limit):
+    """Rows ``(M,)`` of a 2-D array holding a value larger than ``limit`` in absolute value."""
+    large = np.abs(array) > limit
+    if not large.any():
+        return np.zeros(len(array), dtype=bool)
+    return large.any(axis=1)
+
+
 def _zero_rows(norms):
     """Quaternions ``(M,)`` too short to give a rotation."""
     return norms < MIN_QUAT_NORM
@@ -169,7 +208,29 @@ def _zero_rows(norms):
 
 def _falling_pairs(knots):
     """Knot pairs ``(M - 1,)`` that do not increase."""
-    return ~(np.diff(knots) > 0.0)
+    return ~(_gaps(knots) > 0.0)
+
+
+def _gaps(knots):
+    """``np.diff(knots)``; inf where the difference of two finite knots overflows."""
+    with np.errstate(over='ignore'):
+        return np.diff(knots)
+
+
+def _close_pairs(knots, spans):
+    """Knot pairs ``(M - 1,)`` closer than ``MIN_GAP_RATIO`` of their motion's span ``(M,)``."""
+    return _gaps(knots) < MIN_GAP_RATIO * spans[:-1]
+
+
+def _span(knots, first, last):
+    """``knots[last] - knots[first]``; inf where it overflows."""
+    with np.errstate(over='ignore'):
+        return knots[last] - knots[first]
+
+
+def _bad_spans(spans):
+    """Motions ``(E,)`` whose knot span lies outside ``TIME_SPAN``."""
+    return ~((spans >= TIME_SPAN[0]) & (spans <= TIME_SPAN[1]))
 
 
 def _repeated_pairs(positions, dots):
@@ -218,11 +279,15 @@ def _finite_array(name, value, width, length=None):
 
 
 def _numeric(name, value):
-    """``value`` as a float array, or MotionInputError."""
+    """``value`` as a float array, or MotionInputError unless it holds real numbers."""
     try:
-        return np.asarray(value, dtype=float)
+        array = np.asarray(value)
     except (TypeError, ValueError) as exc:
         raise MotionInputError(f'{name} must be a numeric array: {exc}') from None
+    if array.dtype.kind not in _REAL_KINDS:
+        raise MotionInputError(f'{name} must be a numeric array of real numbers (int or '
+                               f'float), got dtype {array.dtype}')
+    return array.astype(float, copy=False)
 
 
 def _knots(times, n_knots):
@@ -239,6 +304,18 @@ def _knots(times, n_knots):
         raise MotionInputError(
             f'times must be strictly increasing: times[{step[0]}] = {knots[step[0]]} and '
             f'times[{step[0] + 1}] = {knots[step[0] + 1]}')
+    span = _span(knots, 0, -1)
+    if _bad_spans(span):
+        raise MotionInputError(
+            f'times must span {TIME_SPAN[0]:g} to {TIME_SPAN[1]:g} (times[-1] - times[0]), '
+            f'got {span:g}')
+    close = np.flatnonzero(_close_pairs(knots, np.full(n_knots, span)))
+    if len(close):
+        i = close[0]
+        raise MotionInputError(
+            f'consecutive times must be at least {MIN_GAP_RATIO:g} of the span {span:g} '
+            f'apart, got times[{i}] = {float(knots[i])!r} and times[{i + 1}] = '
+            f'{float(knots[i + 1])!r}')
     return np.ascontiguousarray(knots)
 
 
@@ -252,6 +329,25 @@ def _hermite(hermite, n_knots):
         name: None if getattr(hermite, name) is None else
         _finite_array(f'hermite.{name}', getattr(hermite, name), width, n_knots)
         for name, width in (('T', 3), ('F', 3), ('U', 4), ('V', 4))})
+
+
+def _hermite_bounded(hermite, span, norms):
+    """Raise MotionInputError for given derivatives too large over one segment."""
+    for name, order, relative in (('T', 1, False), ('F', 2, False), ('U', 1, True),
+                                  ('V', 2, True)):
+        field = getattr(hermite, name)
+        if field is None:
+            continue
+        limit = MAX_QUAT_RATE if relative else MAX_POSITION
+        # The field's size over the longest possible segment, relative to |q| for rotations.
+        size = np.max(np.abs(field), axis=1) * span ** order / (norms if relative else 1.0)
+        large = np.flatnonzero(~(size <= limit))
+        if len(large):
+            term = (f'|hermite.{name}| (times[-1] - times[0])'
+                    + ('^2' if order == 2 else '') + (' / |quat_xyzw|' if relative else ''))
+            raise MotionInputError(
+                f'{term} must be at most {limit:g}, got {size[large[0]]:g} at '
+                f'hermite.{name}[{large[0]}] = {field[large[0]].tolist()}')
 
 
 def scheme_checked(scheme):
@@ -288,18 +384,29 @@ def scheme_options(scheme, phi, inserted, n_knots):
                          g1_inserted=inserted)
 
 
-def samples_per_segment_checked(samples_per_segment):
-    """Return ``samples_per_segment`` as an int ``>= 1``, or raise MotionInputError."""
-    if isinstance(samples_per_segment, bool) or int(samples_per_segment) != \
-            samples_per_segment or samples_per_segment < 1:
+def samples_per_segment_checked(samples_per_segment, n_segments=None):
+    """
+    Return ``samples_per_segment`` as an int ``>= 1``, or raise MotionInputError.
+
+    Ints and integral floats (``4.0``) are taken. Given ``n_segments``, the
+    ``n_segments * k + 1`` poses must fit in one array (``MAX_SAMPLES``).
+    """
+    k = samples_per_segment
+    integral = (isinstance(k, numbers.Integral) and not isinstance(k, bool)
+                or isinstance(k, float) and k.is_integer())
+    if not integral or k < 1:
+        raise MotionInputError(f'samples_per_segment must be an integer >= 1, got {k!r}')
+    k = int(k)
+    if n_segments is not None and n_segments * k + 1 > MAX_SAMPLES:
         raise MotionInputError(
-            f'samples_per_segment must be an integer >= 1, got {samples_per_segment!r}')
-    return int(samples_per_segment)
+            f'samples_per_segment must give at most {MAX_SAMPLES} poses, got {k}: '
+            f'{n_segments} segments x {k} + 1 poses')
+    return k
 
 
 def parameters_checked(u, lo, hi):
     """``u`` as a float array ``(M,)`` within ``[lo, hi]``, or MotionInputError."""
-    u = np.asarray(u, dtype=float)
+    u = _numeric('u', u)
     if u.ndim != 1:
         raise MotionInputError(f'u must be a 1-D array, got shape {u.shape}')
     if not np.all(np.isfinite(u)):
@@ -312,10 +419,19 @@ def parameters_checked(u, lo, hi):
 
 def segments_checked(segment, t, n_seg):
     """Segment indices and local parameters, ``(M,)`` each, or MotionInputError."""
-    segment = np.asarray(segment)
+    try:
+        segment = np.asarray(segment)
+    except (TypeError, ValueError) as exc:
+        raise MotionInputError(f'segment must be an array of integers: {exc}') from None
+    if segment.dtype.kind not in 'iu' or segment.ndim != 1:
+        raise MotionInputError('segment must be a 1-D array of integers, got dtype '
+                               f'{segment.dtype} and shape {segment.shape}')
+    t = _numeric('t', t)
+    if t.shape != segment.shape:
+        raise MotionInputError(f't must have the shape of segment, {segment.shape}, got '
+                               f'{t.shape}')
     if not np.all((segment >= 0) & (segment < n_seg)):
         raise MotionInputError(f'segment indices must lie in [0, {n_seg - 1}]')
-    t = np.asarray(t, dtype=float)
     if not np.all((t >= 0.0) & (t <= 1.0)):
         raise MotionInputError('t must lie in [0, 1]')
     return segment, t
@@ -323,7 +439,7 @@ def segments_checked(segment, t, n_seg):
 
 def body_point_checked(p_hat):
     """``p_hat`` as a finite ``(3,)`` float vector, or MotionInputError."""
-    p_hat = np.asarray(p_hat, dtype=float)
+    p_hat = _numeric('p_hat', p_hat)
     if p_hat.shape != (3,) or not np.all(np.isfinite(p_hat)):
         raise MotionInputError(f'p_hat must be a finite (3,) vector, got {p_hat!r}')
     return p_hat
@@ -338,7 +454,8 @@ def body_points_checked(points):
 
 
 def order_checked(order):
-    """Return the derivative order if it is 0, 1, 2 or 3, or raise MotionInputError."""
-    if order not in (0, 1, 2, 3):
-        raise MotionInputError(f'order must be 0, 1, 2 or 3, got {order!r}')
-    return order
+    """Return the derivative order as an int if it is 0, 1, 2 or 3, or raise MotionInputError."""
+    if isinstance(order, bool) or not isinstance(order, numbers.Integral) or \
+            order not in (0, 1, 2, 3):
+        raise MotionInputError(f'order must be 0, 1, 2 or 3 (an int), got {order!r}')
+    return int(order)
