@@ -83,7 +83,7 @@ def _times(rng, n):
         return None
     gaps = rng.uniform(0.5, 1.5, n - 1)
     if kind == 1:
-        gaps *= _magnitude(rng, -20, 20)
+        gaps *= _magnitude(rng, -40, 40)
     elif kind == 2:
         gaps[rng.integers(n - 1)] *= rng.choice([5e-324, 1e-15, 1e-10, 1e-8, 1e9, 1e300])
     elif kind == 3:

@@ -120,8 +120,8 @@ def test_quaternions_of_any_finite_size_give_unit_quaternions(row):
      r'^consecutive times must be at least 1e-09 of the span 2 apart, got times\[0\] = 0.0 '
      r'and times\[1\] = 5e-324$'),
     ({'times': [0.0, 1.0, 2.0, 1e300]},
-     r'^times must span 1e-12 to 1e\+12 \(times\[-1\] - times\[0\]\), got 1e\+300$'),
-    ({'times': [0.0, 1e-13, 2e-13, 3e-13]}, r'times must span .* got 3e-13$'),
+     r'^times must span 1e-30 to 1e\+30 \(times\[-1\] - times\[0\]\), got 1e\+300$'),
+    ({'times': [0.0, 1e-31, 2e-31, 3e-31]}, r'times must span .* got 3e-31$'),
     ({'times': [-1e308, 0.0, 1.0, 1e308]}, r'times must span .* got inf$'),
     ({'times': [0.0, 1.0, 1.0 + 2e-9, 2.0]}, r'got times\[1\] = 1.0 and times\[2\]'),
     ({'hermite': HermiteData(T=_with(np.zeros((4, 3)), (2, 0), 1e150))},
@@ -154,8 +154,8 @@ def test_input_at_the_limits_is_accepted():
 
 @pytest.mark.parametrize('spoil', [
     lambda p, q, k: p.__setitem__((1, 0), -2.0 * MAX_POSITION),
-    lambda p, q, k: k.__setitem__(slice(None), k * 1e13),
-    lambda p, q, k: k.__setitem__(slice(None), k * 1e-13),
+    lambda p, q, k: k.__setitem__(slice(None), k * 1e31),
+    lambda p, q, k: k.__setitem__(slice(None), k * 1e-31),
     lambda p, q, k: k.__setitem__(1, k[0] + MIN_GAP_RATIO * (k[-1] - k[0]) / 2.0),
 ])
 def test_limits_mark_only_their_entry_with_the_error_of_one_motion(spoil):

@@ -14,7 +14,7 @@ MAX_POSITION = 1e150
 # ``|V| span^2 / |q|`` at most this.
 MAX_QUAT_RATE = 1e9
 # ``times[-1] - times[0]`` within this range...
-TIME_SPAN = (1e-12, 1e12)
+TIME_SPAN = (1e-30, 1e30)
 # ...and every gap between consecutive times at least this fraction of it.
 MIN_GAP_RATIO = 1e-9
 # Most poses one ``sample`` call can lay out (7 floats each) in an addressable array.

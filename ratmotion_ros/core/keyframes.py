@@ -11,6 +11,10 @@ import numpy as np
 
 from .kernels import kernel
 
+# Sums of four squares safely inside the float range: no square overflowed, and none that
+# underflowed mattered. Quaternions outside are scaled first.
+_SQUARES = (1e-300, 1e300)
+
 
 @dataclass(frozen=True)
 class Keyframes:
@@ -107,15 +111,20 @@ def _aligned_kernel(quat_xyzw, bounds, q, signs, norms, dots):
         pw = px = py = pz = 0.0
         for m in range(bounds[e], bounds[e + 1]):
             x, y, z, w = quat_xyzw[m, 0], quat_xyzw[m, 1], quat_xyzw[m, 2], quat_xyzw[m, 3]
-            # Scaled by the power of two of the largest component, the squares neither
-            # overflow nor underflow. The scaling is exact, so the norm and the unit
-            # quaternion equal those of np.linalg.norm's summation order to the bit wherever
-            # that does not overflow.
-            _, exponent = math.frexp(max(abs(x), abs(y), abs(z), abs(w)))
-            x, y, z, w = math.ldexp(x, -exponent), math.ldexp(y, -exponent), \
-                math.ldexp(z, -exponent), math.ldexp(w, -exponent)
-            norm = np.sqrt(x * x + y * y + z * z + w * w)
-            norms[m] = math.ldexp(norm, exponent)
+            # The summation order of np.linalg.norm, so the norms are the same to the bit.
+            squares = x * x + y * y + z * z + w * w
+            if _SQUARES[0] < squares < _SQUARES[1]:
+                norm = np.sqrt(squares)
+                norms[m] = norm
+            else:
+                # Scaled by the power of two of the largest component, the squares neither
+                # overflow nor underflow. The scaling is exact: the same bits as above
+                # wherever those do not overflow.
+                _, exponent = math.frexp(max(abs(x), abs(y), abs(z), abs(w)))
+                x, y, z, w = math.ldexp(x, -exponent), math.ldexp(y, -exponent), \
+                    math.ldexp(z, -exponent), math.ldexp(w, -exponent)
+                norm = np.sqrt(x * x + y * y + z * z + w * w)
+                norms[m] = math.ldexp(norm, exponent)
             w, x, y, z = w / norm, x / norm, y / norm, z / norm
             if m > bounds[e]:
                 raw = pw * w + px * x + py * y + pz * z
