@@ -230,9 +230,10 @@ def test_one_motion_is_rejected_or_finite_and_unit(scheme):
 
 
 def _malformed(rng):
-    return [None, (), (np.zeros((2, 3)),), 'motion', 3.0,
-            (np.zeros((2, 3)), np.tile([0.0, 0.0, 0.0, 1.0], (2, 1)), None, None)][
-        rng.integers(6)]
+    quat = np.tile([0.0, 0.0, 0.0, 1.0], (2, 1))
+    return [None, (), (np.zeros((2, 3)),), 'motion', 3.0, (np.zeros((2, 3)), quat, None, None),
+            (np.array(1.0), quat, None), (np.zeros((2, 3)), quat, np.array(0.0))][
+        rng.integers(8)]
 
 
 @pytest.mark.parametrize('scheme', SCHEMES)

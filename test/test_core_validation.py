@@ -45,10 +45,12 @@ def _with(array, index, value):
     ({'times': [0.0, 1.0, 2.0]}, r'times must have shape \(4,\)'),
     ({'times': [0.0, 1.0, 1.0, 2.0]}, r'strictly increasing: times\[1\] = 1.0'),
     ({'times': [0.0, 2.0, 1.0, 3.0]}, 'strictly increasing'),
-    ({'times': [0.0, 1.0, np.nan, 3.0]}, 'times contains NaN or inf'),
+    ({'times': [0.0, 1.0, np.nan, 3.0]}, r'^times contains NaN or inf: times\[2\] = nan$'),
     ({'times': ['a', 'b', 'c', 'd']}, 'times must be a numeric array'),
     ({'scheme': 'g3'}, 'scheme must be one of'),
     ({'hermite': {'T': None}}, 'hermite must be a HermiteData'),
+    ({'scheme': 'g1', 'g1_phi': np.ones((3, 2)) - np.eye(3, 2)},
+     r'^g1_phi must be finite and positive, got g1_phi\[0, 0\] = 0.0$'),
     ({'hermite': HermiteData(T=np.zeros((3, 3)))}, r'hermite.T must have shape \(4, 3\)'),
     ({'hermite': HermiteData(F=np.full((4, 3), np.inf))}, r'hermite.F\[0\] contains NaN'),
     ({'hermite': HermiteData(U=np.zeros((4, 3)))}, r'hermite.U must have shape \(4, 4\)'),
@@ -187,6 +189,19 @@ def test_malformed_entries_get_their_own_error(entry, found):
         assert isinstance(results[1], MotionInputError) and str(results[1]) == expected
 
 
+@pytest.mark.parametrize('entry, match', [
+    ((np.array(1.0), QUAT, None), r'^positions must have shape \(N \+ 1, 3\), got \(\)$'),
+    ((POS, np.array(1.0), None), r'^quat_xyzw must have shape \(4, 4\), got \(\)$'),
+    ((POS, QUAT, np.array(1.0)), r'^times must have shape \(4,\), got \(\)$'),
+    ((np.zeros((0, 3)), np.zeros((0, 4)), None), 'at least 2 keyframes, got 0'),
+])
+def test_entries_of_scalar_or_empty_arrays_get_their_own_error(entry, match):
+    results = sample_motions([entry, (POS, QUAT, None)], 2)
+    assert not isinstance(results[1], MotionInputError)
+    with pytest.raises(MotionInputError, match=match):
+        raise results[0]
+
+
 def test_entries_as_lists_and_a_non_sequence():
     results = sample_motions([[POS, QUAT, None]], 2)
     assert not isinstance(results[0], MotionInputError)
@@ -247,7 +262,7 @@ def test_near_half_turn_neighbours_warn_but_do_not_fail():
 
 @pytest.mark.parametrize('call, match', [
     (lambda m: m.evaluate([[0.0]]), 'u must be a 1-D array'),
-    (lambda m: m.evaluate([np.nan]), 'u contains NaN or inf'),
+    (lambda m: m.evaluate([0.5, np.inf]), r'^u contains NaN or inf: u\[1\] = inf$'),
     (lambda m: m.evaluate([-0.1]), r'u must lie in \[0.0, 3.0\]'),
     (lambda m: m.evaluate([3.5]), 'u must lie in'),
     (lambda m: m.sample(0), 'samples_per_segment must be an integer >= 1'),
@@ -256,8 +271,10 @@ def test_near_half_turn_neighbours_warn_but_do_not_fail():
     (lambda m: m.point([0.0, 0.0], [0.5]), r'p_hat must be a finite \(3,\) vector'),
     (lambda m: m.point([0.0, 0.0, np.nan], [0.5]), 'p_hat must be a finite'),
     (lambda m: m.point([0.0, 0.0, 0.0], [0.5], order=4), 'order must be 0, 1, 2 or 3'),
-    (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [3], [0.5]), r'segment indices .*\[0, 2\]'),
-    (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [0], [1.5]), r't must lie in \[0, 1\]'),
+    (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [3], [0.5]),
+     r'^segment indices must lie in \[0, 2\], got segment\[0\] = 3$'),
+    (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [0], [1.5]),
+     r'^t must lie in \[0, 1\], got t\[0\] = 1.5$'),
     (lambda m: m.point_bezier([1.0]), 'p_hat must be a finite'),
     (lambda m: m.evaluate([0.5j]), r'^u must be a numeric array of real numbers'),
     (lambda m: m.evaluate(np.array([1], dtype='datetime64[s]')), 'u must be a numeric array'),

@@ -135,7 +135,7 @@ def _plain(entry):
             and isinstance(quat_xyzw, np.ndarray) and quat_xyzw.dtype == np.float64
             and (times is None or isinstance(times, np.ndarray) and times.dtype == np.float64)):
         return False
-    n = len(positions)
+    n = len(positions) if positions.ndim else 0
     return (n >= 2 and positions.shape == (n, 3) and quat_xyzw.shape == (n, 4)
             and (times is None or times.shape == (n,)))
 
@@ -297,8 +297,9 @@ def _knots(times, n_knots):
     knots = _numeric('times', times)
     if knots.shape != (n_knots,):
         raise MotionInputError(f'times must have shape ({n_knots},), got {knots.shape}')
-    if not np.all(np.isfinite(knots)):
-        raise MotionInputError('times contains NaN or inf')
+    bad = np.flatnonzero(~np.isfinite(knots))
+    if len(bad):
+        raise MotionInputError(f'times contains NaN or inf: times[{bad[0]}] = {knots[bad[0]]}')
     step = np.flatnonzero(_falling_pairs(knots))
     if len(step):
         raise MotionInputError(
@@ -378,8 +379,11 @@ def scheme_options(scheme, phi, inserted, n_knots):
     phi = _numeric('g1_phi', (1.0, 1.0) if phi is None else phi)
     if phi.shape not in ((2,), (n_int, 2)):
         raise MotionInputError(f'g1_phi must have shape (2,) or ({n_int}, 2), got {phi.shape}')
-    if not np.all(np.isfinite(phi) & (phi > 0.0)):
-        raise MotionInputError('g1_phi must be finite and positive')
+    bad = np.argwhere(~(np.isfinite(phi) & (phi > 0.0)))
+    if len(bad):
+        at = tuple(bad[0].tolist())
+        raise MotionInputError(f'g1_phi must be finite and positive, got '
+                               f'g1_phi[{", ".join(map(str, at))}] = {phi[at]}')
     return SchemeOptions(scheme=scheme, g1_phi=np.broadcast_to(phi, (n_int, 2)),
                          g1_inserted=inserted)
 
@@ -409,8 +413,9 @@ def parameters_checked(u, lo, hi):
     u = _numeric('u', u)
     if u.ndim != 1:
         raise MotionInputError(f'u must be a 1-D array, got shape {u.shape}')
-    if not np.all(np.isfinite(u)):
-        raise MotionInputError('u contains NaN or inf')
+    bad = np.flatnonzero(~np.isfinite(u))
+    if len(bad):
+        raise MotionInputError(f'u contains NaN or inf: u[{bad[0]}] = {u[bad[0]]}')
     if len(u) and (u.min() < lo or u.max() > hi):
         raise MotionInputError(
             f'u must lie in [{lo}, {hi}], the knot range; got values in [{u.min()}, {u.max()}]')
@@ -430,10 +435,13 @@ def segments_checked(segment, t, n_seg):
     if t.shape != segment.shape:
         raise MotionInputError(f't must have the shape of segment, {segment.shape}, got '
                                f'{t.shape}')
-    if not np.all((segment >= 0) & (segment < n_seg)):
-        raise MotionInputError(f'segment indices must lie in [0, {n_seg - 1}]')
-    if not np.all((t >= 0.0) & (t <= 1.0)):
-        raise MotionInputError('t must lie in [0, 1]')
+    bad = np.flatnonzero(~((segment >= 0) & (segment < n_seg)))
+    if len(bad):
+        raise MotionInputError(f'segment indices must lie in [0, {n_seg - 1}], got '
+                               f'segment[{bad[0]}] = {segment[bad[0]]}')
+    bad = np.flatnonzero(~((t >= 0.0) & (t <= 1.0)))
+    if len(bad):
+        raise MotionInputError(f't must lie in [0, 1], got t[{bad[0]}] = {t[bad[0]]}')
     return segment, t
 
 
