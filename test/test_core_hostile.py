@@ -208,7 +208,7 @@ def test_one_motion_is_rejected_or_finite_and_unit(scheme):
         pos, quat, times = _motion_input(rng)
         options = {}
         if scheme == 'g1' and rng.integers(3) == 0:
-            options = {'g1_phi': rng.uniform(0.1, 10.0, 2) * _magnitude(rng, -3, 3),
+            options = {'g1_phi': rng.uniform(0.1, 10.0, 2) * _magnitude(rng, -3, 8),
                        'g1_inserted': rng.choice(['auto', 'keyframes'])}
         if rng.integers(5) == 0:
             options['hermite'] = _hermite(rng, pos, quat, times)

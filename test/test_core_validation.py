@@ -9,7 +9,7 @@ import pytest
 
 from ratmotion_ros.core import HermiteData, interpolate_motion, interpolate_motions
 from ratmotion_ros.core import MotionInputError, sample_motions
-from ratmotion_ros.core.constants import MAX_POSITION, MAX_QUAT_RATE, MAX_SAMPLES
+from ratmotion_ros.core.constants import MAX_G1_PHI, MAX_POSITION, MAX_QUAT_RATE, MAX_SAMPLES
 from ratmotion_ros.core.constants import MIN_GAP_RATIO, TIME_SPAN
 from ratmotion_ros.core.validation import validate_entries, validate_motion
 
@@ -50,7 +50,9 @@ def _with(array, index, value):
     ({'scheme': 'g3'}, 'scheme must be one of'),
     ({'hermite': {'T': None}}, 'hermite must be a HermiteData'),
     ({'scheme': 'g1', 'g1_phi': np.ones((3, 2)) - np.eye(3, 2)},
-     r'^g1_phi must be finite and positive, got g1_phi\[0, 0\] = 0.0$'),
+     r'^g1_phi must be finite and positive \(at most 1e\+06\), got g1_phi\[0, 0\] = 0.0$'),
+    ({'scheme': 'g1', 'g1_phi': [1.0, 1.1e6]}, r'got g1_phi\[1\] = 1100000.0$'),
+    ({'scheme': 'g1', 'g1_phi': [np.inf, 1.0]}, r'got g1_phi\[0\] = inf$'),
     ({'hermite': HermiteData(T=np.zeros((3, 3)))}, r'hermite.T must have shape \(4, 3\)'),
     ({'hermite': HermiteData(F=np.full((4, 3), np.inf))}, r'hermite.F\[0\] contains NaN'),
     ({'hermite': HermiteData(U=np.zeros((4, 3)))}, r'hermite.U must have shape \(4, 4\)'),
@@ -152,6 +154,7 @@ def test_input_at_the_limits_is_accepted():
     _call(times=np.array([0.0, 0.25, 0.5, 1.0]) * TIME_SPAN[1])
     # Relative to |q|: the V rejected for quat_xyzw / 10.
     _call(hermite=HermiteData(V=np.full((4, 4), 1e8)))
+    _call(scheme='g1', g1_phi=[MAX_G1_PHI, 1e-300])
 
 
 @pytest.mark.parametrize('spoil', [

@@ -17,6 +17,8 @@ MAX_QUAT_RATE = 1e9
 TIME_SPAN = (1e-30, 1e30)
 # ...and every gap between consecutive times at least this fraction of it.
 MIN_GAP_RATIO = 1e-9
+# G1 shape parameters at most this: they scale the quaternion derivatives like a rate.
+MAX_G1_PHI = 1e6
 # Most poses one ``sample`` call can lay out (7 floats each) in an addressable array.
 MAX_SAMPLES = np.iinfo(np.intp).max // (7 * 8)
 

@@ -11,8 +11,9 @@ import numbers
 
 import numpy as np
 
-from .constants import AMBIGUOUS_DOT, G1_INSERTED, IDENTICAL_DOT, MAX_POSITION, MAX_QUAT_RATE
-from .constants import MAX_SAMPLES, MIN_GAP_RATIO, MIN_QUAT_NORM, SCHEMES, TIME_SPAN
+from .constants import AMBIGUOUS_DOT, G1_INSERTED, IDENTICAL_DOT, MAX_G1_PHI, MAX_POSITION
+from .constants import MAX_QUAT_RATE, MAX_SAMPLES, MIN_GAP_RATIO, MIN_QUAT_NORM, SCHEMES
+from .constants import TIME_SPAN
 from .errors import MotionInputError
 from .hermite_data import given_derivatives, GivenDerivatives, HermiteData
 from .keyframes import aligned_quaternions, Keyframes
@@ -379,11 +380,11 @@ def scheme_options(scheme, phi, inserted, n_knots):
     phi = _numeric('g1_phi', (1.0, 1.0) if phi is None else phi)
     if phi.shape not in ((2,), (n_int, 2)):
         raise MotionInputError(f'g1_phi must have shape (2,) or ({n_int}, 2), got {phi.shape}')
-    bad = np.argwhere(~(np.isfinite(phi) & (phi > 0.0)))
+    bad = np.argwhere(~((phi > 0.0) & (phi <= MAX_G1_PHI)))
     if len(bad):
         at = tuple(bad[0].tolist())
-        raise MotionInputError(f'g1_phi must be finite and positive, got '
-                               f'g1_phi[{", ".join(map(str, at))}] = {phi[at]}')
+        raise MotionInputError(f'g1_phi must be finite and positive (at most {MAX_G1_PHI:g}), '
+                               f'got g1_phi[{", ".join(map(str, at))}] = {phi[at]}')
     return SchemeOptions(scheme=scheme, g1_phi=np.broadcast_to(phi, (n_int, 2)),
                          g1_inserted=inserted)
 
