@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion, MotionInputError
 from ratmotion_ros.core import sample_motions, SCHEMES
-from ratmotion_ros.core.constants import MAX_POSITION, MAX_QUAT_RATE, MIN_GAP_RATIO, TIME_SPAN
+from ratmotion_ros.core.constants import GAP_NEIGHBOURS, MAX_POSITION, MAX_QUAT_RATE
+from ratmotion_ros.core.constants import MAX_TIME_SPAN, MIN_GAP_RATIO, MIN_TIME_GAP
 from scipy.spatial.transform import Rotation
 
 CASES = 4500
@@ -91,9 +92,21 @@ def _times(rng, n):
     elif kind == 4:
         gaps[rng.integers(n - 1)] = rng.choice([0.0, -1.0, np.nan])
     elif kind == 6:
-        # At the limits: the span near TIME_SPAN's ends, a gap near MIN_GAP_RATIO of it.
-        gaps *= rng.choice([TIME_SPAN[0] * 1.01, TIME_SPAN[1] * 0.99]) / gaps.sum()
-        gaps[rng.integers(n - 1)] = gaps.sum() * MIN_GAP_RATIO * rng.choice([1.01, 0.99])
+        # At the limits: the gaps near MIN_TIME_GAP or the span near MAX_TIME_SPAN.
+        gaps *= rng.choice([MIN_TIME_GAP / gaps.min(), MAX_TIME_SPAN / gaps.sum()])
+        gaps *= rng.choice([1.01, 0.99])
+    elif kind in (7, 8):
+        # One gap short, or one long, near MIN_GAP_RATIO of the gaps around it.
+        i = rng.integers(n - 1)
+        around = np.sum(gaps[max(i - GAP_NEIGHBOURS, 0):i + GAP_NEIGHBOURS + 1]) - gaps[i]
+        if kind == 7 or n == 2:
+            gaps[i] = around * MIN_GAP_RATIO * rng.choice([1.01, 0.99])
+        else:
+            gaps[i] = np.min(gaps[max(i - GAP_NEIGHBOURS, 0):i + GAP_NEIGHBOURS + 1]) / \
+                MIN_GAP_RATIO * rng.choice([0.98, 1.02])
+    elif kind == 9:
+        # Gaps growing geometrically: each window is fine, the motion spans decades.
+        gaps = 10.0 ** (np.arange(n - 1) * rng.uniform(0.0, 1.5))
     times = np.concatenate([[0.0], np.cumsum(gaps)])
     if kind == 5:
         times += rng.choice([1.7e9, -1e6, 1e12, 1e300])
@@ -130,7 +143,7 @@ def _dtype(rng, array):
 
 
 def _motion_input(rng):
-    n = int(rng.choice([2, 2, 3, 4, 5, 7]))
+    n = int(rng.choice([2, 2, 3, 4, 5, 7, 12, 20]))
     # The generator overflows on purpose (e.g. 1e308 * 10); the core must not warn.
     with np.errstate(over='ignore', invalid='ignore'):
         pos, quat, times = _positions(rng, n), _quaternions(rng, n), _times(rng, n)
@@ -172,8 +185,12 @@ def _check_motion(motion, positions, quat_xyzw, times):
     pos_k, quat_k = motion.evaluate(keys)
     _check_poses(keys, pos_k, quat_k, keys, positions, quat_xyzw, missed)
     mid = (motion.knots[:-1] + motion.knots[1:]) / 2.0
+    # Each segment's end as well as its start: the monomial form rounds most at t = 1.
+    segments = np.arange(len(motion.segments))
     for order in range(4):
         assert np.all(np.isfinite(motion.point(P_HAT, mid, order))), order
+        assert np.all(np.isfinite(motion.point_on_segment(P_HAT, segments,
+                                                          np.ones(len(segments)), order)))
     assert np.all(np.isfinite(motion.point(np.zeros(3), motion.knots)))
 
 
@@ -226,7 +243,7 @@ def test_one_motion_is_rejected_or_finite_and_unit(scheme):
             raise AssertionError(f'case {case}: {exc} {pos_in!r} {quat_in!r} {times_in!r} '
                                  f'{options!r}') from exc
     # The generator reaches both outcomes.
-    assert 0.2 * CASES / len(SCHEMES) < accepted < 0.9 * CASES / len(SCHEMES)
+    assert 0.1 * CASES / len(SCHEMES) < accepted < 0.9 * CASES / len(SCHEMES)
 
 
 def _malformed(rng):

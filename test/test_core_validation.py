@@ -10,7 +10,7 @@ import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion, interpolate_motions
 from ratmotion_ros.core import MotionInputError, sample_motions
 from ratmotion_ros.core.constants import MAX_G1_PHI, MAX_POSITION, MAX_QUAT_RATE, MAX_SAMPLES
-from ratmotion_ros.core.constants import MIN_GAP_RATIO, TIME_SPAN
+from ratmotion_ros.core.constants import MAX_TIME_SPAN, MIN_GAP_RATIO, MIN_TIME_GAP
 from ratmotion_ros.core.validation import validate_entries, validate_motion
 
 POS = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 1.0, 0.0], [3.0, 1.0, 1.0]])
@@ -121,13 +121,14 @@ def test_quaternions_of_any_finite_size_give_unit_quaternions(row):
      r'positions\[1\] = \[1.0, 0.0, -1e\+308\]$'),
     ({'positions': _with(POS, 3, MAX_POSITION * 1.0000001)}, r'positions\[3\] = '),
     ({'times': [0.0, 5e-324, 1.0, 2.0]},
-     r'^consecutive times must be at least 1e-09 of the span 2 apart, got times\[0\] = 0.0 '
-     r'and times\[1\] = 5e-324$'),
+     r'^consecutive times must be at least 1e-30 apart, and at least 1e-05 of the time the '
+     r'keyframes around them span; got times\[0\] = 0.0 and times\[1\] = 5e-324, while '
+     r'times\[0\] to times\[3\] span 2$'),
     ({'times': [0.0, 1.0, 2.0, 1e300]},
-     r'^times must span 1e-30 to 1e\+30 \(times\[-1\] - times\[0\]\), got 1e\+300$'),
-    ({'times': [0.0, 1e-31, 2e-31, 3e-31]}, r'times must span .* got 3e-31$'),
-    ({'times': [-1e308, 0.0, 1.0, 1e308]}, r'times must span .* got inf$'),
-    ({'times': [0.0, 1.0, 1.0 + 2e-9, 2.0]}, r'got times\[1\] = 1.0 and times\[2\]'),
+     r'^times must span at most 1e\+30 \(times\[-1\] - times\[0\]\), got 1e\+300$'),
+    ({'times': [0.0, 1e-31, 2e-31, 3e-31]}, r'at least 1e-30 apart, .* got times\[0\] = 0.0'),
+    ({'times': [-1e308, 0.0, 1.0, 1e308]}, r'times must span at most .* got inf$'),
+    ({'times': [0.0, 1.0, 1.0 + 1e-5, 2.0]}, r'got times\[1\] = 1.0 and times\[2\]'),
     ({'hermite': HermiteData(T=_with(np.zeros((4, 3)), (2, 0), 1e150))},
      r'^\|hermite.T\| \(times\[-1\] - times\[0\]\) must be at most 1e\+150, got 3e\+150 '
      r'at hermite.T\[2\] = \[1e\+150, 0.0, 0.0\]$'),
@@ -145,16 +146,38 @@ def test_input_past_the_limits_is_rejected(changes, match):
 
 
 def test_input_at_the_limits_is_accepted():
-    span = TIME_SPAN[0] * 1.5
-    times = np.array([0.0, MIN_GAP_RATIO * 1.01, 0.5, 1.0]) * span
+    span = MIN_TIME_GAP / MIN_GAP_RATIO
+    times = np.array([0.0, MIN_TIME_GAP * 1.01, 0.5 * span, span])
     motion = _call(positions=POS / 3.0 * MAX_POSITION, times=times,
                    hermite=HermiteData(U=np.full((4, 4), MAX_QUAT_RATE / 4 / span)))
     _, pos, quat = motion.sample(5)
     assert np.all(np.isfinite(pos)) and np.all(np.isfinite(quat))
-    _call(times=np.array([0.0, 0.25, 0.5, 1.0]) * TIME_SPAN[1])
+    _call(times=np.array([0.0, 0.25, 0.5, 1.0]) * MAX_TIME_SPAN)
     # Relative to |q|: the V rejected for quat_xyzw / 10.
     _call(hermite=HermiteData(V=np.full((4, 4), 1e8)))
     _call(scheme='g1', g1_phi=[MAX_G1_PHI, 1e-300])
+
+
+def test_evenly_spaced_keyframes_pass_however_many():
+    # Each gap is 1 / (n - 1) of the span, far less than MIN_GAP_RATIO.
+    n = int(3 / MIN_GAP_RATIO)
+    positions = np.column_stack([np.arange(n), np.zeros((n, 2))])
+    validate_motion(positions, np.tile(QUAT[1], (n, 1)), np.arange(n) * 0.01, 'g2')
+
+
+@pytest.mark.parametrize('ratio, rejected', [(0.99, True), (1.01, False)])
+def test_a_gap_is_compared_with_the_keyframes_around_it(ratio, rejected):
+    # Gap 9 against the 3 gaps of 1 before and after it, whatever the rest.
+    times = np.arange(20.0)
+    times[10:] -= 1.0 - ratio * MIN_GAP_RATIO * 6.0
+    positions = np.column_stack([np.arange(20.0), np.zeros((20, 2))])
+    quat = np.tile(QUAT[1], (20, 1))
+    if not rejected:
+        validate_motion(positions, quat, times, 'g2')
+        return
+    with pytest.raises(MotionInputError, match=r'got times\[9\] = 9.0 and times\[10\] = '
+                                               r'9.0000.*, while times\[6\] to times\[13\]'):
+        validate_motion(positions, quat, times, 'g2')
 
 
 @pytest.mark.parametrize('spoil', [

@@ -13,10 +13,14 @@ MAX_POSITION = 1e150
 # Quaternion derivatives over one segment, relative to the quaternion: ``|U| span / |q|`` and
 # ``|V| span^2 / |q|`` at most this.
 MAX_QUAT_RATE = 1e9
-# ``times[-1] - times[0]`` within this range...
-TIME_SPAN = (1e-30, 1e30)
-# ...and every gap between consecutive times at least this fraction of it.
-MIN_GAP_RATIO = 1e-9
+# ``times[-1] - times[0]`` at most this, and every gap between consecutive times at least
+# ``MIN_TIME_GAP``...
+MAX_TIME_SPAN = 1e30
+MIN_TIME_GAP = 1e-30
+# ...and at least this fraction of the time from ``GAP_NEIGHBOURS`` keyframes before the gap
+# to as many after it (fewer at the ends): the fits and segments near a short gap see it.
+MIN_GAP_RATIO = 1e-5
+GAP_NEIGHBOURS = 3
 # G1 shape parameters at most this: they scale the quaternion derivatives like a rate.
 MAX_G1_PHI = 1e6
 # Most poses one ``sample`` call can lay out (7 floats each) in an addressable array.

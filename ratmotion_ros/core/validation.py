@@ -11,9 +11,9 @@ import numbers
 
 import numpy as np
 
-from .constants import AMBIGUOUS_DOT, G1_INSERTED, IDENTICAL_DOT, MAX_G1_PHI, MAX_POSITION
-from .constants import MAX_QUAT_RATE, MAX_SAMPLES, MIN_GAP_RATIO, MIN_QUAT_NORM, SCHEMES
-from .constants import TIME_SPAN
+from .constants import AMBIGUOUS_DOT, G1_INSERTED, GAP_NEIGHBOURS, IDENTICAL_DOT, MAX_G1_PHI
+from .constants import MAX_POSITION, MAX_QUAT_RATE, MAX_SAMPLES, MAX_TIME_SPAN, MIN_GAP_RATIO
+from .constants import MIN_QUAT_NORM, MIN_TIME_GAP, SCHEMES
 from .errors import MotionInputError
 from .hermite_data import given_derivatives, GivenDerivatives, HermiteData
 from .keyframes import aligned_quaternions, Keyframes
@@ -162,13 +162,14 @@ def _plain_entries(entries):
     aligned = aligned_quaternions(quat_xyzw, starts)
     within = np.ones(len(knots) - 1, dtype=bool)
     within[starts[1:] - 1] = False
-    spans = _span(knots, starts, starts + sizes - 1)
+    lasts = starts + sizes - 1
+    required, _, _ = _required_gaps(knots, np.repeat(starts, sizes), np.repeat(lasts, sizes))
     broken = (_nonfinite_rows(positions) | _nonfinite_rows(quat_xyzw) | ~np.isfinite(knots)
               | _large_rows(positions, MAX_POSITION) | _zero_rows(aligned.norms))
     # A pair of rows breaks a rule of its first row's motion.
-    broken[:-1] |= within & (_falling_pairs(knots) | _close_pairs(knots, np.repeat(spans, sizes))
+    broken[:-1] |= within & (_falling_pairs(knots) | ~(_gaps(knots) >= required)
                              | _repeated_pairs(positions, aligned.dots))
-    bad = np.logical_or.reduceat(broken, starts) | _bad_spans(spans)
+    bad = np.logical_or.reduceat(broken, starts) | _long_spans(_span(knots, starts, lasts))
     ambiguous = np.logical_or.reduceat(np.append(aligned.dots <= AMBIGUOUS_DOT, False), starts)
     out = []
     for start, size, is_bad, is_ambiguous in zip(starts.tolist(), sizes.tolist(), bad.tolist(),
@@ -218,9 +219,16 @@ def _gaps(knots):
         return np.diff(knots)
 
 
-def _close_pairs(knots, spans):
-    """Knot pairs ``(M - 1,)`` closer than ``MIN_GAP_RATIO`` of their motion's span ``(M,)``."""
-    return _gaps(knots) < MIN_GAP_RATIO * spans[:-1]
+def _required_gaps(knots, first, last):
+    """
+    Smallest gap allowed after each knot, ``(M - 1,)``, and the knots it is relative to.
+
+    ``first`` and ``last`` ``(M,)`` are the first and last row of each row's motion.
+    """
+    k = np.arange(len(knots) - 1)
+    lo = np.maximum(k - GAP_NEIGHBOURS, first[:-1])
+    hi = np.minimum(k + 1 + GAP_NEIGHBOURS, last[:-1])
+    return np.maximum(MIN_TIME_GAP, MIN_GAP_RATIO * _span(knots, lo, hi)), lo, hi
 
 
 def _span(knots, first, last):
@@ -229,9 +237,9 @@ def _span(knots, first, last):
         return knots[last] - knots[first]
 
 
-def _bad_spans(spans):
-    """Motions ``(E,)`` whose knot span lies outside ``TIME_SPAN``."""
-    return ~((spans >= TIME_SPAN[0]) & (spans <= TIME_SPAN[1]))
+def _long_spans(spans):
+    """Motions ``(E,)`` whose knots span more than ``MAX_TIME_SPAN``."""
+    return ~(spans <= MAX_TIME_SPAN)
 
 
 def _repeated_pairs(positions, dots):
@@ -307,17 +315,20 @@ def _knots(times, n_knots):
             f'times must be strictly increasing: times[{step[0]}] = {knots[step[0]]} and '
             f'times[{step[0] + 1}] = {knots[step[0] + 1]}')
     span = _span(knots, 0, -1)
-    if _bad_spans(span):
-        raise MotionInputError(
-            f'times must span {TIME_SPAN[0]:g} to {TIME_SPAN[1]:g} (times[-1] - times[0]), '
-            f'got {span:g}')
-    close = np.flatnonzero(_close_pairs(knots, np.full(n_knots, span)))
+    if _long_spans(span):
+        raise MotionInputError(f'times must span at most {MAX_TIME_SPAN:g} (times[-1] - '
+                               f'times[0]), got {span:g}')
+    required, lo, hi = _required_gaps(knots, np.zeros(n_knots, dtype=int),
+                                      np.full(n_knots, n_knots - 1))
+    close = np.flatnonzero(~(_gaps(knots) >= required))
     if len(close):
         i = close[0]
         raise MotionInputError(
-            f'consecutive times must be at least {MIN_GAP_RATIO:g} of the span {span:g} '
-            f'apart, got times[{i}] = {float(knots[i])!r} and times[{i + 1}] = '
-            f'{float(knots[i + 1])!r}')
+            f'consecutive times must be at least {MIN_TIME_GAP:g} apart, and at least '
+            f'{MIN_GAP_RATIO:g} of the time the keyframes around them span; got '
+            f'times[{i}] = {float(knots[i])!r} and times[{i + 1}] = {float(knots[i + 1])!r}, '
+            f'while times[{lo[i]}] to times[{hi[i]}] span '
+            f'{float(knots[hi[i]] - knots[lo[i]]):g}')
     return np.ascontiguousarray(knots)
 
 
