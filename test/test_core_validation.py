@@ -257,6 +257,18 @@ def test_samples_per_segment_too_many_to_allocate(k):
         sample_motions([(POS, QUAT, None)], k)
 
 
+def test_samples_per_segment_beyond_memory():
+    # Addressable, but 7 PiB for the sample parameters alone: more than the address space of
+    # a 64-bit process (128 TiB), so no overcommitting allocator can grant it either.
+    k = 10 ** 15
+    match = (rf'^samples_per_segment must give poses that fit in memory, got {k}: '
+             rf'{3 * k + 1} poses \(1.56e\+08 GiB\)$')
+    with pytest.raises(MotionInputError, match=match):
+        _call().sample(k)
+    with pytest.raises(MotionInputError, match=match):
+        sample_motions([(POS, QUAT, None)], k)
+
+
 def test_integral_samples_per_segment_of_any_type_are_taken():
     u, pos, _ = _call().sample(3)
     for k in (np.int64(3), 3.0, np.float64(3.0), np.uint8(3)):

@@ -19,7 +19,8 @@ from .keyframes import Keyframes
 from .scheme_build import SchemeBuild
 from .schemes import build_scheme
 from .spline_motion import MotionReport, sample_parameters, sample_poses, SplineMotion
-from .validation import samples_per_segment_checked, scheme_options, validate_entries
+from .validation import samples_allocated, samples_per_segment_checked, scheme_options
+from .validation import validate_entries
 
 
 @dataclass(frozen=True)
@@ -116,8 +117,9 @@ def sample_motions(keyframes, samples_per_segment, *, scheme='g2'):
     build = joint.build
     samples_per_segment_checked(k, len(build.table))
     first, last = joint.knot_range()
-    poses = sample_poses(build, k, last)
-    u = sample_parameters(build.knot_data.knots, k)
+    with samples_allocated(k, len(build.table)):
+        poses = sample_poses(build, k, last)
+        u = sample_parameters(build.knot_data.knots, k)
     for i, lo, hi, report in zip(joint.index, (first * k).tolist(), (last * k + 1).tolist(),
                                  joint.reports()):
         results[i] = SampledMotion(u=u[lo:hi], positions=poses[lo:hi, :3],

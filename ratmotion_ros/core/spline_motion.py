@@ -11,7 +11,7 @@ from .bezier import product_weights
 from .kernels import inline, kernel
 from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
 from .validation import body_point_checked, order_checked, parameters_checked
-from .validation import samples_per_segment_checked, segments_checked
+from .validation import samples_allocated, samples_per_segment_checked, segments_checked
 
 
 @dataclass(frozen=True)
@@ -182,8 +182,10 @@ class SplineMotion:
 
         """
         k = samples_per_segment_checked(samples_per_segment, len(self._h))
-        poses = sample_poses(self._build, k, np.array([len(self._h)]))
-        return sample_parameters(self.knots, k), poses[:, :3], poses[:, 3:]
+        with samples_allocated(k, len(self._h)):
+            poses = sample_poses(self._build, k, np.array([len(self._h)]))
+            u = sample_parameters(self.knots, k)
+        return u, poses[:, :3], poses[:, 3:]
 
     def point(self, p_hat, u, order=0):
         """

@@ -6,6 +6,7 @@ A motion's keyframes are checked by ``validate_motion``; many motions at once by
 the other and lets ``validate_motion`` word the error of any entry that breaks one.
 """
 
+import contextlib
 from dataclasses import dataclass
 import numbers
 
@@ -418,6 +419,18 @@ def samples_per_segment_checked(samples_per_segment, n_segments=None):
             f'samples_per_segment must give at most {MAX_SAMPLES} poses, got {k}: '
             f'{n_segments} segments x {k} + 1 poses')
     return k
+
+
+@contextlib.contextmanager
+def samples_allocated(samples_per_segment, n_segments):
+    """Turn a failed allocation of ``n_segments * k + 1`` poses into MotionInputError."""
+    try:
+        yield
+    except MemoryError:
+        poses = n_segments * samples_per_segment + 1
+        raise MotionInputError(
+            f'samples_per_segment must give poses that fit in memory, got '
+            f'{samples_per_segment}: {poses} poses ({poses * 7 * 8 / 2 ** 30:.3g} GiB)') from None
 
 
 def parameters_checked(u, lo, hi):
