@@ -399,7 +399,14 @@ def _start_tool(source, target, *options):
         [sys.executable, '-m', 'ratmotion_ros.bag_tool', str(source), str(target),
          *map(str, options)],
         cwd=ROOT, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-        text=True)
+        text=True, preexec_fn=_default_stop_signals)
+
+
+def _default_stop_signals():
+    # A test run started in the background inherits SIGINT ignored, and the tool keeps an
+    # ignored signal ignored: the child starts from the default dispositions instead.
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, signal.SIG_DFL)
 
 
 def _wait_for(process, condition, what):
@@ -492,6 +499,8 @@ def test_staging_left_by_sigkill_is_removed_by_the_next_run(tmp_path, capsys):
 def test_the_handlers_are_restored_and_an_ignored_signal_stays_ignored(tmp_path, capsys,
                                                                        monkeypatch):
     source = _keyframe_bag(tmp_path / 'in', messages=1)
+    # SIGINT handled (whatever this test process inherited), SIGTERM ignored.
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
     before = signal.getsignal(signal.SIGINT)
     previous = signal.signal(signal.SIGTERM, signal.SIG_IGN)
     seen = []
@@ -508,3 +517,4 @@ def test_the_handlers_are_restored_and_an_ignored_signal_stays_ignored(tmp_path,
         assert signal.getsignal(signal.SIGTERM) is signal.SIG_IGN
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, inherited)
