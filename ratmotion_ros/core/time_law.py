@@ -1,0 +1,152 @@
+"""
+Time law of G2 segments: the monotone quintic that undoes ``phi`` to second order (SPEC 10).
+
+A G2 segment ``q(t)``, ``t in [0, 1]``, meets its knot data through a reparameterization
+``phi`` (conditions (9)-(10)): near ``t = i`` it is ``lambda(t) q~(phi(t))`` with ``q~`` the
+data curve. Traversed as ``q(psi(s))``, with ``s`` the segment's share of the knot interval
+and ``psi`` the quintic with
+
+    psi(0) = 0,  psi(1) = 1,  psi'(i) = 1 / phi_i',  psi''(i) = -phi_i'' / phi_i'^3,
+
+(the derivatives of the inverse of ``phi`` at ``t = i``), every segment has at both ends the
+first and second derivatives of the Hermite data in ``s``, hence in the knot parameter: the
+motion is C2 in it. The geometry is unchanged where ``psi`` is monotone.
+
+Coefficients are monomial, ``psi(s) = sum_k coeffs[:, k] s^k``: the identity
+(``phi' = 1, phi'' = 0``) is then exactly ``(0, 1, 0, 0, 0, 0)`` and evaluates to ``s``
+without rounding.
+"""
+
+import numpy as np
+
+from .kernels import kernel
+
+# Bisections of [0, 1] before a quartic psi' that is neither certified positive by its
+# Bernstein coefficients nor found non-positive at a subdivision point counts as not
+# monotone: after 40 halvings the Bernstein coefficients of a piece differ from its values
+# by ~1e-24 |psi'''|, far below rounding, so only a psi' whose minimum is zero to rounding
+# is left undecided.
+MAX_BISECTIONS = 40
+
+
+def time_law_coefficients(phi1, phi2):
+    """
+    Monomial coefficients ``(K, 6)`` of every segment's ``psi``.
+
+    Parameters
+    ----------
+    phi1, phi2 : ndarray, shape (K, 2)
+        ``phi'`` and ``phi''`` at ``t = 0, 1`` (as ``g2_cubic.g2_parameters`` returns them);
+        ``phi' > 0``.
+
+    Returns
+    -------
+    ndarray, shape (K, 6)
+
+    """
+    phi1 = np.asarray(phi1, dtype=float)
+    phi2 = np.asarray(phi2, dtype=float)
+    d1 = 1.0 / phi1
+    d2 = -phi2 * d1 ** 3
+    coeffs = np.zeros((len(phi1), 6))
+    coeffs[:, 1] = d1[:, 0]
+    coeffs[:, 2] = d2[:, 0] / 2.0
+    # What the quadratic start leaves of the conditions at s = 1, for s^3, s^4, s^5 to meet.
+    value = 1.0 - d1[:, 0] - d2[:, 0] / 2.0
+    slope = d1[:, 1] - d1[:, 0] - d2[:, 0]
+    curvature = d2[:, 1] - d2[:, 0]
+    coeffs[:, 3] = 10.0 * value - 4.0 * slope + curvature / 2.0
+    coeffs[:, 4] = -15.0 * value + 7.0 * slope - curvature
+    coeffs[:, 5] = 6.0 * value - 3.0 * slope + curvature / 2.0
+    return coeffs
+
+
+def time_law_values(coeffs, segment, s):
+    """
+    ``psi``, ``psi'`` and ``psi''`` of chosen segments at local parameters.
+
+    Parameters
+    ----------
+    coeffs : ndarray, shape (K, 6)
+        As ``time_law_coefficients`` returns them.
+    segment : ndarray of int, shape (M,)
+        Row of ``coeffs`` of each sample.
+    s : ndarray, shape (M,)
+        Local parameters in [0, 1].
+
+    Returns
+    -------
+    psi, d_psi, dd_psi : ndarray, shape (M,)
+
+    """
+    c = np.asarray(coeffs)[segment].T
+    s = np.asarray(s, dtype=float)
+    psi = ((((c[5] * s + c[4]) * s + c[3]) * s + c[2]) * s + c[1]) * s + c[0]
+    d_psi = (((5.0 * c[5] * s + 4.0 * c[4]) * s + 3.0 * c[3]) * s + 2.0 * c[2]) * s + c[1]
+    dd_psi = ((20.0 * c[5] * s + 12.0 * c[4]) * s + 6.0 * c[3]) * s + 2.0 * c[2]
+    return psi, d_psi, dd_psi
+
+
+def is_monotone(coeffs):
+    """
+    Whether ``psi' > 0`` on all of [0, 1], for every segment, ``(K,)`` bool.
+
+    Decided on the Bernstein form of the quartic ``psi'`` by bisection: a piece whose
+    Bernstein coefficients are all positive is positive (convex hull); a non-positive value
+    at an end of a piece proves the contrary. Never sampled only: True is a proof.
+
+    Parameters
+    ----------
+    coeffs : ndarray, shape (K, 6)
+        As ``time_law_coefficients`` returns them; NaN gives False.
+
+    """
+    coeffs = np.asarray(coeffs, dtype=float)
+    # Bernstein coefficients of the quartic psi' on [0, 1]: b_j = sum_i C(j, i) / C(4, i) a_i
+    # for psi' = sum_i a_i s^i, a_i = (i + 1) c_{i+1}.
+    a = coeffs[:, 1:] * np.arange(1.0, 6.0)
+    to_bernstein = np.array([[1.0, 0.0, 0.0, 0.0, 0.0],
+                             [1.0, 1 / 4, 0.0, 0.0, 0.0],
+                             [1.0, 2 / 4, 1 / 6, 0.0, 0.0],
+                             [1.0, 3 / 4, 3 / 6, 1 / 4, 0.0],
+                             [1.0, 1.0, 1.0, 1.0, 1.0]])
+    bernstein = np.ascontiguousarray(a @ to_bernstein.T)
+    out = np.empty(len(coeffs), dtype=bool)
+    _monotone_kernel(bernstein, MAX_BISECTIONS, out)
+    return out
+
+
+@kernel
+def _monotone_kernel(bernstein, max_bisections, out):
+    """``is_monotone`` into ``out``: depth-first bisection of each quartic's Bernstein form."""
+    stack = np.empty((max_bisections + 2, 5))
+    depth = np.empty(max_bisections + 2, dtype=np.int64)
+    tri = np.empty((5, 5))
+    for k in range(bernstein.shape[0]):
+        stack[0] = bernstein[k]
+        depth[0] = 0
+        top = 1
+        positive = True
+        while top > 0 and positive:
+            top -= 1
+            b = stack[top]
+            level = depth[top]
+            if not (b[0] > 0.0 and b[4] > 0.0):
+                positive = False
+            elif b[1] > 0.0 and b[2] > 0.0 and b[3] > 0.0:
+                continue
+            elif level == max_bisections:
+                positive = False
+            else:
+                # de Casteljau at 1/2: the left piece is tri[:, 0], the right tri[4 - j, j].
+                for j in range(5):
+                    tri[0, j] = b[j]
+                for r in range(1, 5):
+                    for j in range(5 - r):
+                        tri[r, j] = 0.5 * (tri[r - 1, j] + tri[r - 1, j + 1])
+                for j in range(5):
+                    stack[top, j] = tri[4 - j, j]
+                    stack[top + 1, j] = tri[j, 0]
+                depth[top] = depth[top + 1] = level + 1
+                top += 2
+        out[k] = positive
