@@ -1,0 +1,115 @@
+"""Exact velocities and accelerations: a constant-twist screw motion and finite differences."""
+
+import numpy as np
+import pytest
+from ratmotion_ros.core import paper_example
+from ratmotion_ros.core.kinematics import motion_kinematics, origin_derivatives
+from ratmotion_ros.core.quaternion import wxyz_to_xyzw, xyzw_to_wxyz
+from ratmotion_ros.core.time_law import time_law_coefficients, time_law_values
+from scipy.spatial.transform import Rotation
+
+OMEGA = np.array([0.4, -1.1, 0.7])
+VELOCITY = np.array([0.3, 0.2, -0.5])
+H = 0.37
+# phi' and phi'' of a segment far from the identity (its psi is monotone).
+PHI1, PHI2 = np.array([[0.7, 1.4]]), np.array([[0.9, -1.3]])
+
+
+def _hamilton(a, b):
+    """Products ``a b`` of ``quat_wxyz`` stacks ``(M, 4)``."""
+    a0, av, b0, bv = a[:, :1], a[:, 1:], b[:, :1], b[:, 1:]
+    return np.concatenate([a0 * b0 - np.sum(av * bv, axis=1, keepdims=True),
+                           a0 * bv + b0 * av + np.cross(av, bv)], axis=1)
+
+
+def _time_law(identity, s):
+    phi1, phi2 = (np.ones((1, 2)), np.zeros((1, 2))) if identity else (PHI1, PHI2)
+    return time_law_values(time_law_coefficients(phi1, phi2), np.zeros(len(s), dtype=int), s)
+
+
+def _screw_segment(s, identity):
+    """
+    Build a constant-twist screw motion as a segment of non-unit ``q`` traversed through psi.
+
+    The segment's geometry parameter is ``t = psi(s)`` and the motion at ``u = h s`` is the
+    screw, so the segment is ``q(t) = f(t) n(h g(t))`` with ``g`` the inverse of ``psi``,
+    whose derivatives at ``t = psi(s)`` are ``1 / psi'`` and ``-psi'' / psi'^3``.
+    """
+    t, d_psi, dd_psi = _time_law(identity, s)
+    g1, g2 = 1.0 / d_psi, -dd_psi / d_psi ** 3
+    n0 = xyzw_to_wxyz(Rotation.from_rotvec([0.3, 0.8, -0.2]).as_quat())[None]
+    n = xyzw_to_wxyz((Rotation.from_rotvec(np.outer(H * s, OMEGA))
+                      * Rotation.from_quat(wxyz_to_xyzw(n0))).as_quat())
+    half_omega = np.concatenate([[0.0], OMEGA / 2.0])[None]
+    dn = _hamilton(np.repeat(half_omega, len(s), axis=0), n)
+    ddn = -np.sum(OMEGA ** 2) / 4.0 * n
+    # n(h g(t)) differentiated in t.
+    dn_t = dn * (H * g1)[:, None]
+    ddn_t = ddn * (H * g1)[:, None] ** 2 + dn * (H * g2)[:, None]
+    f, df, ddf = 1.0 + 0.5 * t - 0.3 * t ** 2, 0.5 - 0.6 * t, np.full_like(t, -0.6)
+    q = f[:, None] * n
+    dq = df[:, None] * n + f[:, None] * dn_t
+    ddq = ddf[:, None] * n + 2.0 * df[:, None] * dn_t + f[:, None] * ddn_t
+    # Origin c(u) = c0 + v u, written as w = r c with r = |q|^2.
+    c = np.array([1e3, -2e3, 5e2]) + np.outer(H * s, VELOCITY)
+    dc_t = np.outer(H * g1, VELOCITY)
+    ddc_t = np.outer(H * g2, VELOCITY)
+    r = np.sum(q * q, axis=1)[:, None]
+    dr = 2.0 * np.sum(q * dq, axis=1)[:, None]
+    ddr = 2.0 * (np.sum(dq * dq, axis=1) + np.sum(q * ddq, axis=1))[:, None]
+    w = r * c
+    dw = dr * c + r * dc_t
+    ddw = ddr * c + 2.0 * dr * dc_t + r * ddc_t
+    return (q, dq, ddq), (w, dw, ddw), (c, dc_t, ddc_t), (d_psi, dd_psi)
+
+
+@pytest.mark.parametrize('identity', [True, False])
+def test_constant_twist_screw_motion(identity):
+    s = np.linspace(0.0, 1.0, 41)
+    quats, ws, cs, (d_psi, dd_psi) = _screw_segment(s, identity)
+    c, dc, ddc = origin_derivatives(*ws, *quats)
+    for ours, exact in zip((c, dc, ddc), cs):
+        assert np.allclose(ours, exact, rtol=0.0, atol=1e-9 * max(1.0, np.max(np.abs(exact))))
+    k = motion_kinematics(*quats, dc, ddc, d_psi, dd_psi, np.full(len(s), H))
+    assert np.allclose(k.velocity, VELOCITY, rtol=0.0, atol=1e-11)
+    assert np.allclose(k.angular_velocity, OMEGA, rtol=0.0, atol=1e-12)
+    assert np.allclose(k.acceleration, 0.0, rtol=0.0, atol=1e-11)
+    assert np.allclose(k.angular_acceleration, 0.0, rtol=0.0, atol=1e-12)
+
+
+def _paper_segment(t):
+    """Return ``q, q', q''`` and ``c, c', c''`` in ``t`` of a segment of the paper's example."""
+    scale = 1.5
+    q = [xyzw_to_wxyz(x) * scale ** k for k, x in
+         enumerate(paper_example.quaternion(2.0 + scale * t))]
+    c = [x * scale ** k for k, x in enumerate(paper_example.position(2.0 + scale * t))]
+    return q, c
+
+
+def _pose(u, identity):
+    t = _time_law(identity, u / H)[0]
+    (q, _, _), (c, _, _) = _paper_segment(t)
+    return c, Rotation.from_quat(wxyz_to_xyzw(q))
+
+
+def _kinematics(u, identity):
+    t, d_psi, dd_psi = _time_law(identity, u / H)
+    q, c = _paper_segment(t)
+    return motion_kinematics(*q, c[1], c[2], d_psi, dd_psi, np.full(len(u), H))
+
+
+@pytest.mark.parametrize('identity', [True, False])
+def test_against_finite_differences(identity):
+    u = np.linspace(0.05, 0.95, 19) * H
+    e = 1e-5
+    k = _kinematics(u, identity)
+    (c_plus, r_plus), (c_minus, r_minus) = _pose(u + e, identity), _pose(u - e, identity)
+    velocity = (c_plus - c_minus) / (2.0 * e)
+    angular_velocity = (r_plus * r_minus.inv()).as_rotvec() / (2.0 * e)
+    k_plus, k_minus = _kinematics(u + e, identity), _kinematics(u - e, identity)
+    acceleration = (k_plus.velocity - k_minus.velocity) / (2.0 * e)
+    angular_acceleration = (k_plus.angular_velocity - k_minus.angular_velocity) / (2.0 * e)
+    for ours, fd in ((k.velocity, velocity), (k.angular_velocity, angular_velocity),
+                     (k.acceleration, acceleration),
+                     (k.angular_acceleration, angular_acceleration)):
+        assert np.allclose(ours, fd, rtol=0.0, atol=1e-6 * np.max(np.abs(fd)))
