@@ -1,9 +1,11 @@
-"""Derivatives at the knots of not-a-knot C2 cubic splines, against scipy's CubicSpline."""
+"""Derivatives at the knots of C2 splines, against scipy's CubicSpline and RotationSpline."""
 
 import numpy as np
 import pytest
-from ratmotion_ros.core.spline_estimation import spline_derivatives
+from ratmotion_ros.core.quaternion import hemisphere_signs, xyzw_to_wxyz
+from ratmotion_ros.core.spline_estimation import rotation_spline_derivatives, spline_derivatives
 from scipy.interpolate import CubicSpline
+from scipy.spatial.transform import Rotation, RotationSpline
 
 
 def _relative_error(ours, theirs):
@@ -79,3 +81,74 @@ def test_spline_is_c2_at_interior_knots():
     s = np.diff(values, axis=0) / h
     right = (-6.0 * s + 2.0 * first[:-1] + 4.0 * first[1:]) / h
     assert np.allclose(right[:-1], second[1:-1], rtol=0.0, atol=1e-9 * np.max(np.abs(second)))
+
+
+def _rotation_keyframes(rng, n_knots, step):
+    knots = np.cumsum(rng.uniform(0.2, 1.0, n_knots))
+    rotations = Rotation.from_rotvec(np.cumsum(rng.normal(0.0, step, (n_knots, 3)), axis=0))
+    quat = xyzw_to_wxyz(rotations.as_quat())
+    return knots, quat * hemisphere_signs(quat)[:, None], rotations
+
+
+def _rates(quat, first, second):
+    """Body rates and accelerations from unit-curve derivatives: ``2 vec(conj(q) q^(k))``."""
+    def body(d):
+        return 2.0 * (quat[:, :1] * d[:, 1:] - d[:, :1] * quat[:, 1:]
+                      - np.cross(quat[:, 1:], d[:, 1:]))
+    return body(first), body(second)
+
+
+@pytest.mark.parametrize('n_knots, step', [(3, 0.6), (4, 0.6), (10, 1.0), (200, 0.5),
+                                           (30, 1e-4)])
+def test_rotation_spline_matches_scipy_rotation_spline(n_knots, step):
+    rng = np.random.default_rng(n_knots)
+    knots, quat, rotations = _rotation_keyframes(rng, n_knots, step)
+    first, second = rotation_spline_derivatives(knots, quat)
+    rate, acceleration = _rates(quat, first, second)
+    spline = RotationSpline(knots, rotations)
+    assert _relative_error(rate, spline(knots, 1)) < 1e-9
+    assert _relative_error(acceleration, spline(knots, 2)) < 1e-9
+
+
+def test_rotation_spline_data_are_those_of_a_unit_curve():
+    knots, quat, _ = _rotation_keyframes(np.random.default_rng(1), 20, 0.7)
+    first, second = rotation_spline_derivatives(knots, quat)
+    assert np.allclose(np.sum(quat * first, axis=1), 0.0, atol=1e-14)
+    assert np.allclose(np.sum(quat * second, axis=1), -np.sum(first ** 2, axis=1), atol=1e-13)
+
+
+def test_rotation_about_a_fixed_axis_at_constant_rate_is_exact():
+    rng = np.random.default_rng(2)
+    knots = np.cumsum(rng.uniform(0.1, 0.8, 12))
+    omega = np.array([0.3, -1.2, 0.5])
+    quat = xyzw_to_wxyz(Rotation.from_rotvec(np.outer(knots, omega)).as_quat())
+    first, second = rotation_spline_derivatives(knots, quat * hemisphere_signs(quat)[:, None])
+    rate, acceleration = _rates(quat * hemisphere_signs(quat)[:, None], first, second)
+    assert np.allclose(rate, omega, rtol=0.0, atol=1e-12)
+    assert np.allclose(acceleration, 0.0, rtol=0.0, atol=1e-11)
+
+
+def test_rotation_spline_of_two_keyframes_and_given_end_rates():
+    knots, quat, rotations = _rotation_keyframes(np.random.default_rng(3), 2, 0.8)
+    rate, acceleration = _rates(quat, *rotation_spline_derivatives(knots, quat))
+    chord = (rotations[0].inv() * rotations[1]).as_rotvec() / (knots[1] - knots[0])
+    assert np.allclose(rate, chord, rtol=0.0, atol=1e-14)
+    assert np.allclose(acceleration, 0.0, rtol=0.0, atol=1e-13)
+    knots, quat, _ = _rotation_keyframes(np.random.default_rng(4), 8, 0.5)
+    default = _rates(quat, *rotation_spline_derivatives(knots, quat))[0]
+    ends = np.array([[default[0] + 0.1, default[-1] - 0.2]])
+    given = _rates(quat, *rotation_spline_derivatives(knots, quat, end_rates=ends))[0]
+    assert np.allclose(given[[0, -1]], ends[0], rtol=0.0, atol=1e-13)
+    assert not np.allclose(given[1:-1], default[1:-1], atol=1e-6)
+
+
+def test_rotation_spline_sequences_are_independent():
+    rng = np.random.default_rng(6)
+    parts = [_rotation_keyframes(rng, n, 0.5)[:2] for n in (2, 5, 3, 9)]
+    starts = np.cumsum([0] + [len(k) for k, _ in parts[:-1]])
+    joint = rotation_spline_derivatives(np.concatenate([k for k, _ in parts]),
+                                        np.concatenate([q for _, q in parts]), starts)
+    for (k, q), lo in zip(parts, starts):
+        alone = rotation_spline_derivatives(k, q)
+        for a, b in zip(joint, alone):
+            assert np.allclose(a[lo:lo + len(k)], b, rtol=0.0, atol=1e-14)

@@ -1,5 +1,5 @@
 """
-Derivatives at the keyframes from C2 cubic splines through them (SPEC section 10).
+Derivatives at the keyframes from C2 splines through them (SPEC section 10).
 
 Every column of the keyframe values gets the C2 cubic spline in the knot parameter with
 not-a-knot end conditions (the third derivative is continuous at the second and the
@@ -12,6 +12,10 @@ dominant, so each is subtracted from its neighbour first: the remaining system f
 interior slopes is strictly diagonally dominant, which makes Gaussian elimination without
 pivoting (the Thomas algorithm, O(N) per column) stable, and the two end slopes follow from
 the end rows.
+
+Rotations can also take their data from the C2 angular-rate spline (scipy's
+``RotationSpline``), a cubic in the rotation vector of each step: it follows large steps
+between keyframes better than a cubic through the quaternion components.
 """
 
 import numpy as np
@@ -143,3 +147,311 @@ def _curvatures(knots, values, lo, hi, k, first, second):
     h = knots[i + 1] - knots[i]
     s = (values[i + 1, k] - values[i, k]) / h
     second[hi - 1, k] = (-6.0 * s + 2.0 * first[i, k] + 4.0 * first[i + 1, k]) / h
+
+
+# Fixed-point iterations on the nonlinear (rate-squared) term of the angular-rate spline and
+# their relative tolerance (scipy's RotationSpline stops after 10 at 1e-9).
+RATE_ITERATIONS = 50
+RATE_TOLERANCE = 1e-13
+# Below this rotation angle (rad) the Jacobian coefficients are summed from their series,
+# whose closed forms cancel there; five terms leave ~1e-12 relative at 0.5.
+SERIES_ANGLE = 0.5
+
+
+def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
+    """
+    First and second derivatives at the knots of the unit quaternion curve of a rotation spline.
+
+    The rotation spline is the C2 angular-rate spline of scipy's ``RotationSpline``: on each
+    segment ``R(u) = R_i exp(theta(u))`` with ``theta`` the cubic from 0 to
+    ``log(R_i^T R_{i+1})``, the body-frame angular rate and acceleration continuous at every
+    knot. The end rates are scipy's too: the constant rates of the end segments, which keep
+    the spline robust on noisy keyframes at the price of an O(h) rate error at the ends.
+    Two keyframes give the constant rate.
+
+    Parameters
+    ----------
+    knots : ndarray, shape (N + 1,)
+        Strictly increasing knot parameters.
+    quat_wxyz : ndarray, shape (N + 1, 4)
+        Unit quaternions, neighbours on one hemisphere.
+    starts : ndarray of int, shape (B,), optional
+        As for ``spline_derivatives``.
+    end_rates : ndarray, shape (B, 2, 3), optional
+        Body-frame angular rates at the first and last knot of each sequence, where better
+        ones are known; default the chord rates.
+
+    Returns
+    -------
+    first, second : ndarray, shape (N + 1, 4)
+        ``q'`` and ``q''`` of the unit curve, ``quat_wxyz``.
+
+    """
+    knots = np.ascontiguousarray(knots, dtype=float)
+    quat = np.ascontiguousarray(quat_wxyz, dtype=float)
+    n_knots = len(knots)
+    bounds = np.append(np.zeros(1, dtype=np.int64) if starts is None else starts, n_knots)
+    ends = (_chord_rates(knots, quat, bounds) if end_rates is None
+            else np.ascontiguousarray(end_rates, dtype=float))
+    rates = np.empty((n_knots, 3))
+    accelerations = np.empty((n_knots, 3))
+    _rate_spline_kernel(knots, quat, bounds.astype(np.int64), ends, rates, accelerations)
+    return _unit_curve_from_rates(quat, rates, accelerations)
+
+
+def _chord_rates(knots, quat, bounds):
+    """Constant rates ``(B, 2, 3)`` of the first and last segment of every sequence."""
+    lo, hi = bounds[:-1], bounds[1:] - 1
+    ends = np.empty((len(lo), 2, 3))
+    ends[:, 0] = _step_log(quat[lo], quat[lo + 1]) / (knots[lo + 1] - knots[lo])[:, None]
+    ends[:, 1] = _step_log(quat[hi - 1], quat[hi]) / (knots[hi] - knots[hi - 1])[:, None]
+    return ends
+
+
+def _step_log(q0, q1):
+    """Rotation vectors ``(M, 3)`` of ``conj(q0) q1``, ``quat_wxyz`` stacks on one hemisphere."""
+    w = np.sum(q0 * q1, axis=1)
+    v = _vector_of_conjugate_times(q0, q1)
+    s = np.linalg.norm(v, axis=1)
+    safe = np.where(s > 0.0, s, 1.0)
+    scale = np.where(s > 0.0, 2.0 * np.arctan2(s, w) / safe, 2.0 / w)
+    return scale[:, None] * v
+
+
+def _vector_of_conjugate_times(a, b):
+    """Vector part ``(M, 3)`` of ``conj(a) b`` for ``quat_wxyz`` stacks."""
+    return a[:, :1] * b[:, 1:] - b[:, :1] * a[:, 1:] - np.cross(a[:, 1:], b[:, 1:])
+
+
+def _unit_curve_from_rates(quat, rates, accelerations):
+    """``q' = q (0, w) / 2`` and ``q'' = q (0, a) / 2 - |w|^2 q / 4`` for body rates ``w``."""
+    first = 0.5 * _times_pure(quat, rates)
+    second = (0.5 * _times_pure(quat, accelerations)
+              - 0.25 * np.sum(rates ** 2, axis=1, keepdims=True) * quat)
+    return first, second
+
+
+def _times_pure(q, v):
+    """Products ``q (0, v)`` ``(M, 4)`` of ``quat_wxyz`` and vectors ``(M, 3)``."""
+    w, x = q[:, :1], q[:, 1:]
+    return np.concatenate([-np.sum(x * v, axis=1, keepdims=True), w * v + np.cross(x, v)],
+                          axis=1)
+
+
+@kernel
+def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations):
+    """Body rates and accelerations of the rate spline into ``rates``, ``accelerations``."""
+    n_all = knots.shape[0]
+    delta = np.empty((n_all, 3))
+    jac = np.empty((n_all, 3, 3))
+    inv = np.empty((n_all, 3, 3))
+    diag = np.empty((n_all, 3, 3))
+    rhs = np.empty((n_all, 3))
+    tmp = np.empty(3)
+    for b in range(bounds.shape[0] - 1):
+        lo, hi = bounds[b], bounds[b + 1]
+        n = hi - lo - 1
+        for s in range(lo, hi - 1):
+            _log_of_step(quat[s], quat[s + 1], delta[s])
+            _jacobians(delta[s], jac[s], inv[s])
+        if n == 1:
+            h = knots[lo + 1] - knots[lo]
+            for k in range(3):
+                rates[lo, k] = rates[lo + 1, k] = delta[lo, k] / h
+                accelerations[lo, k] = accelerations[lo + 1, k] = 0.0
+            continue
+        for k in range(3):
+            rates[lo, k] = ends[b, 0, k]
+            rates[hi - 1, k] = ends[b, 1, k]
+            for i in range(lo + 1, hi - 1):
+                rates[i, k] = 0.0
+        for _ in range(RATE_ITERATIONS):
+            change = _rate_sweep(knots, lo, hi, delta, jac, inv, rates, diag, rhs, tmp)
+            if change <= RATE_TOLERANCE:
+                break
+        for s in range(lo, hi - 1):
+            h = knots[s + 1] - knots[s]
+            _matvec(inv[s], rates[s + 1], tmp)
+            for k in range(3):
+                accelerations[s, k] = (6.0 * delta[s, k] / h ** 2 - 4.0 * rates[s, k] / h
+                                       - 2.0 * tmp[k] / h)
+        # The last knot from the end of the last segment: J theta''(h) + nonlinear term.
+        s = hi - 2
+        h = knots[s + 1] - knots[s]
+        _matvec(inv[s], rates[s + 1], tmp)
+        second = np.empty(3)
+        for k in range(3):
+            second[k] = -6.0 * delta[s, k] / h ** 2 + 2.0 * rates[s, k] / h + 4.0 * tmp[k] / h
+        out = np.empty(3)
+        _matvec(jac[s], second, out)
+        extra = np.empty(3)
+        _nonlinear_term(delta[s], tmp, extra)
+        for k in range(3):
+            accelerations[hi - 1, k] = out[k] + extra[k]
+
+
+@inline
+def _rate_sweep(knots, lo, hi, delta, jac, inv, rates, diag, rhs, tmp):
+    """
+    One block-tridiagonal solve for the interior rates; the largest relative change.
+
+    Row of knot ``k``: ``2 J_{k-1} w_{k-1} / h_{k-1} + 4 (1 / h_{k-1} + 1 / h_k) w_k
+    + 2 J_k^{-1} w_{k+1} / h_k = 6 (d_{k-1} / h_{k-1}^2 + d_k / h_k^2) - n_{k-1}``, the
+    acceleration continuity at knot ``k`` with ``n`` the nonlinear term at the end of segment
+    ``k - 1``, taken from the previous rates. Block diagonally dominant for steps below 180
+    degrees, so elimination needs no pivoting.
+    """
+    work = np.empty(3)
+    m = np.empty((3, 3))
+    minv = np.empty((3, 3))
+    for i in range(lo + 1, hi - 1):
+        hl, hr = knots[i] - knots[i - 1], knots[i + 1] - knots[i]
+        _matvec(inv[i - 1], rates[i], tmp)
+        _nonlinear_term(delta[i - 1], tmp, work)
+        for k in range(3):
+            rhs[i, k] = 6.0 * (delta[i - 1, k] / hl ** 2 + delta[i, k] / hr ** 2) - work[k]
+        for r in range(3):
+            for c in range(3):
+                diag[i, r, c] = 4.0 * (1.0 / hl + 1.0 / hr) if r == c else 0.0
+        if i == lo + 1:
+            _matvec(jac[i - 1], rates[i - 1], tmp)
+            for k in range(3):
+                rhs[i, k] -= 2.0 * tmp[k] / hl
+        else:
+            # Eliminate the sub-diagonal 2 J_{i-1} / hl with the previous row.
+            _inverse3(diag[i - 1], minv)
+            for r in range(3):
+                for c in range(3):
+                    acc = 0.0
+                    for j in range(3):
+                        acc += 2.0 * jac[i - 1, r, j] / hl * minv[j, c]
+                    m[r, c] = acc
+            hp = knots[i] - knots[i - 1]
+            for r in range(3):
+                for c in range(3):
+                    acc = 0.0
+                    for j in range(3):
+                        acc += m[r, j] * 2.0 * inv[i - 1, j, c] / hp
+                    diag[i, r, c] -= acc
+                acc = 0.0
+                for j in range(3):
+                    acc += m[r, j] * rhs[i - 1, j]
+                work[r] = acc
+            for k in range(3):
+                rhs[i, k] -= work[k]
+        if i == hi - 2:
+            _matvec(inv[i], rates[i + 1], tmp)
+            for k in range(3):
+                rhs[i, k] -= 2.0 * tmp[k] / hr
+    change = 0.0
+    for i in range(hi - 2, lo, -1):
+        for k in range(3):
+            work[k] = rhs[i, k]
+        if i < hi - 2:
+            _matvec(inv[i], rates[i + 1], tmp)
+            hr = knots[i + 1] - knots[i]
+            for k in range(3):
+                work[k] -= 2.0 * tmp[k] / hr
+        _inverse3(diag[i], minv)
+        _matvec(minv, work, tmp)
+        for k in range(3):
+            step = abs(tmp[k] - rates[i, k]) / (1.0 + abs(tmp[k]))
+            if not step <= change:
+                change = step
+            rates[i, k] = tmp[k]
+    return change
+
+
+@inline
+def _log_of_step(q0, q1, out):
+    """Rotation vector of ``conj(q0) q1`` (body frame of ``q0``) into ``out``."""
+    w = q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3]
+    x = q0[0] * q1[1] - q1[0] * q0[1] - (q0[2] * q1[3] - q0[3] * q1[2])
+    y = q0[0] * q1[2] - q1[0] * q0[2] - (q0[3] * q1[1] - q0[1] * q1[3])
+    z = q0[0] * q1[3] - q1[0] * q0[3] - (q0[1] * q1[2] - q0[2] * q1[1])
+    s = np.sqrt(x * x + y * y + z * z)
+    # angle / sin(angle / 2), with the limit 2 at zero.
+    scale = 2.0 * np.arctan2(s, w) / s if s > 0.0 else 2.0 / w
+    out[0], out[1], out[2] = scale * x, scale * y, scale * z
+
+
+@inline
+def _coefficients(x):
+    """
+    Return ``a, b, c, a'/x, b'/x`` at angle ``x``.
+
+    ``J = I - a [d] + b [d]^2`` and ``J^-1 = I + [d] / 2 + c [d]^2`` with ``[d]`` the cross
+    product matrix of ``d``, ``|d| = x``.
+    """
+    if x < SERIES_ANGLE:
+        x2 = x * x
+        a = 1 / 2 - x2 * (1 / 24 - x2 * (1 / 720 - x2 * (1 / 40320 - x2 / 3628800)))
+        b = 1 / 6 - x2 * (1 / 120 - x2 * (1 / 5040 - x2 * (1 / 362880 - x2 / 39916800)))
+        c = 1 / 12 + x2 * (1 / 720 + x2 * (1 / 30240 + x2 * (1 / 1209600 + x2 / 47900160)))
+        da = -2 / 24 + x2 * (4 / 720 - x2 * (6 / 40320
+                                             - x2 * (8 / 3628800 - x2 * 10 / 479001600)))
+        db = -2 / 120 + x2 * (4 / 5040 - x2 * (6 / 362880
+                                               - x2 * (8 / 39916800 - x2 * 10 / 6227020800)))
+        return a, b, c, da, db
+    sin, cos = np.sin(x), np.cos(x)
+    a = (1.0 - cos) / x ** 2
+    b = (x - sin) / x ** 3
+    c = 1.0 / x ** 2 - 1.0 / (2.0 * x * np.tan(x / 2.0))
+    da = sin / x ** 3 - 2.0 * (1.0 - cos) / x ** 4
+    db = (1.0 - cos) / x ** 4 - 3.0 * (x - sin) / x ** 5
+    return a, b, c, da, db
+
+
+@inline
+def _jacobians(d, jac, inv):
+    """Right Jacobian ``J(d)`` of ``exp`` (body rate = ``J theta'``) and its inverse."""
+    a, b, c, _, _ = _coefficients(np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2))
+    cross = np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+    norm2 = d[0] ** 2 + d[1] ** 2 + d[2] ** 2
+    for r in range(3):
+        for k in range(3):
+            eye = 1.0 if r == k else 0.0
+            # [d]^2 = d d^T - |d|^2 I.
+            square = d[r] * d[k] - norm2 * eye
+            jac[r, k] = eye - a * cross[r, k] + b * square
+            inv[r, k] = eye + 0.5 * cross[r, k] + c * square
+
+
+@inline
+def _nonlinear_term(d, v, out):
+    """``(dJ/dt) theta'`` at ``theta = d``, ``theta' = v``: the rate-squared part of ``alpha``."""
+    _, b, _, da, db = _coefficients(np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2))
+    dv = d[0] * v[0] + d[1] * v[1] + d[2] * v[2]
+    dxv = np.array([d[1] * v[2] - d[2] * v[1], d[2] * v[0] - d[0] * v[2],
+                    d[0] * v[1] - d[1] * v[0]])
+    d_dxv = np.array([d[1] * dxv[2] - d[2] * dxv[1], d[2] * dxv[0] - d[0] * dxv[2],
+                      d[0] * dxv[1] - d[1] * dxv[0]])
+    v_dxv = np.array([v[1] * dxv[2] - v[2] * dxv[1], v[2] * dxv[0] - v[0] * dxv[2],
+                      v[0] * dxv[1] - v[1] * dxv[0]])
+    for k in range(3):
+        out[k] = -da * dv * dxv[k] + db * dv * d_dxv[k] + b * v_dxv[k]
+
+
+@inline
+def _matvec(m, v, out):
+    """``out = m v`` for a 3x3 matrix."""
+    for r in range(3):
+        out[r] = m[r, 0] * v[0] + m[r, 1] * v[1] + m[r, 2] * v[2]
+
+
+@inline
+def _inverse3(m, out):
+    """Inverse of a 3x3 matrix by its adjugate."""
+    c00 = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
+    c01 = m[1, 2] * m[2, 0] - m[1, 0] * m[2, 2]
+    c02 = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
+    det = m[0, 0] * c00 + m[0, 1] * c01 + m[0, 2] * c02
+    out[0, 0] = c00 / det
+    out[1, 0] = c01 / det
+    out[2, 0] = c02 / det
+    out[0, 1] = (m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]) / det
+    out[1, 1] = (m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]) / det
+    out[2, 1] = (m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]) / det
+    out[0, 2] = (m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]) / det
+    out[1, 2] = (m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]) / det
+    out[2, 2] = (m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) / det
