@@ -245,28 +245,31 @@ def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations):
     delta = np.empty((n_all, 3))
     jac = np.empty((n_all, 3, 3))
     inv = np.empty((n_all, 3, 3))
-    diag = np.empty((n_all, 3, 3))
+    # Factored rows of the block-tridiagonal system: inverse pivots and elimination factors.
+    pivot_inv = np.empty((n_all, 3, 3))
+    factor = np.empty((n_all, 3, 3))
     rhs = np.empty((n_all, 3))
-    tmp = np.empty(3)
+    tmp, work, second = np.empty((3, 3))
     for b in range(bounds.shape[0] - 1):
         lo, hi = bounds[b], bounds[b + 1]
-        n = hi - lo - 1
         for s in range(lo, hi - 1):
             _log_of_step(quat[s], quat[s + 1], delta[s])
             _jacobians(delta[s], jac[s], inv[s])
-        if n == 1:
+        if hi - lo == 2:
             h = knots[lo + 1] - knots[lo]
             for k in range(3):
                 rates[lo, k] = rates[lo + 1, k] = delta[lo, k] / h
                 accelerations[lo, k] = accelerations[lo + 1, k] = 0.0
             continue
+        _factor_rows(knots, lo, hi, jac, inv, pivot_inv, factor)
         for k in range(3):
             rates[lo, k] = ends[b, 0, k]
             rates[hi - 1, k] = ends[b, 1, k]
             for i in range(lo + 1, hi - 1):
                 rates[i, k] = 0.0
         for _ in range(RATE_ITERATIONS):
-            change = _rate_sweep(knots, lo, hi, delta, jac, inv, rates, diag, rhs, tmp)
+            change = _rate_sweep(knots, lo, hi, delta, jac, inv, pivot_inv, factor, rates, rhs,
+                                 tmp, work)
             if change <= RATE_TOLERANCE:
                 break
         for s in range(lo, hi - 1):
@@ -279,66 +282,66 @@ def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations):
         s = hi - 2
         h = knots[s + 1] - knots[s]
         _matvec(inv[s], rates[s + 1], tmp)
-        second = np.empty(3)
         for k in range(3):
             second[k] = -6.0 * delta[s, k] / h ** 2 + 2.0 * rates[s, k] / h + 4.0 * tmp[k] / h
-        out = np.empty(3)
-        _matvec(jac[s], second, out)
-        extra = np.empty(3)
-        _nonlinear_term(delta[s], tmp, extra)
+        _nonlinear_term(delta[s], tmp, work)
+        _matvec(jac[s], second, tmp)
         for k in range(3):
-            accelerations[hi - 1, k] = out[k] + extra[k]
+            accelerations[hi - 1, k] = tmp[k] + work[k]
 
 
 @inline
-def _rate_sweep(knots, lo, hi, delta, jac, inv, rates, diag, rhs, tmp):
+def _factor_rows(knots, lo, hi, jac, inv, pivot_inv, factor):
     """
-    One block-tridiagonal solve for the interior rates; the largest relative change.
+    Block elimination of the interior rows ``lo + 1 .. hi - 2``, independent of the rates.
 
-    Row of knot ``k``: ``2 J_{k-1} w_{k-1} / h_{k-1} + 4 (1 / h_{k-1} + 1 / h_k) w_k
-    + 2 J_k^{-1} w_{k+1} / h_k = 6 (d_{k-1} / h_{k-1}^2 + d_k / h_k^2) - n_{k-1}``, the
-    acceleration continuity at knot ``k`` with ``n`` the nonlinear term at the end of segment
-    ``k - 1``, taken from the previous rates. Block diagonally dominant for steps below 180
-    degrees, so elimination needs no pivoting.
+    Row of knot ``i``: ``2 J_{i-1} w_{i-1} / h_{i-1} + 4 (1 / h_{i-1} + 1 / h_i) w_i
+    + 2 J_i^{-1} w_{i+1} / h_i = 6 (d_{i-1} / h_{i-1}^2 + d_i / h_i^2) - n_{i-1}``: the
+    acceleration continuity at knot ``i``, with ``n`` the nonlinear term at the end of segment
+    ``i - 1``. Block diagonally dominant for steps below 180 degrees, so the elimination
+    needs no pivoting.
     """
-    work = np.empty(3)
-    m = np.empty((3, 3))
-    minv = np.empty((3, 3))
+    pivot = np.empty((3, 3))
+    for i in range(lo + 1, hi - 1):
+        hl, hr = knots[i] - knots[i - 1], knots[i + 1] - knots[i]
+        for r in range(3):
+            for c in range(3):
+                pivot[r, c] = 4.0 * (1.0 / hl + 1.0 / hr) if r == c else 0.0
+        if i > lo + 1:
+            # factor_i = (2 J_{i-1} / hl) pivot_{i-1}^-1, against the previous row's
+            # super-diagonal 2 J_{i-1}^-1 / hl.
+            for r in range(3):
+                for c in range(3):
+                    acc = 0.0
+                    for j in range(3):
+                        acc += 2.0 * jac[i - 1, r, j] / hl * pivot_inv[i - 1, j, c]
+                    factor[i, r, c] = acc
+            for r in range(3):
+                for c in range(3):
+                    acc = 0.0
+                    for j in range(3):
+                        acc += factor[i, r, j] * 2.0 * inv[i - 1, j, c] / hl
+                    pivot[r, c] -= acc
+        _inverse3(pivot, pivot_inv[i])
+
+
+@inline
+def _rate_sweep(knots, lo, hi, delta, jac, inv, pivot_inv, factor, rates, rhs, tmp, work):
+    """Solve the factored rows once with the nonlinear terms of ``rates``; the largest change."""
     for i in range(lo + 1, hi - 1):
         hl, hr = knots[i] - knots[i - 1], knots[i + 1] - knots[i]
         _matvec(inv[i - 1], rates[i], tmp)
         _nonlinear_term(delta[i - 1], tmp, work)
         for k in range(3):
             rhs[i, k] = 6.0 * (delta[i - 1, k] / hl ** 2 + delta[i, k] / hr ** 2) - work[k]
-        for r in range(3):
-            for c in range(3):
-                diag[i, r, c] = 4.0 * (1.0 / hl + 1.0 / hr) if r == c else 0.0
         if i == lo + 1:
             _matvec(jac[i - 1], rates[i - 1], tmp)
             for k in range(3):
                 rhs[i, k] -= 2.0 * tmp[k] / hl
         else:
-            # Eliminate the sub-diagonal 2 J_{i-1} / hl with the previous row.
-            _inverse3(diag[i - 1], minv)
-            for r in range(3):
-                for c in range(3):
-                    acc = 0.0
-                    for j in range(3):
-                        acc += 2.0 * jac[i - 1, r, j] / hl * minv[j, c]
-                    m[r, c] = acc
-            hp = knots[i] - knots[i - 1]
-            for r in range(3):
-                for c in range(3):
-                    acc = 0.0
-                    for j in range(3):
-                        acc += m[r, j] * 2.0 * inv[i - 1, j, c] / hp
-                    diag[i, r, c] -= acc
-                acc = 0.0
-                for j in range(3):
-                    acc += m[r, j] * rhs[i - 1, j]
-                work[r] = acc
+            _matvec(factor[i], rhs[i - 1], tmp)
             for k in range(3):
-                rhs[i, k] -= work[k]
+                rhs[i, k] -= tmp[k]
         if i == hi - 2:
             _matvec(inv[i], rates[i + 1], tmp)
             for k in range(3):
@@ -352,8 +355,7 @@ def _rate_sweep(knots, lo, hi, delta, jac, inv, rates, diag, rhs, tmp):
             hr = knots[i + 1] - knots[i]
             for k in range(3):
                 work[k] -= 2.0 * tmp[k] / hr
-        _inverse3(diag[i], minv)
-        _matvec(minv, work, tmp)
+        _matvec(pivot_inv[i], work, tmp)
         for k in range(3):
             step = abs(tmp[k] - rates[i, k]) / (1.0 + abs(tmp[k]))
             if not step <= change:
@@ -405,16 +407,16 @@ def _coefficients(x):
 @inline
 def _jacobians(d, jac, inv):
     """Right Jacobian ``J(d)`` of ``exp`` (body rate = ``J theta'``) and its inverse."""
-    a, b, c, _, _ = _coefficients(np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2))
-    cross = np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
     norm2 = d[0] ** 2 + d[1] ** 2 + d[2] ** 2
+    a, b, c, _, _ = _coefficients(np.sqrt(norm2))
     for r in range(3):
         for k in range(3):
             eye = 1.0 if r == k else 0.0
-            # [d]^2 = d d^T - |d|^2 I.
+            # [d] of the cross product, and [d]^2 = d d^T - |d|^2 I.
+            cross = 0.0 if r == k else (-d[3 - r - k] if (k - r) % 3 == 1 else d[3 - r - k])
             square = d[r] * d[k] - norm2 * eye
-            jac[r, k] = eye - a * cross[r, k] + b * square
-            inv[r, k] = eye + 0.5 * cross[r, k] + c * square
+            jac[r, k] = eye - a * cross + b * square
+            inv[r, k] = eye + 0.5 * cross + c * square
 
 
 @inline
@@ -422,14 +424,13 @@ def _nonlinear_term(d, v, out):
     """``(dJ/dt) theta'`` at ``theta = d``, ``theta' = v``: the rate-squared part of ``alpha``."""
     _, b, _, da, db = _coefficients(np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2))
     dv = d[0] * v[0] + d[1] * v[1] + d[2] * v[2]
-    dxv = np.array([d[1] * v[2] - d[2] * v[1], d[2] * v[0] - d[0] * v[2],
-                    d[0] * v[1] - d[1] * v[0]])
-    d_dxv = np.array([d[1] * dxv[2] - d[2] * dxv[1], d[2] * dxv[0] - d[0] * dxv[2],
-                      d[0] * dxv[1] - d[1] * dxv[0]])
-    v_dxv = np.array([v[1] * dxv[2] - v[2] * dxv[1], v[2] * dxv[0] - v[0] * dxv[2],
-                      v[0] * dxv[1] - v[1] * dxv[0]])
-    for k in range(3):
-        out[k] = -da * dv * dxv[k] + db * dv * d_dxv[k] + b * v_dxv[k]
+    c0, c1, c2 = d[1] * v[2] - d[2] * v[1], d[2] * v[0] - d[0] * v[2], d[0] * v[1] - d[1] * v[0]
+    # d x (d x v) and v x (d x v).
+    e0, e1, e2 = d[1] * c2 - d[2] * c1, d[2] * c0 - d[0] * c2, d[0] * c1 - d[1] * c0
+    f0, f1, f2 = v[1] * c2 - v[2] * c1, v[2] * c0 - v[0] * c2, v[0] * c1 - v[1] * c0
+    out[0] = -da * dv * c0 + db * dv * e0 + b * f0
+    out[1] = -da * dv * c1 + db * dv * e1 + b * f1
+    out[2] = -da * dv * c2 + db * dv * e2 + b * f2
 
 
 @inline
