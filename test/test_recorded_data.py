@@ -4,7 +4,9 @@ from dataclasses import astuple
 
 import numpy as np
 import pytest
-from ratmotion_ros.core import interpolate_motion
+from ratmotion_ros.core import HermiteData, interpolate_motion
+from ratmotion_ros.core.quaternion import hemisphere_signs, wxyz_to_xyzw, xyzw_to_wxyz
+from ratmotion_ros.core.spline_estimation import rotation_spline_derivatives, spline_derivatives
 from recorded_data import held_out_errors, record, scipy_errors
 from scipy.spatial.transform import Rotation
 
@@ -82,3 +84,27 @@ def test_c2_scheme_is_close_to_scipy_on_dense_keyframes(seed, rate):
     assert ours.rotation_rmse < 1.3 * theirs.rotation_rmse, (ours, theirs)
     # Interpolation, not noise, dominates: both are well above the noise floor.
     assert theirs.position_rmse > np.sqrt(3.0) * 5e-4
+
+
+def _aligned_wxyz(quat_xyzw):
+    quat = xyzw_to_wxyz(quat_xyzw)
+    return quat * hemisphere_signs(quat)[:, None]
+
+
+@pytest.mark.parametrize('seed', [0, 1])
+def test_spline_data_are_consistent_for_the_g2_solve_and_quartic_fits_are_not(seed):
+    r = record(seed)
+    times, positions, quat_xyzw = r.keyframes()
+    quat = _aligned_wxyz(quat_xyzw)
+    t, f = spline_derivatives(times, positions)
+    u, v = rotation_spline_derivatives(times, quat)
+    spline = interpolate_motion(positions, wxyz_to_xyzw(quat), times=times,
+                                hermite=HermiteData(T=t, F=f, U=wxyz_to_xyzw(u),
+                                                    V=wxyz_to_xyzw(v)))
+    assert len(spline.report.perturbed_knots) == 0
+    phi = spline.segments.phi[spline.segments.fallback_reason == '']
+    assert len(phi) > 0.8 * (len(times) - 1)
+    assert np.all(np.abs(phi[:, :2] - 1.0) < 0.1) and np.all(np.abs(phi[:, 2:]) < 0.5)
+    quartic = interpolate_motion(positions, quat_xyzw, times=times)
+    assert len(quartic.report.perturbed_knots) > 0.2 * len(times)
+    assert np.max(np.abs(quartic.segments.phi[:, 2:])) > 5.0
