@@ -24,7 +24,8 @@ def _hamilton(a, b):
 
 def _time_law(identity, s):
     phi1, phi2 = (np.ones((1, 2)), np.zeros((1, 2))) if identity else (PHI1, PHI2)
-    return time_law_values(time_law_coefficients(phi1, phi2), np.zeros(len(s), dtype=int), s)
+    values = time_law_values(time_law_coefficients(phi1, phi2), np.zeros(len(s), dtype=int), s)
+    return values[:3]
 
 
 def _screw_segment(s, identity):

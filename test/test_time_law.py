@@ -21,7 +21,7 @@ def test_end_conditions_invert_phi_to_second_order():
     rng = np.random.default_rng(1)
     phi1 = rng.uniform(0.3, 3.0, (50, 2))
     phi2 = rng.normal(0.0, 3.0, (50, 2))
-    psi, d_psi, dd_psi = _ends(time_law_coefficients(phi1, phi2))
+    psi, d_psi, dd_psi, _ = _ends(time_law_coefficients(phi1, phi2))
     assert np.allclose(psi, [0.0, 1.0], rtol=0.0, atol=1e-13)
     assert np.allclose(d_psi, 1.0 / phi1, rtol=0.0, atol=1e-12)
     assert np.allclose(dd_psi, -phi2 / phi1 ** 3, rtol=1e-12, atol=1e-11)
@@ -31,9 +31,10 @@ def test_identity_reparameterization_gives_the_identity_exactly():
     coeffs = time_law_coefficients(np.ones((3, 2)), np.zeros((3, 2)))
     assert np.array_equal(coeffs, np.tile([0.0, 1.0, 0.0, 0.0, 0.0, 0.0], (3, 1)))
     s = np.linspace(0.0, 1.0, 101)
-    psi, d_psi, dd_psi = time_law_values(coeffs, np.zeros(101, dtype=int), s)
+    psi, d_psi, dd_psi, ddd_psi = time_law_values(coeffs, np.zeros(101, dtype=int), s)
     assert np.array_equal(psi, s)
     assert np.array_equal(d_psi, np.ones(101)) and np.array_equal(dd_psi, np.zeros(101))
+    assert np.array_equal(ddd_psi, np.zeros(101))
     assert is_monotone(coeffs).all()
 
 
@@ -78,6 +79,17 @@ def test_monotonicity_cases(phi1, phi2, expected):
     assert (dense.min() > 0.0) == expected
 
 
+def test_derivatives_match_the_polynomial():
+    rng = np.random.default_rng(4)
+    coeffs = time_law_coefficients(rng.uniform(0.5, 2.0, (5, 2)), rng.normal(0.0, 2.0, (5, 2)))
+    seg = np.repeat(np.arange(5), 7)
+    s = np.tile(np.linspace(0.0, 1.0, 7), 5)
+    ours = time_law_values(coeffs, seg, s)
+    for order in range(4):
+        exact = [np.polynomial.Polynomial(coeffs[k]).deriv(order)(x) for k, x in zip(seg, s)]
+        assert np.allclose(ours[order], exact, rtol=1e-12, atol=1e-12)
+
+
 def test_nan_is_not_monotone():
     coeffs = time_law_coefficients(np.array([[np.nan, 1.0]]), np.zeros((1, 2)))
     assert not is_monotone(coeffs)[0]
@@ -114,7 +126,7 @@ def test_g2_segments_through_psi_have_the_hermite_derivatives_in_the_knot_parame
     n_seg = len(q0)
     for end in (0, 1):
         s = np.full(n_seg, float(end))
-        tt, d_psi, dd_psi = time_law_values(coeffs, np.arange(n_seg), s)
+        tt, d_psi, dd_psi, _ = time_law_values(coeffs, np.arange(n_seg), s)
         qs = _polynomial_derivatives(q_ctrl, tt)
         ws = _polynomial_derivatives(w_ctrl, tt)
         # Chain rule through psi, then 1 / h to the knot parameter.

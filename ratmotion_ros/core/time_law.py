@@ -63,7 +63,7 @@ def time_law_coefficients(phi1, phi2):
 
 def time_law_values(coeffs, segment, s):
     """
-    ``psi``, ``psi'`` and ``psi''`` of chosen segments at local parameters.
+    ``psi`` and its first three derivatives for chosen segments at local parameters.
 
     Parameters
     ----------
@@ -76,7 +76,9 @@ def time_law_values(coeffs, segment, s):
 
     Returns
     -------
-    psi, d_psi, dd_psi : ndarray, shape (M,)
+    psi, d_psi, dd_psi, ddd_psi : ndarray, shape (M,)
+        ``ddd_psi`` carries a body point's third derivative (``point(order=3)``) through
+        the time law.
 
     """
     c = np.asarray(coeffs)[segment].T
@@ -84,7 +86,8 @@ def time_law_values(coeffs, segment, s):
     psi = ((((c[5] * s + c[4]) * s + c[3]) * s + c[2]) * s + c[1]) * s + c[0]
     d_psi = (((5.0 * c[5] * s + 4.0 * c[4]) * s + 3.0 * c[3]) * s + 2.0 * c[2]) * s + c[1]
     dd_psi = ((20.0 * c[5] * s + 12.0 * c[4]) * s + 6.0 * c[3]) * s + 2.0 * c[2]
-    return psi, d_psi, dd_psi
+    ddd_psi = (60.0 * c[5] * s + 24.0 * c[4]) * s + 6.0 * c[3]
+    return psi, d_psi, dd_psi, ddd_psi
 
 
 def is_monotone(coeffs):
