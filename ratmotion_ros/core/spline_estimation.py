@@ -22,6 +22,14 @@ import numpy as np
 
 from .kernels import inline, kernel
 
+# Fixed-point iterations on the nonlinear (rate-squared) term of the angular-rate spline and
+# their relative tolerance (scipy's RotationSpline stops after 10 at 1e-9).
+RATE_ITERATIONS = 50
+RATE_TOLERANCE = 1e-13
+# Below this rotation angle (rad) the Jacobian coefficients are summed from their series,
+# whose closed forms cancel there; five terms leave ~1e-12 relative at 0.5.
+SERIES_ANGLE = 0.5
+
 
 def spline_derivatives(knots, values, starts=None):
     """
@@ -147,15 +155,6 @@ def _curvatures(knots, values, lo, hi, k, first, second):
     h = knots[i + 1] - knots[i]
     s = (values[i + 1, k] - values[i, k]) / h
     second[hi - 1, k] = (-6.0 * s + 2.0 * first[i, k] + 4.0 * first[i + 1, k]) / h
-
-
-# Fixed-point iterations on the nonlinear (rate-squared) term of the angular-rate spline and
-# their relative tolerance (scipy's RotationSpline stops after 10 at 1e-9).
-RATE_ITERATIONS = 50
-RATE_TOLERANCE = 1e-13
-# Below this rotation angle (rad) the Jacobian coefficients are summed from their series,
-# whose closed forms cancel there; five terms leave ~1e-12 relative at 0.5.
-SERIES_ANGLE = 0.5
 
 
 def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
