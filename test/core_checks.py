@@ -49,3 +49,9 @@ def rotation_walk(rng, n_knots, step=0.4):
     """Rough random rotation walk: rotation-vector steps of about ``step`` rad per axis."""
     rotvec = np.cumsum(rng.normal(0.0, step, (n_knots, 3)), axis=0)
     return Rotation.from_rotvec(rotvec).as_quat(), np.cumsum(rng.normal(size=(n_knots, 3)), 0)
+
+
+def hemisphere_signs(quat):
+    """Signs ``(N,)``, the first +1, that put consecutive quaternions on one hemisphere."""
+    flips = np.where(np.einsum('ij,ij->i', quat[:-1], quat[1:]) < 0.0, -1.0, 1.0)
+    return np.concatenate(([1.0], np.cumprod(flips)))

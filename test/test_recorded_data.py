@@ -2,10 +2,11 @@
 
 from dataclasses import astuple
 
+from core_checks import hemisphere_signs
 import numpy as np
 import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion
-from ratmotion_ros.core.quaternion import hemisphere_signs, wxyz_to_xyzw, xyzw_to_wxyz
+from ratmotion_ros.core.quaternion import wxyz_to_xyzw, xyzw_to_wxyz
 from ratmotion_ros.core.spline_estimation import rotation_spline_derivatives, spline_derivatives
 from recorded_data import held_out_errors, record, scipy_errors
 from scipy.spatial.transform import Rotation

@@ -1,8 +1,9 @@
 """Derivatives at the knots of C2 splines, against scipy's CubicSpline and RotationSpline."""
 
+from core_checks import hemisphere_signs
 import numpy as np
 import pytest
-from ratmotion_ros.core.quaternion import hemisphere_signs, xyzw_to_wxyz
+from ratmotion_ros.core.quaternion import xyzw_to_wxyz
 from ratmotion_ros.core.spline_estimation import rotation_spline_derivatives, spline_derivatives
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline

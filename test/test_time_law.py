@@ -114,7 +114,8 @@ def test_g2_segments_through_psi_have_the_hermite_derivatives_in_the_knot_parame
     q0, u0, v0, q1, u1, v1 = local
     ratios = cramer_ratios(q0, q1, u0, u1, v0, v1)
     assert solvable(ratios).all()
-    phi1, lam1, phi2, lam2 = g2_parameters(ratios.d)
+    p = g2_parameters(ratios.d)
+    phi1, lam1, phi2, lam2 = p.phi1, p.lam1, p.phi2, p.lam2
     # Exact data that no cubic holds: the reparameterization is far from the identity.
     assert np.max(np.abs(phi1 - 1.0)) > 0.05 and np.max(np.abs(phi2)) > 0.05
     q_ctrl = g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1)
