@@ -71,8 +71,8 @@ def test_continuity_report_fields_and_schemes():
     times, c, q, herm = paper_example.keyframes(1.0)
     points = [[0.0, 0.0, 0.0], P_HAT]
     reports = {scheme: continuity_report(
-        interpolate_motion(c, q, times=times, hermite=herm, scheme=scheme), points)
-        for scheme in ('g1', 'g2')}
+        interpolate_motion(c, q, times=times, hermite=herm, scheme=scheme, time_law=False),
+        points) for scheme in ('g1', 'g2')}
     g1, g2 = reports['g1'], reports['g2']
     assert isinstance(g2, ContinuityReport)
     assert np.array_equal(g2.knots, np.arange(1, 8)) and g2.position_jump.shape == (2, 7)
@@ -84,6 +84,9 @@ def test_continuity_report_fields_and_schemes():
         assert report.velocity_jump.max() > 1e-2
     assert g2.curvature_jump.max() < 1e-12 < 1e-3 < g1.curvature_jump.max()
     assert g2.acceleration_jump.max() > 1e-2
+    # Through the time law the G2 motion is C2 in the knot parameter.
+    timed = continuity_report(interpolate_motion(c, q, times=times, hermite=herm), points)
+    assert timed.velocity_jump.max() < 1e-9 and timed.acceleration_jump.max() < 1e-9
 
 
 def test_continuity_report_of_a_single_segment_is_empty():

@@ -26,23 +26,30 @@ def _assert_same(batch, single):
     assert np.array_equal(batch.segments.scheme, single.segments.scheme)
     assert np.array_equal(batch.report.fallback_segments, single.report.fallback_segments)
     assert batch.report.warnings == single.report.warnings
+    assert np.array_equal(batch.report.estimation, single.report.estimation)
     p_hat = [0.3, -0.2, 0.1]
     for x, y in zip(batch.point_bezier(p_hat), single.point_bezier(p_hat)):
         assert np.allclose(x, y, atol=1e-10)
 
 
+@pytest.mark.parametrize('estimation', ['quartic', 'auto'])
 @pytest.mark.parametrize('scheme', ['g2', 'c2', 'g1'])
-def test_batch_equals_one_by_one(scheme):
+def test_batch_equals_one_by_one(scheme, estimation):
     entries = _entries(np.random.default_rng(3))
-    results = interpolate_motions(entries, scheme=scheme)
+    results = interpolate_motions(entries, scheme=scheme, estimation=estimation)
     assert len(results) == len(entries)
     perturbed = 0
+    used = set()
     for (pos, quat, times), motion in zip(entries, results):
-        single = interpolate_motion(pos, quat, times=times, scheme=scheme)
+        single = interpolate_motion(pos, quat, times=times, scheme=scheme,
+                                    estimation=estimation)
         _assert_same(motion, single)
         perturbed += len(motion.perturbed_knots)
-    if scheme == 'g2':
+        used.update(motion.report.estimation)
+    if scheme == 'g2' and estimation == 'quartic':
         assert perturbed > 0
+    # 'auto' decides per entry: some keep their quartic data, others take spline data.
+    assert used == ({'quartic'} if estimation == 'quartic' else {'quartic', 'spline'})
 
 
 def test_invalid_entries_come_back_as_errors():
@@ -92,14 +99,16 @@ def _sampled_entries(rng):
     return entries
 
 
+@pytest.mark.parametrize('options', [{}, {'estimation': 'spline', 'time_law': False},
+                                     {'estimation': 'quartic'}])
 @pytest.mark.parametrize('scheme', ['g2', 'c2', 'g1'])
-def test_sample_motions_equal_each_motion_sampled(scheme):
+def test_sample_motions_equal_each_motion_sampled(scheme, options):
     entries = _sampled_entries(np.random.default_rng(8))
-    results = sample_motions(entries, 5, scheme=scheme)
+    results = sample_motions(entries, 5, scheme=scheme, **options)
     assert len(results) == len(entries)
     warned = 0
     for (pos, quat, times), sampled in zip(entries, results):
-        motion = interpolate_motion(pos, quat, times=times, scheme=scheme)
+        motion = interpolate_motion(pos, quat, times=times, scheme=scheme, **options)
         u, positions, quat_xyzw = motion.sample(5)
         assert np.array_equal(sampled.u, u)
         assert np.allclose(sampled.positions, positions, rtol=0.0, atol=1e-11)
@@ -107,7 +116,8 @@ def test_sample_motions_equal_each_motion_sampled(scheme):
         # Each motion ends on its last keyframe exactly.
         assert np.array_equal(sampled.positions[-1], positions[-1])
         assert np.array_equal(sampled.quat_xyzw[-1], quat_xyzw[-1])
-        for field in ('perturbed_knots', 'fallback_segments', 'shape_guard_segments'):
+        for field in ('perturbed_knots', 'fallback_segments', 'shape_guard_segments',
+                      'estimation'):
             assert np.array_equal(getattr(sampled.report, field), getattr(motion.report, field))
         assert sampled.report.warnings == motion.report.warnings
         warned += bool(sampled.report.warnings)

@@ -129,7 +129,8 @@ def test_g2_with_timed_nonuniform_knots():
 
 def test_point_bezier_matches_point_and_has_degree_6():
     times, c, q, herm = paper_example.keyframes(0.5)
-    motion = interpolate_motion(c, q, times=times, hermite=herm)
+    # point_bezier is in the raw parameter, as the motion without its time law.
+    motion = interpolate_motion(c, q, times=times, hermite=herm, time_law=False)
     t = np.linspace(0.0, 1.0, 11)
     basis = np.array([[comb(6, j) * x ** j * (1 - x) ** (6 - j) for j in range(7)] for x in t])
     for p_hat in ([0.0, 0.0, 0.0], [1.0, -2.0, 0.5]):
@@ -150,7 +151,8 @@ def test_rotation_walks_stay_solvable_and_unspun():
     rules = set()
     for _ in range(30):
         quat, pos = rotation_walk(rng, 34)
-        motion = interpolate_motion(pos, quat)
+        # Local quartic fits on rough walks: the data that need Remark 6 and the guards.
+        motion = interpolate_motion(pos, quat, estimation='quartic')
         seg = motion.segments
         assert set(seg.scheme) <= {'g2', 'c2_fallback'}
         # Every segment ends solvable: no cubic segment was given up for unsolvable data.

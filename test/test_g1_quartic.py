@@ -204,7 +204,8 @@ def test_rotation_walks_with_estimated_data():
     for _ in range(8):
         quat, pos = rotation_walk(rng, 21)
         for inserted in ('auto', 'keyframes'):
-            motion = interpolate_motion(pos, quat, scheme='g1', g1_inserted=inserted)
+            motion = interpolate_motion(pos, quat, scheme='g1', g1_inserted=inserted,
+                                        estimation='quartic')
             _, p, r = motion.sample(8)
             assert np.all(np.isfinite(p)) and np.all(np.isfinite(r))
             _assert_g1(motion, tol=1e-8)

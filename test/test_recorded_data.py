@@ -106,6 +106,6 @@ def test_spline_data_are_consistent_for_the_g2_solve_and_quartic_fits_are_not(se
     phi = spline.segments.phi[spline.segments.fallback_reason == '']
     assert len(phi) > 0.8 * (len(times) - 1)
     assert np.all(np.abs(phi[:, :2] - 1.0) < 0.1) and np.all(np.abs(phi[:, 2:]) < 0.5)
-    quartic = interpolate_motion(positions, quat_xyzw, times=times)
+    quartic = interpolate_motion(positions, quat_xyzw, times=times, estimation='quartic')
     assert len(quartic.report.perturbed_knots) > 0.2 * len(times)
     assert np.max(np.abs(quartic.segments.phi[:, 2:])) > 5.0

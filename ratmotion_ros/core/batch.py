@@ -14,12 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import MotionInputError
-from .estimation import estimate_knot_data
+from .estimation_choice import estimated_build, EstimatedBuild
+from .hermite_data import GivenDerivatives
 from .keyframes import Keyframes
-from .scheme_build import SchemeBuild
-from .schemes import build_scheme
 from .spline_motion import MotionReport, sample_parameters, sample_poses, SplineMotion
-from .validation import samples_per_segment_checked, scheme_options, validate_entries
+from .validation import estimation_checked, samples_per_segment_checked, scheme_options
+from .validation import validate_entries
 
 
 @dataclass(frozen=True)
@@ -42,7 +42,7 @@ class SampledMotion:
     report: MotionReport
 
 
-def interpolate_motions(keyframes, *, scheme='g2'):
+def interpolate_motions(keyframes, *, scheme='g2', estimation='auto', time_law=True):
     """
     Many independent motions at once, from keyframes alone.
 
@@ -57,6 +57,11 @@ def interpolate_motions(keyframes, *, scheme='g2'):
         motion, as for ``interpolate_motion``.
     scheme : str
         One of ``SCHEMES`` for every motion (``'g1'`` with its default options).
+    estimation : str
+        One of ``ESTIMATIONS``, as for ``interpolate_motion``; ``'auto'`` decides for each
+        motion on its own.
+    time_law : bool
+        As for ``interpolate_motion``.
 
     Returns
     -------
@@ -67,19 +72,21 @@ def interpolate_motions(keyframes, *, scheme='g2'):
     Raises
     ------
     MotionInputError
-        For an unknown scheme.
+        For an unknown scheme or estimation, or a ``time_law`` that is not a bool.
 
     """
+    estimation = estimation_checked(estimation, time_law)
     results = validate_entries(keyframes, scheme)
-    joint = _joint_build(results, scheme)
+    joint = _joint_build(results, scheme, estimation)
     if joint is not None:
         reports = joint.reports()
         for i, first, size, report in zip(joint.index, joint.firsts, joint.sizes, reports):
-            results[i] = SplineMotion(joint.build.part(first, size), report)
+            results[i] = SplineMotion(joint.build.part(first, size), report, time_law)
     return results
 
 
-def sample_motions(keyframes, samples_per_segment, *, scheme='g2'):
+def sample_motions(keyframes, samples_per_segment, *, scheme='g2', estimation='auto',
+                   time_law=True):
     """
     Dense samples of many independent motions, from keyframes alone.
 
@@ -95,6 +102,10 @@ def sample_motions(keyframes, samples_per_segment, *, scheme='g2'):
         At least 1, as for ``SplineMotion.sample``.
     scheme : str
         One of ``SCHEMES`` for every motion (``'g1'`` with its default options).
+    estimation : str
+        As for ``interpolate_motions``.
+    time_law : bool
+        As for ``interpolate_motion``.
 
     Returns
     -------
@@ -105,17 +116,19 @@ def sample_motions(keyframes, samples_per_segment, *, scheme='g2'):
     Raises
     ------
     MotionInputError
-        For an unknown scheme or a bad ``samples_per_segment``.
+        For an unknown scheme or estimation, a ``time_law`` that is not a bool or a bad
+        ``samples_per_segment``.
 
     """
     k = samples_per_segment_checked(samples_per_segment)
+    estimation = estimation_checked(estimation, time_law)
     results = validate_entries(keyframes, scheme)
-    joint = _joint_build(results, scheme)
+    joint = _joint_build(results, scheme, estimation)
     if joint is None:
         return results
     build = joint.build
     first, last = joint.knot_range()
-    poses = sample_poses(build, k, last)
+    poses = sample_poses(build, k, last, time_law)
     u = sample_parameters(build.knot_data.knots, k)
     for i, lo, hi, report in zip(joint.index, (first * k).tolist(), (last * k + 1).tolist(),
                                  joint.reports()):
@@ -137,7 +150,8 @@ class _JointBuild:
         First keyframe and number of keyframes of each in the joint sequence.
     warnings : list of tuple of str
         Each entry's validation notes.
-    build : SchemeBuild
+    estimated : EstimatedBuild
+        The joint build and the estimation of every keyframe.
 
     """
 
@@ -145,7 +159,12 @@ class _JointBuild:
     firsts: list
     sizes: list
     warnings: list
-    build: SchemeBuild
+    estimated: EstimatedBuild
+
+    @property
+    def build(self):
+        """Return the joint ``SchemeBuild``."""
+        return self.estimated.build
 
     def knot_range(self):
         """Return the first and last knot ``(E,)`` of every entry in the joint build."""
@@ -155,10 +174,11 @@ class _JointBuild:
     def reports(self):
         """Return the ``MotionReport`` of every entry."""
         first, last = self.knot_range()
-        return MotionReport.of(self.build).split(first, last, self.warnings)
+        return MotionReport.of(self.build, self.estimated.estimation).split(
+            first, last, self.warnings, self.build.pieces)
 
 
-def _joint_build(results, scheme):
+def _joint_build(results, scheme, estimation):
     """Build the entries that ``results`` holds ``Keyframes`` for, together; None if none."""
     index = [i for i, r in enumerate(results) if not isinstance(r, MotionInputError)]
     if not index:
@@ -173,6 +193,7 @@ def _joint_build(results, scheme):
                        norms=np.concatenate([m.norms for m in motions]),
                        starts=starts, warnings=())
     options = scheme_options(scheme, None, None, len(joined.knots))
-    build = build_scheme(estimate_knot_data(joined), options)
     return _JointBuild(index=index, firsts=starts.tolist(), sizes=sizes,
-                       warnings=[m.warnings for m in motions], build=build)
+                       warnings=[m.warnings for m in motions],
+                       estimated=estimated_build(joined, GivenDerivatives(), estimation,
+                                                 options))

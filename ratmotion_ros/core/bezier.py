@@ -97,6 +97,37 @@ def _grid_kernel(ctrl, basis, out):
             bezier_point(ctrl[s], basis[m], out[s, m])
 
 
+def bezier_on_rows(ctrl, t):
+    """Evaluate curve ``s`` of ``ctrl (S, n + 1, dim)`` at its ``t[s] (S, M)``: ``(S, M, dim)``."""
+    ctrl = np.ascontiguousarray(ctrl, dtype=float)
+    out = np.empty((len(ctrl), t.shape[1], ctrl.shape[2]))
+    _rows_kernel(ctrl, np.ascontiguousarray(t, dtype=float), out)
+    return out
+
+
+@kernel
+def _rows_kernel(ctrl, t, out):
+    """``bezier_on_rows``: the Bernstein basis at every parameter, then the sum."""
+    basis = np.empty(ctrl.shape[1])
+    for s in range(ctrl.shape[0]):
+        for m in range(t.shape[1]):
+            bernstein_at(t[s, m], basis)
+            bezier_point(ctrl[s], basis, out[s, m])
+
+
+@inline
+def bernstein_at(t, out):
+    """Bernstein basis of degree ``len(out) - 1`` at ``t`` into ``out``, in numba code."""
+    n = out.shape[0] - 1
+    out[0] = 1.0
+    for d in range(1, n + 1):
+        # Raise the degree in place, from the top down: b_j <- (1 - t) b_j + t b_{j - 1}.
+        out[d] = t * out[d - 1]
+        for j in range(d - 1, 0, -1):
+            out[j] = (1.0 - t) * out[j] + t * out[j - 1]
+        out[0] = (1.0 - t) * out[0]
+
+
 @inline
 def horner(mono, component, seg, t, order):
     """

@@ -39,7 +39,8 @@ def quintic_group(local, index):
     part = local.take(index)
     rd = hermite_weight_derivatives(ones, zeros, zeros, zeros, part.q0, part.q1, part.u0,
                                     part.u1, part.v0, part.v1)
-    w_ctrl = translation_ctrl(rd, ones, zeros, part.c, part.t, part.f)
+    # Relative to the segment's first keyframe: translation-equivariant (SPEC 10).
+    w_ctrl = translation_ctrl(rd, ones, zeros, part.c - part.c[:, :1], part.t, part.f)
     return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_ctrl)
 
 

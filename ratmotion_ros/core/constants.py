@@ -3,6 +3,8 @@
 import numpy as np
 
 SCHEMES = ('g2', 'g1', 'c2')
+# How the derivatives not given are estimated (``estimation``); the first is the default.
+ESTIMATIONS = ('auto', 'quartic', 'spline')
 # Where the G1 scheme's inserted points come from (``g1_quartic``); the first is the default.
 G1_INSERTED = ('auto', 'keyframes')
 

@@ -1,16 +1,24 @@
-"""The estimation stage: derivatives not given, from local polynomial fits (SPEC section 6)."""
+"""
+The estimation stage: derivatives not given, from the keyframes.
+
+``'quartic'``: local quartic fits through five keyframes (SPEC section 6, the paper's
+method). ``'spline'``: the not-a-knot C2 cubic spline through the positions and the C2
+angular-rate rotation spline through the rotations (``spline_estimation``, SPEC section 10).
+``'auto'`` chooses between the two per motion from a G2 solve (``estimation_choice``).
+"""
 
 import numpy as np
 
 from .hermite_data import GivenDerivatives
 from .kernels import inline, kernel
 from .knot_data import KnotData
+from .spline_estimation import rotation_spline_derivatives, spline_derivatives
 
 WINDOW = 5
 _NOTHING_GIVEN = GivenDerivatives()
 
 
-def estimate_knot_data(keyframes, given=_NOTHING_GIVEN):
+def estimate_knot_data(keyframes, given=_NOTHING_GIVEN, estimation='quartic'):
     """
     Complete the Hermite data of validated keyframes.
 
@@ -20,6 +28,8 @@ def estimate_knot_data(keyframes, given=_NOTHING_GIVEN):
         One or more motions stored one after the other; no fit reaches across two.
     given : GivenDerivatives
         Derivatives the caller supplied; the others are estimated.
+    estimation : str
+        ``'quartic'`` or ``'spline'``.
 
     Returns
     -------
@@ -27,7 +37,18 @@ def estimate_knot_data(keyframes, given=_NOTHING_GIVEN):
 
     """
     t, f, u, v = given.t, given.f, given.u, given.v
-    if t is None or f is None or u is None or v is None:
+    if estimation == 'spline':
+        if t is None or f is None:
+            first, second = spline_derivatives(keyframes.knots, keyframes.positions,
+                                               keyframes.starts)
+            t = first if t is None else t
+            f = second if f is None else f
+        if u is None or v is None:
+            first, second = rotation_spline_derivatives(keyframes.knots, keyframes.q,
+                                                        keyframes.starts)
+            u = first if u is None else u
+            v = second if v is None else v
+    elif t is None or f is None or u is None or v is None:
         # One fit for positions and quaternions: the weights depend on the knots only.
         first, second = local_polynomial_derivatives(
             keyframes.knots, np.concatenate([keyframes.positions, keyframes.q], axis=1),

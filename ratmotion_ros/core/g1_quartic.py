@@ -274,9 +274,15 @@ def _inserted_points(kd, a, b, h, inserted, r_ctrl):
 
 
 def _w_ctrl(q_ctrl, c, vel):
-    """Cubic ``w (S, 4, 3)`` of ``c = w / r`` with end positions and velocities ``(S, 2, 3)``."""
+    """
+    Cubic ``w (S, 4, 3)`` of ``c = c0 + w / r`` with end positions and velocities ``(S, 2, 3)``.
+
+    ``c0`` is each piece's start position: relative to it, the motion is
+    translation-equivariant (SPEC 10).
+    """
     rd = weight_end_derivatives(q_ctrl)
     r, dr = rd[..., 0:1], rd[..., 1:2]
+    c = c - c[:, :1]
     w, dw = r * c, dr * c + r * vel
     return c1_cubic_ctrl(w[:, 0], w[:, 1], dw[:, 0], dw[:, 1])
 

@@ -10,13 +10,15 @@ from .c2_quintic import quintic_group, UNIT_PHI
 from .g2_cubic import cramer_ratios, g2_cubic_ctrl
 from .g2_cubic import g2_parameters, solvable
 from .perturbation import perturb_curvatures, Perturbations
+from .quintic_guard import strays_from_quintic
 from .scheme_build import SchemeBuild
 from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape, ShapeCheck
+from .time_law import is_monotone, time_law_coefficients
 from .translation import hermite_weight_derivatives, translation_ctrl
 
 # Segment table columns, indexed by code.
-_REASONS = np.array(['', 'degenerate', 'unsolvable', 'shape'])
+_REASONS = np.array(['', 'degenerate', 'unsolvable', 'shape', 'time_law'])
 _SCHEMES = np.array(['c2_fallback', 'g2'])
 
 
@@ -103,16 +105,27 @@ def build_g2(knot_data):
     code = np.where(ratios.degenerate, 1, 2)
     code[ok] = np.where(passed[ok], 0, 3)
     ok &= passed
+    # A G2 segment is traversed through its time law, which must be monotone.
+    laws = time_law_coefficients(cubics.phi[:, :2], cubics.phi[:, 2:])
+    monotone = is_monotone(laws)
+    code[ok & ~monotone] = 4
+    ok &= monotone
+    # The quintic of every active segment: the reference of the translation guard, and the
+    # fallback of the segments that fail it or an earlier test.
+    quintics = quintic_group(local, np.flatnonzero(active))
+    row = np.cumsum(active) - 1
+    cubic = np.flatnonzero(ok)
+    stray = strays_from_quintic(_cubic_group(cubics, cubic, n_seg),
+                                _rows(quintics, row[cubic]), laws[cubic], local.take(cubic))
+    code[cubic[stray]] = 3
+    ok[cubic[stray]] = False
     cubics.phi[~ok], cubics.lam[~ok] = UNIT_PHI, 0.0
     cubic = np.flatnonzero(ok)
-    q_ctrl, w_ctrl = cubics.q_ctrl, cubics.w_ctrl
-    if len(cubic) < n_seg:
-        q_ctrl, w_ctrl = take_segments(q_ctrl, cubic), take_segments(w_ctrl, cubic)
-    groups = [SegmentGroup(index=cubic, q_ctrl=q_ctrl, w_ctrl=w_ctrl)]
+    groups = [_cubic_group(cubics, cubic, n_seg)]
     # Inactive segments get no curve: nothing reads them.
     fallback = np.flatnonzero(active & ~ok)
     if len(fallback):
-        group = quintic_group(local, fallback)
+        group = _rows(quintics, row[fallback])
         groups.append(group)
         cubics.set_shape(fallback, check_shape(group.q_ctrl))
     table = SegmentTable(scheme=_SCHEMES[ok.view(np.int8)], degree=np.where(ok, 6, 10),
@@ -121,6 +134,20 @@ def build_g2(knot_data):
                          excursion=cubics.excursion, excursion_bound=cubics.bound)
     return SchemeBuild(knot_data=knot_data, groups=tuple(g for g in groups if len(g.index)),
                        table=table, perturbations=perturbations, warnings=(), pieces=1)
+
+
+def _cubic_group(cubics, index, n_seg):
+    """Return the G2 cubics of the segments ``index`` as a group."""
+    q_ctrl, w_ctrl = cubics.q_ctrl, cubics.w_ctrl
+    if len(index) < n_seg:
+        q_ctrl, w_ctrl = take_segments(q_ctrl, index), take_segments(w_ctrl, index)
+    return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_ctrl)
+
+
+def _rows(group, rows):
+    """Return the segments at ``rows`` of a group."""
+    return SegmentGroup(index=group.index[rows], q_ctrl=take_segments(group.q_ctrl, rows),
+                        w_ctrl=take_segments(group.w_ctrl, rows))
 
 
 def solve_cubics(local, ratios):
@@ -132,7 +159,8 @@ def solve_cubics(local, ratios):
         shape = check_shape(q_ctrl)
         rd = hermite_weight_derivatives(phi1, lam1, phi2, lam2, local.q0, local.q1, local.u0,
                                         local.u1, local.v0, local.v1)
-        w_ctrl = translation_ctrl(rd, phi1, phi2, local.c, local.t, local.f)
+        # Relative to the segment's first keyframe: translation-equivariant (SPEC 10).
+        w_ctrl = translation_ctrl(rd, phi1, phi2, local.c - local.c[:, :1], local.t, local.f)
     return _Cubics(phi=np.concatenate([phi1, phi2], axis=1),
                    lam=np.concatenate([lam1, lam2], axis=1), q_ctrl=q_ctrl, w_ctrl=w_ctrl,
                    min_norm=shape.min_norm, max_norm=shape.max_norm,

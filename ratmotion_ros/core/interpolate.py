@@ -1,15 +1,14 @@
 """``interpolate_motion``: the pipeline for one motion, and ``sample_count``."""
 
 from .constants import G1_INSERTED
-from .estimation import estimate_knot_data
+from .estimation_choice import estimated_build
 from .g1_quartic import pieces_per_interval
-from .schemes import build_scheme
 from .spline_motion import MotionReport, SplineMotion
-from .validation import validate_motion
+from .validation import estimation_checked, validate_motion
 
 
 def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite=None,
-                       g1_phi=None, g1_inserted=None):
+                       g1_phi=None, g1_inserted=None, estimation='auto', time_law=True):
     """
     Rational spline motion through keyframe poses.
 
@@ -26,7 +25,7 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
         pieces per interval: see ``g1_quartic``) or ``'c2'`` (degree-10 C2 motion).
     hermite : HermiteData, optional
         Derivatives at the keyframes with respect to the knot parameter; missing fields
-        are estimated by local quartic fits.
+        are estimated (``estimation``).
     g1_phi : array_like, shape (2,) or (M, 2), optional
         ``'g1'`` only: shape parameters ``phi_0', phi_1' > 0`` of every interval or of each
         of the M intervals; default 1.
@@ -34,6 +33,19 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
         ``'g1'`` only: ``'auto'`` (default; every keyframe ends an interval and the inserted
         points are chosen by Remark 4) or ``'keyframes'`` (keyframes ``2i + 1`` are the
         inserted points, the paper's choice; needs an odd number of keyframes).
+    estimation : str
+        How the derivatives not given are estimated: ``'quartic'`` (local quartic fits
+        through five keyframes, the paper's method: best on exact smooth keyframes),
+        ``'spline'`` (the C2 cubic spline through the positions and scipy's C2
+        angular-rate rotation spline: best on noisy recordings) or ``'auto'`` (the default:
+        quartic data where the G2 solve finds them consistent, spline data for the whole
+        motion otherwise; ``estimation_choice``). ``report.estimation`` says which per
+        keyframe.
+    time_law : bool
+        True (default): G2 segments are traversed through their time law, which makes the
+        motion C2 in the knot parameter (``evaluate``, ``sample``, ``point``,
+        ``velocity``, ``acceleration``). False: the raw parameterization of the paper's
+        construction. The geometry and ``point_bezier`` are the same.
 
     Returns
     -------
@@ -43,13 +55,15 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
     ------
     MotionInputError
         For wrong shapes, NaN or inf, zero quaternions, non-increasing times, fewer than two
-        keyframes, identical consecutive keyframes, an unknown scheme or G1 options that do
-        not fit.
+        keyframes, identical consecutive keyframes, an unknown scheme or estimation, G1
+        options that do not fit, or a ``time_law`` that is not a bool.
 
     """
     valid = validate_motion(positions, quat_xyzw, times, scheme, hermite, g1_phi, g1_inserted)
-    build = build_scheme(estimate_knot_data(valid.keyframes, valid.given), valid.options)
-    return SplineMotion(build, MotionReport.of(build, valid.keyframes.warnings))
+    estimation = estimation_checked(estimation, time_law)
+    done = estimated_build(valid.keyframes, valid.given, estimation, valid.options)
+    return SplineMotion(done.build, MotionReport.of(done.build, done.estimation,
+                                                    valid.keyframes.warnings), time_law)
 
 
 def sample_count(n_keyframes, samples_per_segment, scheme='g2'):

@@ -25,7 +25,9 @@ class Segment:
         ``(lambda_0', lambda_1', lambda_0'', lambda_1'')``, derivatives of the scaling.
     fallback_reason : str
         Empty, or why the scheme's own construction was not used: ``'degenerate'``,
-        ``'unsolvable'`` or ``'shape'`` (G2 cubic; G1: ``g1_quartic.build_g1``).
+        ``'unsolvable'``, ``'shape'`` (the rotation guard, or the origin or rotation strayed
+        from the C2 quintic's: ``quintic_guard``) or ``'time_law'`` (the time law would
+        not be monotone) for the G2 cubic; G1: ``g1_quartic.build_g1``.
     min_norm, max_norm : float
         Smallest and largest ``|q(t)|`` seen by the shape guard.
     excursion : float
@@ -108,7 +110,8 @@ class SegmentGroup:
     q_ctrl : ndarray, shape (K, n + 1, 4)
         Bézier control quaternions (``quat_wxyz``), local parameter ``t in [0, 1]``.
     w_ctrl : ndarray, shape (K, m + 1, 3)
-        Bézier control points of the numerator ``w`` of the origin's trajectory ``w / r``.
+        Bézier control points of the numerator ``w`` of the origin's trajectory
+        ``c0 + w / r``, ``c0`` the position at the segment's first knot (``knot_data.c``).
 
     """
 

@@ -6,10 +6,12 @@ from math import comb
 
 import numpy as np
 
-from .bezier import bernstein_basis, bezier_point, elevate, horner, monomial_planes_into
-from .bezier import product_weights
+from .bezier import bernstein_at, bernstein_basis, bezier_point, elevate, horner
+from .bezier import monomial_planes_into, product_weights
 from .kernels import inline, kernel
+from .kinematics import motion_kinematics, origin_derivatives
 from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
+from .time_law import IDENTITY, law_at, segment_laws, time_law_values
 from .validation import body_point_checked, order_checked, parameters_checked
 from .validation import samples_per_segment_checked, segments_checked
 
@@ -29,6 +31,9 @@ class MotionReport:
         Fallback segments whose G2 cubic the shape guard rejected.
     warnings : tuple of str
         Notes on the input, e.g. neighbouring rotations close to 180 degrees apart.
+    estimation : ndarray of str, shape (N + 1,)
+        Per keyframe, where its derivatives came from: ``'given'`` (all four given), else
+        the estimation of those not given, ``'quartic'`` or ``'spline'``.
 
     """
 
@@ -36,9 +41,10 @@ class MotionReport:
     fallback_segments: np.ndarray
     shape_guard_segments: np.ndarray
     warnings: tuple
+    estimation: np.ndarray
 
     @classmethod
-    def of(cls, build, warnings=()):
+    def of(cls, build, estimation, warnings=()):
         """
         Report a scheme build.
 
@@ -46,6 +52,8 @@ class MotionReport:
         ----------
         build : SchemeBuild
             The motion's segments and knot data.
+        estimation : ndarray of str, shape (N + 1,)
+            Per keyframe, the estimation of its data (``estimation_choice``).
         warnings : tuple of str
             Notes on the input, before the build's own.
 
@@ -58,9 +66,9 @@ class MotionReport:
         return cls(perturbed_knots=build.perturbations.knots,
                    fallback_segments=np.flatnonzero(reason != ''),
                    shape_guard_segments=np.flatnonzero(reason == 'shape'),
-                   warnings=tuple(warnings) + build.warnings)
+                   warnings=tuple(warnings) + build.warnings, estimation=estimation)
 
-    def split(self, first_knots, last_knots, warnings):
+    def split(self, first_knots, last_knots, warnings, pieces=1):
         """
         Split the report of a joint build into those of its motions.
 
@@ -70,6 +78,9 @@ class MotionReport:
             First and last knot of every motion in the joint knot sequence.
         warnings : sequence of tuple of str
             Each motion's own notes.
+        pieces : int
+            Segments per keyframe interval (``SchemeBuild.pieces``): ``estimation`` is per
+            keyframe.
 
         Returns
         -------
@@ -80,8 +91,10 @@ class MotionReport:
         fallback = _by_motion(self.fallback_segments, first_knots, last_knots)
         shape = _by_motion(self.shape_guard_segments, first_knots, last_knots)
         return [MotionReport(perturbed_knots=k, fallback_segments=f, shape_guard_segments=g,
-                             warnings=tuple(w))
-                for k, f, g, w in zip(knots, fallback, shape, warnings)]
+                             warnings=tuple(w), estimation=self.estimation[lo:hi + 1])
+                for k, f, g, w, lo, hi in zip(knots, fallback, shape, warnings,
+                                              (first_knots // pieces).tolist(),
+                                              (last_knots // pieces).tolist())]
 
 
 def _by_motion(sorted_index, lo, hi):
@@ -94,9 +107,14 @@ def _by_motion(sorted_index, lo, hi):
 
 class SplineMotion:
     """
-    A rational spline motion: quaternion Bézier segments and the origin's ``w / r``.
+    A rational spline motion: quaternion Bézier segments and the origin's ``c0 + w / r``.
 
-    Built by ``interpolate_motion``; the knot parameter ``u`` runs over ``knots``.
+    Built by ``interpolate_motion``; the knot parameter ``u`` runs over ``knots``. Segment
+    ``i``'s numerator ``w`` is relative to its first knot's position ``c0``
+    (``knot_data.c[i]``), which makes the motion translation-equivariant. With the time
+    law, the point at ``u`` of segment ``i`` is its curve at ``t = psi_i(s)``,
+    ``s = (u - u_i) / h_i`` (``time_law``): G2 segments then meet the Hermite data's
+    derivatives in ``u`` at both ends, and the motion is C2 in ``u``.
 
     Attributes
     ----------
@@ -109,17 +127,23 @@ class SplineMotion:
         Knot, rule, old and new curvature quaternion of every perturbed knot.
     perturbed_knots : ndarray of int
     report : MotionReport
+    time_law : bool
+        Whether G2 segments are traversed through their time law (else in the raw
+        parameter of the paper's construction; the geometry is the same).
 
     """
 
-    def __init__(self, build, report):
+    def __init__(self, build, report, time_law=True):
         self.knots = build.knot_data.knots
         self.knot_data = build.knot_data
         self.segments = build.table
         self.perturbations = build.perturbations
         self.report = report
+        self.time_law = time_law
         self._build = build
         self._h = build.knot_data.h
+        self._origin = segment_origins(build)
+        self._laws = segment_laws(build.table, time_law)
 
     @functools.cached_property
     def _monomials(self):
@@ -157,8 +181,68 @@ class SplineMotion:
         """
         u = parameters_checked(u, self.knots[0], self.knots[-1])
         poses = np.empty((len(u), 7))
-        _evaluate_kernel(self.knots, *self._monomials, u, poses)
+        _evaluate_kernel(self.knots, *self._monomials, self._origin, self._laws, u, poses)
         return poses[:, :3], poses[:, 3:]
+
+    def velocity(self, u):
+        """
+        Linear velocity of the body origin and angular velocity of the body at ``u``.
+
+        Exact, from the segments' derivatives (time law included), with respect to the knot
+        parameter, in the world frame; a knot belongs to the segment it starts.
+
+        Parameters
+        ----------
+        u : array_like, shape (M,)
+            Parameters within the knot range.
+
+        Returns
+        -------
+        v : ndarray, shape (M, 3)
+        omega : ndarray, shape (M, 3)
+
+        """
+        k = self._kinematics(u)
+        return k.velocity, k.angular_velocity
+
+    def acceleration(self, u):
+        """
+        Linear acceleration of the body origin and angular acceleration of the body at ``u``.
+
+        As ``velocity``: exact, with respect to the knot parameter, world frame.
+
+        Parameters
+        ----------
+        u : array_like, shape (M,)
+            Parameters within the knot range.
+
+        Returns
+        -------
+        a : ndarray, shape (M, 3)
+        alpha : ndarray, shape (M, 3)
+
+        """
+        k = self._kinematics(u)
+        return k.acceleration, k.angular_acceleration
+
+    def _kinematics(self, u):
+        """``Kinematics`` at parameters ``u``."""
+        seg, s = self._locate(u)
+        t, d_psi, dd_psi, _ = time_law_values(self._laws, seg, s)
+        q, w = self._curve_derivatives(seg, t, 2)
+        _, dc, ddc = origin_derivatives(*w, *q)
+        return motion_kinematics(*q, dc, ddc, d_psi, dd_psi, self._h[seg])
+
+    def _curve_derivatives(self, seg, t, order):
+        """Return derivatives ``0 .. order`` of ``q (.., M, 4)`` and ``w (.., M, 3)`` in ``t``."""
+        seg = np.ascontiguousarray(seg, dtype=np.int64)
+        t = np.ascontiguousarray(t, dtype=float)
+        q_mono, w_mono = self._monomials
+        q = np.empty((order + 1, len(t), 4))
+        w = np.empty((order + 1, len(t), 3))
+        _derivatives_kernel(q_mono, seg, t, q)
+        _derivatives_kernel(w_mono, seg, t, w)
+        return q, w
 
     def sample(self, samples_per_segment):
         """
@@ -177,7 +261,7 @@ class SplineMotion:
 
         """
         k = samples_per_segment_checked(samples_per_segment)
-        poses = sample_poses(self._build, k, np.array([len(self._h)]))
+        poses = sample_poses(self._build, k, np.array([len(self._h)]), self.time_law)
         return sample_parameters(self.knots, k), poses[:, :3], poses[:, 3:]
 
     def point(self, p_hat, u, order=0):
@@ -198,15 +282,16 @@ class SplineMotion:
         ndarray, shape (M, 3)
 
         """
-        seg, t = self._locate(u)
-        return self._point(p_hat, seg, t, order)
+        seg, s = self._locate(u)
+        return self._point(p_hat, seg, s, order)
 
     def point_on_segment(self, p_hat, segment, t, order=0):
         """
         Like ``point`` at local parameters ``t`` of chosen segments (ends included).
 
         Lets a knot be approached from either side: segment ``i - 1`` at ``t = 1`` or
-        segment ``i`` at ``t = 0``.
+        segment ``i`` at ``t = 0``. ``t`` is the segment's share ``s`` of its knot interval,
+        taken through the time law as in ``point``.
 
         Parameters
         ----------
@@ -227,17 +312,12 @@ class SplineMotion:
         segment, t = segments_checked(segment, t, len(self._h))
         return self._point(p_hat, segment, t, order)
 
-    def _point(self, p_hat, seg, t, order):
+    def _point(self, p_hat, seg, s, order):
         p_hat = body_point_checked(p_hat)
         order = order_checked(order)
         g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
-        seg = np.ascontiguousarray(seg, dtype=np.int64)
-        t = np.ascontiguousarray(t, dtype=float)
-        q_mono, w_mono = self._monomials
-        q = np.empty((order + 1, len(t), 4))
-        w = np.empty((order + 1, len(t), 3))
-        _derivatives_kernel(q_mono, seg, t, q)
-        _derivatives_kernel(w_mono, seg, t, w)
+        t, d1, d2, d3 = (x[:, None] for x in time_law_values(self._laws, seg, s))
+        q, w = self._curve_derivatives(seg, t[:, 0], order)
 
         def rot(a, b):
             return np.einsum('rab,ma,mb->mr', g, a, b)
@@ -253,7 +333,11 @@ class SplineMotion:
             num = w[k] + sum(comb(k, j) * rot(q[j], q[k - j]) for j in range(k + 1))
             lower = sum(comb(k, j) * p[j] * r[k - j] for j in range(k))
             p.append((num - lower) / r[0])
-        return p[order] / self._h[seg][:, None] ** order
+        # Through the time law t = psi(s) (Faa di Bruno), then to the knot parameter.
+        p_s = (self._origin[seg] + p[0], p[1] * d1 if order > 0 else None,
+               p[2] * d1 ** 2 + p[1] * d2 if order > 1 else None,
+               p[3] * d1 ** 3 + 3.0 * p[2] * d1 * d2 + p[1] * d3 if order > 2 else None)
+        return p_s[order] / self._h[seg][:, None] ** order
 
     def point_bezier(self, p_hat):
         """
@@ -268,7 +352,8 @@ class SplineMotion:
         -------
         list of ndarray, shape (d + 1, 4)
             Homogeneous control points ``(w x, w y, w z, w)`` of segment ``i`` in its local
-            parameter ``t in [0, 1]``; ``d`` is ``segments[i].degree`` (6 for G2 segments).
+            parameter ``t in [0, 1]`` (the raw parameter: no time law); ``d`` is
+            ``segments[i].degree`` (6 for G2 segments).
 
         """
         p_hat = body_point_checked(p_hat)
@@ -280,15 +365,22 @@ class SplineMotion:
             weights = product_weights(n)
             rot = np.einsum('ijm,rab,kia,kjb->kmr', weights, g, q, q)
             r = np.einsum('ijm,kia,kja->km', weights, q, q)
-            num = elevate(group.w_ctrl, 2 * n) + rot
+            # The numerator relative to the segment's origin, plus the origin times r.
+            num = (elevate(group.w_ctrl, 2 * n) + rot
+                   + self._origin[group.index][:, None] * r[..., None])
             homogeneous = np.concatenate([num, r[..., None]], axis=-1)
             for i, ctrl in zip(group.index, homogeneous):
                 out[i] = ctrl
         return out
 
 
+def segment_origins(build):
+    """Origin ``c0 (S, 3)`` of every segment's numerator: its first knot's position."""
+    return np.ascontiguousarray(build.knot_data.c[:-1])
+
+
 @kernel
-def _evaluate_kernel(knots, q_mono, w_mono, u, out):
+def _evaluate_kernel(knots, q_mono, w_mono, origin, laws, u, out):
     """Poses at ``u (M,)`` into the rows of ``out (M, 7)`` (as ``_write_pose``)."""
     n_seg = len(knots) - 1
     seg = 0
@@ -301,11 +393,11 @@ def _evaluate_kernel(knots, q_mono, w_mono, u, out):
             else:
                 # A knot belongs to the segment it starts; the last knot to the last segment.
                 seg = min(max(np.searchsorted(knots, at, side='right') - 1, 0), n_seg - 1)
-        t = (at - knots[seg]) / (knots[seg + 1] - knots[seg])
+        t = law_at(laws, seg, (at - knots[seg]) / (knots[seg + 1] - knots[seg]))
         _write_pose(out, m, horner(q_mono, 0, seg, t, 0), horner(q_mono, 1, seg, t, 0),
                     horner(q_mono, 2, seg, t, 0), horner(q_mono, 3, seg, t, 0),
                     horner(w_mono, 0, seg, t, 0), horner(w_mono, 1, seg, t, 0),
-                    horner(w_mono, 2, seg, t, 0))
+                    horner(w_mono, 2, seg, t, 0), origin[seg])
 
 
 @kernel
@@ -350,7 +442,7 @@ def _parameters_kernel(knots, t, u):
     u[u.shape[0] - 1] = knots[knots.shape[0] - 1]
 
 
-def sample_poses(build, samples_per_segment, last_knots):
+def sample_poses(build, samples_per_segment, last_knots, time_law=True):
     """
     Poses at ``k`` uniform local parameters of every segment, as ``sample`` returns them.
 
@@ -362,6 +454,8 @@ def sample_poses(build, samples_per_segment, last_knots):
         ``k >= 1``.
     last_knots : ndarray of int, shape (E,)
         Last knot of every motion.
+    time_law : bool
+        Through each segment's time law (``SplineMotion``).
 
     Returns
     -------
@@ -372,14 +466,28 @@ def sample_poses(build, samples_per_segment, last_knots):
 
     """
     k = samples_per_segment
-    t = np.arange(k) / k
+    s = np.arange(k) / k
     n_seg = len(build.knot_data.knots) - 1
     poses = np.empty((n_seg * k + 1, 7))
-    # Every segment shares the local parameters, so the Bernstein basis at them is computed
-    # once per degree and the control points are used as they are.
+    origin = segment_origins(build)
+    laws = segment_laws(build.table, time_law)
+    identity = np.all(laws == IDENTITY, axis=1)
     for g in build.groups:
-        _sample_kernel(g.q_ctrl, g.w_ctrl, g.index, bernstein_basis(g.q_ctrl.shape[1] - 1, t),
-                       bernstein_basis(g.w_ctrl.shape[1] - 1, t), poses)
+        # Segments in their own parameter share the local parameters, so the Bernstein basis
+        # at them is computed once per degree; the others are sampled at their psi(s).
+        own = identity[g.index]
+        q_basis = bernstein_basis(g.q_ctrl.shape[1] - 1, s)
+        w_basis = bernstein_basis(g.w_ctrl.shape[1] - 1, s)
+        if own.all():
+            _sample_kernel(g.q_ctrl, g.w_ctrl, origin, g.index, q_basis, w_basis, poses)
+            continue
+        rows = np.flatnonzero(own)
+        _sample_kernel(g.q_ctrl[rows], g.w_ctrl[rows], origin, g.index[rows], q_basis, w_basis,
+                       poses)
+        rows = np.flatnonzero(~own)
+        if len(rows):
+            _sample_law_kernel(g.q_ctrl[rows], g.w_ctrl[rows], origin, g.index[rows], laws, s,
+                               poses)
     rows = last_knots * k
     poses[rows, :3] = build.knot_data.c[last_knots]
     poses[rows, 3:] = wxyz_to_xyzw(build.knot_data.q[last_knots])
@@ -387,7 +495,7 @@ def sample_poses(build, samples_per_segment, last_knots):
 
 
 @kernel
-def _sample_kernel(q_ctrl, w_ctrl, index, q_basis, w_basis, out):
+def _sample_kernel(q_ctrl, w_ctrl, origin, index, q_basis, w_basis, out):
     """Poses of the segments ``index`` at the parameters of the bases into rows of ``out``."""
     k = q_basis.shape[0]
     # One segment's control points, copied once into contiguous scratch arrays.
@@ -400,18 +508,43 @@ def _sample_kernel(q_ctrl, w_ctrl, index, q_basis, w_basis, out):
         for j in range(k):
             bezier_point(q, q_basis[j], qv)
             bezier_point(w, w_basis[j], wv)
-            _write_pose(out, index[s] * k + j, qv[0], qv[1], qv[2], qv[3], wv[0], wv[1], wv[2])
+            _write_pose(out, index[s] * k + j, qv[0], qv[1], qv[2], qv[3], wv[0], wv[1], wv[2],
+                        origin[index[s]])
+
+
+@kernel
+def _sample_law_kernel(q_ctrl, w_ctrl, origin, index, laws, s, out):
+    """Poses of the segments ``index`` at ``psi(s)`` of their ``laws`` into rows of ``out``."""
+    q = np.empty((q_ctrl.shape[1], 4))
+    w = np.empty((w_ctrl.shape[1], 3))
+    q_basis, w_basis = np.empty(q_ctrl.shape[1]), np.empty(w_ctrl.shape[1])
+    qv, wv = np.empty(4), np.empty(3)
+    for i in range(index.shape[0]):
+        q[:, :] = q_ctrl[i]
+        w[:, :] = w_ctrl[i]
+        seg = index[i]
+        for j in range(s.shape[0]):
+            t = law_at(laws, seg, s[j])
+            bernstein_at(t, q_basis)
+            bernstein_at(t, w_basis)
+            bezier_point(q, q_basis, qv)
+            bezier_point(w, w_basis, wv)
+            _write_pose(out, seg * s.shape[0] + j, qv[0], qv[1], qv[2], qv[3], wv[0], wv[1],
+                        wv[2], origin[seg])
 
 
 @inline
-def _write_pose(out, m, w, x, y, z, wx, wy, wz):
+def _write_pose(out, m, w, x, y, z, wx, wy, wz, origin):
     """
     Write the pose of ``q = (w, x, y, z)`` and ``(wx, wy, wz)`` into row ``m`` of ``out``.
 
-    The origin is at ``(wx, wy, wz) / |q|^2``, the rotation is ``q / |q|`` (as ``quat_xyzw``).
+    The origin is at ``origin + (wx, wy, wz) / |q|^2``, the rotation is ``q / |q|`` (as
+    ``quat_xyzw``).
     """
     inv_r = 1.0 / (w * w + x * x + y * y + z * z)
-    out[m, 0], out[m, 1], out[m, 2] = wx * inv_r, wy * inv_r, wz * inv_r
+    out[m, 0] = origin[0] + wx * inv_r
+    out[m, 1] = origin[1] + wy * inv_r
+    out[m, 2] = origin[2] + wz * inv_r
     inv_norm = np.sqrt(inv_r)
     out[m, 3], out[m, 4], out[m, 5], out[m, 6] = (x * inv_norm, y * inv_norm, z * inv_norm,
                                                   w * inv_norm)

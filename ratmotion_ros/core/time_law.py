@@ -19,7 +19,7 @@ without rounding.
 
 import numpy as np
 
-from .kernels import kernel
+from .kernels import inline, kernel
 
 # Bisections of [0, 1] before a quartic psi' that is neither certified positive by its
 # Bernstein coefficients nor found non-positive at a subdivision point counts as not
@@ -27,6 +27,32 @@ from .kernels import kernel
 # by ~1e-24 |psi'''|, far below rounding, so only a psi' whose minimum is zero to rounding
 # is left undecided.
 MAX_BISECTIONS = 40
+# The law of a segment traversed in its own parameter, ``psi(s) = s`` without rounding.
+IDENTITY = np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def segment_laws(table, time_law=True):
+    """
+    Time law of every segment of a motion, ``(S, 6)``: G2 segments' own, the identity else.
+
+    Parameters
+    ----------
+    table : SegmentTable
+        The segments; ``phi`` holds ``(phi_0', phi_1', phi_0'', phi_1'')``.
+    time_law : bool
+        False gives every segment the identity (the raw parameterization).
+
+    Returns
+    -------
+    ndarray, shape (S, 6)
+        Monomial coefficients, as ``time_law_coefficients``.
+
+    """
+    laws = np.tile(IDENTITY, (len(table), 1))
+    if time_law:
+        g2 = np.flatnonzero(table.scheme == 'g2')
+        laws[g2] = time_law_coefficients(table.phi[g2, :2], table.phi[g2, 2:])
+    return laws
 
 
 def time_law_coefficients(phi1, phi2):
@@ -88,6 +114,13 @@ def time_law_values(coeffs, segment, s):
     dd_psi = ((20.0 * c[5] * s + 12.0 * c[4]) * s + 6.0 * c[3]) * s + 2.0 * c[2]
     ddd_psi = (60.0 * c[5] * s + 24.0 * c[4]) * s + 6.0 * c[3]
     return psi, d_psi, dd_psi, ddd_psi
+
+
+@inline
+def law_at(coeffs, seg, s):
+    """``psi(s)`` of row ``seg`` of ``coeffs (K, 6)``, in numba code."""
+    c = coeffs[seg]
+    return ((((c[5] * s + c[4]) * s + c[3]) * s + c[2]) * s + c[1]) * s + c[0]
 
 
 def is_monotone(coeffs):

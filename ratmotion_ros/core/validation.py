@@ -10,7 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constants import AMBIGUOUS_DOT, G1_INSERTED, IDENTICAL_DOT, MIN_QUAT_NORM, SCHEMES
+from .constants import AMBIGUOUS_DOT, ESTIMATIONS, G1_INSERTED, IDENTICAL_DOT, MIN_QUAT_NORM
+from .constants import SCHEMES
 from .errors import MotionInputError
 from .hermite_data import given_derivatives, GivenDerivatives, HermiteData
 from .keyframes import aligned_quaternions, Keyframes
@@ -259,6 +260,15 @@ def scheme_checked(scheme):
     if scheme not in SCHEMES:
         raise MotionInputError(f'scheme must be one of {SCHEMES}, got {scheme!r}')
     return scheme
+
+
+def estimation_checked(estimation, time_law):
+    """Return ``estimation`` if it is one of ``ESTIMATIONS`` and ``time_law`` is a bool."""
+    if not isinstance(estimation, str) or estimation not in ESTIMATIONS:
+        raise MotionInputError(f'estimation must be one of {ESTIMATIONS}, got {estimation!r}')
+    if not isinstance(time_law, (bool, np.bool_)):
+        raise MotionInputError(f'time_law must be True or False, got {time_law!r}')
+    return estimation
 
 
 def scheme_options(scheme, phi, inserted, n_knots):

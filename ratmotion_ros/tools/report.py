@@ -97,9 +97,9 @@ def table1(rows, samples):
     out = []
     for h, published in rows:
         times, c, q, herm = paper_example.keyframes(h)
-        g2 = interpolate_motion(c, q, times=times, hermite=herm)
-        g1 = interpolate_motion(c, q, times=times, hermite=herm, scheme='g1')
-        c2 = interpolate_motion(c, q, times=times, hermite=herm, scheme='c2')
+        # The paper's construction in its raw parameter (the time law changes no geometry).
+        g2, g1, c2 = (interpolate_motion(c, q, times=times, hermite=herm, scheme=scheme,
+                                         time_law=False) for scheme in ('g2', 'g1', 'c2'))
         g2_d, g1_d, c2_d = (parametric_distance(m, paper_example.pose, P_HAT, samples)
                             for m in (g2, g1, c2))
         out.append(Table1Row(h=h, published=published, g2=g2_d, g1=g1_d, c2=c2_d))
@@ -139,7 +139,9 @@ def continuity_markdown():
     lines = ['| scheme | knots | position | unit tangent | curvature vector | dp/du | '
              'd2p/du2 |', '|---|---|---|---|---|---|---|']
     for scheme in ('g1', 'g2', 'c2'):
-        motion = interpolate_motion(c, q, times=times, hermite=herm, scheme=scheme)
+        # The paper's construction: geometric continuity, with the u-derivatives' jumps.
+        motion = interpolate_motion(c, q, times=times, hermite=herm, scheme=scheme,
+                                    time_law=False)
         report = continuity_report(motion, points)
         jumps = ' | '.join(f'{getattr(report, f).max():.1e}' for f in fields)
         lines.append(f'| {scheme} | {len(report.knots)} | {jumps} |')
