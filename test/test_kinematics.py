@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
-from ratmotion_ros.core import paper_example
+from ratmotion_ros.core import HermiteData, interpolate_motion, paper_example
 from ratmotion_ros.core.kinematics import motion_kinematics, origin_derivatives
-from ratmotion_ros.core.quaternion import wxyz_to_xyzw, xyzw_to_wxyz
+from ratmotion_ros.core.quaternion import unit_curve_derivatives, wxyz_to_xyzw, xyzw_to_wxyz
 from ratmotion_ros.core.time_law import time_law_coefficients, time_law_values
 from scipy.spatial.transform import Rotation
 
@@ -114,3 +114,72 @@ def test_against_finite_differences(identity):
                      (k.acceleration, acceleration),
                      (k.angular_acceleration, angular_acceleration)):
         assert np.allclose(ours, fd, rtol=0.0, atol=1e-6 * np.max(np.abs(fd)))
+
+
+def _screw_keyframes(n, h):
+    """Keyframes of the constant-twist screw motion at ``u = i h`` and its exact derivatives."""
+    u = h * np.arange(n)
+    rot = Rotation.from_rotvec(np.outer(u, OMEGA)) * Rotation.from_rotvec([0.3, 0.8, -0.2])
+    q = xyzw_to_wxyz(rot.as_quat())
+    half_omega = np.tile(np.concatenate([[0.0], OMEGA / 2.0]), (n, 1))
+    dq = _hamilton(half_omega, q)
+    ddq = -np.sum(OMEGA ** 2) / 4.0 * q
+    c = np.array([1e3, -2e3, 5e2]) + np.outer(u, VELOCITY)
+    herm = HermiteData(T=np.tile(VELOCITY, (n, 1)), F=np.zeros((n, 3)), U=wxyz_to_xyzw(dq),
+                       V=wxyz_to_xyzw(ddq))
+    return u, c, wxyz_to_xyzw(q), herm
+
+
+@pytest.mark.parametrize('scheme', ['g2', 'c2'])
+def test_motion_of_a_screw_has_its_constant_twist(scheme):
+    u, c, q, herm = _screw_keyframes(9, H)
+    motion = interpolate_motion(c, q, times=u, hermite=herm, scheme=scheme)
+    # At the knots, exactly the data; inside, the interpolant's error.
+    v, omega = motion.velocity(u)
+    a, alpha = motion.acceleration(u)
+    assert np.allclose(v, VELOCITY, rtol=0.0, atol=1e-11)
+    assert np.allclose(omega, OMEGA, rtol=0.0, atol=1e-11)
+    assert np.allclose(a, 0.0, rtol=0.0, atol=1e-10)
+    assert np.allclose(alpha, 0.0, rtol=0.0, atol=1e-10)
+    inside = np.linspace(u[0], u[-1], 97)
+    v, omega = motion.velocity(inside)
+    a, alpha = motion.acceleration(inside)
+    assert np.allclose(v, VELOCITY, rtol=0.0, atol=1e-4)
+    assert np.allclose(omega, OMEGA, rtol=0.0, atol=1e-4)
+    assert np.allclose(a, 0.0, rtol=0.0, atol=1e-2)
+    assert np.allclose(alpha, 0.0, rtol=0.0, atol=1e-2)
+
+
+@pytest.mark.parametrize('time_law', [True, False])
+def test_motion_velocity_and_acceleration_against_finite_differences(time_law):
+    times, c, q, _ = paper_example.keyframes(0.5)
+    motion = interpolate_motion(c, q, times=times, estimation='quartic', time_law=time_law)
+    assert 'g2' in set(motion.segments.scheme)
+    # Inside the segments: without the time law the derivatives jump at the knots.
+    u = (times[:-1, None] + 0.5 * np.array([0.05, 0.3, 0.6, 0.95])).ravel()
+    e = 1e-5
+    v, omega = motion.velocity(u)
+    a, alpha = motion.acceleration(u)
+    (c_plus, q_plus), (c_minus, q_minus) = motion.evaluate(u + e), motion.evaluate(u - e)
+    rotation = Rotation.from_quat(q_plus) * Rotation.from_quat(q_minus).inv()
+    (v_plus, w_plus), (v_minus, w_minus) = motion.velocity(u + e), motion.velocity(u - e)
+    for ours, fd in ((v, (c_plus - c_minus) / (2.0 * e)), (omega, rotation.as_rotvec() / (2 * e)),
+                     (a, (v_plus - v_minus) / (2.0 * e)), (alpha, (w_plus - w_minus) / (2 * e))):
+        assert np.allclose(ours, fd, rtol=0.0, atol=1e-6 * np.max(np.abs(fd)))
+
+
+def test_motion_velocity_at_the_knots_is_the_data_through_the_time_law():
+    times, c, q, herm = paper_example.keyframes(0.5)
+    timed, raw = (interpolate_motion(c, q, times=times, hermite=herm, time_law=law)
+                  for law in (True, False))
+    assert np.all(timed.segments.scheme == 'g2')
+    unit = xyzw_to_wxyz(q) / np.linalg.norm(q, axis=1, keepdims=True)
+    _, dq, _ = unit_curve_derivatives(xyzw_to_wxyz(q), xyzw_to_wxyz(herm.U),
+                                      xyzw_to_wxyz(herm.V))
+    conj = unit * np.array([1.0, -1.0, -1.0, -1.0])
+    omega = 2.0 * _hamilton(dq, conj)[:, 1:]
+    v, w = timed.velocity(times)
+    assert np.allclose(v, herm.T, rtol=0.0, atol=1e-10)
+    assert np.allclose(w, omega, rtol=0.0, atol=1e-10)
+    v_raw, _ = raw.velocity(times)
+    assert np.max(np.abs(v_raw - herm.T)) > 1e-2
