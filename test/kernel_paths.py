@@ -16,8 +16,8 @@ import sys
 from msg_adapters import cdr
 from msg_adapters.stamps import relative_seconds
 import numpy as np
-from ratmotion_ros.core import HermiteData, interpolate_motion, interpolate_motions
-from ratmotion_ros.core import MotionInputError, sample_motions, SCHEMES
+from ratmotion_ros.core import ESTIMATIONS, HermiteData, interpolate_motion
+from ratmotion_ros.core import interpolate_motions, MotionInputError, sample_motions, SCHEMES
 from ratmotion_ros.core.paper_example import keyframes
 from ratmotion_ros.core.warm_up import kernel_dispatchers
 from scipy.spatial.transform import Rotation
@@ -70,6 +70,8 @@ def _use(motion):
         motion.point(POINT, u, order=order)
     motion.point_on_segment(POINT, [0, len(motion.knots) - 2], [0.0, 1.0])
     motion.point_bezier(POINT)
+    motion.velocity(u[::-1])
+    motion.acceleration(u)
 
 
 def _core_paths(rng):
@@ -93,11 +95,16 @@ def _core_paths(rng):
         entries = [(positions, quat, times) for positions, quat, times in data]
         entries += [(positions, quat, None) for positions, quat, _ in data]
         entries.append((data[0][0][:1], data[0][1][:1], None))
-        for result in interpolate_motions(entries, scheme=scheme):
-            if not isinstance(result, MotionInputError):
-                _use(result)
-        sample_motions(entries, 3, scheme=scheme)
-        sample_motions(entries[:1], 1, scheme=scheme)
+        for estimation in ESTIMATIONS:
+            for time_law in (True, False):
+                options = {'scheme': scheme, 'estimation': estimation, 'time_law': time_law}
+                for positions, quat, times in data:
+                    _use(interpolate_motion(positions, quat, times=times, **options))
+                for result in interpolate_motions(entries, **options):
+                    if not isinstance(result, MotionInputError):
+                        _use(result)
+                sample_motions(entries, 3, **options)
+                sample_motions(entries[:1], 1, **options)
     positions, quat, _ = data[0]
     _use(interpolate_motion(positions, quat, scheme='g1', g1_inserted='keyframes'))
     _use(interpolate_motion(positions, quat, scheme='g1',

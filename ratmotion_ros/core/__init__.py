@@ -6,12 +6,12 @@ uses the paper's scalar-first ``quat_wxyz``.
 """
 
 from .batch import interpolate_motions, sample_motions, SampledMotion
-from .constants import SCHEMES
+from .constants import ESTIMATIONS, SCHEMES
 from .errors import MotionInputError
 from .hermite_data import HermiteData
 from .interpolate import interpolate_motion, sample_count
 from .spline_motion import MotionReport, SplineMotion
 
-__all__ = ['HermiteData', 'interpolate_motion', 'interpolate_motions', 'MotionInputError',
-           'MotionReport', 'sample_count', 'sample_motions', 'SampledMotion', 'SCHEMES',
-           'SplineMotion']
+__all__ = ['ESTIMATIONS', 'HermiteData', 'interpolate_motion', 'interpolate_motions',
+           'MotionInputError', 'MotionReport', 'sample_count', 'sample_motions', 'SampledMotion',
+           'SCHEMES', 'SplineMotion']

@@ -14,7 +14,7 @@ import pkgutil
 import numpy as np
 
 from .batch import interpolate_motions, sample_motions
-from .constants import SCHEMES
+from .constants import ESTIMATIONS, SCHEMES
 from .errors import MotionInputError
 from .hermite_data import HermiteData
 from .interpolate import interpolate_motion
@@ -100,12 +100,12 @@ def compile_kernels():
     """
     Run every public path once, so that numba compiles (or loads) each kernel variant.
 
-    The paths: each scheme; Hermite data given or estimated; times or none; keyframes
-    whose segments are all solved by the scheme, some replaced by the C2 fallback (planar,
-    rough) or all of them (rotation about one axis); ``sample``, ``evaluate``, ``point``,
-    ``point_on_segment`` and ``point_bezier``; ``interpolate_motions`` and
-    ``sample_motions``. Where the kernels are cached, this loads them in a fraction of a
-    second.
+    The paths: each scheme; Hermite data given or estimated, by each estimation; times or
+    none; keyframes whose segments are all solved by the scheme, some replaced by the C2
+    fallback (planar, rough) or all of them (rotation about one axis); with and without the
+    time law; ``sample``, ``evaluate``, ``point``, ``point_on_segment``, ``point_bezier``,
+    ``velocity`` and ``acceleration``; ``interpolate_motions`` and ``sample_motions``. Where
+    the kernels are cached, this loads them in a fraction of a second.
     """
     entries = _keyframe_sets()
     times, positions, quat_xyzw, hermite = keyframes(1.0)
@@ -114,15 +114,19 @@ def compile_kernels():
                                 hermite=hermite))
         _use(interpolate_motion(positions, quat_xyzw, scheme=scheme,
                                 hermite=HermiteData(U=hermite.U)))
-        for entry in entries:
-            _use(interpolate_motion(entry[0], entry[1], times=entry[2], scheme=scheme))
-        # With an invalid entry and a single one: the batch paths that skip or join nothing.
-        batch = entries + [(positions[:1], quat_xyzw[:1], None)]
-        for motion in interpolate_motions(batch, scheme=scheme):
-            if not isinstance(motion, MotionInputError):
-                _use(motion)
-        sample_motions(batch, 2, scheme=scheme)
-        sample_motions(batch[:1], 2, scheme=scheme)
+        for estimation in ESTIMATIONS:
+            for time_law in (True, False):
+                options = {'scheme': scheme, 'estimation': estimation, 'time_law': time_law}
+                for entry in entries:
+                    _use(interpolate_motion(entry[0], entry[1], times=entry[2], **options))
+                # With an invalid entry and a single one: the batch paths that skip or join
+                # nothing.
+                batch = entries + [(positions[:1], quat_xyzw[:1], None)]
+                for motion in interpolate_motions(batch, **options):
+                    if not isinstance(motion, MotionInputError):
+                        _use(motion)
+                sample_motions(batch, 2, **options)
+                sample_motions(batch[:1], 2, **options)
     _use(interpolate_motion(positions, quat_xyzw, scheme='g1', g1_inserted='keyframes'))
 
 
@@ -156,3 +160,5 @@ def _use(motion):
         motion.point(_POINT, u, order=order)
     motion.point_on_segment(_POINT, [0], [0.5])
     motion.point_bezier(_POINT)
+    motion.velocity(u)
+    motion.acceleration(u)
