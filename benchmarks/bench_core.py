@@ -10,7 +10,11 @@ it times
   floor's baseline; with ``scipy.interpolate.CubicSpline`` for the positions alongside);
 - evaluation throughput (poses/s) at 100 sorted parameters per segment, by ``evaluate(u)`` and
   by ``sample(100)``, against evaluating the RotationSpline at the same parameters;
-- the peak memory of a fit (tracemalloc), per keyframe, to show it is linear in N.
+- the peak memory of a fit (tracemalloc), per keyframe, to show it is linear in N;
+- then each ``estimation`` plus the fit, from keyframes alone, on the smooth keyframes and on
+  the same keyframes with noise (``'auto'`` keeps the quartic data of the first and takes
+  the spline data for the second, after a G2 solve on the quartic data), against the
+  construction of RotationSpline and CubicSpline together.
 
 Each timing is the best of several repeats. Ratios are RotationSpline's time / ours.
 """
@@ -96,7 +100,37 @@ def main(argv=None):
               f'| {m / e_rs:.3g} poses/s | {m / e_ours:.3g} ({e_rs / e_ours:.2f}x) '
               f'| {m / e_sample:.3g} ({e_rs / e_sample:.2f}x) | {peak / n:.0f} B/kf |')
     print('ratios: RotationSpline time / ours (construction; evaluation at the same parameters)')
+    print()
+    estimation_table(args, rng)
     return 0
+
+
+def noisy(pos, quat, rng, noise=1e-3):
+    """Return the keyframes with noise on positions and rotations (rad), like recordings."""
+    turn = Rotation.from_rotvec(rng.normal(0.0, noise, (len(quat), 3)))
+    return pos + rng.normal(0.0, noise, pos.shape), (turn * Rotation.from_quat(quat)).as_quat()
+
+
+def estimation_table(args, rng):
+    """Print estimation plus fit against RotationSpline + CubicSpline construction."""
+    print('| N | keyframes | RotationSpline + CubicSpline | quartic + fit (ratio) '
+          '| spline + fit (ratio) | auto + fit (ratio) | auto chose |')
+    print('|---|---|---|---|---|---|---|')
+    for n in args.sizes:
+        u, smooth_pos, smooth_quat, _ = smooth_keyframes(n, rng)
+        repeats = args.repeats if n < 100000 else max(2, args.repeats // 2)
+        for name, (pos, quat) in (('smooth', (smooth_pos, smooth_quat)),
+                                  ('noisy', noisy(smooth_pos, smooth_quat, rng))):
+            rot = Rotation.from_quat(quat)
+            t_scipy = best(lambda: (RotationSpline(u, rot), CubicSpline(u, pos)), repeats)
+            cells = []
+            for estimation in ('quartic', 'spline', 'auto'):
+                t = best(lambda: interpolate_motion(pos, quat, estimation=estimation), repeats)
+                cells.append(f'{t / n * 1e6:.2f} us/kf ({t_scipy / t:.2f}x)')
+            chose = set(interpolate_motion(pos, quat).report.estimation)
+            print(f'| {n} | {name} | {t_scipy / n * 1e6:.2f} us/kf | {" | ".join(cells)} '
+                  f'| {", ".join(sorted(chose))} |')
+    print('ratios: RotationSpline + CubicSpline construction time / ours')
 
 
 if __name__ == '__main__':

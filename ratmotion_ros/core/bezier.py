@@ -97,24 +97,6 @@ def _grid_kernel(ctrl, basis, out):
             bezier_point(ctrl[s], basis[m], out[s, m])
 
 
-def bezier_on_rows(ctrl, t):
-    """Evaluate curve ``s`` of ``ctrl (S, n + 1, dim)`` at its ``t[s] (S, M)``: ``(S, M, dim)``."""
-    ctrl = np.ascontiguousarray(ctrl, dtype=float)
-    out = np.empty((len(ctrl), t.shape[1], ctrl.shape[2]))
-    _rows_kernel(ctrl, np.ascontiguousarray(t, dtype=float), out)
-    return out
-
-
-@kernel
-def _rows_kernel(ctrl, t, out):
-    """``bezier_on_rows``: the Bernstein basis at every parameter, then the sum."""
-    basis = np.empty(ctrl.shape[1])
-    for s in range(ctrl.shape[0]):
-        for m in range(t.shape[1]):
-            bernstein_at(t[s, m], basis)
-            bezier_point(ctrl[s], basis, out[s, m])
-
-
 @inline
 def bernstein_at(t, out):
     """Bernstein basis of degree ``len(out) - 1`` at ``t`` into ``out``, in numba code."""
@@ -193,24 +175,39 @@ def end_derivatives(ctrl):
     return np.stack([start, end], axis=1)
 
 
-def quintic_hermite_ctrl(ends):
+def quintic_hermite_ctrl(q0, q1, u0, u1, v0, v1, index):
     """
-    Quintic control points ``(S, 6, dim)`` matching value, first and second derivative.
+    Quintic control points ``(K, 6, dim)``, component-major, matching end data to order 2.
+
+    At both ends of the segments ``index``: value, first and second derivative.
 
     Parameters
     ----------
-    ends : ndarray, shape (S, 2, 3, dim)
-        ``[:, end, order]`` value, first and second derivative at ``t = 0`` and ``t = 1``,
-        as ``end_derivatives`` gives them.
+    q0, q1, u0, u1, v0, v1 : ndarray, shape (S, dim)
+        Value, first and second derivative at ``t = 0`` and ``t = 1`` of every segment.
+    index : ndarray of int, shape (K,)
+        The segments to build.
 
     """
-    p0, d0, dd0 = ends[:, 0, 0], ends[:, 0, 1], ends[:, 0, 2]
-    p5, d5, dd5 = ends[:, 1, 0], ends[:, 1, 1], ends[:, 1, 2]
-    p1 = p0 + d0 / 5.0
-    p2 = dd0 / 20.0 + 2.0 * p1 - p0
-    p4 = p5 - d5 / 5.0
-    p3 = dd5 / 20.0 + 2.0 * p4 - p5
-    return np.stack([p0, p1, p2, p3, p4, p5], axis=1)
+    out = np.empty((q0.shape[1], 6, len(index)))
+    _quintic_kernel(q0, q1, u0, u1, v0, v1, np.ascontiguousarray(index, dtype=np.int64), out)
+    return out.transpose(2, 1, 0)
+
+
+@kernel
+def _quintic_kernel(q0, q1, u0, u1, v0, v1, index, out):
+    """``quintic_hermite_ctrl`` into the planes ``out (dim, 6, K)``."""
+    for d in range(out.shape[0]):
+        for k in range(index.shape[0]):
+            s = index[k]
+            p1 = q0[s, d] + u0[s, d] / 5.0
+            p4 = q1[s, d] - u1[s, d] / 5.0
+            out[d, 0, k] = q0[s, d]
+            out[d, 1, k] = p1
+            out[d, 2, k] = v0[s, d] / 20.0 + 2.0 * p1 - q0[s, d]
+            out[d, 3, k] = v1[s, d] / 20.0 + 2.0 * p4 - q1[s, d]
+            out[d, 4, k] = p4
+            out[d, 5, k] = q1[s, d]
 
 
 def elevation_matrix(degree, target):

@@ -34,9 +34,11 @@ def quintic_group(local, index):
     SegmentGroup
 
     """
-    q_ctrl = quintic_hermite_ctrl(local.quaternion_ends(index))
+    q_ctrl = quintic_hermite_ctrl(local.q0, local.q1, local.u0, local.u1, local.v0, local.v1,
+                                  index)
     ones, zeros = np.ones((len(index), 2)), np.zeros((len(index), 2))
-    part = local.take(index)
+    # Every segment (a C2 build, or the reference of the G2 guard) needs no copy.
+    part = local if len(index) == len(local.q0) else local.take(index)
     rd = hermite_weight_derivatives(ones, zeros, zeros, zeros, part.q0, part.q1, part.u0,
                                     part.u1, part.v0, part.v1)
     # Relative to the segment's first keyframe: translation-equivariant (SPEC 10).

@@ -16,8 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .estimation import estimate_knot_data
+from .g2_cubic import cramer_ratios, g2_parameters, solvable
 from .g2_scheme import build_g2
 from .knot_data import KnotData
+from .perturbation import perturb_curvatures
 from .scheme_build import SchemeBuild
 from .schemes import build_scheme
 
@@ -72,9 +74,11 @@ def estimated_build(keyframes, given, estimation, options):
             build=build_scheme(estimate_knot_data(keyframes, given, estimation), options),
             estimation=np.full(n_knots, estimation))
     quartic = estimate_knot_data(keyframes, given, 'quartic')
-    trial = build_g2(quartic)
-    keep = np.repeat(consistent_motions(trial, keyframes.starts),
-                     np.diff(np.append(keyframes.starts, n_knots)))
+    sizes = np.diff(np.append(keyframes.starts, n_knots))
+    keep = np.repeat(_screened(quartic, keyframes.starts), sizes)
+    if keep.any():
+        trial = build_g2(quartic)
+        keep &= np.repeat(consistent_motions(trial, keyframes.starts), sizes)
     if keep.all():
         build = trial if options.scheme == 'g2' else build_scheme(quartic, options)
     else:
@@ -112,6 +116,27 @@ def consistent_motions(build, starts):
     any_solved[:-1] = solved
     return (~np.logical_or.reduceat(bad, starts)
             & np.logical_or.reduceat(any_solved, starts))
+
+
+def _screened(knot_data, starts):
+    """
+    Motions ``(E,)`` that pass the tests of ``consistent_motions`` that need no G2 build.
+
+    No knot to perturb, and every solvable segment's reparameterization near the identity: a
+    motion that fails these fails ``consistent_motions`` too, and its quartic data need no
+    build.
+    """
+    local = knot_data.local()
+    ratios = cramer_ratios(local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
+    n_knots = len(knot_data.knots)
+    bad = np.zeros(n_knots, dtype=bool)
+    bad[perturb_curvatures(knot_data, ratios).knots] = True
+    with np.errstate(invalid='ignore', divide='ignore'):
+        p = g2_parameters(ratios.d)
+        far = ((np.abs(p.phi1 - 1.0) > MAX_PHI1_OFFSET)
+               | (np.abs(p.phi2) > MAX_PHI2)).any(axis=1)
+    bad[:-1] |= solvable(ratios) & knot_data.active & far
+    return ~np.logical_or.reduceat(bad, starts)
 
 
 def _mixed(quartic, spline, keep):

@@ -115,8 +115,7 @@ def build_g2(knot_data):
     quintics = quintic_group(local, np.flatnonzero(active))
     row = np.cumsum(active) - 1
     cubic = np.flatnonzero(ok)
-    stray = strays_from_quintic(_cubic_group(cubics, cubic, n_seg),
-                                _rows(quintics, row[cubic]), laws[cubic], local.take(cubic))
+    stray = strays_from_quintic(cubic, cubics.q_ctrl, cubics.w_ctrl, laws, quintics, row, local)
     code[cubic[stray]] = 3
     ok[cubic[stray]] = False
     cubics.phi[~ok], cubics.lam[~ok] = UNIT_PHI, 0.0

@@ -110,12 +110,6 @@ class LocalData:
         """Return the data of the segments ``index``."""
         return LocalData(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
 
-    def quaternion_ends(self, index):
-        """Return ``[q, q', q'']`` at both ends of segments ``index``, ``(K, 2, 3, 4)``."""
-        return np.stack([np.stack([self.q0[index], self.u0[index], self.v0[index]], axis=1),
-                         np.stack([self.q1[index], self.u1[index], self.v1[index]], axis=1)],
-                        axis=1)
-
 
 @kernel
 def _local_kernel(h, c, t, f, u, v, quaternions, positions):

@@ -8,13 +8,14 @@ identity reparameterization; on consistent data a G2 segment stays close to it. 
 same times (the G2 segment through its time law, the quintic in its own parameter), the origin
 may stray ``TRANSLATION_BOUND`` times the segment's length ``L = max(|C1 - C0|, h |T0|, h |T1|)``
 (the chord, or the tangent length where the chord is short) and the rotation
-``ROTATION_BOUND`` times ``max(arc, MIN_ARC)`` (design notes: Recorded data).
+``ROTATION_BOUND`` times ``max(arc, MIN_ARC)`` (design notes: Recorded data in the core).
 """
 
 import numpy as np
 
-from .bezier import bezier_on_grid, bezier_on_rows
-from .time_law import time_law_values
+from .bezier import bernstein_at, bernstein_basis
+from .kernels import dot4, inline, kernel
+from .time_law import law_at
 
 TRANSLATION_BOUND = 0.05
 ROTATION_BOUND = 0.05
@@ -22,39 +23,103 @@ ROTATION_BOUND = 0.05
 # radian apart are within the noise of recorded rotations.
 MIN_ARC = 0.05
 # Interior samples per segment, at the midpoints of equal parts of the knot interval.
-SAMPLES = 8
+SAMPLES = 4
 
 
-def strays_from_quintic(cubic, quintic, laws, local):
+def strays_from_quintic(index, cubic_q, cubic_w, laws, quintic, row, local):
     """
     Which G2 segments stray from the C2 quintic, ``(K,)`` bool.
 
     Parameters
     ----------
-    cubic, quintic : SegmentGroup
-        The G2 segments and the quintics of the same segments (same ``index``).
-    laws : ndarray, shape (K, 6)
-        Time law of each G2 segment (``time_law_coefficients``).
+    index : ndarray of int, shape (K,)
+        The G2 segments to check.
+    cubic_q, cubic_w : ndarray, shape (S, 4, 4), (S, 6, 3)
+        Control points of every segment's G2 cubic and its numerator.
+    laws : ndarray, shape (S, 6)
+        Every segment's time law (``time_law_coefficients``).
+    quintic : SegmentGroup
+        Quintics of the same knot data; segment ``s`` is row ``row[s]``.
+    row : ndarray of int, shape (S,)
+        Row of each segment in ``quintic``.
     local : LocalData
-        Segment-local data of these segments.
+        Segment-local data of every segment.
 
     """
-    k = len(cubic.index)
     s = (np.arange(SAMPLES) + 0.5) / SAMPLES
-    t = time_law_values(laws, np.repeat(np.arange(k), SAMPLES), np.tile(s, k))[0]
-    t = t.reshape(k, SAMPLES)
-    q_g2, q_c2 = bezier_on_rows(cubic.q_ctrl, t), bezier_on_grid(quintic.q_ctrl, s)
-    c_g2 = bezier_on_rows(cubic.w_ctrl, t) / np.einsum('kmd,kmd->km', q_g2, q_g2)[..., None]
-    c_c2 = bezier_on_grid(quintic.w_ctrl, s) / np.einsum('kmd,kmd->km', q_c2, q_c2)[..., None]
-    length = np.maximum(np.linalg.norm(local.c[:, 1] - local.c[:, 0], axis=-1),
-                        np.linalg.norm(local.t, axis=-1).max(axis=-1))
-    moved = np.linalg.norm(c_g2 - c_c2, axis=-1).max(axis=-1)
-    a = q_g2 / np.linalg.norm(q_g2, axis=-1, keepdims=True)
-    b = q_c2 / np.linalg.norm(q_c2, axis=-1, keepdims=True)
-    turned = 4.0 * np.arctan2(np.linalg.norm(a - b, axis=-1),
-                              np.linalg.norm(a + b, axis=-1)).max(axis=-1)
-    arc = 4.0 * np.arctan2(np.linalg.norm(local.q1 - local.q0, axis=-1),
-                           np.linalg.norm(local.q1 + local.q0, axis=-1))
-    with np.errstate(invalid='ignore'):
-        return ~((moved <= TRANSLATION_BOUND * length)
-                 & (turned <= ROTATION_BOUND * np.maximum(arc, MIN_ARC)))
+    out = np.empty(len(index), dtype=bool)
+    # The control points as they are stored, component-major: no copy.
+    planes = [_planes(x) for x in (cubic_q, cubic_w, quintic.q_ctrl, quintic.w_ctrl)]
+    _stray_kernel(index, *planes, laws, row, local.c, local.t, local.q0, local.q1, s,
+                  bernstein_basis(5, s), np.array([TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC]),
+                  out)
+    return out
+
+
+def _planes(ctrl):
+    """Control points ``(S, n + 1, dim)`` as planes ``(dim, n + 1, S)``."""
+    return ctrl.transpose(2, 1, 0)
+
+
+@kernel
+def _stray_kernel(index, cubic_q, cubic_w, quintic_q, quintic_w, laws, row, c, t, q0, q1, s,
+                  basis, bounds, out):
+    """``strays_from_quintic`` into ``out``: both curves at the samples, one segment at a time."""
+    b_cubic, b_quintic = np.empty(cubic_q.shape[1]), np.empty(cubic_w.shape[1])
+    qa, qb, wa, wb = np.empty(4), np.empty(4), np.empty(3), np.empty(3)
+    for k in range(index.shape[0]):
+        seg = index[k]
+        length = 0.0
+        for e in range(2):
+            length = max(length, np.sqrt(t[seg, e, 0] ** 2 + t[seg, e, 1] ** 2
+                                         + t[seg, e, 2] ** 2))
+        chord = np.sqrt((c[seg, 1, 0] - c[seg, 0, 0]) ** 2 + (c[seg, 1, 1] - c[seg, 0, 1]) ** 2
+                        + (c[seg, 1, 2] - c[seg, 0, 2]) ** 2)
+        length = max(length, chord)
+        # The rotation bound as a bound on the chord between the unit quaternions: the angle
+        # between them is 4 arcsin(chord / 2).
+        turn = bounds[1] * max(_rotation_angle(q0[seg], q1[seg]), bounds[2])
+        chord2 = (2.0 * np.sin(min(turn, 2.0 * np.pi) / 4.0)) ** 2
+        moved2, bound2 = 0.0, (bounds[0] * length) ** 2
+        strays = False
+        for j in range(s.shape[0]):
+            at = law_at(laws, seg, s[j])
+            bernstein_at(at, b_cubic)
+            bernstein_at(at, b_quintic)
+            _plane_point(cubic_q, seg, b_cubic, qa)
+            _plane_point(cubic_w, seg, b_quintic, wa)
+            _plane_point(quintic_q, row[seg], basis[j], qb)
+            _plane_point(quintic_w, row[seg], basis[j], wb)
+            ra, rb = dot4(qa, qa), dot4(qb, qb)
+            inv_a, inv_b = 1.0 / ra, 1.0 / rb
+            moved2 = 0.0
+            for d in range(3):
+                moved2 += (wa[d] * inv_a - wb[d] * inv_b) ** 2
+            # Squared chord between the unit quaternions, from their dot product.
+            turned2 = 2.0 - 2.0 * dot4(qa, qb) / np.sqrt(ra * rb)
+            # Written so that NaN (an unsolved cubic) strays.
+            if not (moved2 <= bound2 and turned2 <= chord2):
+                strays = True
+                break
+        out[k] = strays
+
+
+@inline
+def _plane_point(planes, seg, weights, out):
+    """Write ``sum_j weights[j] ctrl_j`` of segment ``seg`` of ``planes (dim, n + 1, S)``."""
+    for d in range(planes.shape[0]):
+        acc = 0.0
+        for j in range(planes.shape[1]):
+            acc += weights[j] * planes[d, j, seg]
+        out[d] = acc
+
+
+@inline
+def _rotation_angle(a, b):
+    """Rotation angle (rad) between two quaternions of any norm on one hemisphere."""
+    na, nb = np.sqrt(dot4(a, a)), np.sqrt(dot4(b, b))
+    minus = plus = 0.0
+    for d in range(4):
+        minus += (a[d] / na - b[d] / nb) ** 2
+        plus += (a[d] / na + b[d] / nb) ** 2
+    return 4.0 * np.arctan2(np.sqrt(minus), np.sqrt(plus))
