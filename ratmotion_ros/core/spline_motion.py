@@ -143,7 +143,11 @@ class SplineMotion:
         self._build = build
         self._h = build.knot_data.h
         self._origin = segment_origins(build)
-        self._laws = segment_laws(build.table, time_law)
+
+    @functools.cached_property
+    def _laws(self):
+        """Time law of every segment ``(S, 6)`` (first use; ``point_bezier`` needs none)."""
+        return segment_laws(self._build.table, self.time_law)
 
     @functools.cached_property
     def _monomials(self):
