@@ -107,20 +107,32 @@ def time_law_values(coeffs, segment, s):
         the time law.
 
     """
-    c = np.asarray(coeffs)[segment].T
-    s = np.asarray(s, dtype=float)
-    psi = ((((c[5] * s + c[4]) * s + c[3]) * s + c[2]) * s + c[1]) * s + c[0]
-    d_psi = (((5.0 * c[5] * s + 4.0 * c[4]) * s + 3.0 * c[3]) * s + 2.0 * c[2]) * s + c[1]
-    dd_psi = ((20.0 * c[5] * s + 12.0 * c[4]) * s + 6.0 * c[3]) * s + 2.0 * c[2]
-    ddd_psi = (60.0 * c[5] * s + 24.0 * c[4]) * s + 6.0 * c[3]
-    return psi, d_psi, dd_psi, ddd_psi
+    s = np.ascontiguousarray(s, dtype=float)
+    out = np.empty((4, len(s)))
+    _values_kernel(np.ascontiguousarray(coeffs, dtype=float),
+                   np.ascontiguousarray(segment, dtype=np.int64), s, out)
+    return out[0], out[1], out[2], out[3]
+
+
+@kernel
+def _values_kernel(coeffs, segment, s, out):
+    """``time_law_values`` into the rows of ``out (4, M)``."""
+    for order in range(4):
+        for m in range(s.shape[0]):
+            out[order, m] = law_at(coeffs, segment[m], s[m], order)
 
 
 @inline
-def law_at(coeffs, seg, s):
-    """``psi(s)`` of row ``seg`` of ``coeffs (K, 6)``, in numba code."""
-    c = coeffs[seg]
-    return ((((c[5] * s + c[4]) * s + c[3]) * s + c[2]) * s + c[1]) * s + c[0]
+def law_at(coeffs, seg, s, order=0):
+    """``psi`` (or its derivative of ``order``) at ``s`` of row ``seg`` of ``coeffs (K, 6)``."""
+    acc = 0.0
+    for k in range(5, order - 1, -1):
+        # The factor of s^(k - order) in the order-th derivative of s^k.
+        factor = 1.0
+        for j in range(order):
+            factor *= k - j
+        acc = acc * s + factor * coeffs[seg, k]
+    return acc
 
 
 def is_monotone(coeffs):
