@@ -8,7 +8,7 @@ every 0.1-1 s, the other samples held out.
 from core_checks import BODY_POINTS
 import numpy as np
 import pytest
-from ratmotion_ros.core import HermiteData, interpolate_motion, paper_example
+from ratmotion_ros.core import HermiteData, interpolate_motion, paper_example, quintic_guard
 from ratmotion_ros.core.analysis import continuity_report
 from ratmotion_ros.core.bezier import bezier_on_grid
 from ratmotion_ros.core.time_law import time_law_coefficients, time_law_values
@@ -164,3 +164,18 @@ def test_given_data_are_reported_as_given():
                                  estimation='spline')
     assert set(partial.report.estimation) == {'spline'}
     assert len(partial.report.estimation) == len(times)
+
+
+def test_quintic_guard_catches_what_the_rotation_guard_does_not(monkeypatch):
+    r = record(0)
+    times, positions, quat_xyzw = r.keyframes()
+
+    def shape_segments():
+        motion = interpolate_motion(positions, quat_xyzw, times=times, estimation='quartic')
+        return set(motion.report.shape_guard_segments.tolist())
+
+    guarded = shape_segments()
+    monkeypatch.setattr(quintic_guard, 'TRANSLATION_BOUND', np.inf)
+    monkeypatch.setattr(quintic_guard, 'ROTATION_BOUND', np.inf)
+    rotation_only = shape_segments()
+    assert rotation_only < guarded
