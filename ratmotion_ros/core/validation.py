@@ -12,9 +12,9 @@ import numbers
 
 import numpy as np
 
-from .constants import AMBIGUOUS_DOT, G1_INSERTED, GAP_NEIGHBOURS, IDENTICAL_DOT, MAX_G1_PHI
-from .constants import MAX_POSITION, MAX_QUAT_RATE, MAX_SAMPLES, MAX_TIME_SPAN, MIN_GAP_RATIO
-from .constants import MIN_QUAT_NORM, MIN_TIME_GAP, SCHEMES
+from .constants import AMBIGUOUS_DOT, ESTIMATIONS, G1_INSERTED, GAP_NEIGHBOURS, IDENTICAL_DOT
+from .constants import MAX_G1_PHI, MAX_POSITION, MAX_QUAT_RATE, MAX_SAMPLES, MAX_TIME_SPAN
+from .constants import MIN_GAP_RATIO, MIN_QUAT_NORM, MIN_TIME_GAP, SCHEMES
 from .errors import MotionInputError
 from .hermite_data import given_derivatives, GivenDerivatives, HermiteData
 from .keyframes import aligned_quaternions, Keyframes
@@ -369,6 +369,15 @@ def scheme_checked(scheme):
     if scheme not in SCHEMES:
         raise MotionInputError(f'scheme must be one of {SCHEMES}, got {scheme!r}')
     return scheme
+
+
+def estimation_checked(estimation, time_law):
+    """Return ``estimation`` if it is one of ``ESTIMATIONS`` and ``time_law`` is a bool."""
+    if not isinstance(estimation, str) or estimation not in ESTIMATIONS:
+        raise MotionInputError(f'estimation must be one of {ESTIMATIONS}, got {estimation!r}')
+    if not isinstance(time_law, (bool, np.bool_)):
+        raise MotionInputError(f'time_law must be True or False, got {time_law!r}')
+    return estimation
 
 
 def scheme_options(scheme, phi, inserted, n_knots):

@@ -1,0 +1,457 @@
+"""
+Derivatives at the keyframes from C2 splines through them (SPEC section 10).
+
+Every column of the keyframe values gets the C2 cubic spline in the knot parameter with
+not-a-knot end conditions (the third derivative is continuous at the second and the
+second-to-last knot), scipy's ``CubicSpline`` default: it needs no derivative at the ends and
+reproduces cubics exactly. Two keyframes give the straight line, three the parabola through
+them, as scipy does.
+
+The slopes solve scipy's tridiagonal system. Its two not-a-knot rows are not diagonally
+dominant, so each is subtracted from its neighbour first: the remaining system for the
+interior slopes is strictly diagonally dominant, which makes Gaussian elimination without
+pivoting (the Thomas algorithm, O(N) per column) stable, and the two end slopes follow from
+the end rows.
+
+Rotations can also take their data from the C2 angular-rate spline (scipy's
+``RotationSpline``), a cubic in the rotation vector of each step: it follows large steps
+between keyframes better than a cubic through the quaternion components.
+"""
+
+import numpy as np
+
+from .kernels import inline, kernel
+
+# Fixed-point iterations on the nonlinear (rate-squared) term of the angular-rate spline and
+# their relative tolerance (scipy's RotationSpline stops after 10 at 1e-9).
+RATE_ITERATIONS = 50
+RATE_TOLERANCE = 1e-13
+# Below this rotation angle (rad) the Jacobian coefficients are summed from their series,
+# whose closed forms cancel there; five terms leave ~1e-12 relative at 0.5.
+SERIES_ANGLE = 0.5
+
+
+def spline_derivatives(knots, values, starts=None):
+    """
+    First and second derivatives at the knots of the not-a-knot C2 cubic spline.
+
+    Parameters
+    ----------
+    knots : ndarray, shape (N + 1,)
+        Strictly increasing knot parameters (times or indices).
+    values : ndarray, shape (N + 1, k)
+        Samples at the knots; every column gets its own spline.
+    starts : ndarray of int, shape (B,), optional
+        Increasing first indices of independent keyframe sequences stored one after the
+        other (``starts[0] == 0``), each with at least two knots; every sequence gets its
+        own splines. Default: one sequence.
+
+    Returns
+    -------
+    first, second : ndarray, shape (N + 1, k)
+        ``s'(u_i)`` and ``s''(u_i)`` of the spline ``s`` of each column.
+
+    """
+    n_knots = len(knots)
+    bounds = np.append(np.zeros(1, dtype=np.int64) if starts is None else starts, n_knots)
+    first = np.empty(np.shape(values))
+    second = np.empty(np.shape(values))
+    _spline_kernel(np.ascontiguousarray(knots, dtype=float),
+                   np.ascontiguousarray(values, dtype=float), bounds.astype(np.int64),
+                   first, second)
+    return first, second
+
+
+@kernel
+def _spline_kernel(knots, values, bounds, first, second):
+    """``spline_derivatives`` into ``first`` and ``second``, one sequence at a time."""
+    # Modified diagonal (factor of the elimination) and right-hand sides, shared by columns.
+    diag = np.empty(knots.shape[0])
+    rhs = np.empty(knots.shape[0])
+    for b in range(bounds.shape[0] - 1):
+        lo, hi = bounds[b], bounds[b + 1]
+        for k in range(values.shape[1]):
+            if hi - lo == 2:
+                _line(knots, values, lo, k, first, second)
+            elif hi - lo == 3:
+                _parabola(knots, values, lo, k, first, second)
+            else:
+                _not_a_knot(knots, values, lo, hi, k, diag, rhs, first)
+                _curvatures(knots, values, lo, hi, k, first, second)
+
+
+@inline
+def _line(knots, values, lo, k, first, second):
+    """Two knots: the straight line."""
+    slope = (values[lo + 1, k] - values[lo, k]) / (knots[lo + 1] - knots[lo])
+    first[lo, k] = first[lo + 1, k] = slope
+    second[lo, k] = second[lo + 1, k] = 0.0
+
+
+@inline
+def _parabola(knots, values, lo, k, first, second):
+    """Three knots: the parabola through them."""
+    h0, h1 = knots[lo + 1] - knots[lo], knots[lo + 2] - knots[lo + 1]
+    s0 = (values[lo + 1, k] - values[lo, k]) / h0
+    s1 = (values[lo + 2, k] - values[lo + 1, k]) / h1
+    curvature = 2.0 * (s1 - s0) / (h0 + h1)
+    first[lo + 1, k] = (h1 * s0 + h0 * s1) / (h0 + h1)
+    first[lo, k] = first[lo + 1, k] - curvature * h0
+    first[lo + 2, k] = first[lo + 1, k] + curvature * h1
+    second[lo, k] = second[lo + 1, k] = second[lo + 2, k] = curvature
+
+
+@inline
+def _not_a_knot(knots, values, lo, hi, k, diag, rhs, first):
+    """Slopes of the not-a-knot spline (at least four knots) of column ``k`` into ``first``."""
+    n = hi - lo - 1
+    x, y = knots[lo:hi], values[lo:hi, k]
+    m = first[lo:hi, k]
+    # Row i (1 <= i <= n - 1): h_i m_{i-1} + 2 (h_{i-1} + h_i) m_i + h_{i-1} m_{i+1}
+    # = 3 (h_i s_{i-1} + h_{i-1} s_i), with h_i = x_{i+1} - x_i and s_i the chord slopes.
+    # Row 0: h_1 m_0 + (x_2 - x_0) m_1 = r_0; row n: (x_n - x_{n-2}) m_{n-1} + h_{n-2} m_n
+    # = r_n. Subtracting row 0 from row 1 and row n from row n - 1 removes m_0 and m_n.
+    h0, h1 = x[1] - x[0], x[2] - x[1]
+    s0, s1 = (y[1] - y[0]) / h0, (y[2] - y[1]) / h1
+    r_start = ((h0 + 2.0 * (h0 + h1)) * h1 * s0 + h0 ** 2 * s1) / (h0 + h1)
+    ha, hb = x[n - 1] - x[n - 2], x[n] - x[n - 1]
+    sa, sb = (y[n - 1] - y[n - 2]) / ha, (y[n] - y[n - 1]) / hb
+    r_end = (hb ** 2 * sa + (2.0 * (ha + hb) + hb) * ha * sb) / (ha + hb)
+    # Forward elimination over rows 1 .. n - 1 (unknowns m_1 .. m_{n-1}); the subtracted
+    # end rows take the sub-diagonal of row 1 and the super-diagonal of row n - 1 to zero.
+    for i in range(1, n):
+        hl, hr = x[i] - x[i - 1], x[i + 1] - x[i]
+        d = 2.0 * (hl + hr)
+        r = 3.0 * (hr * (y[i] - y[i - 1]) / hl + hl * (y[i + 1] - y[i]) / hr)
+        if i == 1:
+            d -= hl + hr
+            r -= r_start
+        else:
+            # Row i's sub-diagonal h_i against row i - 1's super-diagonal h_{i-2}.
+            factor = hr / diag[i - 1]
+            d -= factor * (x[i - 1] - x[i - 2])
+            r -= factor * rhs[i - 1]
+        if i == n - 1:
+            d -= hl + hr
+            r -= r_end
+        diag[i] = d
+        rhs[i] = r
+    # Back substitution.
+    m[n - 1] = rhs[n - 1] / diag[n - 1]
+    for i in range(n - 2, 0, -1):
+        m[i] = (rhs[i] - (x[i] - x[i - 1]) * m[i + 1]) / diag[i]
+    m[0] = (r_start - (h0 + h1) * m[1]) / h1
+    m[n] = (r_end - (ha + hb) * m[n - 1]) / ha
+
+
+@inline
+def _curvatures(knots, values, lo, hi, k, first, second):
+    """Second derivatives of the cubic Hermite pieces at the knots, from the slopes."""
+    for i in range(lo, hi - 1):
+        h = knots[i + 1] - knots[i]
+        s = (values[i + 1, k] - values[i, k]) / h
+        second[i, k] = (6.0 * s - 4.0 * first[i, k] - 2.0 * first[i + 1, k]) / h
+    i = hi - 2
+    h = knots[i + 1] - knots[i]
+    s = (values[i + 1, k] - values[i, k]) / h
+    second[hi - 1, k] = (-6.0 * s + 2.0 * first[i, k] + 4.0 * first[i + 1, k]) / h
+
+
+def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
+    """
+    First and second derivatives at the knots of the unit quaternion curve of a rotation spline.
+
+    The rotation spline is the C2 angular-rate spline of scipy's ``RotationSpline``: on each
+    segment ``R(u) = R_i exp(theta(u))`` with ``theta`` the cubic from 0 to
+    ``log(R_i^T R_{i+1})``, the body-frame angular rate and acceleration continuous at every
+    knot. The end rates are scipy's too: the constant rates of the end segments, which keep
+    the spline robust on noisy keyframes at the price of an O(h) rate error at the ends.
+    Two keyframes give the constant rate.
+
+    Parameters
+    ----------
+    knots : ndarray, shape (N + 1,)
+        Strictly increasing knot parameters.
+    quat_wxyz : ndarray, shape (N + 1, 4)
+        Unit quaternions, neighbours on one hemisphere.
+    starts : ndarray of int, shape (B,), optional
+        As for ``spline_derivatives``.
+    end_rates : ndarray, shape (B, 2, 3), optional
+        Body-frame angular rates at the first and last knot of each sequence, where better
+        ones are known; default the chord rates.
+
+    Returns
+    -------
+    first, second : ndarray, shape (N + 1, 4)
+        ``q'`` and ``q''`` of the unit curve, ``quat_wxyz``.
+
+    """
+    knots = np.ascontiguousarray(knots, dtype=float)
+    quat = np.ascontiguousarray(quat_wxyz, dtype=float)
+    n_knots = len(knots)
+    bounds = np.append(np.zeros(1, dtype=np.int64) if starts is None else starts, n_knots)
+    ends = (_chord_rates(knots, quat, bounds) if end_rates is None
+            else np.ascontiguousarray(end_rates, dtype=float))
+    rates = np.empty((n_knots, 3))
+    accelerations = np.empty((n_knots, 3))
+    _rate_spline_kernel(knots, quat, bounds.astype(np.int64), ends, rates, accelerations)
+    return _unit_curve_from_rates(quat, rates, accelerations)
+
+
+def _chord_rates(knots, quat, bounds):
+    """Constant rates ``(B, 2, 3)`` of the first and last segment of every sequence."""
+    lo, hi = bounds[:-1], bounds[1:] - 1
+    ends = np.empty((len(lo), 2, 3))
+    ends[:, 0] = _step_log(quat[lo], quat[lo + 1]) / (knots[lo + 1] - knots[lo])[:, None]
+    ends[:, 1] = _step_log(quat[hi - 1], quat[hi]) / (knots[hi] - knots[hi - 1])[:, None]
+    return ends
+
+
+def _step_log(q0, q1):
+    """Rotation vectors ``(M, 3)`` of ``conj(q0) q1``, ``quat_wxyz`` stacks on one hemisphere."""
+    w = np.sum(q0 * q1, axis=1)
+    v = _vector_of_conjugate_times(q0, q1)
+    s = np.linalg.norm(v, axis=1)
+    safe = np.where(s > 0.0, s, 1.0)
+    scale = np.where(s > 0.0, 2.0 * np.arctan2(s, w) / safe, 2.0 / w)
+    return scale[:, None] * v
+
+
+def _vector_of_conjugate_times(a, b):
+    """Vector part ``(M, 3)`` of ``conj(a) b`` for ``quat_wxyz`` stacks."""
+    return a[:, :1] * b[:, 1:] - b[:, :1] * a[:, 1:] - np.cross(a[:, 1:], b[:, 1:])
+
+
+def _unit_curve_from_rates(quat, rates, accelerations):
+    """``q' = q (0, w) / 2`` and ``q'' = q (0, a) / 2 - |w|^2 q / 4`` for body rates ``w``."""
+    first = 0.5 * _times_pure(quat, rates)
+    second = (0.5 * _times_pure(quat, accelerations)
+              - 0.25 * np.sum(rates ** 2, axis=1, keepdims=True) * quat)
+    return first, second
+
+
+def _times_pure(q, v):
+    """Products ``q (0, v)`` ``(M, 4)`` of ``quat_wxyz`` and vectors ``(M, 3)``."""
+    w, x = q[:, :1], q[:, 1:]
+    return np.concatenate([-np.sum(x * v, axis=1, keepdims=True), w * v + np.cross(x, v)],
+                          axis=1)
+
+
+@kernel
+def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations):
+    """Body rates and accelerations of the rate spline into ``rates``, ``accelerations``."""
+    n_all = knots.shape[0]
+    delta = np.empty((n_all, 3))
+    jac = np.empty((n_all, 3, 3))
+    inv = np.empty((n_all, 3, 3))
+    # Factored rows of the block-tridiagonal system: inverse pivots and elimination factors.
+    pivot_inv = np.empty((n_all, 3, 3))
+    factor = np.empty((n_all, 3, 3))
+    rhs = np.empty((n_all, 3))
+    tmp, work, second = np.empty((3, 3))
+    for b in range(bounds.shape[0] - 1):
+        lo, hi = bounds[b], bounds[b + 1]
+        for s in range(lo, hi - 1):
+            _log_of_step(quat[s], quat[s + 1], delta[s])
+            _jacobians(delta[s], jac[s], inv[s])
+        if hi - lo == 2:
+            h = knots[lo + 1] - knots[lo]
+            for k in range(3):
+                rates[lo, k] = rates[lo + 1, k] = delta[lo, k] / h
+                accelerations[lo, k] = accelerations[lo + 1, k] = 0.0
+            continue
+        _factor_rows(knots, lo, hi, jac, inv, pivot_inv, factor)
+        for k in range(3):
+            rates[lo, k] = ends[b, 0, k]
+            rates[hi - 1, k] = ends[b, 1, k]
+            for i in range(lo + 1, hi - 1):
+                rates[i, k] = 0.0
+        for _ in range(RATE_ITERATIONS):
+            change = _rate_sweep(knots, lo, hi, delta, jac, inv, pivot_inv, factor, rates, rhs,
+                                 tmp, work)
+            if change <= RATE_TOLERANCE:
+                break
+        for s in range(lo, hi - 1):
+            h = knots[s + 1] - knots[s]
+            _matvec(inv[s], rates[s + 1], tmp)
+            for k in range(3):
+                accelerations[s, k] = (6.0 * delta[s, k] / h ** 2 - 4.0 * rates[s, k] / h
+                                       - 2.0 * tmp[k] / h)
+        # The last knot from the end of the last segment: J theta''(h) + nonlinear term.
+        s = hi - 2
+        h = knots[s + 1] - knots[s]
+        _matvec(inv[s], rates[s + 1], tmp)
+        for k in range(3):
+            second[k] = -6.0 * delta[s, k] / h ** 2 + 2.0 * rates[s, k] / h + 4.0 * tmp[k] / h
+        _nonlinear_term(delta[s], tmp, work)
+        _matvec(jac[s], second, tmp)
+        for k in range(3):
+            accelerations[hi - 1, k] = tmp[k] + work[k]
+
+
+@inline
+def _factor_rows(knots, lo, hi, jac, inv, pivot_inv, factor):
+    """
+    Block elimination of the interior rows ``lo + 1 .. hi - 2``, independent of the rates.
+
+    Row of knot ``i``: ``2 J_{i-1} w_{i-1} / h_{i-1} + 4 (1 / h_{i-1} + 1 / h_i) w_i
+    + 2 J_i^{-1} w_{i+1} / h_i = 6 (d_{i-1} / h_{i-1}^2 + d_i / h_i^2) - n_{i-1}``: the
+    acceleration continuity at knot ``i``, with ``n`` the nonlinear term at the end of segment
+    ``i - 1``. Block diagonally dominant for steps below 180 degrees, so the elimination
+    needs no pivoting.
+    """
+    pivot = np.empty((3, 3))
+    for i in range(lo + 1, hi - 1):
+        hl, hr = knots[i] - knots[i - 1], knots[i + 1] - knots[i]
+        for r in range(3):
+            for c in range(3):
+                pivot[r, c] = 4.0 * (1.0 / hl + 1.0 / hr) if r == c else 0.0
+        if i > lo + 1:
+            # factor_i = (2 J_{i-1} / hl) pivot_{i-1}^-1, against the previous row's
+            # super-diagonal 2 J_{i-1}^-1 / hl.
+            for r in range(3):
+                for c in range(3):
+                    acc = 0.0
+                    for j in range(3):
+                        acc += 2.0 * jac[i - 1, r, j] / hl * pivot_inv[i - 1, j, c]
+                    factor[i, r, c] = acc
+            for r in range(3):
+                for c in range(3):
+                    acc = 0.0
+                    for j in range(3):
+                        acc += factor[i, r, j] * 2.0 * inv[i - 1, j, c] / hl
+                    pivot[r, c] -= acc
+        _inverse3(pivot, pivot_inv[i])
+
+
+@inline
+def _rate_sweep(knots, lo, hi, delta, jac, inv, pivot_inv, factor, rates, rhs, tmp, work):
+    """Solve the factored rows once with the nonlinear terms of ``rates``; the largest change."""
+    for i in range(lo + 1, hi - 1):
+        hl, hr = knots[i] - knots[i - 1], knots[i + 1] - knots[i]
+        _matvec(inv[i - 1], rates[i], tmp)
+        _nonlinear_term(delta[i - 1], tmp, work)
+        for k in range(3):
+            rhs[i, k] = 6.0 * (delta[i - 1, k] / hl ** 2 + delta[i, k] / hr ** 2) - work[k]
+        if i == lo + 1:
+            _matvec(jac[i - 1], rates[i - 1], tmp)
+            for k in range(3):
+                rhs[i, k] -= 2.0 * tmp[k] / hl
+        else:
+            _matvec(factor[i], rhs[i - 1], tmp)
+            for k in range(3):
+                rhs[i, k] -= tmp[k]
+        if i == hi - 2:
+            _matvec(inv[i], rates[i + 1], tmp)
+            for k in range(3):
+                rhs[i, k] -= 2.0 * tmp[k] / hr
+    change = 0.0
+    for i in range(hi - 2, lo, -1):
+        for k in range(3):
+            work[k] = rhs[i, k]
+        if i < hi - 2:
+            _matvec(inv[i], rates[i + 1], tmp)
+            hr = knots[i + 1] - knots[i]
+            for k in range(3):
+                work[k] -= 2.0 * tmp[k] / hr
+        _matvec(pivot_inv[i], work, tmp)
+        for k in range(3):
+            step = abs(tmp[k] - rates[i, k]) / (1.0 + abs(tmp[k]))
+            if not step <= change:
+                change = step
+            rates[i, k] = tmp[k]
+    return change
+
+
+@inline
+def _log_of_step(q0, q1, out):
+    """Rotation vector of ``conj(q0) q1`` (body frame of ``q0``) into ``out``."""
+    w = q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3]
+    x = q0[0] * q1[1] - q1[0] * q0[1] - (q0[2] * q1[3] - q0[3] * q1[2])
+    y = q0[0] * q1[2] - q1[0] * q0[2] - (q0[3] * q1[1] - q0[1] * q1[3])
+    z = q0[0] * q1[3] - q1[0] * q0[3] - (q0[1] * q1[2] - q0[2] * q1[1])
+    s = np.sqrt(x * x + y * y + z * z)
+    # angle / sin(angle / 2), with the limit 2 at zero.
+    scale = 2.0 * np.arctan2(s, w) / s if s > 0.0 else 2.0 / w
+    out[0], out[1], out[2] = scale * x, scale * y, scale * z
+
+
+@inline
+def _coefficients(x):
+    """
+    Return ``a, b, c, a'/x, b'/x`` at angle ``x``.
+
+    ``J = I - a [d] + b [d]^2`` and ``J^-1 = I + [d] / 2 + c [d]^2`` with ``[d]`` the cross
+    product matrix of ``d``, ``|d| = x``.
+    """
+    if x < SERIES_ANGLE:
+        x2 = x * x
+        a = 1 / 2 - x2 * (1 / 24 - x2 * (1 / 720 - x2 * (1 / 40320 - x2 / 3628800)))
+        b = 1 / 6 - x2 * (1 / 120 - x2 * (1 / 5040 - x2 * (1 / 362880 - x2 / 39916800)))
+        c = 1 / 12 + x2 * (1 / 720 + x2 * (1 / 30240 + x2 * (1 / 1209600 + x2 / 47900160)))
+        da = -2 / 24 + x2 * (4 / 720 - x2 * (6 / 40320
+                                             - x2 * (8 / 3628800 - x2 * 10 / 479001600)))
+        db = -2 / 120 + x2 * (4 / 5040 - x2 * (6 / 362880
+                                               - x2 * (8 / 39916800 - x2 * 10 / 6227020800)))
+        return a, b, c, da, db
+    sin, cos = np.sin(x), np.cos(x)
+    a = (1.0 - cos) / x ** 2
+    b = (x - sin) / x ** 3
+    c = 1.0 / x ** 2 - 1.0 / (2.0 * x * np.tan(x / 2.0))
+    da = sin / x ** 3 - 2.0 * (1.0 - cos) / x ** 4
+    db = (1.0 - cos) / x ** 4 - 3.0 * (x - sin) / x ** 5
+    return a, b, c, da, db
+
+
+@inline
+def _jacobians(d, jac, inv):
+    """Right Jacobian ``J(d)`` of ``exp`` (body rate = ``J theta'``) and its inverse."""
+    norm2 = d[0] ** 2 + d[1] ** 2 + d[2] ** 2
+    a, b, c, _, _ = _coefficients(np.sqrt(norm2))
+    for r in range(3):
+        for k in range(3):
+            eye = 1.0 if r == k else 0.0
+            # [d] of the cross product, and [d]^2 = d d^T - |d|^2 I.
+            cross = 0.0 if r == k else (-d[3 - r - k] if (k - r) % 3 == 1 else d[3 - r - k])
+            square = d[r] * d[k] - norm2 * eye
+            jac[r, k] = eye - a * cross + b * square
+            inv[r, k] = eye + 0.5 * cross + c * square
+
+
+@inline
+def _nonlinear_term(d, v, out):
+    """``(dJ/dt) theta'`` at ``theta = d``, ``theta' = v``: the rate-squared part of ``alpha``."""
+    _, b, _, da, db = _coefficients(np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2))
+    dv = d[0] * v[0] + d[1] * v[1] + d[2] * v[2]
+    c0, c1, c2 = d[1] * v[2] - d[2] * v[1], d[2] * v[0] - d[0] * v[2], d[0] * v[1] - d[1] * v[0]
+    # d x (d x v) and v x (d x v).
+    e0, e1, e2 = d[1] * c2 - d[2] * c1, d[2] * c0 - d[0] * c2, d[0] * c1 - d[1] * c0
+    f0, f1, f2 = v[1] * c2 - v[2] * c1, v[2] * c0 - v[0] * c2, v[0] * c1 - v[1] * c0
+    out[0] = -da * dv * c0 + db * dv * e0 + b * f0
+    out[1] = -da * dv * c1 + db * dv * e1 + b * f1
+    out[2] = -da * dv * c2 + db * dv * e2 + b * f2
+
+
+@inline
+def _matvec(m, v, out):
+    """``out = m v`` for a 3x3 matrix."""
+    for r in range(3):
+        out[r] = m[r, 0] * v[0] + m[r, 1] * v[1] + m[r, 2] * v[2]
+
+
+@inline
+def _inverse3(m, out):
+    """Inverse of a 3x3 matrix by its adjugate."""
+    c00 = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
+    c01 = m[1, 2] * m[2, 0] - m[1, 0] * m[2, 2]
+    c02 = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
+    det = m[0, 0] * c00 + m[0, 1] * c01 + m[0, 2] * c02
+    out[0, 0] = c00 / det
+    out[1, 0] = c01 / det
+    out[2, 0] = c02 / det
+    out[0, 1] = (m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]) / det
+    out[1, 1] = (m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]) / det
+    out[2, 1] = (m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]) / det
+    out[0, 2] = (m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]) / det
+    out[1, 2] = (m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]) / det
+    out[2, 2] = (m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) / det
