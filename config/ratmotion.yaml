@@ -7,6 +7,9 @@
   ros__parameters:
     # Interpolation scheme of the output motion ('g2').
     scheme: g2
+    # Derivatives of the keyframes ('auto'): 'quartic' (local quartic fits, best on exact
+    # smooth keyframes), 'spline' (C2 splines, best on recorded noisy keyframes) or 'auto'.
+    estimation: auto
     # Samples per segment (>= 1): N + 1 keyframes give N * samples_per_segment + 1 poses.
     samples_per_segment: 20
     # Also publish trajectory_path (nav_msgs/Path) for RViz.

@@ -17,6 +17,7 @@ from ratmotion_ros.bag_tool import processing as bag_tool_processing
 from ratmotion_ros.bag_tool.processing import BagToolError
 from ratmotion_ros.bag_tool.processing import process_bag
 from ratmotion_ros.core import interpolate_motion
+from scipy.spatial.transform import Rotation
 
 STAMP = 1_700_000_000 * 10 ** 9
 
@@ -192,6 +193,25 @@ def test_path_with_repeated_stamps_is_skipped(tmp_path):
     assert summary.skipped[0].reason.startswith('times must be strictly increasing')
 
 
+@pytest.mark.parametrize('estimation', ['quartic', 'spline'])
+def test_the_estimation_option_reaches_the_core(tmp_path, capsys, estimation):
+    rng = np.random.default_rng(4)
+    positions = np.cumsum(rng.normal(size=(12, 3)), axis=0)
+    quat_xyzw = Rotation.from_rotvec(np.cumsum(rng.uniform(-0.3, 0.3, (12, 3)), axis=0)).as_quat()
+    source = bags.write_bag(tmp_path / 'in', [
+        ('/keyframes', bags.POSE_ARRAY, [(1, cdr.numpy_to_pose_array(positions, quat_xyzw))],
+         [])])
+    status, _, _ = _run(capsys, source, tmp_path / 'out', '--estimation', estimation,
+                        '--samples-per-segment', '4')
+    assert status == 0
+    _, [(_, data)] = bags.read_bag(tmp_path / 'out')['/trajectory']
+    written = cdr.pose_array_to_numpy(data)
+    _, want_positions, want_quat = interpolate_motion(
+        positions, quat_xyzw, estimation=estimation).sample(4)
+    np.testing.assert_allclose(written.positions, want_positions, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(written.quat_xyzw, want_quat, rtol=0, atol=1e-12)
+
+
 def test_summary_counts_perturbations_fallbacks_and_warnings(tmp_path):
     turn = np.radians([0.0, 40.0, 85.0, 120.0, 170.0])
     yaw_only = np.stack([np.zeros(5), np.zeros(5), np.sin(turn / 2), np.cos(turn / 2)], axis=1)
@@ -286,6 +306,7 @@ def test_output_directory_must_be_a_directory(tmp_path, capsys):
     (['--samples-per-segment', 'many'], 'argument --samples-per-segment: expected an integer '
                                         ">= 1, got 'many'"),
     (['--scheme', 'g3'], "argument --scheme: invalid choice: 'g3'"),
+    (['--estimation', 'cubic'], "argument --estimation: invalid choice: 'cubic'"),
     (['--storage', 'rosbag1'], "argument --storage: invalid choice: 'rosbag1'"),
     (['--unknown'], 'unrecognized arguments: --unknown'),
     (['--topic', 'keyframes'], "topic 'keyframes' is not a fully qualified ROS 2 topic name"),
@@ -310,6 +331,7 @@ def test_missing_positional_argument(capsys):
 
 @pytest.mark.parametrize('kwargs, message', [
     ({'scheme': 'nope'}, "scheme 'nope' is not one of g2"),
+    ({'estimation': 'cubic'}, "estimation 'cubic' is not one of auto"),
     ({'samples_per_segment': 2.5}, 'samples per segment must be an integer >= 1, got 2.5'),
     ({'samples_per_segment': True}, 'samples per segment must be an integer >= 1, got True'),
     ({'storage': 'zip'}, "storage 'zip' is not one of sqlite3, mcap"),

@@ -257,7 +257,7 @@ def test_a_trajectory_over_the_cap_is_skipped_before_it_is_computed(tmp_path, ca
 
 
 def test_the_default_cap_is_the_shared_limit(capsys):
-    help_text = bag_tool._parser(('g2',), ('sqlite3',)).format_help()
+    help_text = bag_tool._parser(('g2',), ('auto',), ('sqlite3',)).format_help()
     assert f'({MAX_OUTPUT_BYTES})' in help_text
 
 
@@ -309,7 +309,7 @@ def test_stamps_past_int32_seconds_are_a_skipped_message(tmp_path, capsys):
     positions, quat_xyzw = bags.keyframes(3)
     # The last pose at the last representable nanosecond: samples round past it.
     last = INT32_MAX * NS_PER_S + NS_PER_S - 1
-    late = cdr.numpy_to_path(positions, quat_xyzw, np.array([0, NS_PER_S, last]),
+    late = cdr.numpy_to_path(positions, quat_xyzw, np.array([0, last // 2, last]),
                              Header(0, 0, 'map'))
     source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.PATH, [
         (1, late), (2, bags.path(4))], [])])

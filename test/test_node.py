@@ -388,7 +388,8 @@ def _bad_inputs():
     stamps = np.arange(len(positions), dtype=np.int64) * 10 ** 9
     many = keyframes(count=MAX_POSES // SAMPLES + 2)
     # The last output stamp would round 1 ns past the int32 seconds of builtin_interfaces/Time.
-    late = np.array([0, 10 ** 9, (2 ** 31 - 1) * 10 ** 9 + 999_999_999])
+    last = (2 ** 31 - 1) * 10 ** 9 + 999_999_999
+    late = np.array([0, last // 2, last])
     return {
         'empty': ('keyframes', pose_array(positions[:0], quat_xyzw[:0]),
                   'at least 2 keyframes'),
@@ -564,18 +565,20 @@ def test_a_late_subscriber_gets_the_last_trajectory(probe):
 def test_a_parameter_change_applies_to_the_next_input(probe):
     positions, quat_xyzw = keyframes(seed=8)
     try:
-        results = probe.set_parameters(samples_per_segment=3, scheme='c2')
+        results = probe.set_parameters(samples_per_segment=3, scheme='c2',
+                                       estimation='quartic')
         assert all(result.successful for result in results)
         answers = probe.send(pose_array(positions, quat_xyzw))
     finally:
-        probe.set_parameters(samples_per_segment=SAMPLES, scheme='g2')
+        probe.set_parameters(samples_per_segment=SAMPLES, scheme='g2', estimation='auto')
     _, want_positions, want_quat = interpolate_motion(
-        positions, quat_xyzw, scheme='c2').sample(3)
+        positions, quat_xyzw, scheme='c2', estimation='quartic').sample(3)
     assert_same_motion(answers['trajectory'], want_positions, want_quat)
 
 
 @pytest.mark.parametrize('name, value, reason', [
     ('scheme', 'g7', 'scheme must be one of g2, '),
+    ('estimation', 'cubic', 'estimation must be one of '),
     ('samples_per_segment', 0, 'out of range'),
     ('samples_per_segment', 'ten', 'Wrong parameter type'),
     ('qos_depth', 0, 'out of range'),

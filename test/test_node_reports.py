@@ -10,6 +10,7 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
 import numpy as np
 import pytest
+from ratmotion_ros.core import ESTIMATIONS
 from ratmotion_ros.core import interpolate_motion
 from ratmotion_ros.core import SCHEMES
 from ratmotion_ros.limits import MAX_OUTPUT_BYTES
@@ -39,6 +40,14 @@ def test_every_core_scheme_is_accepted_and_others_are_not():
                                Parameter('scheme', value='G2')])
     assert not result.successful
     assert result.reason == "scheme must be one of %s, got 'G2'" % ', '.join(SCHEMES)
+
+
+def test_every_core_estimation_is_accepted_and_others_are_not():
+    for estimation in ESTIMATIONS:
+        assert check_parameters([Parameter('estimation', value=estimation)]).successful
+    result = check_parameters([Parameter('estimation', value='cubic')])
+    assert not result.successful
+    assert result.reason == "estimation must be one of %s, got 'cubic'" % ', '.join(ESTIMATIONS)
 
 
 def test_max_output_bytes_defaults_to_the_shared_limit():
@@ -79,7 +88,8 @@ def test_a_served_report_keeps_degenerate_fallbacks_apart():
     rng = np.random.default_rng(23)
     rough = interpolate_motion(
         np.cumsum(rng.normal(size=(8, 3)), axis=0),
-        Rotation.from_rotvec(np.cumsum(rng.normal(size=(8, 3)), axis=0)).as_quat())
+        Rotation.from_rotvec(np.cumsum(rng.normal(size=(8, 3)), axis=0)).as_quat(),
+        estimation='quartic')
     reasons = rough.segments.fallback_reason
     assert 'shape' in reasons
     report = InputReport.served(8, rough, 71, 2.5)

@@ -2,7 +2,8 @@
 ``ratmotion_bag``: interpolate the keyframe messages of a rosbag2 bag into a new bag.
 
     ratmotion_bag INPUT_BAG OUTPUT_BAG [--topic /keyframes] [--output-topic /trajectory]
-        [--scheme g2|g1|c2] [--samples-per-segment 20] [--storage sqlite3|mcap]
+        [--scheme g2|g1|c2] [--estimation auto|quartic|spline] [--samples-per-segment 20]
+        [--storage sqlite3|mcap]
         [--max-output-bytes 268435456] [--copy-other-topics]
 
 The command-line half; the work is :func:`ratmotion_ros.bag_tool.processing.process_bag`.
@@ -45,7 +46,7 @@ def _positive_int(text):
     return value
 
 
-def _parser(schemes, storages):
+def _parser(schemes, estimations, storages):
     parser = ArgumentParser(
         prog='ratmotion_bag',
         description='Interpolate every geometry_msgs/PoseArray (knots 0..N) or nav_msgs/Path '
@@ -60,6 +61,10 @@ def _parser(schemes, storages):
                         help='trajectory topic, of the input type (%(default)s)')
     parser.add_argument('--scheme', default='g2', choices=schemes,
                         help='interpolation scheme (%(default)s)')
+    parser.add_argument('--estimation', default='auto', choices=estimations,
+                        help='derivatives of the keyframes: quartic fits (exact, smooth '
+                             'keyframes), C2 splines (recorded, noisy ones) or auto, chosen '
+                             'per message (%(default)s)')
     parser.add_argument('--samples-per-segment', type=_positive_int, default=20, metavar='S',
                         help='samples per segment: K + 1 keyframes give K * S + 1 poses '
                              '(%(default)s)')
@@ -161,10 +166,11 @@ class _Run:
         # Imported here, after the signal handlers are in place: the core and rosbags take
         # most of the start-up.
         from . import processing
+        from ..core import ESTIMATIONS
         from ..core import SCHEMES
         from ..core.warm_up import warm_up
 
-        args = parse_or_report(_parser(SCHEMES, tuple(processing.STORAGES)), argv)
+        args = parse_or_report(_parser(SCHEMES, ESTIMATIONS, tuple(processing.STORAGES)), argv)
         if args is None:
             return 1
         for removed in processing.remove_stale_staging(args.output_bag):
@@ -175,7 +181,7 @@ class _Run:
         try:
             summary = processing.process_bag(
                 args.input_bag, args.output_bag, topic=args.topic,
-                output_topic=args.output_topic, scheme=args.scheme,
+                output_topic=args.output_topic, scheme=args.scheme, estimation=args.estimation,
                 samples_per_segment=args.samples_per_segment, storage=args.storage,
                 copy_other_topics=args.copy_other_topics,
                 max_output_bytes=args.max_output_bytes, progress=self.progress)

@@ -160,7 +160,7 @@ def _decoded(codec, data, samples_per_segment, max_output_bytes):
 
 
 def convert_messages(msgtype, messages, scheme, samples_per_segment,
-                     max_output_bytes=MAX_OUTPUT_BYTES):
+                     max_output_bytes=MAX_OUTPUT_BYTES, *, estimation='auto'):
     """
     Interpolate serialized keyframe messages of one type into serialized trajectories.
 
@@ -183,6 +183,8 @@ def convert_messages(msgtype, messages, scheme, samples_per_segment,
     max_output_bytes : int
         Largest encoded trajectory message; a message whose trajectory would be larger is
         skipped before it is computed.
+    estimation : str
+        How the core estimates the keyframes' derivatives, one of its ``ESTIMATIONS``.
 
     Returns
     -------
@@ -196,7 +198,8 @@ def convert_messages(msgtype, messages, scheme, samples_per_segment,
     codec = CODECS[msgtype]
     decoded = [_decoded(codec, data, samples_per_segment, max_output_bytes)
                for data in messages]
-    return _converted(codec, decoded, scheme, samples_per_segment, max_output_bytes)
+    return _converted(codec, decoded, scheme, samples_per_segment, max_output_bytes,
+                      estimation)
 
 
 def _runs(decoded, max_output_bytes):
@@ -213,13 +216,13 @@ def _runs(decoded, max_output_bytes):
         yield run
 
 
-def _converted(codec, decoded, scheme, samples_per_segment, max_output_bytes):
+def _converted(codec, decoded, scheme, samples_per_segment, max_output_bytes, estimation):
     """Yield the Conversion of every decoded message or skip reason, in order."""
     for run in _runs(decoded, max_output_bytes):
         valid = [item for item in run if isinstance(item, _Decoded)]
         motions = iter(sample_motions(
             [(item.keyframes.positions, item.keyframes.quat_xyzw, item.times) for item in valid],
-            samples_per_segment, scheme=scheme))
+            samples_per_segment, scheme=scheme, estimation=estimation))
         for item in run:
             if not isinstance(item, _Decoded):
                 yield Conversion(skip_reason=item)

@@ -35,6 +35,7 @@ from rosbags.rosbag2 import WriterError
 from .conversion import CODECS
 from .conversion import convert_messages
 from .conversion import smallest_output_bytes
+from ..core import ESTIMATIONS
 from ..core import SCHEMES
 from ..limits import MAX_OUTPUT_BYTES
 
@@ -146,12 +147,15 @@ class ConversionOptions:
         Samples per segment.
     max_output_bytes : int
         Largest encoded trajectory message.
+    estimation : str
+        How the core estimates the keyframes' derivatives, one of its ``ESTIMATIONS``.
 
     """
 
     scheme: str
     samples_per_segment: int
     max_output_bytes: int
+    estimation: str
 
 
 @dataclass(frozen=True)
@@ -183,6 +187,9 @@ def _check_arguments(topic, output_topic, options, storage):
                                '(like /keyframes)')
     if options.scheme not in SCHEMES:
         raise BagToolError(f'scheme {options.scheme!r} is not one of {", ".join(SCHEMES)}')
+    if options.estimation not in ESTIMATIONS:
+        raise BagToolError(f'estimation {options.estimation!r} is not one of '
+                           f'{", ".join(ESTIMATIONS)}')
     if not _is_count(options.samples_per_segment):
         raise BagToolError('samples per segment must be an integer >= 1, got '
                            f'{options.samples_per_segment!r}')
@@ -457,7 +464,7 @@ class _BatchWriter:
         options = self.options
         return convert_messages(self.msgtype, [item.data for item in held if item.is_input],
                                 options.scheme, options.samples_per_segment,
-                                options.max_output_bytes)
+                                options.max_output_bytes, estimation=options.estimation)
 
     def write(self, held, conversions):
         """Write ``held`` in order: the keyframe messages as their ``conversions``."""
@@ -522,7 +529,7 @@ def _write_staged(reader, bag_dir, inputs, copy_other_topics, output_topic, opti
 
 def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/trajectory',
                 scheme='g2', samples_per_segment=20, storage='sqlite3', copy_other_topics=False,
-                max_output_bytes=MAX_OUTPUT_BYTES, progress=None):
+                max_output_bytes=MAX_OUTPUT_BYTES, estimation='auto', progress=None):
     """
     Write a bag with one trajectory message per valid keyframe message of ``topic``.
 
@@ -549,6 +556,8 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
     max_output_bytes : int
         Largest encoded trajectory message (a Path's repeated frame ids included); a message
         whose trajectory would be larger is skipped before it is computed.
+    estimation : str
+        How the core estimates the keyframes' derivatives, one of its ``ESTIMATIONS``.
     progress : callable, optional
         Called as ``progress(done, total)`` after every message written, copied or skipped.
 
@@ -567,7 +576,7 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
 
     """
     start = time.perf_counter()
-    options = ConversionOptions(scheme, samples_per_segment, max_output_bytes)
+    options = ConversionOptions(scheme, samples_per_segment, max_output_bytes, estimation)
     _check_arguments(topic, output_topic, options, storage)
     input_bag, output_bag = Path(input_bag), Path(output_bag)
     reader = _open_reader(input_bag)

@@ -163,7 +163,8 @@ class RatMotionNode(Node):
         times = None if stamps_ns is None else relative_seconds(stamps_ns)
         try:
             motion = interpolate_motion(keyframes.positions, keyframes.quat_xyzw, times=times,
-                                        scheme=settings.scheme)
+                                        scheme=settings.scheme,
+                                        estimation=settings.estimation)
         except MotionInputError as error:
             return self._reject(topic, count, NUMBER.sub('#', str(error)), str(error), start)
         u, samples, samples_quat = motion.sample(settings.samples_per_segment)

@@ -7,6 +7,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rcl_interfaces.msg import ParameterType
 from rcl_interfaces.msg import SetParametersResult
 
+from ..core import ESTIMATIONS
 from ..core import SCHEMES
 from ..limits import MAX_OUTPUT_BYTES
 
@@ -25,6 +26,8 @@ class NodeSettings:
     ----------
     scheme : str
         Interpolation scheme passed to the core, one of ``SCHEMES``.
+    estimation : str
+        How the core estimates the keyframes' derivatives, one of ``ESTIMATIONS``.
     samples_per_segment : int
         Samples per segment of the output trajectory.
     publish_path : bool
@@ -40,6 +43,7 @@ class NodeSettings:
     """
 
     scheme: str = 'g2'
+    estimation: str = 'auto'
     samples_per_segment: int = 20
     publish_path: bool = True
     qos_depth: int = 1
@@ -58,6 +62,11 @@ DESCRIPTORS = {
         type=ParameterType.PARAMETER_STRING,
         description='Interpolation scheme of the output motion.',
         additional_constraints='One of: ' + ', '.join(SCHEMES) + '.'),
+    'estimation': ParameterDescriptor(
+        type=ParameterType.PARAMETER_STRING,
+        description='Derivatives of the keyframes: local quartic fits (exact, smooth keyframes),'
+                    ' C2 splines (recorded, noisy keyframes), or auto (chosen per input).',
+        additional_constraints='One of: ' + ', '.join(ESTIMATIONS) + '.'),
     'samples_per_segment': _integer(
         'Samples per segment; the trajectory has N * S + 1 poses for N + 1 keyframes and '
         'passes through every keyframe.', 1, 1_000_000),
@@ -109,9 +118,10 @@ def check_parameters(parameters):
     :return: ``SetParametersResult`` with the reason of a rejection.
     """
     for parameter in parameters:
-        if parameter.name == 'scheme' and parameter.value not in SCHEMES:
-            return SetParametersResult(
-                successful=False,
-                reason='scheme must be one of %s, got %r' % (', '.join(SCHEMES),
+        for name, allowed in (('scheme', SCHEMES), ('estimation', ESTIMATIONS)):
+            if parameter.name == name and parameter.value not in allowed:
+                return SetParametersResult(
+                    successful=False,
+                    reason='%s must be one of %s, got %r' % (name, ', '.join(allowed),
                                                              parameter.value))
     return SetParametersResult(successful=True)
