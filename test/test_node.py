@@ -329,12 +329,19 @@ def _expected_level(report, reasons):
 
 
 def test_diagnostics_report_what_the_library_reports(probe):
-    # Planar keyframes fall back on every (degenerate) segment: OK. Seed 11 perturbs a knot.
+    # Planar keyframes fall back on every (degenerate) segment: OK. With quartic fits, seed 11
+    # perturbs a knot: WARN.
     levels = set()
-    for positions, quat_xyzw in (planar(6), keyframes(seed=5), keyframes(seed=11)):
-        motion = interpolate_motion(positions, quat_xyzw)
+    assert probe.set_parameters(estimation='quartic')[0].successful
+    try:
+        served = [(positions, quat_xyzw, probe.send(pose_array(positions, quat_xyzw)))
+                  for positions, quat_xyzw in (planar(6), keyframes(seed=5), keyframes(seed=11))]
+    finally:
+        probe.set_parameters(estimation='auto')
+    for positions, quat_xyzw, answers in served:
+        motion = interpolate_motion(positions, quat_xyzw, estimation='quartic')
         reasons = motion.segments.fallback_reason
-        status = probe.send(pose_array(positions, quat_xyzw))['diagnostics']
+        status = answers['diagnostics']
         values = values_of(status)
         assert status.name == 'ratmotion: keyframes'
         assert values['last input'] == 'served'
