@@ -153,3 +153,36 @@ def test_rotation_spline_sequences_are_independent():
         alone = rotation_spline_derivatives(k, q)
         for a, b in zip(joint, alone):
             assert np.allclose(a[lo:lo + len(k)], b, rtol=0.0, atol=1e-14)
+
+
+@pytest.mark.filterwarnings('error')
+def test_a_diverging_rate_iteration_takes_the_component_spline():
+    # A gap 2.6e-5 of its neighbours with the rotation turning over it: the rate-squared
+    # term outgrows the linear rows and the fixed-point iteration diverges.
+    knots = np.array([0.0, 0.90586713, 0.90589092, 1.7692956, 2.35576384])
+    quat = np.array([[0.81926362, -0.03085282, 0.51656669, 0.2470103],
+                     [0.92459037, -0.37876859, -0.01821064, 0.03654282],
+                     [0.93949231, -0.15209136, -0.14793751, -0.26895523],
+                     [0.92157841, -0.02767479, -0.37810098, -0.08346846],
+                     [0.85387613, -0.32708631, -0.35084363, 0.20203672]])
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    smooth_knots, smooth, _ = _rotation_keyframes(np.random.default_rng(7), 6, 0.5)
+    joint = rotation_spline_derivatives(np.concatenate([knots, smooth_knots + 3.0]),
+                                        np.concatenate([quat, smooth]), np.array([0, 5]))
+    component = spline_derivatives(knots, quat)
+    alone = rotation_spline_derivatives(smooth_knots, smooth)
+    for ours, theirs, rate_spline in zip(joint, component, alone):
+        assert np.array_equal(ours[:5], theirs)
+        # The other sequence keeps its rate spline.
+        assert np.allclose(ours[5:], rate_spline, rtol=0.0, atol=1e-14)
+
+
+@pytest.mark.filterwarnings('error')
+def test_a_half_turn_end_step_has_finite_chord_rates():
+    knots = np.array([0.0, 1.0, 2.0])
+    quat = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0],
+                     [0.5 ** 0.5, -(0.5 ** 0.5), 0.0, 0.0]])
+    first, second = rotation_spline_derivatives(knots, quat)
+    assert np.all(np.isfinite(first)) and np.all(np.isfinite(second))
+    rate, _ = _rates(quat, first, second)
+    assert np.allclose(rate[0], [-np.pi, 0.0, 0.0], rtol=0.0, atol=1e-12)

@@ -15,7 +15,10 @@ the end rows.
 
 Rotations can also take their data from the C2 angular-rate spline (scipy's
 ``RotationSpline``), a cubic in the rotation vector of each step: it follows large steps
-between keyframes better than a cubic through the quaternion components.
+between keyframes better than a cubic through the quaternion components. Its rate-squared
+term is solved by fixed-point iteration, which diverges where a gap is short against its
+neighbours and the rotation turns over it; a sequence whose iteration does not converge
+takes the component spline instead (finite wherever the knots are strictly increasing).
 """
 
 import numpy as np
@@ -166,7 +169,8 @@ def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
     ``log(R_i^T R_{i+1})``, the body-frame angular rate and acceleration continuous at every
     knot. The end rates are scipy's too: the constant rates of the end segments, which keep
     the spline robust on noisy keyframes at the price of an O(h) rate error at the ends.
-    Two keyframes give the constant rate.
+    Two keyframes give the constant rate. A sequence whose rate iteration does not converge
+    gets the not-a-knot spline of the quaternion components (``spline_derivatives``).
 
     Parameters
     ----------
@@ -194,8 +198,16 @@ def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
             else np.ascontiguousarray(end_rates, dtype=float))
     rates = np.empty((n_knots, 3))
     accelerations = np.empty((n_knots, 3))
-    _rate_spline_kernel(knots, quat, bounds.astype(np.int64), ends, rates, accelerations)
-    return _unit_curve_from_rates(quat, rates, accelerations)
+    converged = np.empty(len(bounds) - 1, dtype=np.bool_)
+    _rate_spline_kernel(knots, quat, bounds.astype(np.int64), ends, rates, accelerations,
+                        converged)
+    first, second = _unit_curve_from_rates(quat, rates, accelerations)
+    if not converged.all():
+        diverged = np.repeat(~converged, np.diff(bounds))[:, None]
+        component_first, component_second = spline_derivatives(knots, quat, bounds[:-1])
+        first = np.where(diverged, component_first, first)
+        second = np.where(diverged, component_second, second)
+    return first, second
 
 
 def _chord_rates(knots, quat, bounds):
@@ -212,8 +224,11 @@ def _step_log(q0, q1):
     w = np.sum(q0 * q1, axis=1)
     v = _vector_of_conjugate_times(q0, q1)
     s = np.linalg.norm(v, axis=1)
-    safe = np.where(s > 0.0, s, 1.0)
-    scale = np.where(s > 0.0, 2.0 * np.arctan2(s, w) / safe, 2.0 / w)
+    # angle / sin(angle / 2), with the limit 2 / w (w = 1 on one hemisphere) at s = 0; each
+    # branch divides only where it is taken (w = 0 at a half turn, where s = 1).
+    turned = s > 0.0
+    scale = np.where(turned, 2.0 * np.arctan2(s, w) / np.where(turned, s, 1.0),
+                     2.0 / np.where(turned, 1.0, w))
     return scale[:, None] * v
 
 
@@ -238,8 +253,12 @@ def _times_pure(q, v):
 
 
 @kernel
-def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations):
-    """Body rates and accelerations of the rate spline into ``rates``, ``accelerations``."""
+def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations, converged):
+    """
+    Body rates and accelerations of the rate spline into ``rates``, ``accelerations``.
+
+    ``converged[b]``: whether sequence ``b``'s rate iteration met ``RATE_TOLERANCE``.
+    """
     n_all = knots.shape[0]
     delta = np.empty((n_all, 3))
     jac = np.empty((n_all, 3, 3))
@@ -254,6 +273,7 @@ def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations):
         for s in range(lo, hi - 1):
             _log_of_step(quat[s], quat[s + 1], delta[s])
             _jacobians(delta[s], jac[s], inv[s])
+        converged[b] = True
         if hi - lo == 2:
             h = knots[lo + 1] - knots[lo]
             for k in range(3):
@@ -266,10 +286,12 @@ def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations):
             rates[hi - 1, k] = ends[b, 1, k]
             for i in range(lo + 1, hi - 1):
                 rates[i, k] = 0.0
+        converged[b] = False
         for _ in range(RATE_ITERATIONS):
             change = _rate_sweep(knots, lo, hi, delta, jac, inv, pivot_inv, factor, rates, rhs,
                                  tmp, work)
             if change <= RATE_TOLERANCE:
+                converged[b] = True
                 break
         for s in range(lo, hi - 1):
             h = knots[s + 1] - knots[s]
@@ -287,6 +309,11 @@ def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations):
         _matvec(jac[s], second, tmp)
         for k in range(3):
             accelerations[hi - 1, k] = tmp[k] + work[k]
+        if not converged[b]:
+            # Replaced by the component spline; zeros keep the unit-curve products finite.
+            for i in range(lo, hi):
+                for k in range(3):
+                    rates[i, k] = accelerations[i, k] = 0.0
 
 
 @inline
