@@ -269,19 +269,19 @@ def monomial_planes_into(ctrl, index, out):
         above degree n are left as they are.
 
     """
-    _monomial_kernel(ctrl, index, _monomial_matrix(ctrl.shape[1] - 1), out)
+    _monomial_kernel(planes(ctrl), index, _monomial_matrix(ctrl.shape[1] - 1), out)
 
 
 @kernel
-def _monomial_kernel(ctrl, index, matrix, out):
+def _monomial_kernel(ctrl_planes, index, matrix, out):
     """``monomial_planes_into`` with the change of basis ``matrix (n + 1, n + 1)``."""
     # Row by row: each pass reads and writes one long row per coefficient.
-    for d in range(ctrl.shape[2]):
+    for d in range(ctrl_planes.shape[0]):
         for k in range(matrix.shape[0]):
-            for s in range(ctrl.shape[0]):
+            for s in range(ctrl_planes.shape[2]):
                 acc = 0.0
                 for j in range(k + 1):
-                    acc += matrix[k, j] * ctrl[s, j, d]
+                    acc += matrix[k, j] * ctrl_planes[d, j, s]
                 out[d, k, index[s]] = acc
 
 
@@ -298,14 +298,24 @@ def take_segments(ctrl, index):
 
     """
     out = np.empty(ctrl.shape[::-1][:2] + (len(index),))
-    _take_kernel(ctrl, index, out)
+    _take_kernel(planes(ctrl), index, out)
     return out.transpose(2, 1, 0)
 
 
 @kernel
-def _take_kernel(ctrl, index, out):
-    """``take_segments`` into the planes ``out (dim, n + 1, K)``."""
-    for d in range(ctrl.shape[2]):
-        for j in range(ctrl.shape[1]):
+def _take_kernel(ctrl_planes, index, out):
+    """``take_segments`` of the planes ``ctrl_planes (dim, n + 1, S)`` into ``out``."""
+    for d in range(ctrl_planes.shape[0]):
+        for j in range(ctrl_planes.shape[1]):
             for s in range(index.shape[0]):
-                out[d, j, s] = ctrl[index[s], j, d]
+                out[d, j, s] = ctrl_planes[d, j, index[s]]
+
+
+def planes(ctrl):
+    """
+    Control points ``(S, n + 1, dim)`` as planes ``(dim, n + 1, S)``.
+
+    The core stores control points component-major (``take_segments``): their planes are
+    C-contiguous, and kernels that read them get the arrays themselves, not a copy.
+    """
+    return ctrl.transpose(2, 1, 0)

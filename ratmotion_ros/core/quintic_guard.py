@@ -13,7 +13,7 @@ may stray ``TRANSLATION_BOUND`` times the segment's length ``L = max(|C1 - C0|, 
 
 import numpy as np
 
-from .bezier import bernstein_at, bernstein_basis
+from .bezier import bernstein_at, bernstein_basis, planes
 from .kernels import dot4, inline, kernel
 from .time_law import law_at
 
@@ -48,17 +48,10 @@ def strays_from_quintic(index, cubic_q, cubic_w, laws, quintic, row, local):
     """
     s = (np.arange(SAMPLES) + 0.5) / SAMPLES
     out = np.empty(len(index), dtype=bool)
-    # The control points as they are stored, component-major: no copy.
-    planes = [_planes(x) for x in (cubic_q, cubic_w, quintic.q_ctrl, quintic.w_ctrl)]
-    _stray_kernel(index, *planes, laws, row, local.c, local.t, local.q0, local.q1, s,
-                  bernstein_basis(5, s), np.array([TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC]),
-                  out)
+    _stray_kernel(index, *map(planes, (cubic_q, cubic_w, quintic.q_ctrl, quintic.w_ctrl)), laws,
+                  row, local.c, local.t, local.q0, local.q1, s, bernstein_basis(5, s),
+                  np.array([TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC]), out)
     return out
-
-
-def _planes(ctrl):
-    """Control points ``(S, n + 1, dim)`` as planes ``(dim, n + 1, S)``."""
-    return ctrl.transpose(2, 1, 0)
 
 
 @kernel

@@ -16,7 +16,7 @@ import functools
 
 import numpy as np
 
-from .bezier import bernstein_basis, bezier_point
+from .bezier import bernstein_basis, bezier_point, planes
 from .kernels import dot4, inline, kernel, nan_max, nan_min
 
 # Allowed excursion from the arc: this many radians, or the arc's own angle if larger.
@@ -73,17 +73,22 @@ def check_shape(ctrl_wxyz):
 
     """
     out = np.empty((4, len(ctrl_wxyz)))
-    _shape_kernel(ctrl_wxyz, _sample_basis(ctrl_wxyz.shape[1] - 1), out)
+    _shape_kernel(planes(ctrl_wxyz), _sample_basis(ctrl_wxyz.shape[1] - 1), out)
     min_norm, max_norm, excursion, bound = out
     return ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion, bound=bound)
 
 
 @kernel
-def _shape_kernel(ctrl, basis, out):
+def _shape_kernel(ctrl_planes, basis, out):
     """``check_shape`` into the rows ``min_norm, max_norm, excursion, bound`` of ``out``."""
-    last = ctrl.shape[1] - 1
-    for s in range(ctrl.shape[0]):
-        start, end = ctrl[s, 0], ctrl[s, last]
+    last = ctrl_planes.shape[1] - 1
+    # One segment's control points, gathered from the planes ``(4, n + 1, S)``.
+    ctrl = np.empty((last + 1, 4))
+    for s in range(ctrl_planes.shape[2]):
+        for j in range(last + 1):
+            for d in range(4):
+                ctrl[j, d] = ctrl_planes[d, j, s]
+        start, end = ctrl[0], ctrl[last]
         cos_arc = nan_min(nan_max(dot4(start, end), -1.0), 1.0)
         out[3, s] = nan_max(MIN_EXCURSION_BOUND, 2.0 * np.arccos(cos_arc))
         # Every point of the curve lies within ``dev`` of the chord Q0 Q1, whose points have
@@ -93,7 +98,7 @@ def _shape_kernel(ctrl, basis, out):
         chord2 = 2.0 - 2.0 * cos_arc
         dev2 = 0.0
         for j in range(1, last):
-            inner = ctrl[s, j]
+            inner = ctrl[j]
             b_start = dot4(inner, start)
             along_chord = dot4(inner, end) - b_start - (cos_arc - 1.0)
             offset2 = dot4(inner, inner) - 2.0 * b_start + 1.0
@@ -106,7 +111,7 @@ def _shape_kernel(ctrl, basis, out):
         out[2, s] = 2.0 * np.arcsin(nan_min(1.0, dev / nearest))
         if not (out[2, s] <= out[3, s] and out[1, s] <= NORM_RANGE
                 and out[0, s] >= 1.0 / NORM_RANGE):
-            _sample_segment(ctrl[s], cos_arc, basis, out[:3, s])
+            _sample_segment(ctrl, cos_arc, basis, out[:3, s])
 
 
 @inline

@@ -7,7 +7,7 @@ from math import comb
 import numpy as np
 
 from .bezier import bernstein_at, bernstein_basis, bezier_point, elevate, horner
-from .bezier import monomial_planes_into, product_weights
+from .bezier import monomial_planes_into, planes, product_weights
 from .kernels import inline, kernel
 from .kinematics import motion_kinematics, origin_derivatives
 from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
@@ -489,16 +489,12 @@ def sample_poses(build, samples_per_segment, last_knots, time_law=True):
         own = identity[g.index]
         q_basis = bernstein_basis(g.q_ctrl.shape[1] - 1, s)
         w_basis = bernstein_basis(g.w_ctrl.shape[1] - 1, s)
-        if own.all():
-            _sample_kernel(g.q_ctrl, g.w_ctrl, origin, g.index, q_basis, w_basis, poses)
-            continue
-        rows = np.flatnonzero(own)
-        _sample_kernel(g.q_ctrl[rows], g.w_ctrl[rows], origin, g.index[rows], q_basis, w_basis,
-                       poses)
+        q_planes, w_planes = planes(g.q_ctrl), planes(g.w_ctrl)
+        rows = np.arange(len(g.index)) if own.all() else np.flatnonzero(own)
+        _sample_kernel(q_planes, w_planes, rows, g.index, origin, q_basis, w_basis, poses)
         rows = np.flatnonzero(~own)
         if len(rows):
-            _sample_law_kernel(g.q_ctrl[rows], g.w_ctrl[rows], origin, g.index[rows], laws, s,
-                               poses)
+            _sample_law_kernel(q_planes, w_planes, rows, g.index, origin, laws, s, poses)
     rows = last_knots * k
     poses[rows, :3] = build.knot_data.c[last_knots]
     poses[rows, 3:] = wxyz_to_xyzw(build.knot_data.q[last_knots])
@@ -506,34 +502,48 @@ def sample_poses(build, samples_per_segment, last_knots, time_law=True):
 
 
 @kernel
-def _sample_kernel(q_ctrl, w_ctrl, origin, index, q_basis, w_basis, out):
-    """Poses of the segments ``index`` at the parameters of the bases into rows of ``out``."""
+def _sample_kernel(q_planes, w_planes, rows, index, origin, q_basis, w_basis, out):
+    """
+    Poses of a group's ``rows`` at the parameters of the bases into rows of ``out``.
+
+    ``q_planes (4, n + 1, K)``, ``w_planes (3, m + 1, K)``: the group's control points as
+    planes (``bezier.planes``); ``index (K,)``: its segments.
+    """
     k = q_basis.shape[0]
     # One segment's control points, copied once into contiguous scratch arrays.
-    q = np.empty((q_ctrl.shape[1], 4))
-    w = np.empty((w_ctrl.shape[1], 3))
+    q = np.empty((q_planes.shape[1], 4))
+    w = np.empty((w_planes.shape[1], 3))
     qv, wv = np.empty(4), np.empty(3)
-    for s in range(index.shape[0]):
-        q[:, :] = q_ctrl[s]
-        w[:, :] = w_ctrl[s]
+    for i in range(rows.shape[0]):
+        _gather(q_planes, rows[i], q)
+        _gather(w_planes, rows[i], w)
+        seg = index[rows[i]]
         for j in range(k):
             bezier_point(q, q_basis[j], qv)
             bezier_point(w, w_basis[j], wv)
-            _write_pose(out, index[s] * k + j, qv[0], qv[1], qv[2], qv[3], wv[0], wv[1], wv[2],
-                        origin[index[s]])
+            _write_pose(out, seg * k + j, qv[0], qv[1], qv[2], qv[3], wv[0], wv[1], wv[2],
+                        origin[seg])
+
+
+@inline
+def _gather(ctrl_planes, row, out):
+    """Control points ``out (n + 1, dim)`` of column ``row`` of ``ctrl_planes (dim, n + 1, K)``."""
+    for j in range(ctrl_planes.shape[1]):
+        for d in range(ctrl_planes.shape[0]):
+            out[j, d] = ctrl_planes[d, j, row]
 
 
 @kernel
-def _sample_law_kernel(q_ctrl, w_ctrl, origin, index, laws, s, out):
-    """Poses of the segments ``index`` at ``psi(s)`` of their ``laws`` into rows of ``out``."""
-    q = np.empty((q_ctrl.shape[1], 4))
-    w = np.empty((w_ctrl.shape[1], 3))
-    q_basis, w_basis = np.empty(q_ctrl.shape[1]), np.empty(w_ctrl.shape[1])
+def _sample_law_kernel(q_planes, w_planes, rows, index, origin, laws, s, out):
+    """Poses of a group's ``rows`` at ``psi(s)`` of their ``laws`` (as ``_sample_kernel``)."""
+    q = np.empty((q_planes.shape[1], 4))
+    w = np.empty((w_planes.shape[1], 3))
+    q_basis, w_basis = np.empty(q_planes.shape[1]), np.empty(w_planes.shape[1])
     qv, wv = np.empty(4), np.empty(3)
-    for i in range(index.shape[0]):
-        q[:, :] = q_ctrl[i]
-        w[:, :] = w_ctrl[i]
-        seg = index[i]
+    for i in range(rows.shape[0]):
+        _gather(q_planes, rows[i], q)
+        _gather(w_planes, rows[i], w)
+        seg = index[rows[i]]
         for j in range(s.shape[0]):
             t = law_at(laws, seg, s[j])
             bernstein_at(t, q_basis)
