@@ -79,10 +79,10 @@ def _stray_kernel(index, cubic_q, cubic_w, quintic_q, quintic_w, laws, row, c, t
             at = law_at(laws, seg, s[j])
             bernstein_at(at, b_cubic)
             bernstein_at(at, b_quintic)
-            _plane_point(cubic_q, seg, b_cubic, qa)
-            _plane_point(cubic_w, seg, b_quintic, wa)
-            _plane_point(quintic_q, row[seg], basis[j], qb)
-            _plane_point(quintic_w, row[seg], basis[j], wb)
+            _plane_point(cubic_q, seg, b_cubic, 4, 4, qa)
+            _plane_point(cubic_w, seg, b_quintic, 3, 6, wa)
+            _plane_point(quintic_q, row[seg], basis[j], 4, 6, qb)
+            _plane_point(quintic_w, row[seg], basis[j], 3, 6, wb)
             ra, rb = dot4(qa, qa), dot4(qb, qb)
             inv_a, inv_b = 1.0 / ra, 1.0 / rb
             moved2 = 0.0
@@ -98,11 +98,15 @@ def _stray_kernel(index, cubic_q, cubic_w, quintic_q, quintic_w, laws, row, c, t
 
 
 @inline
-def _plane_point(planes, seg, weights, out):
-    """Write ``sum_j weights[j] ctrl_j`` of segment ``seg`` of ``planes (dim, n + 1, S)``."""
-    for d in range(planes.shape[0]):
+def _plane_point(planes, seg, weights, dim, size, out):
+    """
+    Write ``sum_j weights[j] ctrl_j`` of segment ``seg`` of ``planes (dim, size, S)``.
+
+    The callers pass ``dim`` and ``size`` as literals: the compiled loops are unrolled.
+    """
+    for d in range(dim):
         acc = 0.0
-        for j in range(planes.shape[1]):
+        for j in range(size):
             acc += weights[j] * planes[d, j, seg]
         out[d] = acc
 
