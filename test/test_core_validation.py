@@ -155,6 +155,10 @@ def test_input_at_the_limits_is_accepted():
     _call(times=np.array([0.0, 0.25, 0.5, 1.0]) * MAX_TIME_SPAN)
     # Relative to |q|: the V rejected for quat_xyzw / 10.
     _call(hermite=HermiteData(V=np.full((4, 4), 1e8)))
+    # Each row against its own |q|: the largest V on the longest quaternion passes, though
+    # against the shortest quaternion it would not.
+    _call(hermite=HermiteData(V=_with(np.full((4, 4), 1e8), 0, 5e8)),
+          quat_xyzw=_with(QUAT, 0, QUAT[0] * 10.0))
     _call(scheme='g1', g1_phi=[MAX_G1_PHI, 1e-300])
 
 

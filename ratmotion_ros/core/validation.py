@@ -353,6 +353,12 @@ def _hermite_bounded(hermite, span, norms):
         if field is None:
             continue
         limit = MAX_QUAT_RATE if relative else MAX_POSITION
+        # The bound of every row at once: rounding is monotone, so no row's size (below)
+        # exceeds it, and a field within it needs no pass over its short rows.
+        with np.errstate(over='ignore'):
+            bound = np.max(np.abs(field)) * span ** order / (np.min(norms) if relative else 1.0)
+        if bound <= limit:
+            continue
         # The field's size over the longest possible segment, relative to |q| for rotations.
         size = np.max(np.abs(field), axis=1) * span ** order / (norms if relative else 1.0)
         large = np.flatnonzero(~(size <= limit))
