@@ -201,7 +201,8 @@ def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
     converged = np.empty(len(bounds) - 1, dtype=np.bool_)
     _rate_spline_kernel(knots, quat, bounds.astype(np.int64), ends, rates, accelerations,
                         converged)
-    first, second = _unit_curve_from_rates(quat, rates, accelerations)
+    first, second = np.empty((n_knots, 4)), np.empty((n_knots, 4))
+    _unit_curve_kernel(quat, rates, accelerations, first, second)
     if not converged.all():
         diverged = np.repeat(~converged, np.diff(bounds))[:, None]
         component_first, component_second = spline_derivatives(knots, quat, bounds[:-1])
@@ -237,19 +238,28 @@ def _vector_of_conjugate_times(a, b):
     return a[:, :1] * b[:, 1:] - b[:, :1] * a[:, 1:] - np.cross(a[:, 1:], b[:, 1:])
 
 
-def _unit_curve_from_rates(quat, rates, accelerations):
+@kernel
+def _unit_curve_kernel(quat, rates, accelerations, first, second):
     """``q' = q (0, w) / 2`` and ``q'' = q (0, a) / 2 - |w|^2 q / 4`` for body rates ``w``."""
-    first = 0.5 * _times_pure(quat, rates)
-    second = (0.5 * _times_pure(quat, accelerations)
-              - 0.25 * np.sum(rates ** 2, axis=1, keepdims=True) * quat)
-    return first, second
+    product = np.empty(4)
+    for i in range(quat.shape[0]):
+        _times_pure(quat[i], rates[i], product)
+        for k in range(4):
+            first[i, k] = 0.5 * product[k]
+        square = (rates[i, 0] * rates[i, 0] + rates[i, 1] * rates[i, 1]
+                  + rates[i, 2] * rates[i, 2])
+        _times_pure(quat[i], accelerations[i], product)
+        for k in range(4):
+            second[i, k] = 0.5 * product[k] - 0.25 * square * quat[i, k]
 
 
-def _times_pure(q, v):
-    """Products ``q (0, v)`` ``(M, 4)`` of ``quat_wxyz`` and vectors ``(M, 3)``."""
-    w, x = q[:, :1], q[:, 1:]
-    return np.concatenate([-np.sum(x * v, axis=1, keepdims=True), w * v + np.cross(x, v)],
-                          axis=1)
+@inline
+def _times_pure(q, v, out):
+    """Product ``q (0, v)`` of a ``quat_wxyz`` and a vector into ``out``."""
+    out[0] = -(q[1] * v[0] + q[2] * v[1] + q[3] * v[2])
+    out[1] = q[0] * v[0] + (q[2] * v[2] - q[3] * v[1])
+    out[2] = q[0] * v[1] + (q[3] * v[0] - q[1] * v[2])
+    out[3] = q[0] * v[2] + (q[1] * v[1] - q[2] * v[0])
 
 
 @kernel
