@@ -157,8 +157,8 @@ def test_rotation_spline_sequences_are_independent():
 
 @pytest.mark.filterwarnings('error')
 def test_a_diverging_rate_iteration_takes_the_component_spline():
-    # A gap 2.6e-5 of its neighbours with the rotation turning over it: the rate-squared
-    # term outgrows the linear rows and the fixed-point iteration diverges.
+    # A gap of 2.4e-5 between gaps of about 0.9, the rotation turning over it: the
+    # fixed-point iteration on the rate-squared term diverges.
     knots = np.array([0.0, 0.90586713, 0.90589092, 1.7692956, 2.35576384])
     quat = np.array([[0.81926362, -0.03085282, 0.51656669, 0.2470103],
                      [0.92459037, -0.37876859, -0.01821064, 0.03654282],
