@@ -13,7 +13,7 @@ may stray ``TRANSLATION_BOUND`` times the segment's length ``L = max(|C1 - C0|, 
 
 import numpy as np
 
-from .bezier import bernstein_at, bernstein_basis
+from .bezier import bernstein_at, bernstein_basis, planes
 from .kernels import dot4, inline, kernel
 from .time_law import law_at
 
@@ -48,17 +48,10 @@ def strays_from_quintic(index, cubic_q, cubic_w, laws, quintic, row, local):
     """
     s = (np.arange(SAMPLES) + 0.5) / SAMPLES
     out = np.empty(len(index), dtype=bool)
-    # The control points as they are stored, component-major: no copy.
-    planes = [_planes(x) for x in (cubic_q, cubic_w, quintic.q_ctrl, quintic.w_ctrl)]
-    _stray_kernel(index, *planes, laws, row, local.c, local.t, local.q0, local.q1, s,
-                  bernstein_basis(5, s), np.array([TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC]),
-                  out)
+    _stray_kernel(index, *map(planes, (cubic_q, cubic_w, quintic.q_ctrl, quintic.w_ctrl)), laws,
+                  row, local.c, local.t, local.q0, local.q1, s, bernstein_basis(5, s),
+                  np.array([TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC]), out)
     return out
-
-
-def _planes(ctrl):
-    """Control points ``(S, n + 1, dim)`` as planes ``(dim, n + 1, S)``."""
-    return ctrl.transpose(2, 1, 0)
 
 
 @kernel
@@ -86,10 +79,10 @@ def _stray_kernel(index, cubic_q, cubic_w, quintic_q, quintic_w, laws, row, c, t
             at = law_at(laws, seg, s[j])
             bernstein_at(at, b_cubic)
             bernstein_at(at, b_quintic)
-            _plane_point(cubic_q, seg, b_cubic, qa)
-            _plane_point(cubic_w, seg, b_quintic, wa)
-            _plane_point(quintic_q, row[seg], basis[j], qb)
-            _plane_point(quintic_w, row[seg], basis[j], wb)
+            _plane_point(cubic_q, seg, b_cubic, 4, 4, qa)
+            _plane_point(cubic_w, seg, b_quintic, 3, 6, wa)
+            _plane_point(quintic_q, row[seg], basis[j], 4, 6, qb)
+            _plane_point(quintic_w, row[seg], basis[j], 3, 6, wb)
             ra, rb = dot4(qa, qa), dot4(qb, qb)
             inv_a, inv_b = 1.0 / ra, 1.0 / rb
             moved2 = 0.0
@@ -105,11 +98,15 @@ def _stray_kernel(index, cubic_q, cubic_w, quintic_q, quintic_w, laws, row, c, t
 
 
 @inline
-def _plane_point(planes, seg, weights, out):
-    """Write ``sum_j weights[j] ctrl_j`` of segment ``seg`` of ``planes (dim, n + 1, S)``."""
-    for d in range(planes.shape[0]):
+def _plane_point(planes, seg, weights, dim, size, out):
+    """
+    Write ``sum_j weights[j] ctrl_j`` of segment ``seg`` of ``planes (dim, size, S)``.
+
+    The callers pass ``dim`` and ``size`` as literals: the compiled loops are unrolled.
+    """
+    for d in range(dim):
         acc = 0.0
-        for j in range(planes.shape[1]):
+        for j in range(size):
             acc += weights[j] * planes[d, j, seg]
         out[d] = acc
 
