@@ -7,7 +7,7 @@ The library half of ``ratmotion_bag`` (the CLI is :mod:`ratmotion_ros.bag_tool.c
 exceed the output cap or cannot be encoded, are skipped and listed, not fatal.
 
 The output is written into a hidden staging directory beside the output path, named
-``.ratmotion_bag.PID.XXXXXXXX.partial`` after the writing process, and renamed into place
+``.ratmotion_bag.PID.RANDOM.partial`` after the writing process, and renamed into place
 only once the writer has closed it, so an interrupted or failed run leaves nothing that looks
 like a complete bag: the staging directory is removed on any exception, Ctrl-C included. One
 that a killed process left behind is removed by :func:`remove_stale_staging`.
@@ -350,7 +350,7 @@ def _longest_name(output_bag, storage):
     name_max = os.pathconf(output_bag.parent, 'PC_NAME_MAX')
     longest, limits = name_max - suffix, f'file names of at most {name_max} bytes'
     if storage == 'sqlite3':
-        # While written: PARENT/.ratmotion_bag.PID.XXXXXXXX.partial/NAME/NAME.db3-journal.
+        # While written: PARENT/.ratmotion_bag.PID.RANDOM.partial/NAME/NAME.db3-journal.
         staging = len(os.fsencode(os.path.abspath(output_bag.parent))) + 1 + \
             len(f'{_STAGING_PREFIX}{os.getpid()}.') + 8 + len(_STAGING_SUFFIX)
         by_path = (SQLITE_MAX_PATH - staging - 2 - suffix) // 2
