@@ -21,3 +21,14 @@
     # Inputs whose trajectory or trajectory_path message would be larger, in encoded bytes
     # (a Path repeats the frame_id in every pose), are rejected before computing (1024..2^30).
     max_output_bytes: 268435456
+    # Also publish trajectory_timed (trajectory_msgs/MultiDOFJointTrajectory): poses,
+    # velocities and accelerations uniform in time.
+    publish_timed: true
+    # Seconds between the points of trajectory_timed (finite, >= 1e-6); the last keyframe's
+    # time is always a point. Write a float (0.01, not 1).
+    sample_period: 0.01
+    # Seconds between consecutive PoseArray keyframes, which carry no stamps (finite, >= 1e-6);
+    # a Path's stamps give its times.
+    keyframe_interval: 1.0
+    # Joint name of trajectory_timed: the frame that moves in the header's frame.
+    child_frame: base_link

@@ -52,7 +52,8 @@ from msg_adapters.stream_data import TransformStream
 import numpy as np
 
 __all__ = [
-    'numpy_to_multi_dof_joint_trajectory', 'numpy_to_odometry_batch',
+    'multi_dof_joint_trajectory_size', 'numpy_to_multi_dof_joint_trajectory',
+    'numpy_to_odometry_batch',
     'numpy_to_pose_stamped_batch', 'numpy_to_tf_message_batch', 'odometry_batch_to_numpy',
     'odometry_to_numpy', 'pose_stamped_batch_to_numpy',
     'pose_with_covariance_stamped_batch_to_numpy', 'pose_with_covariance_stamped_to_numpy',
@@ -741,6 +742,60 @@ def _point_fields(joints):
             ('sec', 'i4', None), ('nanosec', 'u4', None)]
 
 
+def _trajectory_prefix(header, joint_names, count):
+    """Return the CDR up to the first point, and the number of joints."""
+    header = header_or_default(header)
+    if isinstance(joint_names, str):
+        raise AdapterError(f'joint_names must be a sequence of str, got the str {joint_names!r}')
+    try:
+        names = [encoded_text(name, f'joint_names[{index}]')
+                 for index, name in enumerate(joint_names)]
+    except TypeError:
+        raise AdapterError('joint_names must be a sequence of str, got '
+                           f'{type(joint_names).__name__}') from None
+    writer = Writer()
+    writer.header(header)
+    writer.scalar('I', len(names))
+    for name in names:
+        writer.string(name)
+    writer.scalar('I', count)
+    return writer.getvalue(), len(names)
+
+
+def multi_dof_joint_trajectory_size(count, joint_names, header=None):
+    """
+    Byte size of the CDR ``numpy_to_multi_dof_joint_trajectory`` writes, without encoding.
+
+    Parameters
+    ----------
+    count : int
+        Number of points.
+    joint_names : sequence of str
+        Names of the joints.
+    header : Header, optional
+        Message header; only its frame id's length matters.
+
+    Returns
+    -------
+    int
+        Bytes, encapsulation header included.
+
+    Raises
+    ------
+    AdapterError
+        As ``numpy_to_multi_dof_joint_trajectory`` for the joint names and the header.
+
+    """
+    prefix, joints = _trajectory_prefix(header, joint_names, count)
+    if not count:
+        return len(prefix)
+    # As ``record_block`` lays them out: the first point, then points of one size.
+    fields = _point_fields(joints)
+    first = record_dtype(fields, len(prefix) - ENCAPSULATION_SIZE).itemsize
+    rest = record_dtype(fields, len(prefix) - ENCAPSULATION_SIZE + first).itemsize
+    return len(prefix) + first + (count - 1) * rest
+
+
 def numpy_to_multi_dof_joint_trajectory(
         times_from_start_ns, translations, quat_xyzw, *, linear_velocities, angular_velocities,
         linear_accelerations, angular_accelerations, joint_names, header=None):
@@ -779,17 +834,8 @@ def numpy_to_multi_dof_joint_trajectory(
         joint names that are not str, or a header that is not a Header.
 
     """
-    header = header_or_default(header)
-    if isinstance(joint_names, str):
-        raise AdapterError(f'joint_names must be a sequence of str, got the str {joint_names!r}')
-    try:
-        names = [encoded_text(name, f'joint_names[{index}]')
-                 for index, name in enumerate(joint_names)]
-    except TypeError:
-        raise AdapterError('joint_names must be a sequence of str, got '
-                           f'{type(joint_names).__name__}') from None
-    joints = len(names)
     count = len(np.asarray(times_from_start_ns).reshape(-1))
+    prefix, joints = _trajectory_prefix(header, joint_names, count)
     times = checked_stamps(times_from_start_ns, count, name='times_from_start_ns')
     pairs = {
         'transforms': (('translations', translations, 3), ('quat_xyzw', quat_xyzw, 4)),
@@ -803,15 +849,9 @@ def numpy_to_multi_dof_joint_trajectory(
                                    for name, value, width in pair], axis=2)
             .reshape(count, joints * sum(width for _, _, width in pair))
             for field, pair in pairs.items()}
-    writer = Writer()
-    writer.header(header)
-    writer.scalar('I', joints)
-    for name in names:
-        writer.string(name)
-    writer.scalar('I', count)
     if not count:
-        return writer.getvalue()
-    message, groups = record_block(writer.getvalue(), count, _point_fields(joints))
+        return prefix
+    message, groups = record_block(prefix, count, _point_fields(joints))
     sec, nanosec = split_stamps(times)
     for records, selected in groups:
         for name, values in rows.items():

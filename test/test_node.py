@@ -9,6 +9,7 @@ One node process serves the whole module; it is started from the colcon install 
 ``ros2 run ratmotion_ros ratmotion_node`` starts it, with the installed parameter file.
 """
 
+from contextlib import contextmanager
 import struct
 import time
 
@@ -16,8 +17,10 @@ from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseArray
 from msg_adapters import cdr
+from msg_adapters import cdr_streams
 from msg_adapters import Header
 from msg_adapters import rclpy_msgs
+from msg_adapters.rosbags_msgs import TYPESTORE
 from nav_msgs.msg import Path
 import numpy as np
 import pytest
@@ -34,6 +37,7 @@ from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 import ros_env
 from scipy.spatial.transform import Rotation
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 SAMPLES = 6
 BURST = 2000
@@ -46,6 +50,7 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 HEADER = Header(12, 345, 'map')
 INPUT_TOPICS = ('keyframes', 'keyframes_path')
+TIMED_TYPE = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
 
 
 def keyframes(count=5, seed=0):
@@ -71,6 +76,11 @@ def trajectory_of(message):
     """Return ``(positions, quat_xyzw)`` of a PoseArray message object."""
     data = rclpy_msgs.pose_array_to_numpy(message)
     return data.positions, data.quat_xyzw
+
+
+def timed_of(data):
+    """Decode ``trajectory_timed`` CDR bytes with rosbags."""
+    return TYPESTORE.deserialize_cdr(data, TIMED_TYPE)
 
 
 def values_of(status):
@@ -100,6 +110,7 @@ class Probe:
             self._record('trajectory_raw', PoseArray, DEEP, True, 'trajectory'),
             self._record('path', Path, DEEP, False, 'trajectory_path'),
             self._record('path_raw', Path, DEEP, True, 'trajectory_path'),
+            self._record('timed_raw', MultiDOFJointTrajectory, DEEP, True, 'trajectory_timed'),
             self._record('diagnostics', DiagnosticArray, 100, False, '/diagnostics'),
         ]
         self.parameters = AsyncParameterClient(self.node, 'ratmotion')
@@ -163,7 +174,7 @@ class Probe:
                 pytest.fail('no answer on %s; node log:\n%s' % (topic, self.process.log_text()))
             frame_id = header.frame_id
             self.wait(lambda: all(attempt in self.stamps_of(key, frame_id)
-                                  for key in ('trajectory', 'path')),
+                                  for key in ('trajectory', 'path', 'timed_raw')),
                       'the last handshake answer on %s' % topic)
             self.wait(lambda: self.answered(topic) - before
                       == len(self.stamps_of('trajectory', frame_id)),
@@ -171,15 +182,19 @@ class Probe:
 
     def stamps_of(self, key, frame_id):
         """Header seconds of the messages received on ``key`` with header ``frame_id``."""
-        return [m.header.stamp.sec for m in self.received[key] if m.header.frame_id == frame_id]
+        messages = self.received[key]
+        if key == 'timed_raw':
+            messages = map(timed_of, messages)
+        return [m.header.stamp.sec for m in messages if m.header.frame_id == frame_id]
 
-    def send(self, message, topic='keyframes', path=True):
+    def send(self, message, topic='keyframes', path=True, timed=True):
         """
         Publish one input and wait for the node's answer.
 
         :param message: message object or CDR bytes.
         :param topic: ``'keyframes'`` or ``'keyframes_path'``.
         :param path: whether a served input must also be answered on ``trajectory_path``.
+        :param timed: whether a served input must also be answered on ``trajectory_timed``.
         :return: the diagnostic status and what arrived on the other topics, keyed as
             ``received`` (``None`` where nothing arrived).
         """
@@ -189,7 +204,8 @@ class Probe:
         self.wait(lambda: self.answered(topic) > answered, 'diagnostics')
         status = self.status(topic)
         if status.level != DiagnosticStatus.ERROR:
-            wanted = ['trajectory', 'trajectory_raw'] + (['path', 'path_raw'] if path else [])
+            wanted = (['trajectory', 'trajectory_raw'] + (['path', 'path_raw'] if path else [])
+                      + (['timed_raw'] if timed else []))
             self.wait(lambda: all(self.counts()[key] > before[key] for key in wanted),
                       'the trajectory')
         answers = {key: self.received[key][-1] if self.counts()[key] > before[key] else None
@@ -204,6 +220,16 @@ class Probe:
         assert future.done(), 'no answer from the parameter service'
         return future.result().results
 
+    @contextmanager
+    def changed(self, **values):
+        """Set parameters for the ``with`` block, then set their old values back."""
+        old = {name: self.get_parameter(name) for name in values}
+        assert all(result.successful for result in self.set_parameters(**values))
+        try:
+            yield
+        finally:
+            assert all(result.successful for result in self.set_parameters(**old))
+
     def get_parameter(self, name):
         future = self.parameters.get_parameters([name])
         self.executor.spin_until_future_complete(future, timeout_sec=TIMEOUT)
@@ -212,7 +238,7 @@ class Probe:
 
     def set_qos_depth(self, depth):
         """Set ``qos_depth``; wait until the recreated publishers have republished."""
-        keys = ('trajectory', 'trajectory_raw', 'path', 'path_raw')
+        keys = ('trajectory', 'trajectory_raw', 'path', 'path_raw', 'timed_raw')
         before = self.counts()
         assert self.set_parameters(qos_depth=depth)[0].successful
         self.wait(lambda: all(self.counts()[key] > before[key] for key in keys),
@@ -359,7 +385,9 @@ def test_diagnostics_report_what_the_library_reports(probe):
 
 def test_long_index_lists_are_cut_to_ten_and_counted(probe):
     positions, quat_xyzw = planar(500)
-    status = probe.send(pose_array(positions, quat_xyzw))['diagnostics']
+    # 500 timed points: within max_output_poses.
+    with probe.changed(keyframe_interval=0.01):
+        status = probe.send(pose_array(positions, quat_xyzw))['diagnostics']
     assert status.level == DiagnosticStatus.OK
     assert values_of(status)['degenerate segments'] == (
         '0, 1, 2, 3, 4, 5, 6, 7, 8, 9 ... (499 in all)')
@@ -470,7 +498,7 @@ def test_bad_input_is_rejected_and_the_next_input_served(probe, case):
     assert answers['diagnostics'].level != DiagnosticStatus.ERROR
     # Each output has one writer, which delivers in order: had the rejected input published
     # anything, it would have arrived before this answer.
-    for key in ('trajectory', 'trajectory_raw', 'path', 'path_raw'):
+    for key in ('trajectory', 'trajectory_raw', 'path', 'path_raw', 'timed_raw'):
         assert probe.counts()[key] == before[key] + 1, key
     _, want_positions, want_quat = interpolate_motion(positions, quat_xyzw).sample(SAMPLES)
     assert_same_motion(answers['trajectory'], want_positions, want_quat)
@@ -502,7 +530,8 @@ def test_a_path_repeating_a_long_frame_id_is_bounded_by_max_output_bytes(probe):
     positions, quat_xyzw = keyframes(count=251, seed=13)
     header = Header(1, 2, 'f' * 100_000)
     try:
-        assert probe.set_parameters(max_output_bytes=50_000_000)[0].successful
+        assert all(result.successful for result in probe.set_parameters(
+            max_output_bytes=50_000_000, keyframe_interval=0.01))
         status = probe.send(pose_array(positions, quat_xyzw, header))['diagnostics']
         assert status.level == DiagnosticStatus.ERROR
         assert ('the trajectory_path message of 1501 poses (frame_id of 100000 bytes) would be '
@@ -515,7 +544,7 @@ def test_a_path_repeating_a_long_frame_id_is_bounded_by_max_output_bytes(probe):
         assert len(answers['trajectory_raw']) == cdr.pose_array_size(1501, header.frame_id)
     finally:
         assert all(result.successful for result in probe.set_parameters(
-            max_output_bytes=MAX_OUTPUT_BYTES, publish_path=True))
+            max_output_bytes=MAX_OUTPUT_BYTES, publish_path=True, keyframe_interval=1.0))
 
 
 def test_a_repeated_cause_is_logged_once_per_period(probe):
@@ -541,10 +570,12 @@ def test_a_burst_is_counted_as_dropped_not_lost_silently(probe):
     payload = cdr.numpy_to_pose_array(*keyframes(count=800, seed=14), header)
     keys = ('served', 'rejected', 'dropped')
     before = {key: probe.counter('keyframes', key) for key in keys}
-    for _ in range(BURST):
-        probe.inputs['keyframes'].publish(payload)
-    probe.wait(lambda: sum(probe.counter('keyframes', key) - before[key] for key in keys)
-               == BURST, 'every message of the burst accounted for', timeout=60.0)
+    # Without timed outputs, which would take the probe's memory at this depth.
+    with probe.changed(publish_timed=False):
+        for _ in range(BURST):
+            probe.inputs['keyframes'].publish(payload)
+        probe.wait(lambda: sum(probe.counter('keyframes', key) - before[key] for key in keys)
+                   == BURST, 'every message of the burst accounted for', timeout=60.0)
     counts = {key: probe.counter('keyframes', key) - before[key] for key in keys}
     assert counts['rejected'] == 0
     assert 0 < counts['served'] < BURST
@@ -559,10 +590,14 @@ def test_a_late_subscriber_gets_the_last_trajectory(probe):
     answers = probe.send(pose_array(positions, quat_xyzw))
     late = []
     late_path = []
+    late_timed = []
     subscriptions = [
         probe.node.create_subscription(PoseArray, 'trajectory', late.append, LATCHED),
-        probe.node.create_subscription(Path, 'trajectory_path', late_path.append, LATCHED)]
-    probe.wait(lambda: late and late_path, 'the latched trajectory')
+        probe.node.create_subscription(Path, 'trajectory_path', late_path.append, LATCHED),
+        probe.node.create_subscription(MultiDOFJointTrajectory, 'trajectory_timed',
+                                       late_timed.append, LATCHED, raw=True)]
+    probe.wait(lambda: late and late_path and late_timed, 'the latched trajectory')
+    assert late_timed[0] == answers['timed_raw']
     assert_same_motion(late[0], *trajectory_of(answers['trajectory']), atol=0)
     assert len(late_path[0].poses) == len(late[0].poses)
     for subscription in subscriptions:
@@ -573,14 +608,16 @@ def test_a_parameter_change_applies_to_the_next_input(probe):
     positions, quat_xyzw = keyframes(seed=8)
     try:
         results = probe.set_parameters(samples_per_segment=3, scheme='c2',
-                                       estimation='quartic')
+                                       estimation='quartic', child_frame='tool0')
         assert all(result.successful for result in results)
         answers = probe.send(pose_array(positions, quat_xyzw))
     finally:
-        probe.set_parameters(samples_per_segment=SAMPLES, scheme='g2', estimation='auto')
+        probe.set_parameters(samples_per_segment=SAMPLES, scheme='g2', estimation='auto',
+                             child_frame='base_link')
     _, want_positions, want_quat = interpolate_motion(
         positions, quat_xyzw, scheme='c2', estimation='quartic').sample(3)
     assert_same_motion(answers['trajectory'], want_positions, want_quat)
+    assert timed_of(answers['timed_raw']).joint_names == ['tool0']
 
 
 @pytest.mark.parametrize('name, value, reason', [
@@ -594,6 +631,15 @@ def test_a_parameter_change_applies_to_the_next_input(probe):
     ('max_output_bytes', 1023, 'out of range'),
     ('max_output_bytes', MAX_OUTPUT_BYTES_LIMIT + 1, 'out of range'),
     ('publish_path', 1, 'Wrong parameter type'),
+    ('publish_timed', 'yes', 'Wrong parameter type'),
+    ('sample_period', 0.0, 'sample_period must be a finite number of seconds >= 1e-06'),
+    ('sample_period', 1e-7, 'sample_period must be a finite number of seconds >= 1e-06'),
+    ('sample_period', float('inf'), 'sample_period must be a finite number of seconds'),
+    ('sample_period', 'fast', 'Wrong parameter type'),
+    ('keyframe_interval', -1.0, 'keyframe_interval must be a finite number of seconds'),
+    ('keyframe_interval', float('nan'), 'keyframe_interval must be a finite number of seconds'),
+    ('child_frame', '', 'child_frame must not be empty'),
+    ('child_frame', 3, 'Wrong parameter type'),
 ])
 def test_a_rejected_parameter_keeps_the_old_value(probe, name, value, reason):
     old = probe.get_parameter(name)
@@ -640,3 +686,131 @@ def test_a_new_qos_depth_keeps_the_latched_trajectory(probe):
         assert answers['diagnostics'].level != DiagnosticStatus.ERROR
     finally:
         probe.set_qos_depth(1)
+
+
+def timed_arrays(message):
+    """Return times_from_start ns, poses, velocities and accelerations of a decoded message."""
+    points = message.points
+    assert all(len(point.transforms) == len(point.velocities) == len(point.accelerations) == 1
+               for point in points)
+
+    def vectors(items):
+        return np.array([[v.x, v.y, v.z] for v in items])
+
+    transforms = [point.transforms[0] for point in points]
+    return {
+        'times_ns': np.array([p.time_from_start.sec * 10 ** 9 + p.time_from_start.nanosec
+                              for p in points]),
+        'positions': vectors(t.translation for t in transforms),
+        'quat_xyzw': np.array([[t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w]
+                               for t in transforms]),
+        'velocity': vectors(p.velocities[0].linear for p in points),
+        'angular_velocity': vectors(p.velocities[0].angular for p in points),
+        'acceleration': vectors(p.accelerations[0].linear for p in points),
+        'angular_acceleration': vectors(p.accelerations[0].angular for p in points),
+    }
+
+
+def expected_timed(motion, period):
+    """Return the node's answer for ``motion`` (knots in seconds from 0) at ``period``."""
+    span = motion.knots[-1]
+    u = np.append(np.arange(int(np.ceil(span / period - 1e-9))) * period, span)
+    positions, quat_xyzw = motion.evaluate(u)
+    velocity, angular_velocity = motion.velocity(u)
+    acceleration, angular_acceleration = motion.acceleration(u)
+    return {'times_ns': np.rint(u * 1e9).astype(np.int64), 'positions': positions,
+            'quat_xyzw': quat_xyzw, 'velocity': velocity, 'angular_velocity': angular_velocity,
+            'acceleration': acceleration, 'angular_acceleration': angular_acceleration}
+
+
+def assert_timed_equal(message, expected):
+    got = timed_arrays(message)
+    np.testing.assert_array_equal(got['times_ns'], expected['times_ns'])
+    for key in expected:
+        np.testing.assert_allclose(got[key], expected[key], rtol=0, atol=1e-12, err_msg=key)
+    return got
+
+
+def test_timed_output_of_a_pose_array_is_the_core_motion_in_seconds(probe):
+    positions, quat_xyzw = keyframes(seed=16)
+    interval = 0.5
+    with probe.changed(keyframe_interval=interval):
+        answers = probe.send(pose_array(positions, quat_xyzw))
+    message = timed_of(answers['timed_raw'])
+    assert message.joint_names == ['base_link']
+    assert (message.header.stamp.sec, message.header.stamp.nanosec,
+            message.header.frame_id) == (HEADER.sec, HEADER.nanosec, HEADER.frame_id)
+    motion = interpolate_motion(positions, quat_xyzw,
+                                times=np.arange(len(positions)) * interval)
+    got = assert_timed_equal(message, expected_timed(motion, 0.01))
+    # 2 s at 0.01 s: 201 points through the keyframes, every 50th one.
+    assert len(got['times_ns']) == 201
+    assert_through_keyframes(got['positions'], got['quat_xyzw'], positions, quat_xyzw, 50)
+
+
+@pytest.mark.parametrize('period', [0.01, 0.04])
+def test_timed_output_of_a_path_follows_its_stamps(probe, period):
+    positions, quat_xyzw = keyframes(seed=17)
+    stamps = (np.array([100.0, 100.5, 101.75, 102.0, 103.25]) * 1e9).astype(np.int64) + 7
+    header = Header(99, 5, 'odom')
+    with probe.changed(sample_period=period):
+        answers = probe.send(rclpy_msgs.numpy_to_path(positions, quat_xyzw, stamps, header),
+                             topic='keyframes_path')
+    message = timed_of(answers['timed_raw'])
+    assert (message.header.stamp.sec, message.header.stamp.nanosec,
+            message.header.frame_id) == (99, 5, 'odom')
+    motion = interpolate_motion(positions, quat_xyzw, times=(stamps - stamps[0]) / 1e9)
+    got = assert_timed_equal(message, expected_timed(motion, period))
+    # The last point is the last keyframe, at its stamp, off the grid at 0.04 s.
+    assert got['times_ns'][-1] == stamps[-1] - stamps[0]
+    np.testing.assert_array_equal(got['positions'][-1], positions[-1])
+    # Velocities are per second: the positions' central differences agree with them.
+    steps = np.diff(got['times_ns'][:-1]) / 1e9
+    np.testing.assert_allclose(steps, period, rtol=0, atol=1e-9)
+    differences = (got['positions'][2:-1] - got['positions'][:-3]) / (2 * period)
+    scale = np.abs(got['velocity']).max()
+    np.testing.assert_allclose(differences, got['velocity'][1:-2], rtol=0,
+                               atol=1e-2 * scale)
+
+
+def test_publish_timed_false_stops_the_timed_output(probe):
+    positions, quat_xyzw = keyframes(seed=18)
+    timed_subscription = probe.subscriptions[4]
+    with probe.changed(publish_timed=False):
+        # The node destroys its timed publisher: once that is seen, nothing timed can come.
+        probe.wait(lambda: timed_subscription.get_publisher_count() == 0,
+                   'the timed publisher gone')
+        before = probe.counts()['timed_raw']
+        answers = probe.send(pose_array(positions, quat_xyzw), timed=False)
+        assert answers['trajectory'] is not None and answers['path'] is not None
+        assert probe.counts()['timed_raw'] == before
+    probe.wait(lambda: timed_subscription.get_publisher_count() == 1,
+               'the timed publisher back')
+    answers = probe.send(pose_array(positions, quat_xyzw))
+    assert timed_of(answers['timed_raw']).points
+
+
+@pytest.mark.parametrize('values, reason', [
+    ({'sample_period': 1e-4},
+     '4 s at sample_period=0.0001 give up to 40002 timed points, more than '
+     'max_output_poses=%d' % MAX_POSES),
+    ({'sample_period': 1e-6, 'max_output_poses': MAX_OUTPUT_POSES_LIMIT},
+     'the trajectory_timed message of 4000002 poses (frame_id of 3 bytes) would be %d bytes, '
+     'more than max_output_bytes=%d' % (
+         cdr_streams.multi_dof_joint_trajectory_size(4000002, ['base_link'], HEADER),
+         MAX_OUTPUT_BYTES)),
+    ({'keyframe_interval': 1e9},
+     'the trajectory_timed message cannot be encoded: its time_from_start would reach 4e+09 '
+     's, more than a Duration holds (2147483648 s)'),
+])
+def test_a_timed_output_past_a_limit_rejects_the_input(probe, values, reason):
+    positions, quat_xyzw = keyframes(seed=19)
+    before = probe.counts()
+    with probe.changed(**values):
+        status = probe.send(pose_array(positions, quat_xyzw))['diagnostics']
+    assert status.level == DiagnosticStatus.ERROR
+    assert reason in status.message, status.message
+    # Nothing of the rejected input arrives before the next answer, on any output.
+    probe.send(pose_array(positions, quat_xyzw))
+    for key in ('trajectory', 'trajectory_raw', 'path', 'path_raw', 'timed_raw'):
+        assert probe.counts()[key] == before[key] + 1, key

@@ -8,6 +8,8 @@ from types import SimpleNamespace
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
+from msg_adapters import cdr_streams
+from msg_adapters import Header
 import numpy as np
 import pytest
 from ratmotion_ros.core import ESTIMATIONS
@@ -21,8 +23,11 @@ from ratmotion_ros.node.diagnostics import InputReport
 from ratmotion_ros.node.node import RatMotionNode
 from ratmotion_ros.node.params import check_parameters
 from ratmotion_ros.node.params import DESCRIPTORS
+from ratmotion_ros.node.params import MIN_PERIOD_S
 from ratmotion_ros.node.params import NodeSettings
 from ratmotion_ros.node.throttle import CauseThrottle
+from ratmotion_ros.node.timed import timed_parameters
+from ratmotion_ros.node.timed import timed_points_bound
 from rclpy.parameter import Parameter
 import ros_env
 from scipy.spatial.transform import Rotation
@@ -205,3 +210,45 @@ def test_messages_the_middleware_reports_lost_are_counted(node_in_process):
     assert (counters['keyframes_path'].lost, counters['keyframes'].lost) == (3, 0)
     values = _values(counters['keyframes_path'].status('n', 'h', 0.0))
     assert values['lost'] == '3'
+
+
+@pytest.mark.parametrize('name', ['sample_period', 'keyframe_interval'])
+def test_periods_must_be_finite_and_at_least_a_microsecond(name):
+    for value in (MIN_PERIOD_S, 0.01, 1e9):
+        assert check_parameters([Parameter(name, value=value)]).successful
+    for value in (0.0, -1.0, MIN_PERIOD_S / 2, float('inf'), float('nan')):
+        result = check_parameters([Parameter(name, value=value)])
+        assert not result.successful
+        assert result.reason == '%s must be a finite number of seconds >= 1e-06, got %r' % (
+            name, value)
+
+
+def test_child_frame_must_not_be_empty():
+    assert check_parameters([Parameter('child_frame', value='tool0')]).successful
+    result = check_parameters([Parameter('child_frame', value='')])
+    assert not result.successful
+    assert result.reason == 'child_frame must not be empty'
+
+
+@pytest.mark.parametrize('span, period', [(0.3, 0.1), (1.0, 0.1), (4.0, 0.01), (3.25, 0.01),
+                                          (0.005, 0.01), (2.0, 1e9), (1.0, 0.3)])
+def test_timed_parameters_are_a_grid_ending_at_the_span(span, period):
+    u = timed_parameters(span, period)
+    assert u[0] == 0.0 and u[-1] == span
+    assert len(u) <= timed_points_bound(span, period)
+    np.testing.assert_allclose(u[:-1], np.arange(len(u) - 1) * period, rtol=0, atol=0)
+    # The step before the end is more than a rounding error, and at most a period.
+    assert 1e-9 * period < span - u[-2] <= period * (1 + 1e-12)
+
+
+@pytest.mark.parametrize('count', [0, 1, 2, 7])
+@pytest.mark.parametrize('frame_id', ['', 'map', 'f' * 13])
+@pytest.mark.parametrize('joint_names', [['base_link'], ['a', 'bcdef'], []])
+def test_the_timed_size_is_the_encoded_size(count, frame_id, joint_names):
+    header = Header(1, 2, frame_id)
+    zeros = np.zeros((count, len(joint_names), 3))
+    data = cdr_streams.numpy_to_multi_dof_joint_trajectory(
+        np.arange(count), zeros, np.zeros((count, len(joint_names), 4)),
+        linear_velocities=zeros, angular_velocities=zeros, linear_accelerations=zeros,
+        angular_accelerations=zeros, joint_names=joint_names, header=header)
+    assert cdr_streams.multi_dof_joint_trajectory_size(count, joint_names, header) == len(data)

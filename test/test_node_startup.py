@@ -167,10 +167,11 @@ def _walk(count):
     (signal.SIGTERM, 'publishing 2999901 poses'),
 ])
 def test_a_stop_signal_while_serving_3m_poses_exits_0(node_env, tmp_path, signum, line):
-    # The debug lines mark the start of the computation and of publishing.
+    # The debug lines mark the start of the computation and of publishing. The timed output
+    # of 30000 s at 0.01 s would pass max_output_bytes.
     process = ros_env.start_ratmotion_node(
         node_env, tmp_path, ['--log-level', 'ratmotion:=debug',
-                             '-p', 'samples_per_segment:=100'])
+                             '-p', 'samples_per_segment:=100', '-p', 'publish_timed:=false'])
     sender = _Sender(process)
     try:
         sender.handshake()

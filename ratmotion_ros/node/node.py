@@ -9,6 +9,8 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseArray
 from msg_adapters import AdapterError
 from msg_adapters import cdr
+from msg_adapters import cdr_streams
+from msg_adapters.stamps import INT32_MAX
 from msg_adapters.stamps import relative_seconds
 from msg_adapters.stamps import stamps_after
 from nav_msgs.msg import Path
@@ -23,6 +25,7 @@ from rclpy.qos import HistoryPolicy
 from rclpy.qos import QoSProfile
 from rclpy.qos import ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from .diagnostics import diagnostic_array
 from .diagnostics import InputCounters
@@ -33,6 +36,8 @@ from .params import settings_of
 from .signals import ExecutorWaker
 from .signals import handle_stop_signals
 from .throttle import CauseThrottle
+from .timed import timed_points_bound
+from .timed import timed_trajectory
 from ..core import interpolate_motion
 from ..core import MotionInputError
 from ..core import sample_count
@@ -55,7 +60,7 @@ NUMBER = re.compile(r'[-+]?\d[\d.]*(?:e[-+]?\d+)?')
 
 class RatMotionNode(Node):
     """
-    Subscribe keyframes, publish the motion through them as ``trajectory``.
+    Subscribe keyframes, publish the motion through them as ``trajectory`` and in time.
 
     :param context: rclpy context of the node; the default context if None.
     """
@@ -67,11 +72,13 @@ class RatMotionNode(Node):
         self._settings = declare_node_parameters(self)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self._throttle = CauseThrottle(LOG_PERIOD_S)
-        self._latched = (None, None)
+        self._latched = (None, None, None)
         self._trajectory_pub = None
         self._path_pub = None
+        self._timed_pub = None
         self._create_trajectory_publisher()
         self._create_path_publisher()
+        self._create_timed_publisher()
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._inputs = {topic: InputCounters(topic) for topic in INPUTS}
         # Compiled (once per install, saying so) or loaded from numba's cache before the first
@@ -111,6 +118,16 @@ class RatMotionNode(Node):
             if self._latched[1] is not None:
                 self._path_pub.publish(self._latched[1])
 
+    def _create_timed_publisher(self):
+        if self._timed_pub is not None:
+            self.destroy_publisher(self._timed_pub)
+            self._timed_pub = None
+        if self._settings.publish_timed:
+            self._timed_pub = self.create_publisher(
+                MultiDOFJointTrajectory, 'trajectory_timed', self._output_qos())
+            if self._latched[2] is not None:
+                self._timed_pub.publish(self._latched[2])
+
     def _apply_parameters(self, parameters):
         old, self._settings = self._settings, settings_of(self)
         if old.qos_depth != self._settings.qos_depth:
@@ -118,6 +135,9 @@ class RatMotionNode(Node):
         if (old.qos_depth, old.publish_path) != (self._settings.qos_depth,
                                                  self._settings.publish_path):
             self._create_path_publisher()
+        if (old.qos_depth, old.publish_timed) != (self._settings.qos_depth,
+                                                  self._settings.publish_timed):
+            self._create_timed_publisher()
 
     def _on_input(self, topic, raw, info):
         start = time.perf_counter()
@@ -156,11 +176,17 @@ class RatMotionNode(Node):
         header = keyframes.header
         self.get_logger().debug('serving %d keyframes from %s' % (count, topic))
         settings = self._settings
-        limit = self._output_limit(count, header.frame_id, settings)
-        if limit:
-            return self._reject(topic, count, limit[0], limit[1], start)
         stamps_ns = keyframes.stamps_ns if timed else None
         times = None if stamps_ns is None else relative_seconds(stamps_ns)
+        timed_pub = self._timed_pub
+        if timed_pub is not None and times is None:
+            # PoseArray keyframes carry no stamps: they are keyframe_interval seconds apart.
+            times = np.arange(count) * settings.keyframe_interval
+        # Times that do not increase are the core's to reject: they have no timed output.
+        span = None if timed_pub is None or count < 2 or times[-1] <= 0 else float(times[-1])
+        limit = self._output_limit(count, header, span, settings)
+        if limit:
+            return self._reject(topic, count, limit[0], limit[1], start)
         try:
             motion = interpolate_motion(keyframes.positions, keyframes.quat_xyzw, times=times,
                                         scheme=settings.scheme,
@@ -179,6 +205,9 @@ class RatMotionNode(Node):
                 else:
                     stamps = stamps_after(stamps_ns[0], u)
                 path = cdr.numpy_to_path(samples, samples_quat, stamps, header)
+            timed_output = None
+            if timed_pub is not None:
+                timed_output = timed_trajectory(motion, header, settings)
         except AdapterError as error:
             return self._reject(topic, count, 'unencodable',
                                 'the trajectory of %d poses cannot be encoded: %s'
@@ -187,7 +216,9 @@ class RatMotionNode(Node):
         self._trajectory_pub.publish(trajectory)
         if path is not None:
             self._path_pub.publish(path)
-        self._latched = (trajectory, path)
+        if timed_output is not None:
+            timed_pub.publish(timed_output)
+        self._latched = (trajectory, path, timed_output)
         report = InputReport.served(count, motion, len(u), (time.perf_counter() - start) * 1e3)
         if report.level == DiagnosticStatus.WARN:
             text = self._throttled('adjusted', 'served %d keyframes from %s with %s' % (
@@ -196,20 +227,39 @@ class RatMotionNode(Node):
                 self.get_logger().warning(text)
         return report
 
-    def _output_limit(self, count, frame_id, settings):
-        """Return ``(cause, reason)`` if the output would pass a limit, else None."""
+    def _output_limit(self, count, header, span, settings):
+        """
+        Return ``(cause, reason)`` if an output would pass a limit, else None.
+
+        ``span`` is the seconds the timed output covers, None if it is not published.
+        """
         if count < 2:
             return None
+        frame_id = header.frame_id
         poses = sample_count(count, settings.samples_per_segment, settings.scheme)
         if poses > settings.max_output_poses:
             return 'too_many_poses', (
                 '%d keyframes at samples_per_segment=%d give %d poses, more than '
                 'max_output_poses=%d' % (count, settings.samples_per_segment, poses,
                                          settings.max_output_poses))
-        sizes = {'trajectory': cdr.pose_array_size(poses, frame_id)}
+        sizes = {'trajectory': (poses, cdr.pose_array_size(poses, frame_id))}
         if self._path_pub is not None:
-            sizes['trajectory_path'] = cdr.path_size(poses, frame_id)
-        for output, size in sizes.items():
+            sizes['trajectory_path'] = (poses, cdr.path_size(poses, frame_id))
+        if span is not None:
+            # time_from_start is a builtin_interfaces/Duration: int32 seconds.
+            if not span < INT32_MAX + 1:
+                return 'unencodable', (
+                    'the trajectory_timed message cannot be encoded: its time_from_start would '
+                    'reach %.9g s, more than a Duration holds (%d s)' % (span, INT32_MAX + 1))
+            points = timed_points_bound(span, settings.sample_period)
+            if points > settings.max_output_poses:
+                return 'too_many_poses', (
+                    '%.9g s at sample_period=%g give up to %d timed points, more than '
+                    'max_output_poses=%d' % (span, settings.sample_period, points,
+                                             settings.max_output_poses))
+            sizes['trajectory_timed'] = (points, cdr_streams.multi_dof_joint_trajectory_size(
+                points, [settings.child_frame], header))
+        for output, (poses, size) in sizes.items():
             if size > settings.max_output_bytes:
                 return 'too_many_bytes', (
                     'the %s message of %d poses (frame_id of %d bytes) would be %d bytes, more '

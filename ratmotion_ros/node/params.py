@@ -1,6 +1,7 @@
 """Parameters of the ratmotion node: descriptors, declaration and validation."""
 
 from dataclasses import dataclass
+import math
 
 from rcl_interfaces.msg import IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor
@@ -15,6 +16,8 @@ from ..limits import MAX_OUTPUT_BYTES
 # the measured peak memory per output pose and per output byte (doc/design-notes.md, Node).
 MAX_OUTPUT_POSES_LIMIT = 20_000_000
 MAX_OUTPUT_BYTES_LIMIT = 2 ** 30
+# Shortest sample_period and keyframe_interval: output times are whole nanoseconds.
+MIN_PERIOD_S = 1e-6
 
 
 @dataclass(frozen=True)
@@ -39,6 +42,14 @@ class NodeSettings:
     max_output_bytes : int
         Largest encoded output message (a Path repeats the frame id in every pose); larger
         outputs are rejected before computing.
+    publish_timed : bool
+        Whether ``trajectory_timed`` is published as well.
+    sample_period : float
+        Seconds between the points of ``trajectory_timed``.
+    keyframe_interval : float
+        Seconds between consecutive PoseArray keyframes, which carry no stamps.
+    child_frame : str
+        The joint name of ``trajectory_timed``: the frame that moves.
 
     """
 
@@ -49,6 +60,10 @@ class NodeSettings:
     qos_depth: int = 1
     max_output_poses: int = 3_000_000
     max_output_bytes: int = MAX_OUTPUT_BYTES
+    publish_timed: bool = True
+    sample_period: float = 0.01
+    keyframe_interval: float = 1.0
+    child_frame: str = 'base_link'
 
 
 def _integer(description, low, high):
@@ -83,6 +98,23 @@ DESCRIPTORS = {
         'Inputs whose trajectory or trajectory_path message would be larger, in encoded bytes '
         '(a Path repeats the frame_id in every pose), are rejected before computing.',
         1024, MAX_OUTPUT_BYTES_LIMIT),
+    'publish_timed': ParameterDescriptor(
+        type=ParameterType.PARAMETER_BOOL,
+        description='Also publish trajectory_timed (trajectory_msgs/MultiDOFJointTrajectory): '
+                    'poses, velocities and accelerations uniform in time.'),
+    'sample_period': ParameterDescriptor(
+        type=ParameterType.PARAMETER_DOUBLE,
+        description="Seconds between the points of trajectory_timed; the last keyframe's time "
+                    'is always a point.',
+        additional_constraints='Finite, at least %g.' % MIN_PERIOD_S),
+    'keyframe_interval': ParameterDescriptor(
+        type=ParameterType.PARAMETER_DOUBLE,
+        description='Seconds between consecutive keyframes of a PoseArray (a Path has stamps).',
+        additional_constraints='Finite, at least %g.' % MIN_PERIOD_S),
+    'child_frame': ParameterDescriptor(
+        type=ParameterType.PARAMETER_STRING,
+        description='Joint name of trajectory_timed: the frame moving in the header frame.',
+        additional_constraints='Not empty.'),
 }
 
 
@@ -124,4 +156,12 @@ def check_parameters(parameters):
                     successful=False,
                     reason='%s must be one of %s, got %r' % (name, ', '.join(allowed),
                                                              parameter.value))
+        if (parameter.name in ('sample_period', 'keyframe_interval')
+                and not (math.isfinite(parameter.value) and parameter.value >= MIN_PERIOD_S)):
+            return SetParametersResult(
+                successful=False,
+                reason='%s must be a finite number of seconds >= %g, got %r'
+                       % (parameter.name, MIN_PERIOD_S, parameter.value))
+        if parameter.name == 'child_frame' and not parameter.value:
+            return SetParametersResult(successful=False, reason='child_frame must not be empty')
     return SetParametersResult(successful=True)
