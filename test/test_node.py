@@ -801,7 +801,7 @@ def test_publish_timed_false_stops_the_timed_output(probe):
          MAX_OUTPUT_BYTES)),
     ({'keyframe_interval': 1e9},
      'the trajectory_timed message cannot be encoded: its time_from_start would reach 4e+09 '
-     's, more than a Duration holds (2147483648 s)'),
+     's; a Duration holds less than 2147483648 s'),
 ])
 def test_a_timed_output_past_a_limit_rejects_the_input(probe, values, reason):
     positions, quat_xyzw = keyframes(seed=19)

@@ -250,7 +250,7 @@ class RatMotionNode(Node):
             if not span < INT32_MAX + 1:
                 return 'unencodable', (
                     'the trajectory_timed message cannot be encoded: its time_from_start would '
-                    'reach %.9g s, more than a Duration holds (%d s)' % (span, INT32_MAX + 1))
+                    'reach %.9g s; a Duration holds less than %d s' % (span, INT32_MAX + 1))
             points = timed_points_bound(span, settings.sample_period)
             if points > settings.max_output_poses:
                 return 'too_many_poses', (
