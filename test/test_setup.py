@@ -106,7 +106,7 @@ ROSDEP_KEYS = {
     'mpl_toolkits': 'python3-matplotlib', 'nav_msgs': 'nav_msgs', 'numba': 'python3-numba',
     'numpy': 'python3-numpy', 'pytest': 'python3-pytest', 'rcl_interfaces': 'rcl_interfaces',
     'rclpy': 'rclpy', 'rosbags': 'python3-rosbags-pip', 'scipy': 'python3-scipy',
-    'std_msgs': 'std_msgs',
+    'std_msgs': 'std_msgs', 'trajectory_msgs': 'trajectory_msgs',
 }
 
 
