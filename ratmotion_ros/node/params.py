@@ -92,11 +92,12 @@ DESCRIPTORS = {
         'History depth of the reliable, transient-local output topics; a change recreates the '
         'publishers and republishes the last trajectory.', 1, 1000),
     'max_output_poses': _integer(
-        'Inputs whose trajectory would have more poses are rejected before computing '
-        '(protects memory).', 2, MAX_OUTPUT_POSES_LIMIT),
+        'Inputs whose trajectory, or trajectory_timed, would have more poses are rejected '
+        'before computing (protects memory).', 2, MAX_OUTPUT_POSES_LIMIT),
     'max_output_bytes': _integer(
-        'Inputs whose trajectory or trajectory_path message would be larger, in encoded bytes '
-        '(a Path repeats the frame_id in every pose), are rejected before computing.',
+        'Inputs whose trajectory, trajectory_path or trajectory_timed message would be larger, '
+        'in encoded bytes (a Path repeats the frame_id in every pose), are rejected before '
+        'computing.',
         1024, MAX_OUTPUT_BYTES_LIMIT),
     'publish_timed': ParameterDescriptor(
         type=ParameterType.PARAMETER_BOOL,
