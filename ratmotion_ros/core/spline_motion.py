@@ -211,7 +211,7 @@ class SplineMotion:
         omega : ndarray, shape (M, 3)
 
         """
-        k = self._kinematics(u)
+        k = self.kinematics(u)
         return k.velocity, k.angular_velocity
 
     def acceleration(self, u):
@@ -231,11 +231,25 @@ class SplineMotion:
         alpha : ndarray, shape (M, 3)
 
         """
-        k = self._kinematics(u)
+        k = self.kinematics(u)
         return k.acceleration, k.angular_acceleration
 
-    def _kinematics(self, u):
-        """``Kinematics`` at parameters ``u``."""
+    def kinematics(self, u):
+        """
+        Velocities and accelerations at ``u`` at once, as ``velocity`` and ``acceleration``.
+
+        Parameters
+        ----------
+        u : array_like, shape (M,)
+            Parameters within the knot range.
+
+        Returns
+        -------
+        Kinematics
+            ``velocity``, ``angular_velocity``, ``acceleration``, ``angular_acceleration``,
+            each ``(M, 3)``.
+
+        """
         seg, s = self._locate(u)
         t, d_psi, dd_psi, _ = time_law_values(self._laws, seg, s)
         q, w = self._curve_derivatives(seg, t, 2)

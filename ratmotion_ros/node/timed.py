@@ -52,10 +52,12 @@ def timed_trajectory(motion, header, settings):
     u = knots[0] + timed_parameters(knots[-1] - knots[0], settings.sample_period)
     u[-1] = knots[-1]
     positions, quat_xyzw = motion.evaluate(u)
-    velocity, angular_velocity = motion.velocity(u)
-    acceleration, angular_acceleration = motion.acceleration(u)
+    # One evaluation of the derivatives gives both the velocities and the accelerations.
+    kinematics = motion.kinematics(u)
     return cdr_streams.numpy_to_multi_dof_joint_trajectory(
         stamps_after(0, u - knots[0]), positions, quat_xyzw,
-        linear_velocities=velocity, angular_velocities=angular_velocity,
-        linear_accelerations=acceleration, angular_accelerations=angular_acceleration,
+        linear_velocities=kinematics.velocity,
+        angular_velocities=kinematics.angular_velocity,
+        linear_accelerations=kinematics.acceleration,
+        angular_accelerations=kinematics.angular_acceleration,
         joint_names=[settings.child_frame], header=header)
