@@ -1,0 +1,487 @@
+"""
+TF trees from ``/tf`` and ``/tf_static``: the chain of edges joining two frames, composed.
+
+As tf2 defines it, the frames form a tree: every child frame has one parent, and the
+transform of an edge ``parent -> child`` is the pose of the child in the parent frame (it maps
+child coordinates into parent coordinates). The chain from PARENT to CHILD walks up from both
+frames to their nearest common ancestor; the steps up from PARENT are edges inverted.
+
+A dynamic edge (``/tf``) holds every recorded transform of its pair, for the caller to
+interpolate; a static edge (``/tf_static``) holds one, the last recorded, as tf2's static
+buffer keeps it. :func:`compose` multiplies the chain's transforms at n output stamps,
+vectorised over the stamps. Quaternions are ``quat_xyzw``; no ROS module is needed.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+class TfTreeError(ValueError):
+    """Transforms that give no chain between two frames, or arrays that do not fit a chain."""
+
+
+def _set(instance, name, value):
+    # The dataclasses are frozen; their validated copies are stored through object.__setattr__.
+    object.__setattr__(instance, name, value)
+
+
+def _read_only(value, dtype, shape, name, owner):
+    """Return a read-only copy of ``value`` of ``shape`` (``None``: any length)."""
+    array = np.array(value, dtype=dtype)
+    if array.ndim != len(shape) or any(
+            want is not None and want != got for want, got in zip(shape, array.shape)):
+        wanted = ', '.join('M' if want is None else str(want) for want in shape)
+        raise TfTreeError(f'{owner}: {name} must have shape ({wanted}), got {array.shape}')
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class TfEdge:
+    """
+    The transforms of one ``parent -> child`` pair.
+
+    Attributes
+    ----------
+    parent, child : str
+        The frames: each transform is the pose of ``child`` in ``parent``.
+    static : bool
+        From ``/tf_static``: one transform, valid at every stamp.
+    stamps_ns : ndarray of int64, shape (M,)
+        Header stamps, non-decreasing; M is 1 for a static edge.
+    translations : ndarray, shape (M, 3)
+        Translations (x, y, z).
+    quat_xyzw : ndarray, shape (M, 4)
+        Rotations (x, y, z, w): as recorded for a dynamic edge, normalised for a static one.
+    message_indices : ndarray of int64, shape (M,)
+        The message of every row in its stream (``TransformStream.message_indices``).
+
+    """
+
+    parent: str
+    child: str
+    static: bool
+    stamps_ns: np.ndarray
+    translations: np.ndarray
+    quat_xyzw: np.ndarray
+    message_indices: np.ndarray
+
+    def __post_init__(self):
+        """Check the shapes (one row if static) and copy the arrays read-only."""
+        owner = f'edge {self.parent!r} -> {self.child!r}'
+        stamps = _read_only(self.stamps_ns, np.int64, (None,), 'stamps_ns', owner)
+        count = len(stamps)
+        if (count != 1) if self.static else (count == 0):
+            wanted = 'one transform' if self.static else 'at least one transform'
+            raise TfTreeError(f'{owner}: a {self.kind} edge holds {wanted}, got {count}')
+        if np.any(np.diff(stamps) < 0):
+            raise TfTreeError(f'{owner}: stamps_ns must be non-decreasing')
+        _set(self, 'stamps_ns', stamps)
+        for name, dtype, width in (('translations', np.float64, 3), ('quat_xyzw', np.float64, 4),
+                                   ('message_indices', np.int64, None)):
+            shape = (count,) if width is None else (count, width)
+            _set(self, name, _read_only(getattr(self, name), dtype, shape, name, owner))
+
+    @property
+    def kind(self):
+        """Return ``'static'`` or ``'dynamic'``, for messages."""
+        return 'static' if self.static else 'dynamic'
+
+
+@dataclass(frozen=True)
+class TfStep:
+    """
+    One edge of a chain, inverted when the chain walks it from child to parent.
+
+    Attributes
+    ----------
+    edge : TfEdge
+    inverted : bool
+
+    """
+
+    edge: TfEdge
+    inverted: bool
+
+
+@dataclass(frozen=True)
+class TfChain:
+    """
+    The edges whose composition is the pose of ``child`` in ``parent``.
+
+    Attributes
+    ----------
+    parent, child : str
+        The frames joined.
+    steps : tuple of TfStep
+        From ``parent`` to ``child``: the transform is the product of the steps in order.
+
+    """
+
+    parent: str
+    child: str
+    steps: tuple
+
+    @property
+    def dynamic_edges(self):
+        """Return the dynamic edges of the steps, in chain order (tuple of TfEdge)."""
+        return tuple(step.edge for step in self.steps if not step.edge.static)
+
+
+@dataclass(frozen=True, eq=False)
+class Transforms:
+    """
+    n rigid transforms: the poses of one frame in another at n stamps.
+
+    Attributes
+    ----------
+    translations : ndarray, shape (n, 3)
+    quat_xyzw : ndarray, shape (n, 4)
+        Unit quaternions.
+
+    """
+
+    translations: np.ndarray
+    quat_xyzw: np.ndarray
+
+    def __post_init__(self):
+        """Check matching shapes and copy the arrays read-only."""
+        translations = _read_only(self.translations, np.float64, (None, 3), 'translations',
+                                  'Transforms')
+        count = len(translations)
+        _set(self, 'translations', translations)
+        _set(self, 'quat_xyzw', _read_only(self.quat_xyzw, np.float64, (count, 4), 'quat_xyzw',
+                                           'Transforms'))
+
+
+@dataclass(frozen=True)
+class StampSpan:
+    """
+    The closed interval of stamps in which every dynamic edge of a chain has transforms.
+
+    Attributes
+    ----------
+    start_ns, end_ns : int
+        First and last stamp, nanoseconds.
+
+    """
+
+    start_ns: int
+    end_ns: int
+
+    def contains(self, stamps_ns):
+        """Return which of ``stamps_ns (n,)`` lie in the span, a bool array ``(n,)``."""
+        stamps = np.asarray(stamps_ns)
+        return (stamps >= self.start_ns) & (stamps <= self.end_ns)
+
+
+def _pairs(stream):
+    """
+    Group a stream's rows by (parent, child).
+
+    Returns
+    -------
+    parents, children : list of str
+        The frames of every pair, in sorted order of the pairs.
+    group : ndarray of intp, shape (M,)
+        The pair of every row.
+
+    """
+    parents = np.array(stream.frame_ids, dtype=str)
+    children = np.array(stream.child_frame_ids, dtype=str)
+    names, codes = np.unique(np.concatenate([parents, children]), return_inverse=True)
+    count = len(parents)
+    keys, group = np.unique(codes[:count] * len(names) + codes[count:], return_inverse=True)
+    return (names[keys // len(names)].tolist(), names[keys % len(names)].tolist(),
+            group.reshape(-1))
+
+
+def _bounds(sorted_group, pairs):
+    """Start of every pair's rows in rows sorted by pair, and the end: ``(pairs + 1,)``."""
+    return np.searchsorted(sorted_group, np.arange(pairs + 1))
+
+
+def _dynamic_edges(stream):
+    parents, children, group = _pairs(stream)
+    # lexsort is stable: rows of one pair and one stamp keep their recorded order.
+    order = np.lexsort((stream.stamps_ns, group))
+    bounds = _bounds(group[order], len(parents))
+    edges = []
+    for index, (parent, child) in enumerate(zip(parents, children)):
+        rows = order[bounds[index]:bounds[index + 1]]
+        edges.append(TfEdge(parent, child, False, stream.stamps_ns[rows],
+                            stream.translations[rows], stream.quat_xyzw[rows],
+                            stream.message_indices[rows]))
+    return edges
+
+
+def _static_edges(stream):
+    parents, children, group = _pairs(stream)
+    order = np.argsort(group, kind='stable')
+    # The last row of every pair: the transform recorded last.
+    rows = order[_bounds(group[order], len(parents))[1:] - 1]
+    values = np.concatenate([stream.translations[rows], stream.quat_xyzw[rows]], axis=1)
+    norms = np.linalg.norm(values[:, 3:], axis=1)
+    bad = ~(np.isfinite(values).all(axis=1) & (norms > 0.0))
+    if bad.any():
+        index = int(np.flatnonzero(bad)[0])
+        raise TfTreeError(
+            f'static transform {parents[index]!r} -> {children[index]!r} (message '
+            f'{stream.message_indices[rows[index]]}) must have finite values and a nonzero '
+            f'rotation, got translation {values[index, :3].tolist()} and rotation '
+            f'{values[index, 3:].tolist()}')
+    quat_xyzw = values[:, 3:] / norms[:, None]
+    return [TfEdge(parent, child, True, stream.stamps_ns[rows[i:i + 1]], values[i:i + 1, :3],
+                   quat_xyzw[i:i + 1], stream.message_indices[rows[i:i + 1]])
+            for i, (parent, child) in enumerate(zip(parents, children))]
+
+
+def tf_edges(dynamic, static=None):
+    """
+    Group the transforms of ``/tf`` and ``/tf_static`` into one edge per frame pair.
+
+    Parameters
+    ----------
+    dynamic : TransformStream
+        The ``/tf`` transforms; every row of a pair is kept, sorted by stamp (stably: rows of
+        equal stamps keep their order, for the caller's duplicate and conflict rules).
+    static : TransformStream, optional
+        The ``/tf_static`` transforms; of every pair the last row is kept, normalised.
+
+    Returns
+    -------
+    tuple of TfEdge
+        The dynamic edges, then the static ones, each sorted by (parent, child).
+
+    Raises
+    ------
+    TfTreeError
+        A kept static transform with a non-finite value or a zero rotation.
+
+    """
+    edges = _dynamic_edges(dynamic)
+    if static is not None:
+        edges += _static_edges(static)
+    return tuple(edges)
+
+
+def _frames(path):
+    return ' -> '.join(repr(frame) for frame in path)
+
+
+def _walk_up(frame, parents_of, stop):
+    """
+    Walk up from ``frame`` to the first frame in ``stop``, or to the root.
+
+    Returns
+    -------
+    path : list of str
+        The frames from ``frame`` upwards, the last one in ``stop`` or the root.
+    edges : list of TfEdge
+        The edges walked: ``edges[i]`` is ``path[i + 1] -> path[i]``.
+
+    Raises
+    ------
+    TfTreeError
+        A frame on the way with two parents, or with one pair both static and dynamic, or a
+        cycle.
+
+    """
+    path, edges = [frame], []
+    while frame not in stop and frame in parents_of:
+        incoming = parents_of[frame]
+        if len(incoming) > 1:
+            if len({edge.parent for edge in incoming}) == 1:
+                raise TfTreeError(
+                    f'the pair {incoming[0].parent!r} -> {frame!r} is both static and dynamic: '
+                    f'it must be in /tf or in /tf_static, not both')
+            listed = ', '.join(f'{edge.parent!r} ({edge.kind})' for edge in incoming)
+            raise TfTreeError(f'frame {frame!r} has {len(incoming)} parents, {listed} (on the '
+                              f'way up from {path[0]!r}): a TF tree gives every frame one '
+                              f'parent')
+        edge = incoming[0]
+        frame = edge.parent
+        if frame in path:
+            cycle = path[path.index(frame):] + [frame]
+            raise TfTreeError(f'the edges {_frames(cycle[::-1])} form a cycle: a TF tree has '
+                              f'none')
+        path.append(frame)
+        edges.append(edge)
+    return path, edges
+
+
+def find_chain(edges, parent, child):
+    """
+    Find the chain of edges from ``parent`` to ``child``.
+
+    The walk up from ``child`` stops at ``parent``; otherwise it goes to the root and the walk
+    up from ``parent`` stops at the first frame on it, the nearest common ancestor. Only the
+    frames walked are checked.
+
+    Parameters
+    ----------
+    edges : sequence of TfEdge
+        As :func:`tf_edges` returns them.
+    parent, child : str
+        The frames: the chain gives the pose of ``child`` in ``parent``.
+
+    Returns
+    -------
+    TfChain
+        Holding at least one dynamic edge.
+
+    Raises
+    ------
+    TfTreeError
+        ``parent`` equal to ``child``, a frame in no edge, a frame on the way with two
+        parents, a pair both static and dynamic, a cycle, frames in two separate trees, or a
+        chain of static edges only (a constant transform, no motion).
+
+    """
+    if parent == child:
+        raise TfTreeError(f'parent and child are the same frame {parent!r}: no motion')
+    parents_of = {}
+    for edge in edges:
+        parents_of.setdefault(edge.child, []).append(edge)
+    frames = set(parents_of) | {edge.parent for edge in edges}
+    for frame in (parent, child):
+        if frame not in frames:
+            known = ', '.join(map(repr, sorted(frames))) or 'none'
+            raise TfTreeError(f'frame {frame!r} is in no transform; the frames are: {known}')
+    down_path, down_edges = _walk_up(child, parents_of, {parent})
+    up_path, up_edges = [parent], []
+    if down_path[-1] != parent:
+        up_path, up_edges = _walk_up(parent, parents_of, set(down_path))
+        if up_path[-1] not in down_path:
+            raise TfTreeError(
+                f'no chain joins {parent!r} and {child!r}: they are in separate trees, '
+                f'{_frames(up_path[::-1])} and {_frames(down_path[::-1])}')
+        ancestor = down_path.index(up_path[-1])
+        down_path, down_edges = down_path[:ancestor + 1], down_edges[:ancestor]
+    steps = tuple([TfStep(edge, True) for edge in up_edges]
+                  + [TfStep(edge, False) for edge in reversed(down_edges)])
+    chain = TfChain(parent, child, steps)
+    if not chain.dynamic_edges:
+        raise TfTreeError(f'the chain {_frames(up_path + down_path[-2::-1])} holds static '
+                          f'transforms only: a constant transform, no motion')
+    return chain
+
+
+def common_span(chain):
+    """
+    Return the stamps at which every dynamic edge of ``chain`` has transforms.
+
+    Parameters
+    ----------
+    chain : TfChain
+        A chain from :func:`find_chain`.
+
+    Returns
+    -------
+    StampSpan
+        From the latest first stamp to the earliest last stamp of the dynamic edges.
+
+    Raises
+    ------
+    TfTreeError
+        Dynamic edges whose stamps do not overlap.
+
+    """
+    edges = chain.dynamic_edges
+    span = StampSpan(max(int(edge.stamps_ns[0]) for edge in edges),
+                     min(int(edge.stamps_ns[-1]) for edge in edges))
+    if span.start_ns > span.end_ns:
+        listed = ', '.join(f'{edge.parent!r} -> {edge.child!r} [{edge.stamps_ns[0]}, '
+                           f'{edge.stamps_ns[-1]}]' for edge in edges)
+        raise TfTreeError(f'the dynamic edges of {chain.parent!r} -> {chain.child!r} have no '
+                          f'stamp in common (ns): {listed}')
+    return span
+
+
+def quat_product(a_xyzw, b_xyzw):
+    """
+    Hamilton products ``a b``: the rotation ``b`` followed, in the outer frame, by ``a``.
+
+    Parameters
+    ----------
+    a_xyzw, b_xyzw : ndarray, shape (..., 4)
+        Quaternions, broadcast against each other.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+
+    """
+    av, aw = a_xyzw[..., :3], a_xyzw[..., 3:]
+    bv, bw = b_xyzw[..., :3], b_xyzw[..., 3:]
+    return np.concatenate([aw * bv + bw * av + np.cross(av, bv),
+                           aw * bw - np.sum(av * bv, axis=-1, keepdims=True)], axis=-1)
+
+
+def quat_rotate(quat_xyzw, vectors):
+    """
+    Rotate ``vectors (..., 3)`` by unit quaternions ``quat_xyzw (..., 4)``, broadcast.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+
+    """
+    u, w = quat_xyzw[..., :3], quat_xyzw[..., 3:]
+    twice = 2.0 * np.cross(u, vectors)
+    return vectors + w * twice + np.cross(u, twice)
+
+
+def _inverse(translations, quat_xyzw):
+    conjugate = quat_xyzw * np.array([-1.0, -1.0, -1.0, 1.0])
+    return -quat_rotate(conjugate, translations), conjugate
+
+
+def compose(chain, dynamic_poses):
+    """
+    Compose the pose of ``chain.child`` in ``chain.parent`` at n stamps.
+
+    Parameters
+    ----------
+    chain : TfChain
+        The steps to multiply.
+    dynamic_poses : sequence of Transforms
+        One per dynamic edge of the chain, in ``chain.dynamic_edges`` order: the edge's
+        transforms (unit quaternions) at the same n stamps.
+
+    Returns
+    -------
+    Transforms
+        n transforms; the static edges' transforms are the same at every stamp.
+
+    Raises
+    ------
+    TfTreeError
+        Not one Transforms per dynamic edge, or Transforms of different lengths.
+
+    """
+    dynamic_poses = tuple(dynamic_poses)
+    edges = chain.dynamic_edges
+    if len(dynamic_poses) != len(edges) or set(map(type, dynamic_poses)) - {Transforms}:
+        raise TfTreeError(f'compose needs one Transforms per dynamic edge of the chain, '
+                          f'{len(edges)}, got {len(dynamic_poses)}: '
+                          f'{[type(poses).__name__ for poses in dynamic_poses]}')
+    counts = [len(poses.translations) for poses in dynamic_poses]
+    if len(set(counts)) > 1:
+        raise TfTreeError(f'the Transforms of the dynamic edges must have one length, got '
+                          f'{counts}')
+    pending = iter(dynamic_poses)
+    translations, quat_xyzw = np.zeros((1, 3)), np.array([[0.0, 0.0, 0.0, 1.0]])
+    for step in chain.steps:
+        if step.edge.static:
+            step_translations, step_quat = step.edge.translations, step.edge.quat_xyzw
+        else:
+            poses = next(pending)
+            step_translations, step_quat = poses.translations, poses.quat_xyzw
+        if step.inverted:
+            step_translations, step_quat = _inverse(step_translations, step_quat)
+        translations = translations + quat_rotate(quat_xyzw, step_translations)
+        quat_xyzw = quat_product(quat_xyzw, step_quat)
+    quat_xyzw = quat_xyzw / np.linalg.norm(quat_xyzw, axis=1, keepdims=True)
+    return Transforms(translations, quat_xyzw)
