@@ -52,7 +52,8 @@ def test_tool_output_equals_the_committed_expected_output(tmp_path, source, expe
 def test_committed_inputs_are_what_the_script_writes(tmp_path):
     written, kept = bag_tool_samples.write_sample_bags(tmp_path)
     assert kept == []
-    assert len(written) == len(bag_tool_samples.INPUTS) + len(bag_tool_samples.EXPECTED)
+    assert len(written) == len(bag_tool_samples.INPUTS) + len(bag_tool_samples.STREAMS) + \
+        len(bag_tool_samples.EXPECTED)
     for name in bag_tool_samples.INPUTS:
         _assert_same_bag(tmp_path / name, SAMPLES / name)
     assert sum(f.stat().st_size for f in SAMPLES.rglob('*') if f.is_file()) < 1_000_000

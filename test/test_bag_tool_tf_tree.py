@@ -407,11 +407,10 @@ def test_transforms_reject(translations, quat_xyzw, message):
         Transforms(translations, quat_xyzw)
 
 
-def test_quaternion_helpers_match_scipy():
+def test_quaternion_product_matches_scipy():
     a, b = Rotation.random(50, random_state=1), Rotation.random(50, random_state=2)
-    vectors = RNG.normal(size=(50, 3))
     product = tf_tree.quat_product(a.as_quat(), b.as_quat())
     np.testing.assert_allclose(Rotation.from_quat(product).as_matrix(), (a * b).as_matrix(),
                                rtol=0, atol=1e-14)
-    np.testing.assert_allclose(tf_tree.quat_rotate(a.as_quat(), vectors), a.apply(vectors),
-                               rtol=0, atol=1e-14)
+    one = tf_tree.quat_product(a.as_quat()[0], b.as_quat()[0])
+    np.testing.assert_array_equal(one, product[0])

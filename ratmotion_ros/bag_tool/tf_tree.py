@@ -399,13 +399,33 @@ def common_span(chain):
     return span
 
 
+def _product(a, b):
+    """Hamilton product of quaternions given as components ``(x, y, z, w)``, broadcast."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz)
+
+
+def _rotate(quat, vector):
+    """Rotate ``vector (x, y, z)`` by the unit quaternion ``quat (x, y, z, w)``, components."""
+    x, y, z, w = quat
+    vx, vy, vz = vector
+    # v + w t + u x t with t = 2 u x v, u the vector part.
+    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
+    return (vx + w * tx + y * tz - z * ty, vy + w * ty + z * tx - x * tz,
+            vz + w * tz + x * ty - y * tx)
+
+
 def quat_product(a_xyzw, b_xyzw):
     """
-    Hamilton products ``a b``: the rotation ``b`` followed, in the outer frame, by ``a``.
+    Return the Hamilton products ``a b``: the rotation ``b``, then ``a`` in the outer frame.
 
     Parameters
     ----------
-    a_xyzw, b_xyzw : ndarray, shape (..., 4)
+    a_xyzw, b_xyzw : array_like, shape (..., 4)
         Quaternions, broadcast against each other.
 
     Returns
@@ -413,29 +433,13 @@ def quat_product(a_xyzw, b_xyzw):
     ndarray, shape (..., 4)
 
     """
-    av, aw = a_xyzw[..., :3], a_xyzw[..., 3:]
-    bv, bw = b_xyzw[..., :3], b_xyzw[..., 3:]
-    return np.concatenate([aw * bv + bw * av + np.cross(av, bv),
-                           aw * bw - np.sum(av * bv, axis=-1, keepdims=True)], axis=-1)
+    return np.stack(_product(np.moveaxis(np.asarray(a_xyzw, dtype=float), -1, 0),
+                             np.moveaxis(np.asarray(b_xyzw, dtype=float), -1, 0)), axis=-1)
 
 
-def quat_rotate(quat_xyzw, vectors):
-    """
-    Rotate ``vectors (..., 3)`` by unit quaternions ``quat_xyzw (..., 4)``, broadcast.
-
-    Returns
-    -------
-    ndarray, shape (..., 3)
-
-    """
-    u, w = quat_xyzw[..., :3], quat_xyzw[..., 3:]
-    twice = 2.0 * np.cross(u, vectors)
-    return vectors + w * twice + np.cross(u, twice)
-
-
-def _inverse(translations, quat_xyzw):
-    conjugate = quat_xyzw * np.array([-1.0, -1.0, -1.0, 1.0])
-    return -quat_rotate(conjugate, translations), conjugate
+def _components(array):
+    """Rows ``(n, k)`` as k contiguous arrays ``(n,)``: elementwise arithmetic runs fastest."""
+    return tuple(np.ascontiguousarray(array.T))
 
 
 def compose(chain, dynamic_poses):
@@ -472,16 +476,21 @@ def compose(chain, dynamic_poses):
         raise TfTreeError(f'the Transforms of the dynamic edges must have one length, got '
                           f'{counts}')
     pending = iter(dynamic_poses)
-    translations, quat_xyzw = np.zeros((1, 3)), np.array([[0.0, 0.0, 0.0, 1.0]])
+    translation = quat = None
     for step in chain.steps:
-        if step.edge.static:
-            step_translations, step_quat = step.edge.translations, step.edge.quat_xyzw
-        else:
-            poses = next(pending)
-            step_translations, step_quat = poses.translations, poses.quat_xyzw
+        transforms = step.edge if step.edge.static else next(pending)
+        step_translation = _components(transforms.translations)
+        step_quat = _components(transforms.quat_xyzw)
         if step.inverted:
-            step_translations, step_quat = _inverse(step_translations, step_quat)
-        translations = translations + quat_rotate(quat_xyzw, step_translations)
-        quat_xyzw = quat_product(quat_xyzw, step_quat)
-    quat_xyzw = quat_xyzw / np.linalg.norm(quat_xyzw, axis=1, keepdims=True)
-    return Transforms(translations, quat_xyzw)
+            x, y, z, w = step_quat
+            step_quat = (-x, -y, -z, w)
+            step_translation = tuple(-value for value in _rotate(step_quat, step_translation))
+        if quat is None:
+            translation, quat = step_translation, step_quat
+        else:
+            translation = tuple(a + b for a, b in zip(translation, _rotate(quat,
+                                                                           step_translation)))
+            quat = _product(quat, step_quat)
+    norm = np.sqrt(sum(value * value for value in quat))
+    return Transforms(np.stack(translation, axis=1),
+                      np.stack([value / norm for value in quat], axis=1))

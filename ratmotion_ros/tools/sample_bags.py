@@ -13,15 +13,33 @@ writes whichever of these bags do not exist yet (existing ones are kept, never r
   ``/keyframes_path`` (``nav_msgs/msg/Path``): the paper's example at uneven times and the
   pick-and-place sequence with waypoint times; ``/annotations`` (``std_msgs/msg/String``), for
   ``--copy-other-topics``.
+- stream bags (:data:`STREAMS`) of analytic motions, each message received ``LATENCY_NS``
+  after its header stamp: ``sample_pose_stamped/`` (mcap; ``/pose``,
+  ``geometry_msgs/msg/PoseStamped`` in ``map``) and ``sample_odometry/`` (mcap, zstd chunks;
+  ``/odom``, ``nav_msgs/msg/Odometry`` from ``odom`` to ``base_link``, twist in
+  ``base_link``): the stop-and-go circle at 20 Hz for 16 s, standing still for :data:`PAUSE`
+  (identical poses, zero twist) and without messages across :data:`GAP`;
+  ``sample_pose_with_covariance/`` (mcap, zstd chunks; ``/amcl_pose``,
+  ``geometry_msgs/msg/PoseWithCovarianceStamped`` in ``map``): the circle at 10 Hz for 16 s;
+  ``sample_transform_stamped/`` (sqlite3; ``/mocap/drone``,
+  ``geometry_msgs/msg/TransformStamped`` from ``world`` to ``drone``): a constant-twist screw
+  at 100 Hz for 3 s; ``sample_tf/`` (sqlite3; ``tf2_msgs/msg/TFMessage``): ``/tf`` with
+  ``map -> odom`` (a slow constant-twist drift) at 10 Hz and ``odom -> base_link`` (the
+  circle) at 50 Hz for 6 s, ``/tf_static`` (reliable and transient-local) with
+  ``base_link -> camera``.
 - ``expected/trajectory/`` and ``expected/trajectory_path/``: ``ratmotion_bag`` outputs for the
   two keyframe topics of ``sample_keyframes`` with the default settings.
 """
 
+from dataclasses import dataclass
 from pathlib import Path
 import sys
 
 from msg_adapters import cdr
+from msg_adapters import cdr_streams
 from msg_adapters import Header
+from msg_adapters.rosbags_msgs import header_to_msg
+from msg_adapters.rosbags_msgs import numpy_to_pose
 from msg_adapters.rosbags_msgs import TYPESTORE
 from msg_adapters.stamps import NS_PER_S
 from msg_adapters.stamps import stamps_after
@@ -32,12 +50,15 @@ from rosbags.interfaces import QosHistory
 from rosbags.interfaces import QosLiveliness
 from rosbags.interfaces import QosReliability
 from rosbags.interfaces import QosTime
+from rosbags.rosbag2 import CompressionFormat
+from rosbags.rosbag2 import CompressionMode
 from rosbags.rosbag2 import Writer
 
 from ..bag_tool.processing import BAG_VERSION
 from ..bag_tool.processing import BagToolError
 from ..bag_tool.processing import process_bag
 from ..bag_tool.processing import STORAGES
+from ..bag_tool.tf_tree import quat_product
 from ..core import paper_example
 
 SOURCE_BAGS = Path(__file__).resolve().parents[2] / 'bags'
@@ -59,19 +80,10 @@ def _quat(axis, degrees):
     return np.append(axis * np.sin(half), np.cos(half))
 
 
-def _multiply(a, b):
-    """Hamilton product of quaternions in (x, y, z, w) order."""
-    (ax, ay, az, aw), (bx, by, bz, bw) = a, b
-    return np.array([aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw,
-                     aw * bw - ax * bx - ay * by - az * bz])
-
-
 def _tool_down(yaw, tilt_axis=(1.0, 0.0, 0.0), tilt=0.0):
     """Tool pointing down (half turn about x), then a yaw about z and a tilt."""
-    return _multiply(_multiply(_quat((0, 0, 1), yaw), _quat((1, 0, 0), 180.0)),
-                     _quat(tilt_axis, tilt))
+    return quat_product(quat_product(_quat((0, 0, 1), yaw), _quat((1, 0, 0), 180.0)),
+                        _quat(tilt_axis, tilt))
 
 
 def pick_and_place():
@@ -114,7 +126,7 @@ def wrist_turns():
     axes = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (0, 1, 1), (1, 0, 1), (1, 1, 1)]
     quat = [_quat((0, 0, 1), 0.0)]
     for axis, degrees in zip(axes, (70.0, -80.0, 95.0, 60.0, -75.0, 85.0)):
-        quat.append(_multiply(quat[-1], _quat(axis, degrees)))
+        quat.append(quat_product(quat[-1], _quat(axis, degrees)))
     positions = np.stack([np.linspace(0.4, 0.5, 7), np.linspace(-0.1, 0.1, 7),
                           0.35 + 0.03 * np.sin(np.arange(7))], axis=1)
     return positions, np.array(quat)
@@ -181,6 +193,301 @@ def write_input_bag(path, storage):
     writer.close()
 
 
+# Stream bags ---------------------------------------------------------------------------------
+
+# Every stream bag starts here; its receive times are the header stamps plus this latency.
+STREAM_START_NS = BASE_NS
+LATENCY_NS = 2_000_000
+CIRCLE_RADIUS = 2.0
+# rad/s: 1 m/s along the circle of radius 2 m.
+CIRCLE_RATE = 0.5
+# The stop of the stop-and-go streams: (start, duration) in seconds after the first stamp.
+PAUSE = (5.0, 1.0)
+# The recorder's dropout in the stop-and-go streams: the last stamp before it and the first
+# after, seconds after the first stamp (0.8 s > the bag tool's default --max-gap of 0.5 s).
+GAP = (10.0, 10.8)
+# Constant body twists (linear m/s, angular rad/s) of the screw motions.
+DRONE_TWIST = ((0.5, 0.0, 0.2), (0.1, 0.05, 0.8))
+DRIFT_TWIST = ((0.02, -0.01, 0.0), (0.0, 0.0, 0.01))
+DRONE_START = (1.0, -0.5, 1.2)
+DRIFT_START = (0.5, -0.3, 0.0)
+# base_link -> camera: 0.25 m ahead, 0.4 m up, looking 15 degrees down.
+CAMERA_TRANSLATION = (0.25, 0.0, 0.4)
+CAMERA_QUAT_XYZW = tuple(np.sin(np.radians(7.5)) * np.array([0.0, 1.0, 0.0])) + (
+    float(np.cos(np.radians(7.5))),)
+# AMCL-like pose covariance (x, y, z, roll, pitch, yaw), row-major 6x6.
+_AMCL_COVARIANCE = np.zeros((6, 6))
+_AMCL_COVARIANCE[:2, :2] = [[0.0025, 0.0004], [0.0004, 0.0025]]
+_AMCL_COVARIANCE[5, 5] = 0.0009
+
+
+@dataclass(frozen=True, eq=False)
+class BodyMotion:
+    """
+    Poses of a body and its twist in its own frame (as ``nav_msgs/Odometry`` carries it).
+
+    Attributes
+    ----------
+    positions : ndarray, shape (n, 3)
+    quat_xyzw : ndarray, shape (n, 4)
+    linear : ndarray, shape (n, 3)
+        Velocity of the body origin, in the body frame.
+    angular : ndarray, shape (n, 3)
+        Angular velocity, in the body frame.
+
+    """
+
+    positions: np.ndarray
+    quat_xyzw: np.ndarray
+    linear: np.ndarray
+    angular: np.ndarray
+
+
+def stop_and_go(seconds, pause=PAUSE):
+    """
+    Return the time of a motion that stops for ``pause = (start, duration)``.
+
+    Parameters
+    ----------
+    seconds : ndarray, shape (n,)
+        Clock time after the first stamp.
+    pause : tuple of float
+        Start and duration of the stop, seconds.
+
+    Returns
+    -------
+    motion_seconds : ndarray, shape (n,)
+        The motion's own time: frozen during the stop (its closed interval).
+    moving : ndarray of bool, shape (n,)
+        False during the stop, where the twist is zero.
+
+    """
+    start, duration = pause
+    moving = (seconds < start) | (seconds > start + duration)
+    motion_seconds = np.where(seconds > start + duration, seconds - duration,
+                              np.minimum(seconds, start))
+    return motion_seconds, moving
+
+
+def circle(seconds, moving=None):
+    """
+    Drive counter-clockwise on a circle at constant speed, heading along it.
+
+    Parameters
+    ----------
+    seconds : ndarray, shape (n,)
+        The motion's time (see :func:`stop_and_go`).
+    moving : ndarray of bool, shape (n,), optional
+        Where the robot moves; elsewhere the twist is zero. Everywhere if omitted.
+
+    Returns
+    -------
+    BodyMotion
+        In the plane z = 0, radius ``CIRCLE_RADIUS``, ``CIRCLE_RATE`` rad/s; the twist is
+        ``(R w, 0, 0)`` and ``(0, 0, w)``.
+
+    """
+    # Equal times give bitwise equal poses: each distinct time is evaluated once.
+    distinct, index = np.unique(np.asarray(seconds, dtype=float), return_inverse=True)
+    angle = CIRCLE_RATE * distinct
+    half_yaw = (angle + np.pi / 2.0) / 2.0
+    zeros = np.zeros_like(angle)
+    positions = np.stack([CIRCLE_RADIUS * np.cos(angle), CIRCLE_RADIUS * np.sin(angle), zeros],
+                         axis=1)[index.reshape(-1)]
+    quat_xyzw = np.stack([zeros, zeros, np.sin(half_yaw), np.cos(half_yaw)],
+                         axis=1)[index.reshape(-1)]
+    speed = np.ones(len(positions)) if moving is None else np.asarray(moving, dtype=float)
+    linear = CIRCLE_RADIUS * CIRCLE_RATE * speed[:, None] * np.array([1.0, 0.0, 0.0])
+    angular = CIRCLE_RATE * speed[:, None] * np.array([0.0, 0.0, 1.0])
+    return BodyMotion(positions, quat_xyzw, linear, angular)
+
+
+def _skew(vector):
+    x, y, z = vector
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def screw(seconds, twist, start):
+    """
+    Move with a constant twist in the body frame from ``start``, unrotated at time 0.
+
+    The pose is ``exp(t xi)``: rotation ``exp(t [w])`` and position
+    ``start + V(t) v`` with ``V(t) = t I + (1 - cos a) / |w|^2 [w] + (t |w| - sin a) / |w|^3
+    [w]^2``, ``a = t |w|``.
+
+    Parameters
+    ----------
+    seconds : ndarray, shape (n,)
+        Time after the start.
+    twist : tuple
+        ``(v, w)``: linear and angular velocity in the body frame, ``w`` nonzero.
+    start : tuple of float
+        Position at time 0.
+
+    Returns
+    -------
+    BodyMotion
+        A helix about the axis of ``w``; the twist is the same at every stamp.
+
+    """
+    seconds = np.asarray(seconds, dtype=float)
+    linear, angular = (np.asarray(part, dtype=float) for part in twist)
+    rate = np.linalg.norm(angular)
+    angle = rate * seconds
+    skew = _skew(angular)
+    v_matrices = (seconds[:, None, None] * np.eye(3)
+                  + ((1.0 - np.cos(angle)) / rate ** 2)[:, None, None] * skew
+                  + ((angle - np.sin(angle)) / rate ** 3)[:, None, None] * (skew @ skew))
+    positions = np.asarray(start, dtype=float) + v_matrices @ linear
+    quat_xyzw = np.concatenate([np.sin(angle / 2.0)[:, None] * angular / rate,
+                                np.cos(angle / 2.0)[:, None]], axis=1)
+    count = len(seconds)
+    return BodyMotion(positions, quat_xyzw, np.tile(linear, (count, 1)),
+                      np.tile(angular, (count, 1)))
+
+
+def stream_seconds(rate_hz, duration, gap=None):
+    """
+    Return the stamps at ``rate_hz`` for ``duration`` seconds, without those inside ``gap``.
+
+    Returns
+    -------
+    ndarray of int64, shape (n,)
+        Nanoseconds after ``STREAM_START_NS``.
+
+    """
+    period = NS_PER_S // rate_hz
+    offsets = np.arange(0, round(duration * NS_PER_S) + 1, period, dtype=np.int64)
+    if gap is not None:
+        first, last = (round(value * NS_PER_S) for value in gap)
+        offsets = offsets[(offsets <= first) | (offsets >= last)]
+    return offsets
+
+
+def stop_and_go_circle(offsets_ns):
+    """Return the circle of the stop-and-go streams at ``offsets_ns`` after the first stamp."""
+    return circle(*stop_and_go(offsets_ns / NS_PER_S))
+
+
+def _serialize(typename, **fields):
+    return bytes(TYPESTORE.serialize_cdr(TYPESTORE.types[typename](**fields), typename))
+
+
+def _pose_with_covariance_messages(stamps_ns, motion, frame_id):
+    typename = 'geometry_msgs/msg/PoseWithCovarianceStamped'
+    covariance_type = TYPESTORE.types['geometry_msgs/msg/PoseWithCovariance']
+    covariance = _AMCL_COVARIANCE.ravel()
+    return [_serialize(typename, header=header_to_msg(Header.from_stamp_ns(int(stamp), frame_id)),
+                       pose=covariance_type(pose=numpy_to_pose(position, quat),
+                                            covariance=covariance))
+            for stamp, position, quat in zip(stamps_ns, motion.positions, motion.quat_xyzw)]
+
+
+def _transform_stamped_messages(stamps_ns, motion, frame_id, child_frame_id):
+    types = TYPESTORE.types
+    messages = []
+    for stamp, position, quat in zip(stamps_ns, motion.positions, motion.quat_xyzw):
+        transform = types['geometry_msgs/msg/Transform'](
+            translation=types['geometry_msgs/msg/Vector3'](*map(float, position)),
+            rotation=types['geometry_msgs/msg/Quaternion'](*map(float, quat)))
+        messages.append(_serialize(
+            'geometry_msgs/msg/TransformStamped',
+            header=header_to_msg(Header.from_stamp_ns(int(stamp), frame_id)),
+            child_frame_id=child_frame_id, transform=transform))
+    return messages
+
+
+def _pose_stamped_topics():
+    offsets = stream_seconds(20, 16.0, GAP)
+    motion = stop_and_go_circle(offsets)
+    stamps = STREAM_START_NS + offsets
+    return [('/pose', 'geometry_msgs/msg/PoseStamped', (), stamps, cdr_streams.
+             numpy_to_pose_stamped_batch(stamps, motion.positions, motion.quat_xyzw, 'map'))]
+
+
+def _pose_with_covariance_topics():
+    offsets = stream_seconds(10, 16.0)
+    stamps = STREAM_START_NS + offsets
+    return [('/amcl_pose', 'geometry_msgs/msg/PoseWithCovarianceStamped', (), stamps,
+             _pose_with_covariance_messages(stamps, circle(offsets / NS_PER_S), 'map'))]
+
+
+def _odometry_topics():
+    offsets = stream_seconds(20, 16.0, GAP)
+    motion = stop_and_go_circle(offsets)
+    stamps = STREAM_START_NS + offsets
+    return [('/odom', 'nav_msgs/msg/Odometry', (), stamps, cdr_streams.numpy_to_odometry_batch(
+        stamps, motion.positions, motion.quat_xyzw, motion.linear, motion.angular, 'odom',
+        'base_link'))]
+
+
+def _transform_stamped_topics():
+    offsets = stream_seconds(100, 3.0)
+    stamps = STREAM_START_NS + offsets
+    motion = screw(offsets / NS_PER_S, DRONE_TWIST, DRONE_START)
+    return [('/mocap/drone', 'geometry_msgs/msg/TransformStamped', (), stamps,
+             _transform_stamped_messages(stamps, motion, 'world', 'drone'))]
+
+
+def _tf_topics():
+    map_offsets, odom_offsets = stream_seconds(10, 6.0), stream_seconds(50, 6.0)
+    drift = screw(map_offsets / NS_PER_S, DRIFT_TWIST, DRIFT_START)
+    driving = circle(odom_offsets / NS_PER_S)
+    map_stamps, odom_stamps = STREAM_START_NS + map_offsets, STREAM_START_NS + odom_offsets
+    tf_messages = (cdr_streams.numpy_to_tf_message_batch(map_stamps, drift.positions,
+                                                         drift.quat_xyzw, 'map', 'odom')
+                   + cdr_streams.numpy_to_tf_message_batch(odom_stamps, driving.positions,
+                                                           driving.quat_xyzw, 'odom',
+                                                           'base_link'))
+    static = cdr_streams.numpy_to_tf_message_batch([STREAM_START_NS], [CAMERA_TRANSLATION],
+                                                   [CAMERA_QUAT_XYZW], 'base_link', 'camera')
+    return [('/tf', 'tf2_msgs/msg/TFMessage', (),
+             np.concatenate([map_stamps, odom_stamps]), tf_messages),
+            ('/tf_static', 'tf2_msgs/msg/TFMessage', (_LATCHED,), [STREAM_START_NS], static)]
+
+
+# Stream bag -> (storage, zstd-compressed chunks, its topics). Odometry and the pose with
+# covariance carry 36-value covariances: compressed, their bags stay small.
+STREAMS = {
+    'sample_pose_stamped': ('mcap', False, _pose_stamped_topics),
+    'sample_pose_with_covariance': ('mcap', True, _pose_with_covariance_topics),
+    'sample_odometry': ('mcap', True, _odometry_topics),
+    'sample_transform_stamped': ('sqlite3', False, _transform_stamped_topics),
+    'sample_tf': ('sqlite3', False, _tf_topics),
+}
+
+
+def write_stream_bag(path, name):
+    """
+    Write the stream bag ``name`` of :data:`STREAMS`.
+
+    Every message is received ``LATENCY_NS`` after its header stamp; the messages of all
+    topics are written in receive order.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Bag directory to create; it must not exist.
+    name : str
+        A key of :data:`STREAMS`.
+
+    """
+    storage, compressed, topics = STREAMS[name]
+    writer = Writer(path, version=BAG_VERSION, storage_plugin=STORAGES[storage])
+    if compressed:
+        writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+    writer.open()
+    rows = []
+    for index, (topic, typename, qos, stamps, messages) in enumerate(topics()):
+        connection = writer.add_connection(topic, typename, typestore=TYPESTORE,
+                                           offered_qos_profiles=qos)
+        rows += [(int(stamp) + LATENCY_NS, index, order, connection, data)
+                 for order, (stamp, data) in enumerate(zip(stamps, messages))]
+    for timestamp, _, _, connection, data in sorted(rows, key=lambda row: row[:3]):
+        writer.write(connection, timestamp, data)
+    writer.close()
+
+
 def write_sample_bags(dest):
     """
     Write whichever of the input bags and expected outputs under ``dest`` do not exist yet.
@@ -207,6 +514,12 @@ def write_sample_bags(dest):
             kept.append(dest / name)
         else:
             write_input_bag(dest / name, storage)
+            written.append(dest / name)
+    for name in STREAMS:
+        if (dest / name).exists():
+            kept.append(dest / name)
+        else:
+            write_stream_bag(dest / name, name)
             written.append(dest / name)
     for name, (topic, output_topic) in EXPECTED.items():
         target = dest / 'expected' / name
