@@ -34,6 +34,7 @@ writes whichever of these bags do not exist yet (existing ones are kept, never r
 from dataclasses import dataclass
 from pathlib import Path
 import sys
+from typing import Callable
 
 from msg_adapters import cdr
 from msg_adapters import cdr_streams
@@ -213,8 +214,7 @@ DRONE_START = (1.0, -0.5, 1.2)
 DRIFT_START = (0.5, -0.3, 0.0)
 # base_link -> camera: 0.25 m ahead, 0.4 m up, looking 15 degrees down.
 CAMERA_TRANSLATION = (0.25, 0.0, 0.4)
-CAMERA_QUAT_XYZW = tuple(np.sin(np.radians(7.5)) * np.array([0.0, 1.0, 0.0])) + (
-    float(np.cos(np.radians(7.5))),)
+CAMERA_QUAT_XYZW = tuple(_quat((0.0, 1.0, 0.0), 15.0).tolist())
 # AMCL-like pose covariance (x, y, z, roll, pitch, yaw), row-major 6x6.
 _AMCL_COVARIANCE = np.zeros((6, 6))
 _AMCL_COVARIANCE[:2, :2] = [[0.0025, 0.0004], [0.0004, 0.0025]]
@@ -346,7 +346,7 @@ def screw(seconds, twist, start):
                       np.tile(angular, (count, 1)))
 
 
-def stream_seconds(rate_hz, duration, gap=None):
+def stream_offsets_ns(rate_hz, duration, gap=None):
     """
     Return the stamps at ``rate_hz`` for ``duration`` seconds, without those inside ``gap``.
 
@@ -367,6 +367,31 @@ def stream_seconds(rate_hz, duration, gap=None):
 def stop_and_go_circle(offsets_ns):
     """Return the circle of the stop-and-go streams at ``offsets_ns`` after the first stamp."""
     return circle(*stop_and_go(offsets_ns / NS_PER_S))
+
+
+@dataclass(frozen=True, eq=False)
+class StreamTopic:
+    """
+    One topic of a stream bag.
+
+    Attributes
+    ----------
+    topic : str
+    msgtype : str
+    qos : tuple of rosbags.interfaces.Qos
+        Offered QoS profiles; none for the recorder's defaults.
+    stamps_ns : ndarray of int64, shape (M,)
+        Header stamps of the messages.
+    messages : list of bytes
+        M serialized messages.
+
+    """
+
+    topic: str
+    msgtype: str
+    qos: tuple
+    stamps_ns: np.ndarray
+    messages: list
 
 
 def _serialize(typename, **fields):
@@ -398,39 +423,42 @@ def _transform_stamped_messages(stamps_ns, motion, frame_id, child_frame_id):
 
 
 def _pose_stamped_topics():
-    offsets = stream_seconds(20, 16.0, GAP)
+    offsets = stream_offsets_ns(20, 16.0, GAP)
     motion = stop_and_go_circle(offsets)
     stamps = STREAM_START_NS + offsets
-    return [('/pose', 'geometry_msgs/msg/PoseStamped', (), stamps, cdr_streams.
-             numpy_to_pose_stamped_batch(stamps, motion.positions, motion.quat_xyzw, 'map'))]
+    return [StreamTopic('/pose', 'geometry_msgs/msg/PoseStamped', (), stamps,
+                        cdr_streams.numpy_to_pose_stamped_batch(stamps, motion.positions,
+                                                                motion.quat_xyzw, 'map'))]
 
 
 def _pose_with_covariance_topics():
-    offsets = stream_seconds(10, 16.0)
+    offsets = stream_offsets_ns(10, 16.0)
     stamps = STREAM_START_NS + offsets
-    return [('/amcl_pose', 'geometry_msgs/msg/PoseWithCovarianceStamped', (), stamps,
-             _pose_with_covariance_messages(stamps, circle(offsets / NS_PER_S), 'map'))]
+    return [StreamTopic('/amcl_pose', 'geometry_msgs/msg/PoseWithCovarianceStamped', (), stamps,
+                        _pose_with_covariance_messages(stamps, circle(offsets / NS_PER_S),
+                                                       'map'))]
 
 
 def _odometry_topics():
-    offsets = stream_seconds(20, 16.0, GAP)
+    offsets = stream_offsets_ns(20, 16.0, GAP)
     motion = stop_and_go_circle(offsets)
     stamps = STREAM_START_NS + offsets
-    return [('/odom', 'nav_msgs/msg/Odometry', (), stamps, cdr_streams.numpy_to_odometry_batch(
-        stamps, motion.positions, motion.quat_xyzw, motion.linear, motion.angular, 'odom',
-        'base_link'))]
+    return [StreamTopic('/odom', 'nav_msgs/msg/Odometry', (), stamps,
+                        cdr_streams.numpy_to_odometry_batch(
+                            stamps, motion.positions, motion.quat_xyzw, motion.linear,
+                            motion.angular, 'odom', 'base_link'))]
 
 
 def _transform_stamped_topics():
-    offsets = stream_seconds(100, 3.0)
+    offsets = stream_offsets_ns(100, 3.0)
     stamps = STREAM_START_NS + offsets
     motion = screw(offsets / NS_PER_S, DRONE_TWIST, DRONE_START)
-    return [('/mocap/drone', 'geometry_msgs/msg/TransformStamped', (), stamps,
-             _transform_stamped_messages(stamps, motion, 'world', 'drone'))]
+    return [StreamTopic('/mocap/drone', 'geometry_msgs/msg/TransformStamped', (), stamps,
+                        _transform_stamped_messages(stamps, motion, 'world', 'drone'))]
 
 
 def _tf_topics():
-    map_offsets, odom_offsets = stream_seconds(10, 6.0), stream_seconds(50, 6.0)
+    map_offsets, odom_offsets = stream_offsets_ns(10, 6.0), stream_offsets_ns(50, 6.0)
     drift = screw(map_offsets / NS_PER_S, DRIFT_TWIST, DRIFT_START)
     driving = circle(odom_offsets / NS_PER_S)
     map_stamps, odom_stamps = STREAM_START_NS + map_offsets, STREAM_START_NS + odom_offsets
@@ -441,19 +469,40 @@ def _tf_topics():
                                                            'base_link'))
     static = cdr_streams.numpy_to_tf_message_batch([STREAM_START_NS], [CAMERA_TRANSLATION],
                                                    [CAMERA_QUAT_XYZW], 'base_link', 'camera')
-    return [('/tf', 'tf2_msgs/msg/TFMessage', (),
-             np.concatenate([map_stamps, odom_stamps]), tf_messages),
-            ('/tf_static', 'tf2_msgs/msg/TFMessage', (_LATCHED,), [STREAM_START_NS], static)]
+    return [StreamTopic('/tf', 'tf2_msgs/msg/TFMessage', (),
+                        np.concatenate([map_stamps, odom_stamps]), tf_messages),
+            StreamTopic('/tf_static', 'tf2_msgs/msg/TFMessage', (_LATCHED,),
+                        np.array([STREAM_START_NS]), static)]
 
 
-# Stream bag -> (storage, zstd-compressed chunks, its topics). Odometry and the pose with
-# covariance carry 36-value covariances: compressed, their bags stay small.
+@dataclass(frozen=True)
+class StreamBag:
+    """
+    How a stream bag is written.
+
+    Attributes
+    ----------
+    storage : str
+        ``'sqlite3'`` or ``'mcap'``.
+    zstd : bool
+        mcap chunks compressed with zstd: Odometry and PoseWithCovarianceStamped carry
+        36-value covariances, and their bags stay small so.
+    topics : callable
+        Returns the bag's list of StreamTopic.
+
+    """
+
+    storage: str
+    zstd: bool
+    topics: Callable
+
+
 STREAMS = {
-    'sample_pose_stamped': ('mcap', False, _pose_stamped_topics),
-    'sample_pose_with_covariance': ('mcap', True, _pose_with_covariance_topics),
-    'sample_odometry': ('mcap', True, _odometry_topics),
-    'sample_transform_stamped': ('sqlite3', False, _transform_stamped_topics),
-    'sample_tf': ('sqlite3', False, _tf_topics),
+    'sample_pose_stamped': StreamBag('mcap', False, _pose_stamped_topics),
+    'sample_pose_with_covariance': StreamBag('mcap', True, _pose_with_covariance_topics),
+    'sample_odometry': StreamBag('mcap', True, _odometry_topics),
+    'sample_transform_stamped': StreamBag('sqlite3', False, _transform_stamped_topics),
+    'sample_tf': StreamBag('sqlite3', False, _tf_topics),
 }
 
 
@@ -472,17 +521,17 @@ def write_stream_bag(path, name):
         A key of :data:`STREAMS`.
 
     """
-    storage, compressed, topics = STREAMS[name]
-    writer = Writer(path, version=BAG_VERSION, storage_plugin=STORAGES[storage])
-    if compressed:
+    bag = STREAMS[name]
+    writer = Writer(path, version=BAG_VERSION, storage_plugin=STORAGES[bag.storage])
+    if bag.zstd:
         writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
     writer.open()
     rows = []
-    for index, (topic, typename, qos, stamps, messages) in enumerate(topics()):
-        connection = writer.add_connection(topic, typename, typestore=TYPESTORE,
-                                           offered_qos_profiles=qos)
+    for index, topic in enumerate(bag.topics()):
+        connection = writer.add_connection(topic.topic, topic.msgtype, typestore=TYPESTORE,
+                                           offered_qos_profiles=topic.qos)
         rows += [(int(stamp) + LATENCY_NS, index, order, connection, data)
-                 for order, (stamp, data) in enumerate(zip(stamps, messages))]
+                 for order, (stamp, data) in enumerate(zip(topic.stamps_ns, topic.messages))]
     for timestamp, _, _, connection, data in sorted(rows, key=lambda row: row[:3]):
         writer.write(connection, timestamp, data)
     writer.close()
