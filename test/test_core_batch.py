@@ -131,9 +131,8 @@ def _bad_entries():
     inf_q[3, 0] = np.inf
     zero_q[2] = 0.0
     inf_t[4] = np.inf
-    repeated = np.concatenate([c[:3], c[2:3]]), np.concatenate([q[:3], q[2:3]])
     return [(nan_c, q, None), (c, inf_q, None), (c, zero_q, None), (c, q, inf_t),
-            (c, q, times[::-1].copy()), (repeated[0], repeated[1], None), (c[:1], q[:1], None),
+            (c, q, times[::-1].copy()), (c[:1], q[:1], None),
             (c[:, :2], q, None), (c, q[:-1], None), (c, q, times[:-1]),
             (c.astype(np.float32), q, None)]
 

@@ -28,7 +28,6 @@ def _three(seed=3):
     lambda p, q, k: k.__setitem__(2, np.nan),
     lambda p, q, k: q.__setitem__(2, 1e-13),
     lambda p, q, k: k.__setitem__(2, k[1]),
-    lambda p, q, k: (p.__setitem__(2, p[1]), q.__setitem__(2, 3.0 * q[1])),
 ])
 def test_each_rule_marks_only_its_entry_with_the_error_of_one_motion(spoil):
     entries = _three()

@@ -58,8 +58,6 @@ def _with(array, index, value):
     ({'hermite': HermiteData(U=np.zeros((4, 3)))}, r'hermite.U must have shape \(4, 4\)'),
     ({'hermite': HermiteData(V=_with(np.zeros((4, 4)), (3, 1), np.nan))},
      r'hermite.V\[3\] contains NaN'),
-    ({'positions': _with(POS, 1, POS[0]), 'quat_xyzw': _with(QUAT, 1, -QUAT[0])},
-     'keyframes 0 and 1 of positions/quat_xyzw are identical'),
 ])
 def test_rejected_input(changes, match):
     with pytest.raises(MotionInputError, match=match):

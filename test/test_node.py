@@ -434,10 +434,6 @@ def _bad_inputs():
                          'positions[2] contains NaN or inf'),
         'zero quaternion': ('keyframes', pose_array(positions, _with(3, 0.0, quat_xyzw)),
                             'quat_xyzw[3] is a zero quaternion'),
-        'duplicate keyframes': ('keyframes',
-                                pose_array(np.repeat(positions, 2, axis=0),
-                                           np.repeat(quat_xyzw, 2, axis=0)),
-                                'keyframes 0 and 1 of positions/quat_xyzw are identical'),
         'too many poses': ('keyframes', pose_array(*many), 'max_output_poses=%d' % MAX_POSES),
         'duplicate stamps': ('keyframes_path',
                              rclpy_msgs.numpy_to_path(positions, quat_xyzw,
@@ -476,6 +472,24 @@ def _declared_count(data, count):
 
 
 BAD_INPUTS = _bad_inputs()
+
+
+def test_repeated_poses_with_increasing_stamps_are_a_pause_and_served(probe):
+    positions, quat_xyzw = keyframes(seed=19)
+    # Keyframes 2 to 4 are one pose: the robot stands still from 2 s to 4 s.
+    positions = np.insert(positions, [2, 2], positions[2], axis=0)
+    quat_xyzw = np.insert(quat_xyzw, [2, 2], quat_xyzw[2], axis=0)
+    stamps = np.arange(len(positions), dtype=np.int64) * 10 ** 9
+    answers = probe.send(rclpy_msgs.numpy_to_path(positions, quat_xyzw, stamps),
+                         topic='keyframes_path')
+    assert answers['diagnostics'].level != DiagnosticStatus.ERROR
+    motion = interpolate_motion(positions, quat_xyzw, times=stamps / 1e9)
+    _, want_positions, want_quat = motion.sample(SAMPLES)
+    assert_same_motion(answers['trajectory'], want_positions, want_quat)
+    got = assert_timed_equal(timed_of(answers['timed_raw']), expected_timed(motion, 0.01))
+    still = (got['times_ns'] >= 2 * 10 ** 9) & (got['times_ns'] <= 4 * 10 ** 9)
+    np.testing.assert_array_equal(got['positions'][still], positions[[2] * still.sum()])
+    assert np.all(got['velocity'][still] == 0.0)
 
 
 @pytest.mark.parametrize('case', sorted(BAD_INPUTS))

@@ -9,6 +9,7 @@ motions. For the short keyframe sequences of bag messages this is many times fas
 ``interpolate_motion`` call each, and the motions are the same.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +18,7 @@ from .errors import MotionInputError
 from .estimation_choice import estimated_build, EstimatedBuild
 from .hermite_data import GivenDerivatives
 from .keyframes import Keyframes
+from .pauses import with_pause_reasons
 from .spline_motion import MotionReport, sample_parameters, sample_poses, SplineMotion
 from .validation import estimation_checked, samples_allocated, samples_per_segment_checked
 from .validation import scheme_options
@@ -194,9 +196,12 @@ def _joint_build(results, scheme, estimation):
                        q=np.concatenate([m.q for m in motions]),
                        signs=np.concatenate([m.signs for m in motions]),
                        norms=np.concatenate([m.norms for m in motions]),
-                       starts=starts, warnings=())
+                       starts=starts, warnings=(),
+                       # The segments joining two motions are no pauses.
+                       pause=np.concatenate([np.append(m.pause, False) for m in motions])[:-1])
     options = scheme_options(scheme, None, None, len(joined.knots))
+    estimated = estimated_build(joined, GivenDerivatives(), estimation, options)
     return _JointBuild(index=index, firsts=starts.tolist(), sizes=sizes,
                        warnings=[m.warnings for m in motions],
-                       estimated=estimated_build(joined, GivenDerivatives(), estimation,
-                                                 options))
+                       estimated=dataclasses.replace(
+                           estimated, build=with_pause_reasons(estimated.build)))

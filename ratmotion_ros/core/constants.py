@@ -30,9 +30,10 @@ MAX_SAMPLES = np.iinfo(np.intp).max // (7 * 8)
 
 # Quaternions shorter than this are taken for zero: no rotation can be read from them.
 MIN_QUAT_NORM = 1e-12
-# Consecutive keyframes at the same position whose rotations have a dot product above this
-# are the same keyframe twice.
-IDENTICAL_DOT = 1 - 1e-15
+# Consecutive keyframes at the same position (exactly) whose rotations have a dot product
+# above this (q and -q alike) are the same pose: the motion pauses there (``pauses``). It is
+# the dot product of two unit quaternions equal to rounding: below 1e-7 rad apart.
+PAUSE_DOT = 1 - 1e-15
 # Neighbouring rotations at least this far apart (rad) are reported: near 180 degrees the
 # shorter way round is decided by noise, for any interpolator.
 AMBIGUOUS_ANGLE = np.deg2rad(175.0)

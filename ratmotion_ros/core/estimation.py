@@ -5,6 +5,7 @@ The estimation stage: derivatives not given, from the keyframes.
 method). ``'spline'``: the not-a-knot C2 cubic spline through the positions and the C2
 angular-rate rotation spline through the rotations (``spline_estimation``, SPEC section 10).
 ``'auto'`` chooses between the two per motion from a G2 solve (``estimation_choice``).
+Knots bounding a pause get zero derivatives (``pauses``).
 """
 
 import numpy as np
@@ -12,6 +13,7 @@ import numpy as np
 from .hermite_data import GivenDerivatives
 from .kernels import inline, kernel
 from .knot_data import KnotData
+from .pauses import moving_runs, without_overshoot
 from .spline_estimation import rotation_spline_derivatives, spline_derivatives
 
 WINDOW = 5
@@ -21,6 +23,10 @@ _NOTHING_GIVEN = GivenDerivatives()
 def estimate_knot_data(keyframes, given=_NOTHING_GIVEN, estimation='quartic'):
     """
     Complete the Hermite data of validated keyframes.
+
+    Knots bounding a pause (``keyframes.pause``) are at rest: their estimated derivatives
+    are zero, and the other knots' are estimated on the moving runs between the pauses as
+    on separate motions (``pauses``).
 
     Parameters
     ----------
@@ -36,29 +42,57 @@ def estimate_knot_data(keyframes, given=_NOTHING_GIVEN, estimation='quartic'):
     KnotData
 
     """
-    t, f, u, v = given.t, given.f, given.u, given.v
-    if estimation == 'spline':
-        if t is None or f is None:
-            first, second = spline_derivatives(keyframes.knots, keyframes.positions,
-                                               keyframes.starts)
-            t = first if t is None else t
-            f = second if f is None else f
-        if u is None or v is None:
-            first, second = rotation_spline_derivatives(keyframes.knots, keyframes.q,
-                                                        keyframes.starts)
-            u = first if u is None else u
-            v = second if v is None else v
-    elif t is None or f is None or u is None or v is None:
-        # One fit for positions and quaternions: the weights depend on the knots only.
-        first, second = local_polynomial_derivatives(
-            keyframes.knots, np.concatenate([keyframes.positions, keyframes.q], axis=1),
-            keyframes.starts)
-        t = first[:, :3] if t is None else t
-        f = second[:, :3] if f is None else f
-        u = first[:, 3:] if u is None else u
-        v = second[:, 3:] if v is None else v
+    positions = given.t is None or given.f is None
+    rotations = given.u is None or given.v is None
+    if not keyframes.pause.any():
+        estimated = _estimated(keyframes.knots, keyframes.positions, keyframes.q,
+                               keyframes.starts, estimation, positions, rotations)
+    else:
+        runs = moving_runs(keyframes)
+        index = runs.index
+        in_runs = _estimated(keyframes.knots[index], keyframes.positions[index],
+                             keyframes.q[index], runs.starts, estimation, positions, rotations)
+        t, f, u, v = (None if x is None else _at_rest_elsewhere(x, index, runs.rest)
+                      for x in in_runs)
+        for values, first, second in ((keyframes.positions, t, f), (keyframes.q, u, v)):
+            if first is not None:
+                without_overshoot(keyframes.knots, values, first, second, runs.rest,
+                                  keyframes.active)
+        estimated = t, f, u, v
+    given = given.t, given.f, given.u, given.v
+    t, f, u, v = (e if g is None else g for e, g in zip(estimated, given))
     return KnotData(knots=keyframes.knots, c=keyframes.positions, t=t, f=f, q=keyframes.q,
                     u=u, v=v, active=keyframes.active)
+
+
+def _estimated(knots, positions, q, starts, estimation, with_positions, with_rotations):
+    """
+    Estimated ``(t, f, u, v)`` of keyframes stored as ``starts`` says; None where not asked.
+
+    Sequences may be empty (no knot, e.g. motions that pause throughout).
+    """
+    t = f = u = v = None
+    if not len(knots):
+        return (np.zeros((0, 3)),) * 2 + (np.zeros((0, 4)),) * 2
+    if estimation == 'spline':
+        if with_positions:
+            t, f = spline_derivatives(knots, positions, starts)
+        if with_rotations:
+            u, v = rotation_spline_derivatives(knots, q, starts)
+    elif with_positions or with_rotations:
+        # One fit for positions and quaternions: the weights depend on the knots only.
+        first, second = local_polynomial_derivatives(
+            knots, np.concatenate([positions, q], axis=1), starts)
+        t, f, u, v = first[:, :3], second[:, :3], first[:, 3:], second[:, 3:]
+    return t, f, u, v
+
+
+def _at_rest_elsewhere(values, index, rest):
+    """``values (K, d)`` of the knots ``index``, zero at the knots ``rest (M,)`` and the others."""
+    out = np.zeros((len(rest), values.shape[1]))
+    out[index] = values
+    out[rest] = 0.0
+    return out
 
 
 def local_polynomial_derivatives(knots, values, starts=None):

@@ -3,6 +3,7 @@
 from .constants import G1_INSERTED
 from .estimation_choice import estimated_build
 from .g1_quartic import pieces_per_interval
+from .pauses import with_pause_reasons
 from .spline_motion import MotionReport, SplineMotion
 from .validation import estimation_checked, validate_motion
 
@@ -55,15 +56,16 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
     ------
     MotionInputError
         For wrong shapes, NaN or inf, zero quaternions, non-increasing times, fewer than two
-        keyframes, identical consecutive keyframes, an unknown scheme or estimation, G1
-        options that do not fit, or a ``time_law`` that is not a bool.
+        keyframes, an unknown scheme or estimation, G1 options that do not fit, or a
+        ``time_law`` that is not a bool.
 
     """
     valid = validate_motion(positions, quat_xyzw, times, scheme, hermite, g1_phi, g1_inserted)
     estimation = estimation_checked(estimation, time_law)
     done = estimated_build(valid.keyframes, valid.given, estimation, valid.options)
-    return SplineMotion(done.build, MotionReport.of(done.build, done.estimation,
-                                                    valid.keyframes.warnings), time_law)
+    build = with_pause_reasons(done.build)
+    return SplineMotion(build, MotionReport.of(build, done.estimation, valid.keyframes.warnings),
+                        time_law)
 
 
 def sample_count(n_keyframes, samples_per_segment, scheme='g2'):

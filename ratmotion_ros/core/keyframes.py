@@ -34,6 +34,9 @@ class Keyframes:
         exceeds the float range; ``q`` is a unit quaternion all the same).
     starts : ndarray of int, shape (E,)
         First row of every motion, increasing from 0.
+    pause : ndarray of bool, shape (M - 1,)
+        Segments whose two keyframes are the same pose (``pauses.same_poses``): the motion
+        holds it there. False where a segment joins two motions.
     warnings : tuple of str
         Notes on the input of a single motion (``validation.ambiguity_warnings``).
 
@@ -45,6 +48,7 @@ class Keyframes:
     signs: np.ndarray
     norms: np.ndarray
     starts: np.ndarray
+    pause: np.ndarray
     warnings: tuple
 
     @property

@@ -12,12 +12,13 @@ import numbers
 
 import numpy as np
 
-from .constants import AMBIGUOUS_DOT, ESTIMATIONS, G1_INSERTED, GAP_NEIGHBOURS, IDENTICAL_DOT
+from .constants import AMBIGUOUS_DOT, ESTIMATIONS, G1_INSERTED, GAP_NEIGHBOURS
 from .constants import MAX_G1_PHI, MAX_POSITION, MAX_QUAT_RATE, MAX_SAMPLES, MAX_TIME_SPAN
 from .constants import MIN_GAP_RATIO, MIN_QUAT_NORM, MIN_TIME_GAP, SCHEMES
 from .errors import MotionInputError
 from .hermite_data import given_derivatives, GivenDerivatives, HermiteData
 from .keyframes import aligned_quaternions, Keyframes
+from .pauses import same_poses
 from .schemes import SchemeOptions
 
 _ONE_MOTION = np.zeros(1, dtype=np.int64)
@@ -66,13 +67,9 @@ def validate_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=No
     if len(zero):
         raise MotionInputError(f'quat_xyzw[{zero[0]}] is a zero quaternion')
     _hermite_bounded(hermite, knots[-1] - knots[0], aligned.norms)
-    same = np.flatnonzero(_repeated_pairs(positions, aligned.dots))
-    if len(same):
-        raise MotionInputError(
-            f'keyframes {same[0]} and {same[0] + 1} of positions/quat_xyzw are identical; '
-            'remove the duplicate')
     keyframes = Keyframes(knots=knots, positions=positions, q=aligned.q, signs=aligned.signs,
                           norms=aligned.norms, starts=_ONE_MOTION,
+                          pause=same_poses(positions, aligned.dots),
                           warnings=ambiguity_warnings(aligned.dots))
     return ValidMotion(keyframes=keyframes, given=given_derivatives(hermite, keyframes),
                        options=options)
@@ -168,8 +165,8 @@ def _plain_entries(entries):
     broken = (_nonfinite_rows(positions) | _nonfinite_rows(quat_xyzw) | ~np.isfinite(knots)
               | _large_rows(positions, MAX_POSITION) | _zero_rows(aligned.norms))
     # A pair of rows breaks a rule of its first row's motion.
-    broken[:-1] |= within & (_falling_pairs(knots) | ~(_gaps(knots) >= required)
-                             | _repeated_pairs(positions, aligned.dots))
+    broken[:-1] |= within & (_falling_pairs(knots) | ~(_gaps(knots) >= required))
+    pause = same_poses(positions, aligned.dots)
     bad = np.logical_or.reduceat(broken, starts) | _long_spans(_span(knots, starts, lasts))
     ambiguous = np.logical_or.reduceat(np.append(aligned.dots <= AMBIGUOUS_DOT, False), starts)
     out = []
@@ -183,7 +180,8 @@ def _plain_entries(entries):
             else ()
         out.append(Keyframes(knots=knots[rows], positions=positions[rows], q=aligned.q[rows],
                              signs=aligned.signs[rows], norms=aligned.norms[rows],
-                             starts=_ONE_MOTION, warnings=warnings))
+                             starts=_ONE_MOTION, pause=pause[start:start + size - 1],
+                             warnings=warnings))
     return out
 
 
@@ -241,15 +239,6 @@ def _span(knots, first, last):
 def _long_spans(spans):
     """Motions ``(E,)`` whose knots span more than ``MAX_TIME_SPAN``."""
     return ~(spans <= MAX_TIME_SPAN)
-
-
-def _repeated_pairs(positions, dots):
-    """Neighbouring keyframes ``(M - 1,)`` that are the same keyframe twice."""
-    repeated = dots > IDENTICAL_DOT
-    # Positions are compared where the rotations repeat only: few pairs, if any.
-    pairs = np.flatnonzero(repeated)
-    repeated[pairs] = np.all(positions[pairs] == positions[pairs + 1], axis=1)
-    return repeated
 
 
 def ambiguity_warnings(dots):

@@ -1,0 +1,211 @@
+"""
+Pauses: segments whose two keyframes are the same pose (a robot standing still).
+
+The motion holds the pose over a pause and stays C2 in the knot parameter around it. Every
+knot that bounds a pause is a knot at rest: its first and second derivatives are zero, for
+the translation and the rotation. The derivatives of the other knots are estimated on the
+moving runs (maximal sequences of segments that are not pauses) as on separate motions, so
+that no estimate reaches across a pause. On a pause the C2 quintic of the zero data is then
+the constant pose, and on the segments next to it the quintic comes to rest (or starts) with
+zero velocity and acceleration. A G2 cubic cannot meet zero first derivatives (Theorem 5's
+systems are singular), so the G2 scheme builds the quintic there; such segments are reported
+with the fallback reason ``'pause'``.
+"""
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constants import PAUSE_DOT
+
+
+def same_poses(positions, dots):
+    """
+    Neighbouring keyframes that are the same pose, ``(M - 1,)`` bool.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (M, 3)
+        Keyframe positions of one or more motions stored one after the other.
+    dots : ndarray, shape (M - 1,)
+        Dot products of neighbouring unit, hemisphere-aligned quaternions (``q`` and ``-q``
+        alike); NaN between two motions, which is never a pause.
+
+    """
+    same = dots > PAUSE_DOT
+    # Positions are compared where the rotations repeat only: few pairs, if any.
+    pairs = np.flatnonzero(same)
+    same[pairs] = np.all(positions[pairs] == positions[pairs + 1], axis=1)
+    return same
+
+
+@dataclass(frozen=True)
+class MovingRuns:
+    """
+    The keyframes of motions with pauses, regrouped for the estimation stage.
+
+    Attributes
+    ----------
+    index : ndarray of int, shape (K,)
+        Knots of the moving runs, increasing: a knot joining a run and a pause belongs to
+        the run, a knot between two pauses to none.
+    starts : ndarray of int, shape (R,)
+        First entry of every run in ``index``, increasing from 0.
+    rest : ndarray of bool, shape (M,)
+        Knots at rest: those bounding a pause.
+
+    """
+
+    index: np.ndarray
+    starts: np.ndarray
+    rest: np.ndarray
+
+
+def moving_runs(keyframes):
+    """
+    Split validated keyframes into their moving runs.
+
+    Parameters
+    ----------
+    keyframes : Keyframes
+        One or more motions stored one after the other.
+
+    Returns
+    -------
+    MovingRuns
+
+    """
+    moving = keyframes.active & ~keyframes.pause
+    before, after = _sides(moving)
+    in_run = before | after
+    index = np.flatnonzero(in_run)
+    # A run starts at a knot with a moving segment after it and none before it.
+    starts = np.flatnonzero((after & ~before)[index])
+    before, after = _sides(keyframes.pause)
+    return MovingRuns(index=index, starts=starts, rest=before | after)
+
+
+def _sides(segments):
+    """Knots ``(M,)`` whose segment before, and after, is marked in ``segments (M - 1,)``."""
+    before = np.zeros(len(segments) + 1, dtype=bool)
+    after = np.zeros(len(segments) + 1, dtype=bool)
+    before[1:] = segments
+    after[:-1] = segments
+    return before, after
+
+
+def at_rest(knot_data):
+    """Knots ``(M,)`` whose first and second derivatives are all zero."""
+    return ~(np.any(knot_data.t != 0.0, axis=1) | np.any(knot_data.f != 0.0, axis=1)
+             | np.any(knot_data.u != 0.0, axis=1) | np.any(knot_data.v != 0.0, axis=1))
+
+
+def with_pause_reasons(build):
+    """
+    Report the degenerate segments that start or end at rest with the reason ``'pause'``.
+
+    Parameters
+    ----------
+    build : SchemeBuild
+        Any scheme's build; a keyframe interval of ``build.pieces`` segments counts as one.
+
+    Returns
+    -------
+    SchemeBuild
+        ``build`` itself where no segment changes.
+
+    """
+    reason = build.table.fallback_reason
+    degenerate = reason == 'degenerate'
+    if not degenerate.any():
+        return build
+    # The keyframes' knots: keyframe i is knot pieces * i.
+    rest = at_rest(build.knot_data)[::build.pieces]
+    interval = np.arange(len(reason)) // build.pieces
+    paused = degenerate & (rest[interval] | rest[interval + 1])
+    if not paused.any():
+        return build
+    table = dataclasses.replace(build.table, fallback_reason=np.where(paused, 'pause', reason))
+    return dataclasses.replace(build, table=table)
+
+
+def without_overshoot(knots, values, first, second, rest, active):
+    """
+    Scale the derivatives next to knots at rest so that the quintics there do not overshoot.
+
+    On a segment from a moving knot ``e`` to a knot where one component is at rest (zero
+    first and second derivatives), the quintic Hermite interpolant of that component, in the
+    local parameter towards the knot at rest and relative to the chord ``d``, has the
+    derivative ``(1 - t)^2 g(t)`` with ``g(t) = m + (2 m + a) t + (30 - 15 m - 5 a / 2) t^2``,
+    ``m = h x'_e / d`` and ``a = h^2 x''_e / d``. It is monotone (between its keyframes) iff
+    ``g >= 0`` on [0, 1]. Scaling ``x'_e`` and ``x''_e`` by ``lambda`` scales the
+    non-constant part of ``g``, and ``lambda = 0`` gives the monotone smoothstep: each such
+    component takes the largest ``lambda <= 1`` that keeps its segments monotone, and a
+    smaller one keeps them monotone too. A component scaled to zero is at rest in turn, and
+    its other segment is limited the same way. The data stay those of both segments at the
+    knot, so the motion stays C2 there.
+
+    Parameters
+    ----------
+    knots : ndarray, shape (M,)
+        Knots of one or more motions stored one after the other.
+    values : ndarray, shape (M, d)
+        Keyframe values (positions, or aligned quaternions).
+    first, second : ndarray, shape (M, d)
+        Their derivatives, zero at the knots at rest; scaled in place.
+    rest : ndarray of bool, shape (M,)
+        Knots at rest.
+    active : ndarray of bool, shape (M - 1,)
+        Segments within a motion (``Keyframes.active``).
+
+    """
+    still = np.repeat(rest[:, None], first.shape[1], axis=1)
+    changed = rest
+    # Each pass limits the segments next to the knots that came to rest in the one before:
+    # mostly one pass, a few where noise points the derivatives of slow knots backwards.
+    while changed.any():
+        seg = np.flatnonzero(active & (changed[:-1] | changed[1:]))
+        to_rest = still[seg + 1] & ~still[seg]
+        from_rest = still[seg] & ~still[seg + 1]
+        moving = np.where(from_rest, seg[:, None] + 1, seg[:, None])
+        limited = to_rest | from_rest
+        scale = _monotone_scale(knots[seg + 1] - knots[seg], values, first, second, moving,
+                                np.where(from_rest, seg[:, None], seg[:, None] + 1),
+                                np.where(from_rest, -1.0, 1.0))
+        per_knot = np.ones_like(first)
+        column = np.broadcast_to(np.arange(first.shape[1]), moving.shape)
+        np.minimum.at(per_knot, (moving[limited], column[limited]), scale[limited])
+        first *= per_knot
+        second *= per_knot
+        stopped = (per_knot == 0.0) & ~still
+        still |= stopped
+        changed = stopped.any(axis=1)
+
+
+def _monotone_scale(h, values, first, second, moving, resting, towards):
+    """
+    Largest scale ``(K, d)`` in [0, 1] of the data at ``moving`` that keeps each monotone.
+
+    ``h (K,)`` are the segment lengths, ``moving`` and ``resting`` ``(K, d)`` the knot of
+    each component's moving end and end at rest, ``towards`` ``(K, d)`` +1 where the end at
+    rest is the segment's last knot, -1 where it is its first.
+    """
+    column = np.arange(values.shape[1])
+    chord = values[resting, column] - values[moving, column]
+    x1, x2 = first[moving, column], second[moving, column]
+    flat = chord == 0.0
+    h = h[:, None]
+    with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
+        m = np.where(flat, 0.0, towards * h * x1 / chord)
+        a = np.where(flat, 0.0, h * h * x2 / chord)
+        # Smallest B(x) = g(1 / x) / (1 / x)^2 over x >= 1, at the vertex or at x = 1.
+        x = np.maximum(np.where(m > 0.0, -(2.0 * m + a) / (2.0 * m), 1.0), 1.0)
+        lowest = m * x * x + (2.0 * m + a) * x - (15.0 * m + 2.5 * a)
+        scale = np.where(lowest >= 0.0, 1.0, np.minimum(1.0, 30.0 / -lowest))
+    # Moving away from the end at rest, or curving away from it at no speed: no scale is
+    # monotone but zero; nor is any where the ratios overflow. A flat component is monotone
+    # only if it stays flat.
+    scale[(m < 0.0) | (m == 0.0) & (a < 0.0) | np.isnan(scale)] = 0.0
+    scale[flat] = np.where((x1[flat] == 0.0) & (x2[flat] == 0.0), 1.0, 0.0)
+    return scale
