@@ -12,7 +12,11 @@ from ratmotion_ros.core import HermiteData, interpolate_motion, interpolate_moti
 from ratmotion_ros.core import sample_motions
 from ratmotion_ros.core.constants import PAUSE_DOT
 from ratmotion_ros.core.pauses import without_overshoot
+from ratmotion_ros.core.spline_estimation import rotation_spline_derivatives
+from ratmotion_ros.core.spline_estimation import spline_derivatives
 from ratmotion_ros.core.validation import validate_entries, validate_motion
+from recorded_data import held_out_errors, Recording, scipy_errors
+from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
 ESTIMATIONS = ('auto', 'quartic', 'spline')
@@ -209,6 +213,23 @@ def test_batched_motions_with_pauses_equal_each_motion(scheme):
                 assert np.allclose(batch[2], single_quat, rtol=0.0, atol=1e-12)
 
 
+@pytest.mark.parametrize('clamped', [(True, False), (False, True), (True, True)])
+def test_spline_ends_at_rest_are_clamped_as_scipy_does(clamped):
+    rng = np.random.default_rng(10)
+    knots = np.cumsum(rng.uniform(0.1, 1.0, 7))
+    values = rng.normal(size=(7, 3))
+    first, second = spline_derivatives(knots, values, np.array([0]), np.array([clamped]))
+    zero = (1, np.zeros(3))
+    spline = CubicSpline(knots, values, bc_type=tuple(zero if c else 'not-a-knot'
+                                                      for c in clamped))
+    assert np.allclose(first, spline(knots, 1), rtol=0.0, atol=1e-12)
+    assert np.allclose(second, spline(knots, 2), rtol=0.0, atol=1e-11)
+    quat = Rotation.from_rotvec(rng.normal(0.0, 0.3, (7, 3))).as_quat()[:, [3, 0, 1, 2]]
+    quat *= np.sign(quat[:, :1])
+    u, _ = rotation_spline_derivatives(knots, quat, np.array([0]), clamped=np.array([clamped]))
+    assert np.all(u[[0, -1]][np.array(clamped)] == 0.0)
+
+
 def _quintic_towards_rest(m, a):
     """Sample the quintic from 0 (slope m, second derivative a) to 1 at rest, on a grid."""
     rhs = np.array([1.0 - m - a / 2.0, -m - a, -a])
@@ -225,7 +246,7 @@ def test_the_limit_keeps_quintics_towards_rest_monotone_and_is_the_largest():
         without_overshoot(np.array([0.0, 1.0]), np.array([[0.0], [1.0]]), first, second,
                           np.array([False, True]), np.array([True]))
         scale = first[0, 0] / m
-        assert 0.0 <= scale <= 1.0 and second[0, 0] == pytest.approx(scale * a, abs=1e-15)
+        assert 0.0 <= scale <= 1.0 and second[0, 0] == pytest.approx(scale * a, rel=1e-12)
         assert np.all(np.diff(_quintic_towards_rest(scale * m, scale * a)) >= -1e-15)
         if 0.0 < scale < 1.0:
             scaled += 1
@@ -289,14 +310,19 @@ def _standstill_recording(seed, rate=100.0, duration=12.0, spacing=(0.1, 0.5)):
     stamps = np.cumsum(np.r_[0.0, rng.uniform(*spacing, int(duration / spacing[0]) + 2)])
     key = np.unique(np.round(stamps[stamps < duration] * rate).astype(int))
     key = np.append(key[key < len(times) - 1 - spacing[0] * rate / 2.0], len(times) - 1)
-    return times[key], positions[key], quat[key], (stop, end)
+    # Held out: the samples within 1.5 s of the standstill, where it makes a difference.
+    near = np.abs(np.clip(times, stop, end) - times) < 1.5
+    return Recording(times=times, positions=positions, quat_xyzw=quat, true_positions=None,
+                     true_quat_xyzw=None, key=key,
+                     held=np.setdiff1d(np.flatnonzero(near & ~held), key)), (stop, end)
 
 
 @pytest.mark.parametrize('estimation', ESTIMATIONS)
 def test_a_recorded_standstill_is_held_without_overshoot_and_c2_in_time(estimation):
     paused = 0
     for seed in range(6):
-        times, positions, quat, (stop, end) = _standstill_recording(seed)
+        recording, (stop, end) = _standstill_recording(seed)
+        times, positions, quat = recording.keyframes()
         motion = interpolate_motion(positions, quat, times=times, estimation=estimation)
         pause = validate_motion(positions, quat, times, 'g2').keyframes.pause
         paused += pause.sum()
@@ -306,14 +332,22 @@ def test_a_recorded_standstill_is_held_without_overshoot_and_c2_in_time(estimati
             v, omega = motion.velocity(u)
             # The rotation's rate from the monomial form of a constant: rounding.
             assert np.max(np.abs(v)) == 0.0 and np.max(np.abs(omega)) <= 1e-12
-        # Next to the standstill, every coordinate stays between its two keyframes: up to
-        # the weight |q|^2 of the rational motion, a small fraction of the chord.
-        seg = np.flatnonzero(np.r_[pause[1:], False] | np.r_[False, pause[:-1]] & ~pause)
+        # Next to the standstill the body moves monotonically along the chord between the
+        # keyframes (up to the weight |q|^2 of the rational motion): it neither passes the
+        # pose at rest nor backs away from it.
+        seg = np.flatnonzero((np.r_[pause[1:], False] | np.r_[False, pause[:-1]]) & ~pause)
         for s in seg:
             sampled, _ = motion.evaluate(np.linspace(times[s], times[s + 1], 401))
-            lo = np.minimum(positions[s], positions[s + 1])
-            hi = np.maximum(positions[s], positions[s + 1])
-            chord = np.linalg.norm(positions[s + 1] - positions[s])
-            assert np.max(np.maximum(sampled - hi, lo - sampled)) <= 1e-3 * chord
+            chord = positions[s + 1] - positions[s]
+            along = (sampled - positions[s]) @ chord / (chord @ chord)
+            assert np.all(np.diff(along) >= -1e-4), (seed, s)
+            assert -2e-3 <= np.min(along) and np.max(along) <= 1.0 + 2e-3, (seed, s)
         _assert_c2_in_time(motion, 1e-6)
+        if estimation != 'quartic':
+            # Near the standstill, as accurate as scipy's splines, which overshoot there.
+            ours, theirs = held_out_errors(recording, motion.evaluate), scipy_errors(recording)
+            for field in ('position_rmse', 'rotation_rmse'):
+                assert getattr(ours, field) <= 1.15 * getattr(theirs, field), (ours, theirs)
+            for field in ('position_max', 'rotation_max'):
+                assert getattr(ours, field) <= 1.5 * getattr(theirs, field), (ours, theirs)
     assert paused >= 30

@@ -5,7 +5,8 @@ The estimation stage: derivatives not given, from the keyframes.
 method). ``'spline'``: the not-a-knot C2 cubic spline through the positions and the C2
 angular-rate rotation spline through the rotations (``spline_estimation``, SPEC section 10).
 ``'auto'`` chooses between the two per motion from a G2 solve (``estimation_choice``).
-Knots bounding a pause get zero derivatives (``pauses``).
+Knots bounding a pause get zero derivatives, and the splines end there with zero slope or
+rate (``pauses``).
 """
 
 import numpy as np
@@ -46,12 +47,13 @@ def estimate_knot_data(keyframes, given=_NOTHING_GIVEN, estimation='quartic'):
     rotations = given.u is None or given.v is None
     if not keyframes.pause.any():
         estimated = _estimated(keyframes.knots, keyframes.positions, keyframes.q,
-                               keyframes.starts, estimation, positions, rotations)
+                               keyframes.starts, None, estimation, positions, rotations)
     else:
         runs = moving_runs(keyframes)
         index = runs.index
         in_runs = _estimated(keyframes.knots[index], keyframes.positions[index],
-                             keyframes.q[index], runs.starts, estimation, positions, rotations)
+                             keyframes.q[index], runs.starts, runs.clamped, estimation,
+                             positions, rotations)
         t, f, u, v = (None if x is None else _at_rest_elsewhere(x, index, runs.rest)
                       for x in in_runs)
         for values, first, second in ((keyframes.positions, t, f), (keyframes.q, u, v)):
@@ -65,20 +67,22 @@ def estimate_knot_data(keyframes, given=_NOTHING_GIVEN, estimation='quartic'):
                     u=u, v=v, active=keyframes.active)
 
 
-def _estimated(knots, positions, q, starts, estimation, with_positions, with_rotations):
+def _estimated(knots, positions, q, starts, clamped, estimation, with_positions,
+               with_rotations):
     """
     Estimated ``(t, f, u, v)`` of keyframes stored as ``starts`` says; None where not asked.
 
-    Sequences may be empty (no knot, e.g. motions that pause throughout).
+    There may be no sequence at all (motions that pause throughout). The spline ends marked
+    in ``clamped`` ``(B, 2)`` (or None) are at rest: zero slope or rate.
     """
     t = f = u = v = None
     if not len(knots):
         return (np.zeros((0, 3)),) * 2 + (np.zeros((0, 4)),) * 2
     if estimation == 'spline':
         if with_positions:
-            t, f = spline_derivatives(knots, positions, starts)
+            t, f = spline_derivatives(knots, positions, starts, clamped)
         if with_rotations:
-            u, v = rotation_spline_derivatives(knots, q, starts)
+            u, v = rotation_spline_derivatives(knots, q, starts, clamped=clamped)
     elif with_positions or with_rotations:
         # One fit for positions and quaternions: the weights depend on the knots only.
         first, second = local_polynomial_derivatives(

@@ -54,12 +54,15 @@ class MovingRuns:
         First entry of every run in ``index``, increasing from 0.
     rest : ndarray of bool, shape (M,)
         Knots at rest: those bounding a pause.
+    clamped : ndarray of bool, shape (R, 2)
+        Whether each run's first / last knot is at rest.
 
     """
 
     index: np.ndarray
     starts: np.ndarray
     rest: np.ndarray
+    clamped: np.ndarray
 
 
 def moving_runs(keyframes):
@@ -83,7 +86,11 @@ def moving_runs(keyframes):
     # A run starts at a knot with a moving segment after it and none before it.
     starts = np.flatnonzero((after & ~before)[index])
     before, after = _sides(keyframes.pause)
-    return MovingRuns(index=index, starts=starts, rest=before | after)
+    rest = before | after
+    lasts = np.append(starts[1:], len(index)) - 1
+    return MovingRuns(index=index, starts=starts, rest=rest,
+                      clamped=np.stack([rest[index[starts]], rest[index[lasts]]], axis=1)
+                      if len(index) else np.zeros((0, 2), dtype=bool))
 
 
 def _sides(segments):
@@ -132,18 +139,20 @@ def with_pause_reasons(build):
 
 def without_overshoot(knots, values, first, second, rest, active):
     """
-    Scale the derivatives next to knots at rest so that the quintics there do not overshoot.
+    Limit the derivatives next to knots at rest so that the quintics there do not overshoot.
 
-    On a segment from a moving knot ``e`` to a knot where one component is at rest (zero
-    first and second derivatives), the quintic Hermite interpolant of that component, in the
-    local parameter towards the knot at rest and relative to the chord ``d``, has the
-    derivative ``(1 - t)^2 g(t)`` with ``g(t) = m + (2 m + a) t + (30 - 15 m - 5 a / 2) t^2``,
-    ``m = h x'_e / d`` and ``a = h^2 x''_e / d``. It is monotone (between its keyframes) iff
-    ``g >= 0`` on [0, 1]. Scaling ``x'_e`` and ``x''_e`` by ``lambda`` scales the
+    On a segment from a moving knot ``e`` to a knot at rest, the quintic Hermite interpolant
+    of the component along the chord ``d`` (from ``e`` to the knot at rest), in the local
+    parameter towards the knot at rest and relative to ``|d|``, has the derivative
+    ``(1 - t)^2 g(t)`` with ``g(t) = m + (2 m + a) t + (30 - 15 m - 5 a / 2) t^2``,
+    ``m = h <x'_e, d> / |d|^2`` and ``a = h^2 <x''_e, d> / |d|^2``. It is monotone (the
+    motion neither passes the pose at rest nor backs away from it) iff ``g >= 0`` on
+    [0, 1]. Scaling the parts of ``x'_e`` and ``x''_e`` along ``d`` by ``lambda`` scales the
     non-constant part of ``g``, and ``lambda = 0`` gives the monotone smoothstep: each such
-    component takes the largest ``lambda <= 1`` that keeps its segments monotone, and a
-    smaller one keeps them monotone too. A component scaled to zero is at rest in turn, and
-    its other segment is limited the same way. The data stay those of both segments at the
+    knot takes the largest ``lambda <= 1``; the parts across ``d`` bend the path without
+    overshoot and stay. Where the keyframes are equal (``d = 0``), and at a moving knot
+    between two knots at rest, the knot comes to rest instead; a knot brought to rest this
+    way limits its other segment in turn. The data stay those of both segments at every
     knot, so the motion stays C2 there.
 
     Parameters
@@ -153,59 +162,58 @@ def without_overshoot(knots, values, first, second, rest, active):
     values : ndarray, shape (M, d)
         Keyframe values (positions, or aligned quaternions).
     first, second : ndarray, shape (M, d)
-        Their derivatives, zero at the knots at rest; scaled in place.
+        Their derivatives, zero at the knots at rest; changed in place.
     rest : ndarray of bool, shape (M,)
         Knots at rest.
     active : ndarray of bool, shape (M - 1,)
         Segments within a motion (``Keyframes.active``).
 
     """
-    still = np.repeat(rest[:, None], first.shape[1], axis=1)
+    rest = rest.copy()
     changed = rest
     # Each pass limits the segments next to the knots that came to rest in the one before:
-    # mostly one pass, a few where noise points the derivatives of slow knots backwards.
+    # one pass, unless a knot had to be brought to rest.
     while changed.any():
-        seg = np.flatnonzero(active & (changed[:-1] | changed[1:]))
-        to_rest = still[seg + 1] & ~still[seg]
-        from_rest = still[seg] & ~still[seg + 1]
-        moving = np.where(from_rest, seg[:, None] + 1, seg[:, None])
-        limited = to_rest | from_rest
-        scale = _monotone_scale(knots[seg + 1] - knots[seg], values, first, second, moving,
-                                np.where(from_rest, seg[:, None], seg[:, None] + 1),
-                                np.where(from_rest, -1.0, 1.0))
-        per_knot = np.ones_like(first)
-        column = np.broadcast_to(np.arange(first.shape[1]), moving.shape)
-        np.minimum.at(per_knot, (moving[limited], column[limited]), scale[limited])
-        first *= per_knot
-        second *= per_knot
-        stopped = (per_knot == 0.0) & ~still
-        still |= stopped
-        changed = stopped.any(axis=1)
+        ends = active & (rest[:-1] != rest[1:])
+        before, after = _sides(ends)
+        # Moving knots next to a knot at rest on both sides.
+        both = before & after & ~rest
+        seg = np.flatnonzero(ends & (changed[:-1] | changed[1:]))
+        moving = np.where(rest[seg], seg + 1, seg)
+        seg, moving = seg[~both[moving]], moving[~both[moving]]
+        chord = values[np.where(rest[seg], seg, seg + 1)] - values[moving]
+        length2 = np.sum(chord * chord, axis=1)
+        flat = length2 == 0.0
+        with np.errstate(divide='ignore', invalid='ignore'):
+            along1 = np.sum(first[moving] * chord, axis=1) / length2
+            along2 = np.sum(second[moving] * chord, axis=1) / length2
+        h = knots[seg + 1] - knots[seg]
+        towards = np.where(rest[seg], -1.0, 1.0)
+        keep = _monotone_scale(towards * h * along1, h * h * along2)
+        cut = (1.0 - keep)[:, None] * chord
+        first[moving] -= np.where(flat[:, None], first[moving], along1[:, None] * cut)
+        second[moving] -= np.where(flat[:, None], second[moving], along2[:, None] * cut)
+        first[both] = 0.0
+        second[both] = 0.0
+        changed = both.copy()
+        changed[moving] = ~(np.any(first[moving] != 0.0, axis=1)
+                            | np.any(second[moving] != 0.0, axis=1))
+        changed &= ~rest
+        rest |= changed
 
 
-def _monotone_scale(h, values, first, second, moving, resting, towards):
+def _monotone_scale(m, a):
     """
-    Largest scale ``(K, d)`` in [0, 1] of the data at ``moving`` that keeps each monotone.
+    Largest ``lambda`` in [0, 1] with ``g >= 0`` on [0, 1] for ``lambda m, lambda a``, ``(K,)``.
 
-    ``h (K,)`` are the segment lengths, ``moving`` and ``resting`` ``(K, d)`` the knot of
-    each component's moving end and end at rest, ``towards`` ``(K, d)`` +1 where the end at
-    rest is the segment's last knot, -1 where it is its first.
+    ``g`` as in ``without_overshoot``; ``lambda = 0`` always qualifies.
     """
-    column = np.arange(values.shape[1])
-    chord = values[resting, column] - values[moving, column]
-    x1, x2 = first[moving, column], second[moving, column]
-    flat = chord == 0.0
-    h = h[:, None]
     with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
-        m = np.where(flat, 0.0, towards * h * x1 / chord)
-        a = np.where(flat, 0.0, h * h * x2 / chord)
-        # Smallest B(x) = g(1 / x) / (1 / x)^2 over x >= 1, at the vertex or at x = 1.
+        # Smallest B(x) = g(1 / x) / (1 / x)^2 - 30 over x >= 1, at the vertex or at x = 1.
         x = np.maximum(np.where(m > 0.0, -(2.0 * m + a) / (2.0 * m), 1.0), 1.0)
         lowest = m * x * x + (2.0 * m + a) * x - (15.0 * m + 2.5 * a)
         scale = np.where(lowest >= 0.0, 1.0, np.minimum(1.0, 30.0 / -lowest))
     # Moving away from the end at rest, or curving away from it at no speed: no scale is
-    # monotone but zero; nor is any where the ratios overflow. A flat component is monotone
-    # only if it stays flat.
+    # monotone but zero; nor is any where the ratios are not finite.
     scale[(m < 0.0) | (m == 0.0) & (a < 0.0) | np.isnan(scale)] = 0.0
-    scale[flat] = np.where((x1[flat] == 0.0) & (x2[flat] == 0.0), 1.0, 0.0)
     return scale

@@ -34,7 +34,7 @@ RATE_TOLERANCE = 1e-13
 SERIES_ANGLE = 0.5
 
 
-def spline_derivatives(knots, values, starts=None):
+def spline_derivatives(knots, values, starts=None, clamped=None):
     """
     First and second derivatives at the knots of the not-a-knot C2 cubic spline.
 
@@ -48,6 +48,9 @@ def spline_derivatives(knots, values, starts=None):
         Increasing first indices of independent keyframe sequences stored one after the
         other (``starts[0] == 0``), each with at least two knots; every sequence gets its
         own splines. Default: one sequence.
+    clamped : ndarray of bool, shape (B, 2), optional
+        Sequences of at least four knots whose first / last knot has the end condition
+        ``s' = 0`` instead (at rest: ``pauses``). Default none.
 
     Returns
     -------
@@ -59,14 +62,15 @@ def spline_derivatives(knots, values, starts=None):
     bounds = np.append(np.zeros(1, dtype=np.int64) if starts is None else starts, n_knots)
     first = np.empty(np.shape(values))
     second = np.empty(np.shape(values))
+    clamped = np.zeros((len(bounds) - 1, 2), dtype=bool) if clamped is None else clamped
     _spline_kernel(np.ascontiguousarray(knots, dtype=float),
                    np.ascontiguousarray(values, dtype=float), bounds.astype(np.int64),
-                   first, second)
+                   np.ascontiguousarray(clamped, dtype=np.bool_), first, second)
     return first, second
 
 
 @kernel
-def _spline_kernel(knots, values, bounds, first, second):
+def _spline_kernel(knots, values, bounds, clamped, first, second):
     """``spline_derivatives`` into ``first`` and ``second``, one sequence at a time."""
     # Modified diagonal (factor of the elimination) and right-hand sides, shared by columns.
     diag = np.empty(knots.shape[0])
@@ -79,7 +83,8 @@ def _spline_kernel(knots, values, bounds, first, second):
             elif hi - lo == 3:
                 _parabola(knots, values, lo, k, first, second)
             else:
-                _not_a_knot(knots, values, lo, hi, k, diag, rhs, first)
+                _not_a_knot(knots, values, lo, hi, k, diag, rhs, first, clamped[b, 0],
+                            clamped[b, 1])
                 _curvatures(knots, values, lo, hi, k, first, second)
 
 
@@ -105,8 +110,13 @@ def _parabola(knots, values, lo, k, first, second):
 
 
 @inline
-def _not_a_knot(knots, values, lo, hi, k, diag, rhs, first):
-    """Slopes of the not-a-knot spline (at least four knots) of column ``k`` into ``first``."""
+def _not_a_knot(knots, values, lo, hi, k, diag, rhs, first, clamp_start, clamp_end):
+    """
+    Slopes of the not-a-knot spline (at least four knots) of column ``k`` into ``first``.
+
+    A clamped end has the slope 0 instead: its row is ``m = 0``, which leaves the next row
+    as it is.
+    """
     n = hi - lo - 1
     x, y = knots[lo:hi], values[lo:hi, k]
     m = first[lo:hi, k]
@@ -127,14 +137,15 @@ def _not_a_knot(knots, values, lo, hi, k, diag, rhs, first):
         d = 2.0 * (hl + hr)
         r = 3.0 * (hr * (y[i] - y[i - 1]) / hl + hl * (y[i + 1] - y[i]) / hr)
         if i == 1:
-            d -= hl + hr
-            r -= r_start
+            if not clamp_start:
+                d -= hl + hr
+                r -= r_start
         else:
             # Row i's sub-diagonal h_i against row i - 1's super-diagonal h_{i-2}.
             factor = hr / diag[i - 1]
             d -= factor * (x[i - 1] - x[i - 2])
             r -= factor * rhs[i - 1]
-        if i == n - 1:
+        if i == n - 1 and not clamp_end:
             d -= hl + hr
             r -= r_end
         diag[i] = d
@@ -143,8 +154,8 @@ def _not_a_knot(knots, values, lo, hi, k, diag, rhs, first):
     m[n - 1] = rhs[n - 1] / diag[n - 1]
     for i in range(n - 2, 0, -1):
         m[i] = (rhs[i] - (x[i] - x[i - 1]) * m[i + 1]) / diag[i]
-    m[0] = (r_start - (h0 + h1) * m[1]) / h1
-    m[n] = (r_end - (ha + hb) * m[n - 1]) / ha
+    m[0] = 0.0 if clamp_start else (r_start - (h0 + h1) * m[1]) / h1
+    m[n] = 0.0 if clamp_end else (r_end - (ha + hb) * m[n - 1]) / ha
 
 
 @inline
@@ -160,7 +171,7 @@ def _curvatures(knots, values, lo, hi, k, first, second):
     second[hi - 1, k] = (-6.0 * s + 2.0 * first[i, k] + 4.0 * first[i + 1, k]) / h
 
 
-def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
+def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None, clamped=None):
     """
     First and second derivatives at the knots of the unit quaternion curve of a rotation spline.
 
@@ -183,6 +194,9 @@ def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
     end_rates : ndarray, shape (B, 2, 3), optional
         Body-frame angular rates at the first and last knot of each sequence, where better
         ones are known; default the chord rates.
+    clamped : ndarray of bool, shape (B, 2), optional
+        Ends at rest: their rate is zero (and so is the slope of the component spline of a
+        sequence whose iteration does not converge, as ``spline_derivatives``).
 
     Returns
     -------
@@ -196,6 +210,8 @@ def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
     bounds = np.append(np.zeros(1, dtype=np.int64) if starts is None else starts, n_knots)
     ends = (_chord_rates(knots, quat, bounds) if end_rates is None
             else np.ascontiguousarray(end_rates, dtype=float))
+    if clamped is not None:
+        ends = np.where(clamped[:, :, None], 0.0, ends)
     rates = np.empty((n_knots, 3))
     accelerations = np.empty((n_knots, 3))
     converged = np.empty(len(bounds) - 1, dtype=np.bool_)
@@ -205,7 +221,8 @@ def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
     _unit_curve_kernel(quat, rates, accelerations, first, second)
     if not converged.all():
         diverged = np.repeat(~converged, np.diff(bounds))[:, None]
-        component_first, component_second = spline_derivatives(knots, quat, bounds[:-1])
+        component_first, component_second = spline_derivatives(knots, quat, bounds[:-1],
+                                                               clamped)
         first = np.where(diverged, component_first, first)
         second = np.where(diverged, component_second, second)
     return first, second
