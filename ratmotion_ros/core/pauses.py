@@ -2,14 +2,16 @@
 Pauses: segments whose two keyframes are the same pose (a robot standing still).
 
 The motion holds the pose over a pause and stays C2 in the knot parameter around it. Every
-knot that bounds a pause is a knot at rest: its first and second derivatives are zero, for
-the translation and the rotation. The derivatives of the other knots are estimated on the
-moving runs (maximal sequences of segments that are not pauses) as on separate motions, so
-that no estimate reaches across a pause. On a pause the C2 quintic of the zero data is then
-the constant pose, and on the segments next to it the quintic comes to rest (or starts) with
-zero velocity and acceleration. A G2 cubic cannot meet zero first derivatives (Theorem 5's
-systems are singular), so the G2 scheme builds the quintic there; such segments are reported
-with the fallback reason ``'pause'``.
+knot that bounds a pause is at rest: its first and second derivatives are zero, for the
+translation and the rotation. The other knots' derivatives are estimated on the moving runs
+(maximal sequences of segments that are not pauses) as on separate motions, with the spline
+ends at rest clamped (zero slope or rate), so that no estimate reaches across a pause; next
+to a knot at rest they are then limited so that the motion does not overshoot
+(``without_overshoot``). On a pause the C2 quintic of the zero data is the constant pose, and
+next to it the quintic comes to rest with zero velocity and acceleration. A G2 cubic cannot
+meet zero first derivatives (Theorem 5's systems are singular): the G2 scheme builds the
+quintic there, its fallback for degenerate segments, and such segments are reported with the
+reason ``'pause'``.
 """
 
 import dataclasses
@@ -102,20 +104,19 @@ def _sides(segments):
     return before, after
 
 
-def at_rest(knot_data):
-    """Knots ``(M,)`` whose first and second derivatives are all zero."""
-    return ~(np.any(knot_data.t != 0.0, axis=1) | np.any(knot_data.f != 0.0, axis=1)
-             | np.any(knot_data.u != 0.0, axis=1) | np.any(knot_data.v != 0.0, axis=1))
-
-
-def with_pause_reasons(build):
+def with_pause_reasons(build, pause):
     """
-    Report the degenerate segments that start or end at rest with the reason ``'pause'``.
+    Report the degenerate segments next to a pause with the reason ``'pause'``.
+
+    Those are the pauses and their neighbours whose knot at the pause is at rest (unless
+    given derivatives say otherwise): a G2 cubic cannot meet zero first derivatives.
 
     Parameters
     ----------
     build : SchemeBuild
         Any scheme's build; a keyframe interval of ``build.pieces`` segments counts as one.
+    pause : ndarray of bool, shape (N,)
+        The pauses among the keyframe intervals (``Keyframes.pause``).
 
     Returns
     -------
@@ -123,14 +124,18 @@ def with_pause_reasons(build):
         ``build`` itself where no segment changes.
 
     """
-    reason = build.table.fallback_reason
-    degenerate = reason == 'degenerate'
-    if not degenerate.any():
+    if not pause.any():
         return build
-    # The keyframes' knots: keyframe i is knot pieces * i.
-    rest = at_rest(build.knot_data)[::build.pieces]
+    before, after = _sides(pause)
+    # The keyframes' knots (keyframe i is knot pieces * i) that bound a pause and are at rest.
+    data = build.knot_data
+    rest = before | after
+    keys = np.flatnonzero(rest) * build.pieces
+    rest[rest] = ~(np.any(data.t[keys] != 0.0, axis=1) | np.any(data.f[keys] != 0.0, axis=1)
+                   | np.any(data.u[keys] != 0.0, axis=1) | np.any(data.v[keys] != 0.0, axis=1))
+    reason = build.table.fallback_reason
     interval = np.arange(len(reason)) // build.pieces
-    paused = degenerate & (rest[interval] | rest[interval + 1])
+    paused = (rest[interval] | rest[interval + 1]) & (reason == 'degenerate')
     if not paused.any():
         return build
     table = dataclasses.replace(build.table, fallback_reason=np.where(paused, 'pause', reason))
