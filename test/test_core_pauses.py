@@ -11,7 +11,7 @@ import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion, interpolate_motions
 from ratmotion_ros.core import sample_motions
 from ratmotion_ros.core.constants import PAUSE_DOT
-from ratmotion_ros.core.pauses import without_overshoot
+from ratmotion_ros.core.pauses import H1, MAX_ACROSS, without_overshoot
 from ratmotion_ros.core.spline_estimation import rotation_spline_derivatives
 from ratmotion_ros.core.spline_estimation import spline_derivatives
 from ratmotion_ros.core.validation import validate_entries, validate_motion
@@ -96,7 +96,8 @@ def test_a_pause_holds_the_pose_with_zero_data_at_its_knots(scheme, estimation):
     data = motion.knot_data
     for field in (data.t, data.f, data.u, data.v):
         assert np.all(field[4:7] == 0.0)
-        assert np.all(np.any(field[[3, 7]] != 0.0, axis=1))
+        # Away from the pause, the estimates of the moving runs.
+        assert np.all(np.any(field[[0, 1, 2, 8]] != 0.0, axis=1))
     reason = motion.segments.fallback_reason
     if scheme == 'g2':
         # The pauses and the segments coming to rest or starting from it.
@@ -269,6 +270,21 @@ def test_a_knot_brought_to_rest_limits_its_other_segment():
     assert first[2, 0] == pytest.approx(0.25, rel=1e-12)
 
 
+def test_the_limit_bounds_the_distance_from_the_chord():
+    # Towards rest along x over 0.1, with a velocity across it: scaled to the bound.
+    values = np.array([[0.0, 0.0], [0.1, 0.0]])
+    first, second = np.array([[0.1, 2.0], [0.0, 0.0]]), np.zeros((2, 2))
+    without_overshoot(np.array([0.0, 1.0]), values, first, second, np.array([False, True]),
+                      np.array([True]))
+    scale = MAX_ACROSS * 0.1 / (H1 * 2.0)
+    assert first[0] == pytest.approx([0.1 * scale, 2.0 * scale], rel=1e-12)
+    # Equal keyframes next to a knot at rest: the moving knot comes to rest too.
+    first, second = np.array([[0.1, 2.0], [0.0, 0.0]]), np.ones((2, 2))
+    without_overshoot(np.array([0.0, 1.0]), np.zeros((2, 2)), first, second,
+                      np.array([False, True]), np.array([True]))
+    assert np.all(first == 0.0) and np.all(second[0] == 0.0)
+
+
 def _standstill_recording(seed, rate=100.0, duration=12.0, spacing=(0.1, 0.5)):
     """
     Record a smooth motion that slows down, stands still for 2 s and moves on, with noise.
@@ -342,12 +358,15 @@ def test_a_recorded_standstill_is_held_without_overshoot_and_c2_in_time(estimati
             along = (sampled - positions[s]) @ chord / (chord @ chord)
             assert np.all(np.diff(along) >= -1e-4), (seed, s)
             assert -2e-3 <= np.min(along) and np.max(along) <= 1.0 + 2e-3, (seed, s)
+            # Nor does it stray from the chord (by noise at low speed) more than allowed.
+            across = np.linalg.norm(sampled - positions[s] - along[:, None] * chord, axis=1)
+            assert np.max(across) <= (MAX_ACROSS + 2e-3) * np.linalg.norm(chord), (seed, s)
         _assert_c2_in_time(motion, 1e-6)
         if estimation != 'quartic':
-            # Near the standstill, as accurate as scipy's splines, which overshoot there.
+            # Near the standstill, about as accurate as scipy's splines, which overshoot
+            # there; the limits next to the pause cost some of the rotation's accuracy.
             ours, theirs = held_out_errors(recording, motion.evaluate), scipy_errors(recording)
-            for field in ('position_rmse', 'rotation_rmse'):
-                assert getattr(ours, field) <= 1.15 * getattr(theirs, field), (ours, theirs)
-            for field in ('position_max', 'rotation_max'):
-                assert getattr(ours, field) <= 1.5 * getattr(theirs, field), (ours, theirs)
+            for field, rmse, largest in (('position', 1.15, 1.5), ('rotation', 1.25, 2.0)):
+                assert getattr(ours, field + '_rmse') <= rmse * getattr(theirs, field + '_rmse')
+                assert getattr(ours, field + '_max') <= largest * getattr(theirs, field + '_max')
     assert paused >= 30

@@ -21,6 +21,15 @@ import numpy as np
 
 from .constants import PAUSE_DOT
 
+# Next to a knot at rest, the motion strays from the chord between the keyframes by at most
+# this fraction of it (``without_overshoot``): room for a curved approach (the arc of a
+# quarter turn strays 0.21 of its chord), none for a loop that noise at low speed would make.
+MAX_ACROSS = 0.25
+# Largest values on [0, 1] of the quintic Hermite basis functions of the first and second
+# derivative at one end, t (1 - t)^3 (1 + 3 t) and t^2 (1 - t)^3 / 2: at 1/3 and 2/5.
+H1 = 16.0 / 81.0
+H2 = 54.0 / 3125.0
+
 
 def same_poses(positions, dots):
     """
@@ -146,19 +155,25 @@ def without_overshoot(knots, values, first, second, rest, active):
     """
     Limit the derivatives next to knots at rest so that the quintics there do not overshoot.
 
-    On a segment from a moving knot ``e`` to a knot at rest, the quintic Hermite interpolant
-    of the component along the chord ``d`` (from ``e`` to the knot at rest), in the local
-    parameter towards the knot at rest and relative to ``|d|``, has the derivative
-    ``(1 - t)^2 g(t)`` with ``g(t) = m + (2 m + a) t + (30 - 15 m - 5 a / 2) t^2``,
-    ``m = h <x'_e, d> / |d|^2`` and ``a = h^2 <x''_e, d> / |d|^2``. It is monotone (the
-    motion neither passes the pose at rest nor backs away from it) iff ``g >= 0`` on
-    [0, 1]. Scaling the parts of ``x'_e`` and ``x''_e`` along ``d`` by ``lambda`` scales the
-    non-constant part of ``g``, and ``lambda = 0`` gives the monotone smoothstep: each such
-    knot takes the largest ``lambda <= 1``; the parts across ``d`` bend the path without
-    overshoot and stay. Where the keyframes are equal (``d = 0``), and at a moving knot
-    between two knots at rest, the knot comes to rest instead; a knot brought to rest this
-    way limits its other segment in turn. The data stay those of both segments at every
-    knot, so the motion stays C2 there.
+    On a segment from a moving knot ``e`` to a knot at rest, with ``d`` the chord from ``e``
+    to the knot at rest, the quintic Hermite interpolant is at rest at one end, which gives
+    two bounds for the data ``x'_e``, ``x''_e`` at the other:
+
+    - Along ``d``, in the local parameter towards the knot at rest and relative to ``|d|``,
+      it has the derivative ``(1 - t)^2 g(t)`` with ``g(t) = m + (2 m + a) t +
+      (30 - 15 m - 5 a / 2) t^2``, ``m = h <x'_e, d> / |d|^2``, ``a = h^2 <x''_e, d> /
+      |d|^2``: it neither passes the pose at rest nor backs away from it iff ``g >= 0`` on
+      [0, 1].
+    - Across ``d``, its distance from the chord is at most ``H1 h |p'| + H2 h^2 |p''|``
+      (``p'``, ``p''`` the parts of ``x'_e``, ``x''_e`` across ``d``, ``H1``, ``H2`` the
+      largest values of the quintic Hermite basis functions of the first and second
+      derivative), which must stay below ``MAX_ACROSS |d|``.
+
+    Scaling ``x'_e`` and ``x''_e`` by ``lambda`` scales the non-constant part of ``g`` and the
+    distance, and ``lambda = 0`` gives the smoothstep along the chord: each moving knot takes
+    the largest ``lambda <= 1`` that keeps its segments to both bounds (a smaller one would
+    too). A knot whose ``lambda`` is zero comes to rest and limits its other segment in turn.
+    The data stay those of both segments at every knot, so the motion stays C2 there.
 
     Parameters
     ----------
@@ -167,7 +182,7 @@ def without_overshoot(knots, values, first, second, rest, active):
     values : ndarray, shape (M, d)
         Keyframe values (positions, or aligned quaternions).
     first, second : ndarray, shape (M, d)
-        Their derivatives, zero at the knots at rest; changed in place.
+        Their derivatives, zero at the knots at rest; scaled in place.
     rest : ndarray of bool, shape (M,)
         Knots at rest.
     active : ndarray of bool, shape (M - 1,)
@@ -179,31 +194,28 @@ def without_overshoot(knots, values, first, second, rest, active):
     # Each pass limits the segments next to the knots that came to rest in the one before:
     # one pass, unless a knot had to be brought to rest.
     while changed.any():
-        ends = active & (rest[:-1] != rest[1:])
-        before, after = _sides(ends)
-        # Moving knots next to a knot at rest on both sides.
-        both = before & after & ~rest
-        seg = np.flatnonzero(ends & (changed[:-1] | changed[1:]))
+        seg = np.flatnonzero(active & (rest[:-1] != rest[1:]) & (changed[:-1] | changed[1:]))
         moving = np.where(rest[seg], seg + 1, seg)
-        seg, moving = seg[~both[moving]], moving[~both[moving]]
         chord = values[np.where(rest[seg], seg, seg + 1)] - values[moving]
-        length2 = np.sum(chord * chord, axis=1)
-        flat = length2 == 0.0
-        with np.errstate(divide='ignore', invalid='ignore'):
-            along1 = np.sum(first[moving] * chord, axis=1) / length2
-            along2 = np.sum(second[moving] * chord, axis=1) / length2
+        length = np.sqrt(np.sum(chord * chord, axis=1))
+        x1, x2 = first[moving], second[moving]
         h = knots[seg + 1] - knots[seg]
-        towards = np.where(rest[seg], -1.0, 1.0)
-        keep = _monotone_scale(towards * h * along1, h * h * along2)
-        cut = (1.0 - keep)[:, None] * chord
-        first[moving] -= np.where(flat[:, None], first[moving], along1[:, None] * cut)
-        second[moving] -= np.where(flat[:, None], second[moving], along2[:, None] * cut)
-        first[both] = 0.0
-        second[both] = 0.0
-        changed = both.copy()
-        changed[moving] = ~(np.any(first[moving] != 0.0, axis=1)
-                            | np.any(second[moving] != 0.0, axis=1))
-        changed &= ~rest
+        with np.errstate(divide='ignore', invalid='ignore'):
+            along1 = np.sum(x1 * chord, axis=1) / length ** 2
+            along2 = np.sum(x2 * chord, axis=1) / length ** 2
+            across = (H1 * h * np.linalg.norm(x1 - along1[:, None] * chord, axis=1)
+                      + H2 * h * h * np.linalg.norm(x2 - along2[:, None] * chord, axis=1))
+            towards = np.where(rest[seg], -1.0, 1.0)
+            scale = np.minimum(_monotone_scale(towards * h * along1, h * h * along2),
+                               np.where(across > MAX_ACROSS * length,
+                                        MAX_ACROSS * length / across, 1.0))
+        # Equal keyframes (d = 0): only the knot at rest stays between them.
+        scale[length == 0.0] = 0.0
+        per_knot = np.ones(len(knots))
+        np.minimum.at(per_knot, moving, scale)
+        first *= per_knot[:, None]
+        second *= per_knot[:, None]
+        changed = (per_knot == 0.0) & ~rest
         rest |= changed
 
 
