@@ -204,4 +204,4 @@ def _joint_build(results, scheme, estimation):
     return _JointBuild(index=index, firsts=starts.tolist(), sizes=sizes,
                        warnings=[m.warnings for m in motions],
                        estimated=dataclasses.replace(
-                           estimated, build=with_pause_reasons(estimated.build, joined.pause)))
+                           estimated, build=with_pause_reasons(estimated.build, joined)))

@@ -63,7 +63,7 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
     valid = validate_motion(positions, quat_xyzw, times, scheme, hermite, g1_phi, g1_inserted)
     estimation = estimation_checked(estimation, time_law)
     done = estimated_build(valid.keyframes, valid.given, estimation, valid.options)
-    build = with_pause_reasons(done.build, valid.keyframes.pause)
+    build = with_pause_reasons(done.build, valid.keyframes)
     return SplineMotion(build, MotionReport.of(build, done.estimation, valid.keyframes.warnings),
                         time_law)
 

@@ -113,19 +113,20 @@ def _sides(segments):
     return before, after
 
 
-def with_pause_reasons(build, pause):
+def with_pause_reasons(build, keyframes):
     """
-    Report the degenerate segments next to a pause with the reason ``'pause'``.
+    Report the degenerate segments of motions with pauses that touch a knot at rest.
 
-    Those are the pauses and their neighbours whose knot at the pause is at rest (unless
-    given derivatives say otherwise): a G2 cubic cannot meet zero first derivatives.
+    Their reason becomes ``'pause'``: the pauses, their neighbours and the segments next to
+    a knot that ``without_overshoot`` brought to rest (unless given derivatives say
+    otherwise). A G2 cubic cannot meet zero first derivatives.
 
     Parameters
     ----------
     build : SchemeBuild
         Any scheme's build; a keyframe interval of ``build.pieces`` segments counts as one.
-    pause : ndarray of bool, shape (N,)
-        The pauses among the keyframe intervals (``Keyframes.pause``).
+    keyframes : Keyframes
+        The keyframes it was built on.
 
     Returns
     -------
@@ -133,21 +134,22 @@ def with_pause_reasons(build, pause):
         ``build`` itself where no segment changes.
 
     """
+    pause = keyframes.pause
     if not pause.any():
         return build
-    before, after = _sides(pause)
-    # The keyframes' knots (keyframe i is knot pieces * i) that bound a pause and are at rest.
+    # The keyframes' knots (keyframe i is knot pieces * i) at rest, in motions with a pause.
     data = build.knot_data
-    rest = before | after
-    keys = np.flatnonzero(rest) * build.pieces
-    rest[rest] = ~(np.any(data.t[keys] != 0.0, axis=1) | np.any(data.f[keys] != 0.0, axis=1)
-                   | np.any(data.u[keys] != 0.0, axis=1) | np.any(data.v[keys] != 0.0, axis=1))
+    keys = slice(None, None, build.pieces)
+    rest = ~(np.any(data.t[keys] != 0.0, axis=1) | np.any(data.f[keys] != 0.0, axis=1)
+             | np.any(data.u[keys] != 0.0, axis=1) | np.any(data.v[keys] != 0.0, axis=1))
+    paused = np.logical_or.reduceat(np.append(pause, False), keyframes.starts)
+    rest &= np.repeat(paused, np.diff(np.append(keyframes.starts, len(rest))))
     reason = build.table.fallback_reason
     interval = np.arange(len(reason)) // build.pieces
-    paused = (rest[interval] | rest[interval + 1]) & (reason == 'degenerate')
-    if not paused.any():
+    relabel = (rest[interval] | rest[interval + 1]) & (reason == 'degenerate')
+    if not relabel.any():
         return build
-    table = dataclasses.replace(build.table, fallback_reason=np.where(paused, 'pause', reason))
+    table = dataclasses.replace(build.table, fallback_reason=np.where(relabel, 'pause', reason))
     return dataclasses.replace(build, table=table)
 
 

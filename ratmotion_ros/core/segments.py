@@ -28,7 +28,7 @@ class Segment:
         ``'unsolvable'``, ``'shape'`` (the rotation guard, or the origin or rotation strayed
         from the C2 quintic's: ``quintic_guard``) or ``'time_law'`` (the time law would
         not be monotone) for the G2 cubic; G1: ``g1_quartic.build_g1``. Both:
-        ``'pause'``, a pause or a segment ending at one, at rest (``pauses``).
+        ``'pause'``, a segment starting or ending at rest (``pauses``).
     min_norm, max_norm : float
         Smallest and largest ``|q(t)|`` seen by the shape guard.
     excursion : float
