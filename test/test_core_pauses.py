@@ -285,6 +285,21 @@ def test_the_limit_bounds_the_distance_from_the_chord():
     assert np.all(first == 0.0) and np.all(second[0] == 0.0)
 
 
+def test_a_keyframe_moving_away_from_a_pause_comes_to_rest_and_is_reported():
+    # Forward at 1 m/s, then 5 cm back to the pose where the robot stands still.
+    x = np.array([0.0, 1.0, 2.0, 3.0, 2.95, 2.95, 2.95])
+    positions = x[:, None] * np.array([1.0, 0.0, 0.0])
+    quat = np.tile([0.0, 0.0, 0.0, 1.0], (len(x), 1))
+    motion = interpolate_motion(positions, quat, estimation='spline')
+    assert np.all(motion.knot_data.t[3:] == 0.0) and np.any(motion.knot_data.t[2] != 0.0)
+    assert list(motion.segments.fallback_reason[2:]) == ['pause'] * 4
+    _, sampled, _ = motion.sample(64)
+    # Between consecutive keyframes, the body moves one way only.
+    for i in range(len(x) - 1):
+        piece = sampled[64 * i:64 * (i + 1) + 1, 0]
+        assert np.all(np.diff(piece) * np.sign(x[i + 1] - x[i]) >= -1e-15), i
+
+
 def _standstill_recording(seed, rate=100.0, duration=12.0, spacing=(0.1, 0.5)):
     """
     Record a smooth motion that slows down, stands still for 2 s and moves on, with noise.
