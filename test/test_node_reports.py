@@ -76,6 +76,8 @@ def test_the_level_follows_rejection_perturbation_and_fallback():
         (InputReport(4, segments=3), DiagnosticStatus.OK, 'served'),
         (InputReport(4, degenerate_segments=Indices.of([0, 1, 2])), DiagnosticStatus.OK,
          'served: 3 degenerate segments'),
+        (InputReport(4, pause_segments=Indices.of([1])), DiagnosticStatus.OK,
+         'served: 1 pause segments'),
         (InputReport(4, perturbed_knots=Indices.of([1, 2])), DiagnosticStatus.WARN,
          'served: 2 perturbed knots [1, 2]'),
         (InputReport(4, fallback_segments=shape), DiagnosticStatus.WARN,
@@ -107,6 +109,20 @@ def test_a_served_report_keeps_degenerate_fallbacks_apart():
     report = InputReport.served(6, flat, 51, 1.0)
     assert report.degenerate_segments == Indices.of(np.arange(5))
     assert (report.fallback_segments, report.level) == ((), DiagnosticStatus.OK)
+
+
+def test_a_robot_standing_still_is_served_at_level_ok():
+    positions = np.array([[0.0, 0, 0], [1, 0, 0], [1, 0, 0], [1, 0, 0], [2, 1, 0], [3, 1, 1]])
+    quat_xyzw = Rotation.from_rotvec([[0, 0, 0], [0, 0, 0.5], [0, 0, 0.5], [0, 0, 0.5],
+                                      [0.2, 0, 1], [0.3, 0.1, 1.5]]).as_quat()
+    motion = interpolate_motion(positions, quat_xyzw)
+    reasons = motion.segments.fallback_reason
+    report = InputReport.served(6, motion, 101, 1.0)
+    assert report.pause_segments == Indices.of(np.flatnonzero(reasons == 'pause'))
+    assert report.pause_segments.count >= 2
+    assert 'pause' not in dict(report.fallback_segments)
+    assert report.level == DiagnosticStatus.OK
+    assert report.values()['pause segments'] == str(report.pause_segments)
 
 
 def _values(status):

@@ -11,8 +11,10 @@ import numpy as np
 # small whatever the input's length.
 SHOWN_INDICES = 10
 # Fallback on a degenerate segment (e.g. a rotation about one fixed axis, as every planar
-# motion has) is the expected path, reported as a value; every other reason warns.
-EXPECTED_FALLBACK = 'degenerate'
+# motion has) and on a segment next to a pause (a robot standing still) are expected paths,
+# reported as values; every other reason warns.
+DEGENERATE_FALLBACK = 'degenerate'
+PAUSE_FALLBACK = 'pause'
 
 
 @dataclass(frozen=True)
@@ -61,7 +63,9 @@ class InputReport:
     perturbed_knots : Indices
         Knots whose curvature data the core changed.
     degenerate_segments : Indices
-        Segments that fell back on degenerate data (the expected path, level OK).
+        Segments that fell back on degenerate data (an expected path, level OK).
+    pause_segments : Indices
+        Segments at or next to a pause, C2 quintics (an expected path, level OK).
     fallback_segments : tuple of (str, Indices)
         Other fallbacks, by the core's reason (e.g. ``'shape'``).
     warnings : tuple of str
@@ -80,6 +84,7 @@ class InputReport:
     output_poses: int = 0
     perturbed_knots: Indices = Indices()
     degenerate_segments: Indices = Indices()
+    pause_segments: Indices = Indices()
     fallback_segments: tuple = ()
     warnings: tuple = ()
     warning_count: int = 0
@@ -97,11 +102,13 @@ class InputReport:
         :param processing_ms: milliseconds from receiving to publishing.
         """
         reasons = motion.segments.fallback_reason
-        others = sorted(set(reasons[(reasons != '') & (reasons != EXPECTED_FALLBACK)].tolist()))
+        expected = (reasons == '') | (reasons == DEGENERATE_FALLBACK) | (reasons == PAUSE_FALLBACK)
+        others = sorted(set(reasons[~expected].tolist()))
         warnings = motion.report.warnings
         return cls(keyframes, segments=len(motion.segments), output_poses=output_poses,
                    perturbed_knots=Indices.of(motion.report.perturbed_knots),
-                   degenerate_segments=Indices.of(np.flatnonzero(reasons == EXPECTED_FALLBACK)),
+                   degenerate_segments=Indices.of(np.flatnonzero(reasons == DEGENERATE_FALLBACK)),
+                   pause_segments=Indices.of(np.flatnonzero(reasons == PAUSE_FALLBACK)),
                    fallback_segments=tuple((reason, Indices.of(np.flatnonzero(reasons == reason)))
                                            for reason in others),
                    warnings=tuple(warnings[:SHOWN_INDICES]), warning_count=len(warnings),
@@ -109,7 +116,7 @@ class InputReport:
 
     @property
     def level(self):
-        """ERROR if rejected, WARN on perturbed knots or non-degenerate fallbacks, else OK."""
+        """ERROR if rejected, WARN on perturbed knots or unexpected fallbacks, else OK."""
         if self.rejection:
             return DiagnosticStatus.ERROR
         if self.perturbed_knots.count or self.fallback_segments:
@@ -126,6 +133,8 @@ class InputReport:
             parts.append('%d %s fallback segments [%s]' % (indices.count, reason, indices))
         if self.degenerate_segments.count:
             parts.append('%d degenerate segments' % self.degenerate_segments.count)
+        if self.pause_segments.count:
+            parts.append('%d pause segments' % self.pause_segments.count)
         return parts
 
     @property
@@ -147,6 +156,7 @@ class InputReport:
             'output poses': str(self.output_poses),
             'perturbed knots': str(self.perturbed_knots),
             'degenerate segments': str(self.degenerate_segments),
+            'pause segments': str(self.pause_segments),
             'fallback segments': '; '.join('%s: %s' % (reason, indices)
                                            for reason, indices in self.fallback_segments),
             'warnings': warnings,
