@@ -18,12 +18,15 @@ bytes), and one ``trajectory_msgs/msg/MultiDOFJointTrajectory`` with many points
 
 from dataclasses import dataclass
 from itertools import compress
+from operator import itemgetter
 
 from msg_adapters.cdr_io import BYTE_ORDERS
 from msg_adapters.cdr_io import decode_texts
 from msg_adapters.cdr_io import ENCAPSULATION_LE
 from msg_adapters.cdr_io import ENCAPSULATION_SIZE
 from msg_adapters.cdr_io import encoded_text
+from msg_adapters.cdr_io import HEADER_FIXED
+from msg_adapters.cdr_io import MIN_STRING_SIZE
 from msg_adapters.cdr_io import read_stamped_sequence
 from msg_adapters.cdr_io import Reader
 from msg_adapters.cdr_io import record_block
@@ -52,7 +55,8 @@ from msg_adapters.stream_data import TransformStream
 import numpy as np
 
 __all__ = [
-    'multi_dof_joint_trajectory_size', 'numpy_to_multi_dof_joint_trajectory',
+    'header_stamps_batch_to_numpy', 'multi_dof_joint_trajectory_size',
+    'numpy_to_multi_dof_joint_trajectory',
     'numpy_to_odometry_batch',
     'numpy_to_pose_stamped_batch', 'numpy_to_tf_message_batch', 'odometry_batch_to_numpy',
     'odometry_to_numpy', 'pose_stamped_batch_to_numpy',
@@ -577,6 +581,82 @@ def tf_message_batch_to_numpy(messages, skip_malformed=False):
                                            skip_malformed)
     return TransformStream(rows.stamps_ns, rows.texts[0], rows.texts[1], rows.values[:, :3],
                            rows.values[:, 3:], indices, skipped)
+
+
+# The encapsulation, the header's stamp and its frame id's length and NUL: the least a message
+# that starts with a header has.
+_HEADER_HEAD = ENCAPSULATION_SIZE + HEADER_FIXED
+_HEADER_LEAST = ENCAPSULATION_SIZE + HEADER_FIXED - 4 + MIN_STRING_SIZE
+
+
+def header_stamps_batch_to_numpy(messages, typename, skip_malformed=False):
+    """
+    Header stamps of many serialized messages of any type whose first field is a header.
+
+    Only the stamp is read: ``sensor_msgs/msg/Image``, ``CameraInfo``, ``PointCloud2`` and
+    every other type that starts with a ``std_msgs/msg/Header`` give their stamps without
+    being decoded. The checks are those of the fields read: the encapsulation and the length
+    of a header; ``nanosec`` is kept as stored, as by the other decoders.
+
+    Parameters
+    ----------
+    messages : sequence of bytes-like
+        Serialized messages (CDR with the encapsulation header, either byte order).
+    typename : str
+        Their type, for the error texts.
+    skip_malformed : bool
+        Leave out malformed messages, listed in ``skipped``; otherwise the first one raises.
+
+    Returns
+    -------
+    stamps_ns : ndarray of int64, shape (M,)
+        ``sec * 10**9 + nanosec`` of every message read.
+    message_indices : ndarray of int64, shape (M,)
+        Index of each in ``messages``.
+    skipped : tuple of MalformedMessage
+
+    Raises
+    ------
+    CdrError
+        A malformed message (unless skipped), its index in ``messages`` first in the text.
+
+    """
+    try:
+        messages = [memoryview(data).cast('B') for data in messages]
+    except TypeError:
+        raise CdrError(f'messages must be a sequence of bytes-like CDR data, got '
+                       f'{type(messages).__name__}') from None
+    sizes = np.fromiter(map(len, messages), np.int64, len(messages))
+    long_enough = sizes >= _HEADER_LEAST
+    heads = np.zeros((len(messages), _HEADER_HEAD), np.uint8)
+    if long_enough.any():
+        joined = b''.join(map(itemgetter(slice(_HEADER_HEAD)),
+                              compress(messages, long_enough.tolist())))
+        heads[long_enough] = np.frombuffer(joined, np.uint8).reshape(-1, _HEADER_HEAD)
+    little = heads[:, 1] == 1
+    encapsulation = (heads[:, 0] == 0) & (heads[:, 1] <= 1)
+    fields = heads[:, ENCAPSULATION_SIZE:].copy()
+    # Big-endian fields read as little-endian once their bytes are reversed.
+    fields[~little] = fields[~little].reshape(-1, 3, 4)[:, :, ::-1].reshape(-1, 12)
+    values = fields.view('<u4')
+    sec, nanosec = values[:, 0].view('<i4'), values[:, 1]
+    ok = long_enough & encapsulation
+    skipped = []
+    for index in np.flatnonzero(~ok).tolist():
+        reason = _header_fault(typename, sizes[index], heads[index])
+        if not skip_malformed:
+            raise CdrError(f'messages[{index}]: {reason}')
+        skipped.append(MalformedMessage(index, reason))
+    indices = np.flatnonzero(ok).astype(np.int64)
+    return joined_stamps(sec[ok], nanosec[ok]), indices, tuple(skipped)
+
+
+def _header_fault(typename, size, head):
+    if size < _HEADER_LEAST:
+        return (f'{typename}: {size} bytes is shorter than the {_HEADER_LEAST} bytes of a CDR '
+                'encapsulation and a header')
+    return (f'{typename}: unsupported CDR encapsulation 0x{bytes(head[:2]).hex()} (expected '
+            '0x0000 big-endian or 0x0001 little-endian plain CDR)')
 
 
 # Encoding ------------------------------------------------------------------------------------

@@ -24,7 +24,26 @@ def relative_seconds(stamps_ns):
     ndarray of float, shape (N,)
 
     """
-    return (stamps_ns - stamps_ns[:1]) / NS_PER_S
+    return seconds_after(stamps_ns[:1], stamps_ns)
+
+
+def seconds_after(first_ns, stamps_ns):
+    """
+    Seconds from ``first_ns`` to each stamp: knots relative to a chosen stamp.
+
+    Parameters
+    ----------
+    first_ns : int or ndarray of int64
+        The stamp of second 0, in nanoseconds.
+    stamps_ns : ndarray of int64, shape (N,)
+        Stamps in nanoseconds.
+
+    Returns
+    -------
+    ndarray of float, shape (N,)
+
+    """
+    return (stamps_ns - first_ns) / NS_PER_S
 
 
 def stamps_after(first_ns, seconds):

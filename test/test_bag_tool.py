@@ -356,8 +356,10 @@ def test_unsupported_topic_type(tmp_path, capsys):
                                                    [(1, bags.string('a'))], [])])
     status, _, err = _run(capsys, source, tmp_path / 'out', '--topic', '/notes')
     assert status == 1
-    assert err == (f'ERROR: topic /notes has type {bags.STRING}; supported: {bags.POSE_ARRAY} '
-                   f'or {bags.PATH}\n')
+    assert err == (f'ERROR: topic /notes has type {bags.STRING}; supported: {bags.POSE_ARRAY}, '
+                   f'{bags.PATH} (keyframes) or geometry_msgs/msg/PoseStamped, '
+                   'geometry_msgs/msg/PoseWithCovarianceStamped, nav_msgs/msg/Odometry, '
+                   'geometry_msgs/msg/TransformStamped, tf2_msgs/msg/TFMessage (streams)\n')
 
 
 def test_topic_with_two_types(tmp_path, capsys):
@@ -368,11 +370,31 @@ def test_topic_with_two_types(tmp_path, capsys):
     assert err.startswith(f'ERROR: topic /keyframes has type {bags.POSE_ARRAY} and {bags.PATH};')
 
 
-def test_topic_without_messages_gives_an_empty_trajectory_topic(tmp_path, capsys):
+def test_topic_without_messages_writes_nothing_and_exits_2(tmp_path, capsys):
     source = _keyframe_bag(tmp_path / 'in', messages=0)
-    status, out, _ = _run(capsys, source, tmp_path / 'out')
-    assert status == 0 and 'messages processed: 0' in out
-    assert bags.read_bag(tmp_path / 'out')['/trajectory'][1] == []
+    status, out, err = _run(capsys, source, tmp_path / 'out')
+    assert status == bag_tool.EXIT_NOTHING_WRITTEN == 2
+    assert out.startswith(f'could not write {tmp_path / "out"}: /keyframes')
+    assert 'messages processed: 0, written: 0' in out
+    assert err == (f'ERROR: no output message could be written to /trajectory; no output bag '
+                   f'was left at {tmp_path / "out"}\n')
+    assert _listing(tmp_path) == ['in']
+
+
+def test_every_message_skipped_writes_nothing_and_exits_2(tmp_path, capsys):
+    positions, quat_xyzw = bags.keyframes(6)
+    source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.POSE_ARRAY, [
+        (1, cdr.numpy_to_pose_array(positions[:1], quat_xyzw[:1])), (2, b'\x00\x01')], [])])
+    status, out, err = _run(capsys, source, tmp_path / 'out', '--copy-other-topics')
+    assert status == 2
+    assert 'messages processed: 2, written: 0, skipped: 2' in out
+    assert 'skipped message 0 (t = 1 ns): positions must hold at least 2 keyframes' in out
+    assert err.startswith('ERROR: no output message could be written')
+    assert _listing(tmp_path) == ['in']
+    with pytest.raises(bag_tool_processing.NothingWrittenError) as caught:
+        process_bag(source, tmp_path / 'again')
+    assert caught.value.summary.skipped[1].index == 1
+    assert _listing(tmp_path) == ['in']
 
 
 class _Stop(Exception):

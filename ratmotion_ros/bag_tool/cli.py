@@ -1,20 +1,26 @@
 """
-``ratmotion_bag``: interpolate the keyframe messages of a rosbag2 bag into a new bag.
+``ratmotion_bag``: interpolate the keyframe messages or pose streams of a bag into a new bag.
 
     ratmotion_bag INPUT_BAG OUTPUT_BAG [--topic /keyframes] [--output-topic /trajectory]
-        [--scheme g2|g1|c2] [--estimation auto|quartic|spline] [--samples-per-segment 20]
-        [--storage sqlite3|mcap]
+        [--scheme g2|g1|c2] [--estimation auto|quartic|spline]
+        [--samples-per-segment 20 | --rate HZ | --at-stamps TOPIC]
+        [--output-type pose_array|path|pose_stamped|odometry|multi_dof|tf]
+        [--stamps header|receive] [--frames PARENT CHILD] [--max-gap 0.5]
+        [--child-frame base_link] [--storage sqlite3|mcap]
         [--max-output-bytes 268435456] [--copy-other-topics]
 
 The command-line half; the work is :func:`ratmotion_ros.bag_tool.processing.process_bag`.
-Exit status 0 on success, 1 with ``ERROR: ...`` on stderr for anything that stops the run,
-130 on SIGINT (Ctrl-C) and 143 on SIGTERM; no output is left behind then.
+Exit status 0 on success; 1 with ``ERROR: ...`` on stderr for anything that stops the run; 2
+(``EXIT_NOTHING_WRITTEN``) when the input was read but no output message could be written
+(every message or motion skipped, an empty topic: the summary says why); 130 on SIGINT
+(Ctrl-C) and 143 on SIGTERM. No output is left behind unless the status is 0.
 
 The signal handlers are installed before the core and rosbags are imported, so a signal at
 start-up is handled like one later on; :func:`main` restores the previous handlers on return.
 """
 
 import argparse
+import math
 import signal
 import sys
 import threading
@@ -30,6 +36,8 @@ PROGRESS_WIDTH = 30
 # Exit status of a run stopped by a signal: 128 + the signal's number, as a shell reports it.
 EXIT_SIGINT = 128 + signal.SIGINT
 EXIT_SIGTERM = 128 + signal.SIGTERM
+# Exit status of a run that read its input and could write nothing.
+EXIT_NOTHING_WRITTEN = 2
 
 
 class Terminated(BaseException):
@@ -46,28 +54,68 @@ def _positive_int(text):
     return value
 
 
-def _parser(schemes, estimations, storages):
+def _positive_float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a number > 0, got {text!r}') from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f'expected a finite number > 0, got {text}')
+    return value
+
+
+def _parser(schemes, estimations, storages, output_types):
     parser = ArgumentParser(
         prog='ratmotion_bag',
         description='Interpolate every geometry_msgs/PoseArray (knots 0..N) or nav_msgs/Path '
                     '(knots: pose stamps) message of a topic with a rational spline motion, '
-                    'and write the dense trajectories to a new bag.')
+                    'or a whole stream of PoseStamped, PoseWithCovarianceStamped, Odometry, '
+                    'TransformStamped or TFMessage messages as timed motions, and write the '
+                    'dense trajectories to a new bag. Exit status: 0 written, 1 error, 2 '
+                    'nothing could be written.')
     parser.add_argument('input_bag', metavar='INPUT_BAG',
                         help='rosbag2 directory (sqlite3 or mcap) or a .db3/.mcap file')
     parser.add_argument('output_bag', metavar='OUTPUT_BAG',
                         help='bag directory to create; must not exist')
-    parser.add_argument('--topic', default='/keyframes', help='keyframe topic (%(default)s)')
+    parser.add_argument('--topic', default='/keyframes',
+                        help='keyframe or stream topic (%(default)s)')
     parser.add_argument('--output-topic', default='/trajectory',
-                        help='trajectory topic, of the input type (%(default)s)')
+                        help='trajectory topic (%(default)s)')
+    parser.add_argument('--output-type', choices=output_types,
+                        help='output message type: a PoseArray or Path topic gives its own '
+                             'type only (any other is an error); a stream gives pose_stamped '
+                             '(default: one per sample), odometry (twist in the child frame), '
+                             'path or multi_dof (one per motion) or tf (one TFMessage per '
+                             'sample)')
     parser.add_argument('--scheme', default='g2', choices=schemes,
                         help='interpolation scheme (%(default)s)')
     parser.add_argument('--estimation', default='auto', choices=estimations,
                         help='derivatives of the keyframes: quartic fits (exact, smooth '
                              'keyframes), C2 splines (recorded, noisy ones) or auto, chosen '
                              'per message (%(default)s)')
-    parser.add_argument('--samples-per-segment', type=_positive_int, default=20, metavar='S',
-                        help='samples per segment: K + 1 keyframes give K * S + 1 poses '
-                             '(%(default)s)')
+    resampling = parser.add_mutually_exclusive_group()
+    resampling.add_argument('--samples-per-segment', type=_positive_int, default=20,
+                            metavar='S',
+                            help='samples per segment: K + 1 keyframes give K * S + 1 poses '
+                                 '(%(default)s)')
+    resampling.add_argument('--rate', type=_positive_float, metavar='HZ',
+                            help='stream: resample uniformly at HZ, on one grid from the '
+                                 "stream's first stamp")
+    resampling.add_argument('--at-stamps', metavar='TOPIC',
+                            help="stream: resample at the stamps of TOPIC's messages (header "
+                                 'stamps, or receive stamps with --stamps receive)')
+    parser.add_argument('--stamps', choices=('header', 'receive'),
+                        help='stream: the stamps of the poses: header (default) or the '
+                             "bag's receive times")
+    parser.add_argument('--frames', nargs=2, metavar=('PARENT', 'CHILD'),
+                        help='TFMessage or TransformStamped stream: the transform to follow '
+                             '(required for TFMessage)')
+    parser.add_argument('--max-gap', type=_positive_float, metavar='SECONDS',
+                        help='stream: a longer interval between stamps splits the stream into '
+                             'separate motions (0.5)')
+    parser.add_argument('--child-frame', metavar='FRAME',
+                        help='PoseStamped or PoseWithCovarianceStamped stream: the moving '
+                             'frame for odometry, multi_dof and tf output (base_link)')
     parser.add_argument('--storage', default='sqlite3', choices=storages,
                         help='storage of the output bag (%(default)s)')
     parser.add_argument('--max-output-bytes', type=_positive_int, default=MAX_OUTPUT_BYTES,
@@ -121,14 +169,18 @@ def format_summary(summary):
         Several lines, without a trailing newline.
 
     """
+    output_type = '' if summary.output_msgtype in ('', summary.msgtype) else \
+        f' ({summary.output_msgtype})'
     lines = [
-        f'wrote {summary.output_bag}: {summary.topic} ({summary.msgtype}) -> '
-        f'{summary.output_topic}',
+        f'{"wrote" if summary.written else "could not write"} {summary.output_bag}: '
+        f'{summary.topic} ({summary.msgtype}) -> {summary.output_topic}{output_type}',
         f'  messages processed: {summary.processed}, written: {summary.written}, '
         f'skipped: {len(summary.skipped)}, trajectory poses: {summary.output_poses}',
     ]
     lines += [f'  skipped message {s.index} (t = {s.timestamp_ns} ns): {s.reason}'
               for s in summary.skipped]
+    if summary.stream is not None:
+        lines += _stream_lines(summary.stream)
     lines.append(f'  perturbed knots: {summary.perturbed_knots}, fallback segments: '
                  f'{summary.fallback_segments}, messages with either: '
                  f'{summary.adjusted_messages}')
@@ -137,6 +189,23 @@ def format_summary(summary):
         lines.append(f'  other topics: {summary.copied} messages copied')
     lines.append(f'  elapsed: {summary.elapsed_s:.2f} s')
     return '\n'.join(lines)
+
+
+def _stream_lines(stream):
+    lines = [
+        f'  stream: {stream.keyframes} keyframes in {stream.motions} motions, '
+        f'{stream.gaps} gaps over {stream.max_gap_s:g} s, {stream.single_poses} single poses '
+        f'not interpolated; frames {stream.frames.frame_id!r} -> '
+        f'{stream.frames.child_frame_id!r}',
+        f'  duplicates dropped: {stream.duplicates}, conflicting stamps skipped: '
+        f'{stream.conflict_stamps} ({stream.conflict_poses} poses)',
+    ]
+    if stream.requested_stamps is not None:
+        lines.append(f'  requested stamps: {stream.requested_stamps}, skipped (outside the '
+                     f'motions or in a gap): {stream.skipped_stamps}')
+    lines += [f'  skipped motion {m.index} ({m.keyframes} keyframes, t = {m.first_ns} .. '
+              f'{m.last_ns} ns): {m.reason}' for m in stream.skipped_motions]
+    return lines
 
 
 def _on_signal(signum, frame):
@@ -170,7 +239,8 @@ class _Run:
         from ..core import SCHEMES
         from ..core.warm_up import warm_up
 
-        args = parse_or_report(_parser(SCHEMES, ESTIMATIONS, tuple(processing.STORAGES)), argv)
+        args = parse_or_report(_parser(SCHEMES, ESTIMATIONS, tuple(processing.STORAGES),
+                                       processing.OUTPUT_TYPES), argv)
         if args is None:
             return 1
         for removed in processing.remove_stale_staging(args.output_bag):
@@ -184,7 +254,15 @@ class _Run:
                 output_topic=args.output_topic, scheme=args.scheme, estimation=args.estimation,
                 samples_per_segment=args.samples_per_segment, storage=args.storage,
                 copy_other_topics=args.copy_other_topics,
-                max_output_bytes=args.max_output_bytes, progress=self.progress)
+                max_output_bytes=args.max_output_bytes, progress=self.progress,
+                output_type=args.output_type, stamps=args.stamps, frames=args.frames,
+                max_gap=args.max_gap, rate=args.rate, at_stamps=args.at_stamps,
+                child_frame=args.child_frame)
+        except processing.NothingWrittenError as error:
+            self.end_progress()
+            print(format_summary(error.summary))
+            print(f'ERROR: {error}', file=sys.stderr)
+            return EXIT_NOTHING_WRITTEN
         except processing.BagToolError as error:
             self.end_progress()
             print(f'ERROR: {error}', file=sys.stderr)
@@ -215,7 +293,8 @@ def main(argv=None):
     Returns
     -------
     int
-        0 on success, 1 on an error, 130 on SIGINT, 143 on SIGTERM.
+        0 on success, 1 on an error, 2 when nothing could be written, 130 on SIGINT, 143
+        on SIGTERM.
 
     """
     previous = _install_handlers()

@@ -31,6 +31,8 @@ from ..limits import MAX_OUTPUT_BYTES
 
 POSE_ARRAY = 'geometry_msgs/msg/PoseArray'
 PATH = 'nav_msgs/msg/Path'
+# The output type of each keyframe type: its own, the only one it is converted to.
+OWN_OUTPUT_TYPES = {POSE_ARRAY: 'pose_array', PATH: 'path'}
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,9 @@ that a killed process left behind is removed by :func:`remove_stale_staging`.
 from contextlib import suppress
 from dataclasses import dataclass
 import errno
+import heapq
+import math
+from operator import itemgetter
 import os
 from pathlib import Path
 import re
@@ -25,7 +28,9 @@ import tempfile
 import time
 
 from msg_adapters.rosbags_msgs import TYPESTORE
+import numpy as np
 from rosbags.interfaces import MessageDefinitionFormat
+from rosbags.interfaces import Nodetype
 from rosbags.rosbag2 import Reader
 from rosbags.rosbag2 import ReaderError
 from rosbags.rosbag2 import StoragePlugin
@@ -34,7 +39,21 @@ from rosbags.rosbag2 import WriterError
 
 from .conversion import CODECS
 from .conversion import convert_messages
+from .conversion import OWN_OUTPUT_TYPES
+from .conversion import POSE_ARRAY as CODECS_POSE_ARRAY
 from .conversion import smallest_output_bytes
+from .stream_input import CHILDLESS_TYPES
+from .stream_input import FRAME_PAIR_TYPES
+from .stream_input import requested_stamps
+from .stream_input import STAMPS
+from .stream_input import STREAM_TYPES
+from .stream_input import StreamInputError
+from .stream_outputs import OUTPUTS
+from .streams import DEFAULT_CHILD_FRAME
+from .streams import DEFAULT_MAX_GAP_S
+from .streams import encoded_messages
+from .streams import prepare_stream
+from .streams import StreamOptions
 from ..core import ESTIMATIONS
 from ..core import SCHEMES
 from ..limits import MAX_OUTPUT_BYTES
@@ -57,10 +76,32 @@ _STAGING = re.compile(r'\.ratmotion_bag\.(?P<pid>[0-9]+)\.[a-z0-9_]{8}\.partial'
 _LONGEST_SUFFIX = {'sqlite3': '.db3-journal', 'mcap': '.mcap'}
 # SQLite's unix VFS opens no longer path (MAX_PATHNAME in sqlite3.c).
 SQLITE_MAX_PATH = 512
+# The finest --rate: one sample a nanosecond, the resolution of a stamp.
+MAX_RATE_HZ = 1e9
+# Every --output-type: the keyframe types' own, then the streams'.
+OUTPUT_TYPES = tuple(OWN_OUTPUT_TYPES.values()) + tuple(
+    name for name in OUTPUTS if name not in OWN_OUTPUT_TYPES.values())
 
 
 class BagToolError(Exception):
     """A run that cannot start or finish: bad arguments, unreadable input, unwritable output."""
+
+
+class NothingWrittenError(BagToolError):
+    """
+    A run that read its input but could write no output message; no output bag is left.
+
+    Attributes
+    ----------
+    summary : BagSummary
+        What the run found, with every message or motion skipped and why.
+
+    """
+
+    def __init__(self, summary):
+        super().__init__(f'no output message could be written to {summary.output_topic}; no '
+                         f'output bag was left at {summary.output_bag}')
+        self.summary = summary
 
 
 @dataclass(frozen=True)
@@ -115,6 +156,11 @@ class BagSummary:
         Messages of other topics copied byte for byte.
     elapsed_s : float
         Wall time of the run.
+    output_msgtype : str
+        The output's message type (the input's for PoseArray and Path).
+    stream : StreamReport or None
+        For a stream topic: its keyframes, motions, gaps, duplicates, conflicts, requested
+        stamps and skipped motions.
 
     """
 
@@ -132,6 +178,8 @@ class BagSummary:
     warnings: tuple
     copied: int
     elapsed_s: float
+    output_msgtype: str = ''
+    stream: object = None
 
 
 @dataclass(frozen=True)
@@ -178,6 +226,104 @@ class RemovedStaging:
 
 def _is_count(value):
     return isinstance(value, int) and not isinstance(value, bool) and value >= 1
+
+
+@dataclass(frozen=True)
+class StreamArguments:
+    """
+    The stream options of a run as given: None for every one left out.
+
+    Attributes
+    ----------
+    output_type : str or None
+    stamps : str or None
+    frames : tuple of str or None
+    max_gap : float or None
+    rate : float or None
+    at_stamps : str or None
+    child_frame : str or None
+
+    """
+
+    output_type: str = None
+    stamps: str = None
+    frames: tuple = None
+    max_gap: float = None
+    rate: float = None
+    at_stamps: str = None
+    child_frame: str = None
+
+    def given(self):
+        """Return the names of the options given, output type aside."""
+        return [name.replace('_', ' ') for name in ('stamps', 'frames', 'max_gap', 'rate',
+                                                    'at_stamps', 'child_frame')
+                if getattr(self, name) is not None]
+
+
+def _is_real(value):
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and \
+        math.isfinite(value)
+
+
+def _check_stream_arguments(stream):
+    if stream.output_type is not None and stream.output_type not in OUTPUT_TYPES:
+        raise BagToolError(f'output type {stream.output_type!r} is not one of '
+                           f'{", ".join(OUTPUT_TYPES)}')
+    if stream.stamps is not None and stream.stamps not in STAMPS:
+        raise BagToolError(f'stamps {stream.stamps!r} is not one of {", ".join(STAMPS)}')
+    frames = stream.frames
+    if frames is not None and (isinstance(frames, str) or not isinstance(frames, (tuple, list))
+                               or len(frames) != 2 or
+                               not all(isinstance(f, str) and f for f in frames)):
+        raise BagToolError(f'frames must be two non-empty frame ids (PARENT CHILD), got '
+                           f'{frames!r}')
+    if stream.max_gap is not None and not (_is_real(stream.max_gap) and stream.max_gap > 0):
+        raise BagToolError(f'max gap must be a finite number of seconds > 0, got '
+                           f'{stream.max_gap!r}')
+    if stream.rate is not None and not (_is_real(stream.rate) and
+                                        0 < stream.rate <= MAX_RATE_HZ):
+        raise BagToolError(f'rate must be a finite number of Hz in (0, {MAX_RATE_HZ:g}], got '
+                           f'{stream.rate!r}')
+    if stream.at_stamps is not None and (not isinstance(stream.at_stamps, str) or
+                                         not _TOPIC_NAME.fullmatch(stream.at_stamps)):
+        raise BagToolError(f'at stamps topic {stream.at_stamps!r} is not a fully qualified ROS 2 '
+                           'topic name (like /camera/image_raw)')
+    if stream.rate is not None and stream.at_stamps is not None:
+        raise BagToolError('rate and at stamps exclude each other: give one of them')
+    if stream.child_frame is not None and (not isinstance(stream.child_frame, str) or
+                                           not stream.child_frame):
+        raise BagToolError(f'child frame must be a non-empty frame id, got '
+                           f'{stream.child_frame!r}')
+
+
+def _stream_options(msgtype, topic, stream, options):
+    """Check the stream options against the topic's type; the StreamOptions of a stream."""
+    if msgtype in CODECS:
+        own = OWN_OUTPUT_TYPES[msgtype]
+        if stream.output_type not in (None, own):
+            raise BagToolError(f'output type {stream.output_type} needs a stream topic; topic '
+                               f'{topic} has type {msgtype}, whose output is {own}')
+        if stream.given():
+            raise BagToolError(f'{", ".join(stream.given())} apply to stream topics '
+                               f'({", ".join(STREAM_TYPES)}); topic {topic} has type {msgtype}')
+        return None
+    if stream.output_type == OWN_OUTPUT_TYPES[CODECS_POSE_ARRAY]:
+        raise BagToolError(f'output type {stream.output_type} is for {CODECS_POSE_ARRAY} '
+                           f'topics; topic {topic} has type {msgtype}')
+    if stream.frames is not None and msgtype not in FRAME_PAIR_TYPES:
+        raise BagToolError(f'frames select a transform of {" or ".join(FRAME_PAIR_TYPES)} '
+                           f'topics; topic {topic} has type {msgtype}')
+    if stream.child_frame is not None and msgtype not in CHILDLESS_TYPES:
+        raise BagToolError(f'child frame names the moving frame of {" or ".join(CHILDLESS_TYPES)}'
+                           f' topics; topic {topic} has type {msgtype}, which names its own')
+    return StreamOptions(
+        output_type=stream.output_type or 'pose_stamped', stamps=stream.stamps or 'header',
+        frames=None if stream.frames is None else tuple(stream.frames),
+        max_gap_s=DEFAULT_MAX_GAP_S if stream.max_gap is None else float(stream.max_gap),
+        rate_hz=None if stream.rate is None else float(stream.rate),
+        child_frame=stream.child_frame or DEFAULT_CHILD_FRAME, scheme=options.scheme,
+        estimation=options.estimation, samples_per_segment=options.samples_per_segment,
+        max_output_bytes=options.max_output_bytes)
 
 
 def _check_arguments(topic, output_topic, options, storage):
@@ -255,9 +401,33 @@ def _input_connections(reader, input_bag, topic):
         available = ', '.join(f'{c.topic} ({c.msgtype})' for c in reader.connections) or 'none'
         raise BagToolError(f'topic {topic} is not in {input_bag}; its topics: {available}')
     msgtypes = sorted({c.msgtype for c in connections})
-    if len(msgtypes) > 1 or msgtypes[0] not in CODECS:
+    if len(msgtypes) > 1 or msgtypes[0] not in CODECS and msgtypes[0] not in STREAM_TYPES:
         raise BagToolError(f'topic {topic} has type {" and ".join(msgtypes)}; supported: '
-                           f'{" or ".join(CODECS)}')
+                           f'{", ".join(CODECS)} (keyframes) or {", ".join(STREAM_TYPES)} '
+                           '(streams)')
+    return connections
+
+
+def _at_stamps_connections(reader, input_bag, topic, stamps):
+    connections = [c for c in reader.connections if c.topic == topic]
+    if not connections:
+        available = ', '.join(f'{c.topic} ({c.msgtype})' for c in reader.connections)
+        raise BagToolError(f'at stamps topic {topic} is not in {input_bag}; its topics: '
+                           f'{available}')
+    msgtypes = sorted({c.msgtype for c in connections})
+    if stamps == 'receive':
+        return connections
+    if len(msgtypes) > 1:
+        raise BagToolError(f'at stamps topic {topic} has type {" and ".join(msgtypes)}; its '
+                           'header stamps need one type (or use receive stamps)')
+    fields = TYPESTORE.fielddefs.get(msgtypes[0])
+    if fields is None:
+        raise BagToolError(f'at stamps topic {topic} has type {msgtypes[0]}, which is not a '
+                           'standard ROS 2 Jazzy type: its header cannot be found; use receive '
+                           'stamps')
+    if not fields[1] or fields[1][0][1] != (Nodetype.NAME, 'std_msgs/msg/Header'):
+        raise BagToolError(f'at stamps topic {topic} has type {msgtypes[0]}, which does not '
+                           'start with a std_msgs/msg/Header; use receive stamps')
     return connections
 
 
@@ -404,6 +574,8 @@ class _Tally:
         self.perturbed_knots = self.fallback_segments = self.adjusted_messages = 0
         self.skipped = []
         self.warnings = []
+        self.output_msgtype = ''
+        self.stream = None
 
     def add(self, conversion, timestamp):
         index = self.processed
@@ -482,41 +654,147 @@ class _BatchWriter:
                 self.progress(self.done, self.total)
 
 
-def _write(reader, writer, inputs, copy_other_topics, output_topic, options, progress,
-           input_bag):
-    input_ids = {c.id for c in inputs}
-    output = writer.add_connection(output_topic, inputs[0].msgtype, typestore=TYPESTORE,
-                                   offered_qos_profiles=inputs[0].ext.offered_qos_profiles)
+def _copies(reader, writer, skipped_ids, copy_other_topics, output_topic):
+    """Map the id of every input connection to copy to its output connection."""
     copies = {}
-    if copy_other_topics:
-        for connection in reader.connections:
-            if connection.id in input_ids:
-                continue
-            if connection.topic == output_topic:
-                raise BagToolError(f'output topic {output_topic} is also a topic of the input '
-                                   'bag that --copy-other-topics would copy')
-            msgdef, digest = _definition(connection)
-            copies[connection.id] = writer.add_connection(
-                connection.topic, connection.msgtype, msgdef=msgdef, rihs01=digest,
-                serialization_format=connection.ext.serialization_format,
-                offered_qos_profiles=connection.ext.offered_qos_profiles)
+    if not copy_other_topics:
+        return copies
+    for connection in reader.connections:
+        if connection.id in skipped_ids:
+            continue
+        if connection.topic == output_topic:
+            raise BagToolError(f'output topic {output_topic} is also a topic of the input '
+                               'bag that --copy-other-topics would copy')
+        msgdef, digest = _definition(connection)
+        copies[connection.id] = writer.add_connection(
+            connection.topic, connection.msgtype, msgdef=msgdef, rihs01=digest,
+            serialization_format=connection.ext.serialization_format,
+            offered_qos_profiles=connection.ext.offered_qos_profiles)
+    return copies
+
+
+def _write(reader, writer, run):
+    input_ids = {c.id for c in run.inputs}
+    output = writer.add_connection(run.output_topic, run.inputs[0].msgtype, typestore=TYPESTORE,
+                                   offered_qos_profiles=run.inputs[0].ext.offered_qos_profiles)
+    copies = _copies(reader, writer, input_ids, run.copy_other_topics, run.output_topic)
     selected = [c for c in reader.connections if c.id in input_ids or c.id in copies]
-    batches = _BatchWriter(writer, output, inputs, copies, options, progress,
+    batches = _BatchWriter(writer, output, run.inputs, copies, run.options, run.progress,
                            sum(c.msgcount for c in selected))
-    for connection, timestamp, data in _read_messages(reader, selected, input_bag):
+    for connection, timestamp, data in _read_messages(reader, selected, run.input_bag):
         batches.add(connection, timestamp, data)
     batches.flush()
+    batches.tally.output_msgtype = run.inputs[0].msgtype
     return batches.tally
 
 
-def _write_staged(reader, bag_dir, inputs, copy_other_topics, output_topic, options, storage,
-                  progress, input_bag):
+def _read_stream(reader, run):
+    """Read the stream topic's and the at stamps topic's messages with their receive stamps."""
+    input_ids = {c.id for c in run.inputs}
+    at_ids = {c.id for c in run.at_stamps}
+    read = {key: ([], []) for key in ('input', 'at')}
+    selected = [c for c in reader.connections if c.id in input_ids or c.id in at_ids]
+    for connection, timestamp, data in _read_messages(reader, selected, run.input_bag):
+        for key, ids in (('input', input_ids), ('at', at_ids)):
+            if connection.id in ids:
+                read[key][0].append(data)
+                read[key][1].append(timestamp)
+    return {key: (messages, np.array(stamps, np.int64))
+            for key, (messages, stamps) in read.items()}
+
+
+def _stream_tally(prepared, receive_ns, processed, requested_skipped, at_topic):
+    tally = _Tally()
+    tally.processed = processed
+    tally.skipped = [SkippedMessage(row.index, int(receive_ns[row.index]), row.reason)
+                     for row in prepared.skipped_rows]
+    tally.output_poses = prepared.samples
+    for p, motion in prepared.motions:
+        report = motion.report
+        tally.perturbed_knots += len(report.perturbed_knots)
+        tally.fallback_segments += len(report.fallback_segments)
+        tally.adjusted_messages += bool(len(report.perturbed_knots) or
+                                        len(report.fallback_segments))
+        tally.warnings.extend(f'motion {p}: {text}' for text in report.warnings)
+    tally.warnings.extend(f'{at_topic} message {row.index}: skipped, {row.reason}'
+                          for row in requested_skipped)
+    tally.output_msgtype = prepared.output.msgtype
+    tally.stream = prepared.report
+    return tally
+
+
+def _output_items(prepared, output):
+    for receive_ns, messages in encoded_messages(prepared):
+        yield from zip(receive_ns.tolist(), [output] * len(messages), messages)
+
+
+def _copied_items(reader, copies, input_bag):
+    selected = [c for c in reader.connections if c.id in copies]
+    if not selected:
+        return
+    for connection, timestamp, data in _read_messages(reader, selected, input_bag):
+        yield timestamp, copies[connection.id], data
+
+
+def _write_stream(reader, writer, run):
+    """Read the whole stream, resample it, and write it merged in time with the copies."""
+    read = _read_stream(reader, run)
+    messages, receive_ns = read['input']
+    requested, requested_skipped = None, ()
+    if run.at_stamps:
+        at_messages, at_receive = read['at']
+        requested, requested_skipped = requested_stamps(
+            run.at_stamps[0].msgtype, at_messages, at_receive, run.stream.stamps)
+    try:
+        prepared = prepare_stream(run.inputs[0].msgtype, messages, receive_ns, run.stream,
+                                  requested)
+    except StreamInputError as error:
+        raise BagToolError(f'topic {run.topic}: {error}') from None
+    tally = _stream_tally(prepared, receive_ns, len(messages), requested_skipped,
+                          run.stream_arguments.at_stamps)
+    output = writer.add_connection(run.output_topic, prepared.output.msgtype,
+                                   typestore=TYPESTORE,
+                                   offered_qos_profiles=run.inputs[0].ext.offered_qos_profiles)
+    copies = _copies(reader, writer, {c.id for c in run.inputs}, run.copy_other_topics,
+                     run.output_topic)
+    total = prepared.messages + sum(c.msgcount for c in reader.connections if c.id in copies)
+    done = 0
+    for timestamp, connection, data in heapq.merge(
+            _output_items(prepared, output), _copied_items(reader, copies, run.input_bag),
+            key=itemgetter(0)):
+        writer.write(connection, timestamp, data)
+        if connection is output:
+            tally.written += 1
+        else:
+            tally.copied += 1
+        done += 1
+        if run.progress is not None:
+            run.progress(done, total)
+    return tally
+
+
+@dataclass(frozen=True)
+class _RunInputs:
+    """Everything one write of the output bag needs from process_bag."""
+
+    input_bag: Path
+    topic: str
+    inputs: list
+    at_stamps: list
+    output_topic: str
+    copy_other_topics: bool
+    options: ConversionOptions
+    stream: StreamOptions
+    stream_arguments: StreamArguments
+    progress: object
+
+
+def _write_staged(reader, bag_dir, storage, run):
     """Write the output bag at ``bag_dir``; abort the writer on any exception."""
     writer = Writer(bag_dir, version=BAG_VERSION, storage_plugin=STORAGES[storage])
     writer.open()
     try:
-        tally = _write(reader, writer, inputs, copy_other_topics, output_topic, options,
-                       progress, input_bag)
+        tally = (_write if run.stream is None else _write_stream)(reader, writer, run)
         writer.close()
     except BaseException:
         # Closes the storage file, whatever the writer got through. The error that stopped
@@ -529,9 +807,17 @@ def _write_staged(reader, bag_dir, inputs, copy_other_topics, output_topic, opti
 
 def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/trajectory',
                 scheme='g2', samples_per_segment=20, storage='sqlite3', copy_other_topics=False,
-                max_output_bytes=MAX_OUTPUT_BYTES, estimation='auto', progress=None):
+                max_output_bytes=MAX_OUTPUT_BYTES, estimation='auto', progress=None,
+                output_type=None, stamps=None, frames=None, max_gap=None, rate=None,
+                at_stamps=None, child_frame=None):
     """
-    Write a bag with one trajectory message per valid keyframe message of ``topic``.
+    Write a bag of the trajectories of ``topic``: per keyframe message, or of a whole stream.
+
+    A PoseArray or Path topic gives one trajectory message of its type per valid message. A
+    stream topic (PoseStamped, PoseWithCovarianceStamped, Odometry, TransformStamped,
+    TFMessage) forms timed motions, split at gaps, resampled and written as ``output_type``
+    (see README, the batch tool). The stream options (``output_type`` aside) apply to stream
+    topics only; None leaves each at its default.
 
     Parameters
     ----------
@@ -541,13 +827,15 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
     output_bag : str or os.PathLike
         The bag directory to create; it must not exist.
     topic : str
-        Topic of ``geometry_msgs/msg/PoseArray`` or ``nav_msgs/msg/Path`` keyframes.
+        Topic of keyframes (``geometry_msgs/msg/PoseArray``, ``nav_msgs/msg/Path``) or of a
+        stream.
     output_topic : str
-        Topic of the trajectories, of the input's type.
+        Topic of the trajectories.
     scheme : str
         Interpolation scheme, one of the core's ``SCHEMES``.
     samples_per_segment : int
-        Samples per segment: N + 1 keyframes give N * samples_per_segment + 1 poses.
+        Samples per segment: N + 1 keyframes give N * samples_per_segment + 1 poses (for a
+        stream: of each motion, unless ``rate`` or ``at_stamps`` is given).
     storage : str
         Storage of the output bag, ``'sqlite3'`` or ``'mcap'``.
     copy_other_topics : bool
@@ -560,6 +848,24 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
         How the core estimates the keyframes' derivatives, one of its ``ESTIMATIONS``.
     progress : callable, optional
         Called as ``progress(done, total)`` after every message written, copied or skipped.
+    output_type : str, optional
+        One of ``OUTPUT_TYPES``: the keyframe topic's own type (its default), or for a stream
+        ``pose_stamped`` (default), ``odometry``, ``path``, ``multi_dof`` or ``tf``.
+    stamps : str, optional
+        ``'header'`` (default) or ``'receive'``: the stamps of the stream and of
+        ``at_stamps``.
+    frames : tuple of str, optional
+        ``(parent, child)``: the transform of a TFMessage (required) or TransformStamped
+        topic.
+    max_gap : float, optional
+        Seconds between two stamps beyond which the stream is split (default 0.5).
+    rate : float, optional
+        Resample every motion at this many Hz, on one grid from the stream's first stamp.
+    at_stamps : str, optional
+        Resample at the stamps of this topic's messages instead.
+    child_frame : str, optional
+        The moving frame of a PoseStamped or PoseWithCovarianceStamped stream, for the
+        outputs that name one (default ``base_link``).
 
     Returns
     -------
@@ -568,24 +874,38 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
 
     Raises
     ------
+    NothingWrittenError
+        A run that wrote no trajectory message (every message skipped, an empty topic);
+        its ``summary`` says why, and no output bag is left.
     BagToolError
         Bad arguments (``samples_per_segment`` whose smallest trajectory exceeds
-        ``max_output_bytes`` among them), a missing, unreadable or damaged input, an unknown
-        topic or one of an unsupported type, an existing output, or a failure to write
-        (a full disk, an output name too long). Nothing is left behind then.
+        ``max_output_bytes`` among them, stream options for a keyframe topic), a missing,
+        unreadable or damaged input, an unknown topic or one of an unsupported type, a frame
+        pair the topic does not hold, an existing output, or a failure to write (a full disk,
+        an output name too long). Nothing is left behind then.
 
     """
     start = time.perf_counter()
     options = ConversionOptions(scheme, samples_per_segment, max_output_bytes, estimation)
+    stream_arguments = StreamArguments(output_type, stamps, frames, max_gap, rate, at_stamps,
+                                       child_frame)
     _check_arguments(topic, output_topic, options, storage)
+    _check_stream_arguments(stream_arguments)
     input_bag, output_bag = Path(input_bag), Path(output_bag)
     reader = _open_reader(input_bag)
     try:
         inputs = _input_connections(reader, input_bag, topic)
+        stream = _stream_options(inputs[0].msgtype, topic, stream_arguments, options)
+        at_connections = [] if at_stamps is None else _at_stamps_connections(
+            reader, input_bag, at_stamps, stream.stamps)
+        run = _RunInputs(input_bag, topic, inputs, at_connections, output_topic,
+                         copy_other_topics, options, stream, stream_arguments, progress)
         staging = _staging_dir(output_bag, storage)
         try:
-            tally = _write_staged(reader, staging / output_bag.name, inputs, copy_other_topics,
-                                  output_topic, options, storage, progress, input_bag)
+            tally = _write_staged(reader, staging / output_bag.name, storage, run)
+            summary = _summary(tally, output_bag, topic, inputs[0].msgtype, output_topic, start)
+            if not tally.written:
+                raise NothingWrittenError(summary)
             # A rename cannot refuse to replace an empty directory, so check just before it.
             if output_bag.exists():
                 raise BagToolError(f'output bag {output_bag} appeared while writing; not '
@@ -599,10 +919,15 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
     finally:
         with suppress(Exception):
             reader.close()
+    return summary
+
+
+def _summary(tally, output_bag, topic, msgtype, output_topic, start):
     return BagSummary(
-        output_bag=str(output_bag), topic=topic, msgtype=inputs[0].msgtype,
+        output_bag=str(output_bag), topic=topic, msgtype=msgtype,
         output_topic=output_topic, processed=tally.processed, written=tally.written,
         skipped=tuple(tally.skipped), output_poses=tally.output_poses,
         perturbed_knots=tally.perturbed_knots, fallback_segments=tally.fallback_segments,
         adjusted_messages=tally.adjusted_messages, warnings=tuple(tally.warnings),
-        copied=tally.copied, elapsed_s=time.perf_counter() - start)
+        copied=tally.copied, elapsed_s=time.perf_counter() - start,
+        output_msgtype=tally.output_msgtype, stream=tally.stream)

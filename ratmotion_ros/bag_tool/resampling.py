@@ -1,0 +1,155 @@
+"""
+Where a stream's motions are sampled: the output stamps, per motion, in chunks.
+
+Three plans, each giving the sample count of every motion before anything is computed, and
+the stamps of any range of a motion's samples (so that a long motion is evaluated and written
+chunk by chunk, in bounded memory):
+
+- :class:`KeyframePlan`: the keyframes' own stamps, each interval divided into
+  ``samples_per_segment`` equal steps (rounded to the nanosecond); every keyframe stamp is kept.
+- :class:`RatePlan`: ``rate_hz`` samples a second on one grid for the whole stream,
+  ``anchor + round(k / rate_hz)``, anchored at the stream's first stamp, so that the motions
+  on either side of a gap share it. A motion holds the grid stamps within its first and last
+  keyframe stamps; its ends are not added.
+- :class:`RequestedPlan`: given stamps (another topic's); those outside every motion, before,
+  after or inside a gap, are skipped and counted.
+"""
+
+from dataclasses import dataclass
+
+from msg_adapters.stamps import NS_PER_S
+import numpy as np
+
+
+def _ends(timeline):
+    """First and last keyframe stamp of every motion."""
+    return timeline.stamps_ns[timeline.starts], timeline.stamps_ns[timeline.stops - 1]
+
+
+@dataclass(frozen=True, eq=False)
+class KeyframePlan:
+    """
+    The keyframe stamps, each interval divided into ``samples_per_segment`` steps.
+
+    Attributes
+    ----------
+    timeline : Timeline
+    samples_per_segment : int
+    counts : ndarray of int64, shape (P,)
+        Samples of every motion: ``(keyframes - 1) * samples_per_segment + 1``.
+    skipped_stamps : int
+        Always 0.
+
+    """
+
+    timeline: object
+    samples_per_segment: int
+    counts: np.ndarray
+
+    skipped_stamps = 0
+
+    @classmethod
+    def of(cls, timeline, samples_per_segment):
+        """Return the plan of ``timeline`` with ``samples_per_segment`` steps per interval."""
+        segments = timeline.stops - timeline.starts - 1
+        return cls(timeline, samples_per_segment, segments * samples_per_segment + 1)
+
+    def stamps(self, motion, lo, hi):
+        """Return the stamps of samples ``lo:hi`` of ``motion``, int64 nanoseconds."""
+        steps = self.samples_per_segment
+        start = self.timeline.starts[motion]
+        j = np.arange(lo, hi)
+        # The last sample is the end of the last interval.
+        segment = np.minimum(j // steps, self.timeline.stops[motion] - start - 2)
+        step = j - segment * steps
+        stamps = self.timeline.stamps_ns
+        first = stamps[start + segment]
+        length = stamps[start + segment + 1] - first
+        return first + np.rint(step * length / steps).astype(np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class RatePlan:
+    """
+    A uniform grid, ``rate_hz`` samples a second from the stream's first stamp.
+
+    Attributes
+    ----------
+    timeline : Timeline
+    rate_hz : float
+    first_k : ndarray of int64, shape (P,)
+        The first grid index within each motion.
+    counts : ndarray of int64, shape (P,)
+        Grid stamps within each motion (0 for a motion between two of them).
+    skipped_stamps : int
+        Always 0.
+
+    """
+
+    timeline: object
+    rate_hz: float
+    first_k: np.ndarray
+    counts: np.ndarray
+
+    skipped_stamps = 0
+
+    @classmethod
+    def of(cls, timeline, rate_hz):
+        """Return the plan of ``timeline`` at ``rate_hz``."""
+        period = NS_PER_S / rate_hz
+        first, last = (end - timeline.anchor_ns for end in _ends(timeline))
+
+        def grid(k):
+            return np.rint(k * period).astype(np.int64)
+
+        # Float estimates of the first and last index, corrected on the integer grid.
+        lo = np.ceil(first / period).astype(np.int64)
+        lo = np.where(grid(lo - 1) >= first, lo - 1, lo)
+        lo = np.where(grid(lo) < first, lo + 1, lo)
+        hi = np.floor(last / period).astype(np.int64)
+        hi = np.where(grid(hi + 1) <= last, hi + 1, hi)
+        hi = np.where(grid(hi) > last, hi - 1, hi)
+        return cls(timeline, rate_hz, lo, np.maximum(hi - lo + 1, 0))
+
+    def stamps(self, motion, lo, hi):
+        """Return the stamps of samples ``lo:hi`` of ``motion``, int64 nanoseconds."""
+        k = self.first_k[motion] + np.arange(lo, hi)
+        return self.timeline.anchor_ns + np.rint(k * (NS_PER_S / self.rate_hz)).astype(np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class RequestedPlan:
+    """
+    Given stamps, each in the motion that spans it.
+
+    Attributes
+    ----------
+    requested : ndarray of int64, shape (R,)
+        The stamps, sorted.
+    firsts : ndarray of int64, shape (P,)
+        Index of each motion's first stamp in ``requested``.
+    counts : ndarray of int64, shape (P,)
+        The stamps within each motion's first and last keyframe stamps.
+    skipped_stamps : int
+        Stamps within no motion.
+
+    """
+
+    requested: np.ndarray
+    firsts: np.ndarray
+    counts: np.ndarray
+    skipped_stamps: int
+
+    @classmethod
+    def of(cls, timeline, requested):
+        """Return the plan of ``timeline`` at the sorted stamps ``requested``."""
+        first, last = _ends(timeline)
+        lo = np.searchsorted(requested, first, side='left')
+        counts = np.searchsorted(requested, last, side='right') - lo
+        return cls(requested, lo.astype(np.int64), counts.astype(np.int64),
+                   int(len(requested) - counts.sum()))
+
+    def stamps(self, motion, lo, hi):
+        """Return the stamps of samples ``lo:hi`` of ``motion``, int64 nanoseconds."""
+        first = self.firsts[motion]
+        return self.requested[first + lo:first + hi]

@@ -1,0 +1,202 @@
+"""
+A stream topic of a bag as stamped poses: decoded in one batch, one frame pair selected.
+
+The stream types are ``geometry_msgs/msg/PoseStamped``, ``PoseWithCovarianceStamped``,
+``nav_msgs/msg/Odometry`` (its pose), ``geometry_msgs/msg/TransformStamped`` and
+``tf2_msgs/msg/TFMessage``. Each row of a decoded stream has a frame pair: the header's frame
+and the child frame (empty for the types without one). A stream is one pair: for TFMessage
+``frames`` names it (a /tf topic carries many); for the other types it is the first row's,
+unless ``frames`` names one of a TransformStamped topic. Rows of another pair in a stream of
+one, and rows whose pose is not finite or whose quaternion is zero, are skipped and listed.
+"""
+
+from dataclasses import dataclass
+
+from msg_adapters import cdr_streams
+import numpy as np
+
+POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
+POSE_WITH_COVARIANCE = 'geometry_msgs/msg/PoseWithCovarianceStamped'
+ODOMETRY = 'nav_msgs/msg/Odometry'
+TRANSFORM_STAMPED = 'geometry_msgs/msg/TransformStamped'
+TF_MESSAGE = 'tf2_msgs/msg/TFMessage'
+STREAM_TYPES = (POSE_STAMPED, POSE_WITH_COVARIANCE, ODOMETRY, TRANSFORM_STAMPED, TF_MESSAGE)
+# The types whose rows name a child frame, so that --frames can select a pair of them.
+FRAME_PAIR_TYPES = (TRANSFORM_STAMPED, TF_MESSAGE)
+# The types that name no child frame: the output's is given (--child-frame).
+CHILDLESS_TYPES = (POSE_STAMPED, POSE_WITH_COVARIANCE)
+_DECODERS = {
+    POSE_STAMPED: cdr_streams.pose_stamped_batch_to_numpy,
+    POSE_WITH_COVARIANCE: cdr_streams.pose_with_covariance_stamped_batch_to_numpy,
+    ODOMETRY: cdr_streams.odometry_batch_to_numpy,
+    TRANSFORM_STAMPED: cdr_streams.transform_stamped_batch_to_numpy,
+    TF_MESSAGE: cdr_streams.tf_message_batch_to_numpy,
+}
+STAMPS = ('header', 'receive')
+
+
+class StreamInputError(Exception):
+    """A stream that cannot be read as asked: a frame pair missing or not named."""
+
+
+@dataclass(frozen=True)
+class SkippedRow:
+    """
+    A message of the stream, or a transform of one, left out before the motion is built.
+
+    Attributes
+    ----------
+    index : int
+        Position of the message among the topic's messages, from 0.
+    reason : str
+        Why it was left out.
+
+    """
+
+    index: int
+    reason: str
+
+
+@dataclass(frozen=True, eq=False)
+class StreamPoses:
+    """
+    The poses of one frame pair of a stream topic, in message order.
+
+    Attributes
+    ----------
+    stamps_ns : ndarray of int64, shape (M,)
+        Header stamps, or the receive stamps of the rows' messages.
+    positions : ndarray, shape (M, 3)
+    quat_xyzw : ndarray, shape (M, 4)
+    message_indices : ndarray of int64, shape (M,)
+        The message of every row, among the topic's messages.
+    frame_id : str
+        The header frame of every row.
+    child_frame_id : str
+        The child frame of every row; empty for the types without one.
+    skipped : tuple of SkippedRow
+        Malformed messages and rows left out, in message order.
+
+    """
+
+    stamps_ns: np.ndarray
+    positions: np.ndarray
+    quat_xyzw: np.ndarray
+    message_indices: np.ndarray
+    frame_id: str
+    child_frame_id: str
+    skipped: tuple
+
+
+def _pair_rows(stream, msgtype, frames):
+    """
+    Select the rows of the stream's frame pair; return them (a mask) and the pair.
+
+    A direct edge: the rows whose header frame and child frame are ``frames``. Composing a
+    chain of edges of /tf and /tf_static would take the place of this selection for TF input.
+    """
+    parents = np.array(stream.frame_ids, dtype=object)
+    children = np.array(getattr(stream, 'child_frame_ids', ('',) * len(parents)), dtype=object)
+    if frames is None:
+        if msgtype == TF_MESSAGE:
+            raise StreamInputError(f'a {TF_MESSAGE} topic holds many frame pairs; name one with '
+                                   '--frames PARENT CHILD (present: '
+                                   f'{_present(parents, children)})')
+        if not len(parents):
+            return np.zeros(0, bool), ('', '')
+        frames = (parents[0], children[0])
+    selected = (parents == frames[0]) & (children == frames[1])
+    if msgtype in FRAME_PAIR_TYPES and len(parents) and not selected.any():
+        raise StreamInputError(f'no transform from {frames[0]!r} to {frames[1]!r} in the topic; '
+                               f'present: {_present(parents, children)}')
+    return selected, tuple(frames)
+
+
+def _present(parents, children):
+    pairs = sorted(set(zip(parents.tolist(), children.tolist())))
+    return ', '.join(f'{parent!r} -> {child!r}' for parent, child in pairs) or 'none'
+
+
+def _invalid(positions, quat_xyzw):
+    """Why each row cannot be a keyframe: '' for the valid ones."""
+    finite = np.isfinite(positions).all(axis=1) & np.isfinite(quat_xyzw).all(axis=1)
+    zero = finite & ~np.any(quat_xyzw, axis=1)
+    return np.where(~finite, 'its pose is not finite (NaN or inf)',
+                    np.where(zero, 'its quaternion is zero', ''))
+
+
+def stream_poses(msgtype, messages, receive_ns, stamps='header', frames=None):
+    """
+    Decode the messages of a stream topic and select its frame pair.
+
+    Parameters
+    ----------
+    msgtype : str
+        One of ``STREAM_TYPES``.
+    messages : list of bytes
+        The topic's messages, in the bag's order.
+    receive_ns : ndarray of int64, shape (len(messages),)
+        Their receive stamps.
+    stamps : str
+        ``'header'`` or ``'receive'``: the stamps of the poses.
+    frames : tuple of str, optional
+        ``(parent, child)``: the pair of a TFMessage topic (required) or TransformStamped one.
+
+    Returns
+    -------
+    StreamPoses
+
+    Raises
+    ------
+    StreamInputError
+        A TFMessage topic without ``frames``, or ``frames`` that name no pair of the topic.
+
+    """
+    stream = _DECODERS[msgtype](messages, skip_malformed=True)
+    skipped = [SkippedRow(m.index, m.reason) for m in stream.skipped]
+    selected, (frame_id, child_frame_id) = _pair_rows(stream, msgtype, frames)
+    indices = stream.message_indices
+    if frames is None:
+        skipped += [SkippedRow(i, f"its frames differ from the stream's {frame_id!r} -> "
+                                  f'{child_frame_id!r}') for i in indices[~selected].tolist()]
+    positions = getattr(stream, 'positions', None)
+    positions = stream.translations if positions is None else positions
+    invalid = _invalid(positions, stream.quat_xyzw)
+    bad = selected & (invalid != '')
+    skipped += [SkippedRow(i, reason)
+                for i, reason in zip(indices[bad].tolist(), invalid[bad].tolist())]
+    keep = selected & ~bad
+    own = stream.stamps_ns if stamps == 'header' else receive_ns[indices]
+    return StreamPoses(stamps_ns=own[keep], positions=positions[keep],
+                       quat_xyzw=stream.quat_xyzw[keep], message_indices=indices[keep],
+                       frame_id=frame_id, child_frame_id=child_frame_id,
+                       skipped=tuple(sorted(skipped, key=lambda row: row.index)))
+
+
+def requested_stamps(msgtype, messages, receive_ns, stamps='header'):
+    """
+    Read the stamps of another topic's messages, at which a stream is resampled.
+
+    Parameters
+    ----------
+    msgtype : str
+        The topic's type; with header stamps, one whose first field is a header.
+    messages : list of bytes
+        The topic's messages.
+    receive_ns : ndarray of int64, shape (len(messages),)
+        Their receive stamps.
+    stamps : str
+        ``'header'`` or ``'receive'``.
+
+    Returns
+    -------
+    stamps_ns : ndarray of int64, shape (R,)
+        One stamp per message read, sorted.
+    skipped : tuple of SkippedRow
+        Messages whose header could not be read.
+
+    """
+    if stamps == 'receive':
+        return np.sort(receive_ns), ()
+    found, _, malformed = cdr_streams.header_stamps_batch_to_numpy(messages, msgtype, True)
+    return np.sort(found), tuple(SkippedRow(m.index, m.reason) for m in malformed)
