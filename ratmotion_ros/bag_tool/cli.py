@@ -169,8 +169,8 @@ def format_summary(summary):
         Several lines, without a trailing newline.
 
     """
-    output_type = '' if summary.output_msgtype in ('', summary.msgtype) else \
-        f' ({summary.output_msgtype})'
+    # A stream's output type is its own choice; a keyframe topic's is its input type.
+    output_type = f' ({summary.output_msgtype})' if summary.stream is not None else ''
     lines = [
         f'{"wrote" if summary.written else "could not write"} {summary.output_bag}: '
         f'{summary.topic} ({summary.msgtype}) -> {summary.output_topic}{output_type}',
