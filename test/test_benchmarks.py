@@ -32,6 +32,11 @@ RATIO_LINES = {
     'bench_bag_tool.py': [
         (rf'^ratmotion_bag / io baseline     = {NUMBER} \(floor: <= 2\)$', 1),
         (rf'^rosbags objects / ratmotion_bag = {NUMBER} \(floor: >= 5\)$', 1)],
+    'bench_streams.py': [
+        (rf'^ratmotion_bag / io baseline     = {NUMBER} \(floor: <= 3\)$', 1),
+        (rf'^rosbags objects / ratmotion_bag = {NUMBER} \(floor: >= 5\)$', 1),
+        (rf'^\| (io baseline|ratmotion_bag|rosbags objects) \| {NUMBER} \| {NUMBER} \| '
+         rf'{NUMBER} \|$', 3)],
     'bench_bag_machinery.py': [
         (rf'^\| 1 \| without \| {NUMBER} \| {NUMBER} \| {NUMBER} \|$', 3),
         (rf'^(allocator|writeback|worker): median without / with = {NUMBER} ', 3)],

@@ -182,7 +182,8 @@ def format_summary(summary):
     if summary.stream is not None:
         lines += _stream_lines(summary.stream)
     lines.append(f'  perturbed knots: {summary.perturbed_knots}, fallback segments: '
-                 f'{summary.fallback_segments}, messages with either: '
+                 f'{summary.fallback_segments}, '
+                 f'{"messages" if summary.stream is None else "motions"} with either: '
                  f'{summary.adjusted_messages}')
     lines += [f'  warning: {text}' for text in summary.warnings]
     if summary.copied:

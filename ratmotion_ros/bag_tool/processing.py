@@ -1,10 +1,16 @@
 """
-Bag in, bag out: every keyframe message on one topic becomes a trajectory message.
+Bag in, bag out: keyframe messages, or a whole pose stream, of one topic become trajectories.
 
 The library half of ``ratmotion_bag`` (the CLI is :mod:`ratmotion_ros.bag_tool.cli`): it raises
-:class:`BagToolError` with a full message for anything that stops the run, and returns a
+:class:`BagToolError` with a full message for anything that stops the run,
+:class:`NothingWrittenError` when no output message could be written, and returns a
 :class:`BagSummary` otherwise. Invalid keyframe messages, and messages whose trajectory would
 exceed the output cap or cannot be encoded, are skipped and listed, not fatal.
+
+A PoseArray or Path topic is read in batches and each message converted on its own
+(:mod:`.conversion`). A stream topic is read whole (its messages are one motion, in the order of
+their stamps), prepared by :mod:`.streams` and written chunk by chunk, merged in time with the
+copied topics, which a second pass over the bag reads.
 
 The output is written into a hidden staging directory beside the output path, named
 ``.ratmotion_bag.PID.RANDOM.partial`` after the writing process, and renamed into place
@@ -847,7 +853,9 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
     estimation : str
         How the core estimates the keyframes' derivatives, one of its ``ESTIMATIONS``.
     progress : callable, optional
-        Called as ``progress(done, total)`` after every message written, copied or skipped.
+        Called as ``progress(done, total)`` after every message written, copied or skipped
+        (for a stream: every output message written or message copied, once the stream is
+        read and fitted).
     output_type : str, optional
         One of ``OUTPUT_TYPES``: the keyframe topic's own type (its default), or for a stream
         ``pose_stamped`` (default), ``odometry``, ``path``, ``multi_dof`` or ``tf``.
