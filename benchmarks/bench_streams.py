@@ -17,7 +17,9 @@ Every variant reads the input bag with rosbags and writes a bag of as many messa
   ``typestore.deserialize_cdr`` and every output built as a message object and encoded by
   ``serialize_cdr``.
 
-The best of ``--repeat`` runs is reported for each; every output is deleted after its run.
+The best of ``--repeat`` rounds is reported for each, every round running each variant once
+(so that a change of the machine's load touches all of them); every output is deleted after
+its run.
 ``--smoke`` runs 2,000 messages to 200 Hz once, to check that the script runs.
 """
 
@@ -135,17 +137,19 @@ def rosbags_objects(input_bag, output_bag, storage, rate):
     writer.close()
 
 
-def _best(run, repeat, workdir):
-    times = []
+def _best_interleaved(variants, repeat, workdir):
+    """Best time of each variant over ``repeat`` rounds that run every variant once."""
+    best = dict.fromkeys(variants, float('inf'))
     for index in range(repeat):
-        output = workdir / f'out_{index}'
-        start = time.perf_counter()
-        run(output)
-        times.append(time.perf_counter() - start)
-        # Every run starts from the same disk: earlier outputs left behind would still be
-        # written back while later variants run.
-        shutil.rmtree(output, ignore_errors=True)
-    return min(times)
+        for name, run in variants.items():
+            output = workdir / f'out_{index}'
+            start = time.perf_counter()
+            run(output)
+            best[name] = min(best[name], time.perf_counter() - start)
+            # Every run starts from the same disk: earlier outputs left behind would still be
+            # written back while later variants run.
+            shutil.rmtree(output, ignore_errors=True)
+    return best
 
 
 def main(argv=None):
@@ -170,17 +174,15 @@ def main(argv=None):
         zeros = np.zeros((1, 3))
         output_size = len(cdr_streams.numpy_to_odometry_batch(
             out_stamps[:1], zeros, [[0, 0, 0, 1.0]], zeros, zeros, 'odom', 'base_link')[0])
-        rows = {
-            'io baseline': _best(lambda out: io_baseline(input_bag, out, args.storage,
-                                                         out_stamps, output_size),
-                                 args.repeat, workdir),
-            'ratmotion_bag': _best(lambda out: process_bag(
+        rows = _best_interleaved({
+            'io baseline': lambda out: io_baseline(input_bag, out, args.storage, out_stamps,
+                                                   output_size),
+            'ratmotion_bag': lambda out: process_bag(
                 input_bag, out, topic=TOPIC, rate=float(args.rate), output_type='odometry',
-                storage=args.storage), args.repeat, workdir),
-            'rosbags objects': _best(lambda out: rosbags_objects(input_bag, out, args.storage,
-                                                                 args.rate),
-                                     args.repeat, workdir),
-        }
+                storage=args.storage),
+            'rosbags objects': lambda out: rosbags_objects(input_bag, out, args.storage,
+                                                           args.rate),
+        }, args.repeat, workdir)
     tool = rows['ratmotion_bag']
     print(f'{args.messages} Odometry messages at {args.input_rate:g} Hz -> {len(out_stamps)} '
           f'at {args.rate} Hz, {args.storage}, best of {args.repeat}')

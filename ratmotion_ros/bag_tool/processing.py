@@ -46,7 +46,6 @@ from rosbags.rosbag2 import WriterError
 from .conversion import CODECS
 from .conversion import convert_messages
 from .conversion import OWN_OUTPUT_TYPES
-from .conversion import POSE_ARRAY as CODECS_POSE_ARRAY
 from .conversion import smallest_output_bytes
 from .stream_input import CHILDLESS_TYPES
 from .stream_input import FRAME_PAIR_TYPES
@@ -313,9 +312,12 @@ def _stream_options(msgtype, topic, stream, options):
             raise BagToolError(f'{", ".join(stream.given())} apply to stream topics '
                                f'({", ".join(STREAM_TYPES)}); topic {topic} has type {msgtype}')
         return None
-    if stream.output_type == OWN_OUTPUT_TYPES[CODECS_POSE_ARRAY]:
-        raise BagToolError(f'output type {stream.output_type} is for {CODECS_POSE_ARRAY} '
-                           f'topics; topic {topic} has type {msgtype}')
+    keyframes_only = {name: keyframe_type for keyframe_type, name in OWN_OUTPUT_TYPES.items()
+                      if name not in OUTPUTS}
+    if stream.output_type in keyframes_only:
+        raise BagToolError(f'output type {stream.output_type} is for '
+                           f'{keyframes_only[stream.output_type]} topics; topic {topic} has '
+                           f'type {msgtype}')
     if stream.frames is not None and msgtype not in FRAME_PAIR_TYPES:
         raise BagToolError(f'frames select a transform of {" or ".join(FRAME_PAIR_TYPES)} '
                            f'topics; topic {topic} has type {msgtype}')
@@ -698,15 +700,18 @@ def _read_stream(reader, run):
     """Read the stream topic's and the at stamps topic's messages with their receive stamps."""
     input_ids = {c.id for c in run.inputs}
     at_ids = {c.id for c in run.at_stamps}
-    read = {key: ([], []) for key in ('input', 'at')}
+    messages, receive, at_messages, at_receive = [], [], [], []
     selected = [c for c in reader.connections if c.id in input_ids or c.id in at_ids]
     for connection, timestamp, data in _read_messages(reader, selected, run.input_bag):
-        for key, ids in (('input', input_ids), ('at', at_ids)):
-            if connection.id in ids:
-                read[key][0].append(data)
-                read[key][1].append(timestamp)
-    return {key: (messages, np.array(stamps, np.int64))
-            for key, (messages, stamps) in read.items()}
+        # The at stamps topic may be the stream topic itself.
+        if connection.id in input_ids:
+            messages.append(data)
+            receive.append(timestamp)
+        if connection.id in at_ids:
+            at_messages.append(data)
+            at_receive.append(timestamp)
+    return (messages, np.array(receive, np.int64), at_messages,
+            np.array(at_receive, np.int64))
 
 
 def _stream_tally(prepared, receive_ns, processed, requested_skipped, at_topic):
@@ -744,11 +749,9 @@ def _copied_items(reader, copies, input_bag):
 
 def _write_stream(reader, writer, run):
     """Read the whole stream, resample it, and write it merged in time with the copies."""
-    read = _read_stream(reader, run)
-    messages, receive_ns = read['input']
+    messages, receive_ns, at_messages, at_receive = _read_stream(reader, run)
     requested, requested_skipped = None, ()
     if run.at_stamps:
-        at_messages, at_receive = read['at']
         requested, requested_skipped = requested_stamps(
             run.at_stamps[0].msgtype, at_messages, at_receive, run.stream.stamps)
     try:

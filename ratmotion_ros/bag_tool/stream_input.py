@@ -13,6 +13,7 @@ one, and rows whose pose is not finite or whose quaternion is zero, are skipped 
 from dataclasses import dataclass
 
 from msg_adapters import cdr_streams
+from msg_adapters import TransformStream
 import numpy as np
 
 POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
@@ -159,8 +160,8 @@ def stream_poses(msgtype, messages, receive_ns, stamps='header', frames=None):
     if frames is None:
         skipped += [SkippedRow(i, f"its frames differ from the stream's {frame_id!r} -> "
                                   f'{child_frame_id!r}') for i in indices[~selected].tolist()]
-    positions = getattr(stream, 'positions', None)
-    positions = stream.translations if positions is None else positions
+    positions = stream.translations if isinstance(stream, TransformStream) else \
+        stream.positions
     invalid = _invalid(positions, stream.quat_xyzw)
     bad = selected & (invalid != '')
     skipped += [SkippedRow(i, reason)
