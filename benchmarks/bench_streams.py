@@ -71,7 +71,7 @@ def make_input(path, messages, input_rate, storage):
 
 
 def output_stamps(stamps, rate):
-    """The grid of the tool's ``rate`` resampling, from the first stamp to the last."""
+    """Return the grid of the tool's ``rate`` resampling, from the first stamp to the last."""
     count = (stamps[-1] - stamps[0]) * rate // NS_PER_S + 1
     return stamps[0] + np.rint(np.arange(count) * NS_PER_S / rate).astype(np.int64)
 

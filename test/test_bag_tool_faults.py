@@ -257,7 +257,8 @@ def test_a_trajectory_over_the_cap_is_skipped_before_it_is_computed(tmp_path, ca
 
 
 def test_the_default_cap_is_the_shared_limit(capsys):
-    help_text = bag_tool._parser(('g2',), ('auto',), ('sqlite3',), ('path',)).format_help()
+    help_text = bag_tool._parser(('g2',), ('auto',), ('sqlite3',), ('path',), ('header',), 0.5,
+                                 'base_link').format_help()
     assert f'({MAX_OUTPUT_BYTES})' in help_text
 
 

@@ -64,7 +64,7 @@ def _positive_float(text):
     return value
 
 
-def _parser(schemes, estimations, storages, output_types):
+def _parser(schemes, estimations, storages, output_types, stamps, max_gap_s, child_frame):
     parser = ArgumentParser(
         prog='ratmotion_bag',
         description='Interpolate every geometry_msgs/PoseArray (knots 0..N) or nav_msgs/Path '
@@ -104,7 +104,7 @@ def _parser(schemes, estimations, storages, output_types):
     resampling.add_argument('--at-stamps', metavar='TOPIC',
                             help="stream: resample at the stamps of TOPIC's messages (header "
                                  'stamps, or receive stamps with --stamps receive)')
-    parser.add_argument('--stamps', choices=('header', 'receive'),
+    parser.add_argument('--stamps', choices=stamps,
                         help='stream: the stamps of the poses: header (default) or the '
                              "bag's receive times")
     parser.add_argument('--frames', nargs=2, metavar=('PARENT', 'CHILD'),
@@ -112,16 +112,17 @@ def _parser(schemes, estimations, storages, output_types):
                              '(required for TFMessage)')
     parser.add_argument('--max-gap', type=_positive_float, metavar='SECONDS',
                         help='stream: a longer interval between stamps splits the stream into '
-                             'separate motions (0.5)')
+                             f'separate motions ({max_gap_s:g})')
     parser.add_argument('--child-frame', metavar='FRAME',
                         help='PoseStamped or PoseWithCovarianceStamped stream: the moving '
-                             'frame for odometry, multi_dof and tf output (base_link)')
+                             f'frame for odometry, multi_dof and tf output ({child_frame})')
     parser.add_argument('--storage', default='sqlite3', choices=storages,
                         help='storage of the output bag (%(default)s)')
     parser.add_argument('--max-output-bytes', type=_positive_int, default=MAX_OUTPUT_BYTES,
                         metavar='B',
-                        help='largest trajectory message, encoded; a keyframe message whose '
-                             'trajectory would be larger is skipped (%(default)s)')
+                        help='largest trajectory message, encoded; a keyframe message (or a '
+                             'stream motion as path or multi_dof) whose trajectory would be '
+                             'larger is skipped (%(default)s)')
     parser.add_argument('--copy-other-topics', action='store_true',
                         help='also copy every topic but the keyframe topic, byte for byte')
     return parser
@@ -237,11 +238,15 @@ class _Run:
         # most of the start-up.
         from . import processing
         from ..core import ESTIMATIONS
+        from .stream_input import STAMPS
+        from .streams import DEFAULT_CHILD_FRAME
+        from .streams import DEFAULT_MAX_GAP_S
         from ..core import SCHEMES
         from ..core.warm_up import warm_up
 
         args = parse_or_report(_parser(SCHEMES, ESTIMATIONS, tuple(processing.STORAGES),
-                                       processing.OUTPUT_TYPES), argv)
+                                       processing.OUTPUT_TYPES, STAMPS, DEFAULT_MAX_GAP_S,
+                                       DEFAULT_CHILD_FRAME), argv)
         if args is None:
             return 1
         for removed in processing.remove_stale_staging(args.output_bag):
