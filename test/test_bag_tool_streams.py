@@ -23,6 +23,7 @@ from ratmotion_ros.bag_tool.processing import NothingWrittenError
 from ratmotion_ros.bag_tool.processing import process_bag
 from ratmotion_ros.bag_tool.resampling import KeyframePlan
 from ratmotion_ros.bag_tool.resampling import RatePlan
+from ratmotion_ros.bag_tool.stream_outputs import body_twist
 from ratmotion_ros.bag_tool.stream_timeline import timeline as stream_timeline
 from rosbags.rosbag2 import Reader
 from scipy.linalg import expm
@@ -710,3 +711,14 @@ def test_an_empty_stream_writes_nothing(tmp_path, capsys, msgtype):
     assert 'stream: 0 keyframes in 0 motions' in out
     assert err.startswith('ERROR: no output message could be written')
     assert os.listdir(tmp_path) == ['in']
+
+
+def test_body_twist_is_the_inverse_rotation_of_the_world_twist():
+    rng = np.random.default_rng(14)
+    rotation = Rotation.from_rotvec(rng.uniform(-3, 3, (50, 3)))
+    velocity, angular = rng.normal(size=(50, 3)), rng.normal(size=(50, 3))
+    # Any quaternion length, either sign.
+    quat_xyzw = rotation.as_quat() * rng.choice([-2.0, 0.5], (50, 1))
+    linear_body, angular_body = body_twist(quat_xyzw, velocity, angular)
+    np.testing.assert_allclose(linear_body, rotation.inv().apply(velocity), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(angular_body, rotation.inv().apply(angular), rtol=0, atol=1e-14)

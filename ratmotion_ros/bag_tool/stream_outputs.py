@@ -21,7 +21,6 @@ from msg_adapters import cdr
 from msg_adapters import cdr_streams
 from msg_adapters import Header
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,8 +110,15 @@ def body_twist(quat_xyzw, velocity, angular_velocity):
         ``R^T velocity`` and ``R^T angular_velocity``.
 
     """
-    inverse = Rotation.from_quat(quat_xyzw).inv()
-    return inverse.apply(velocity), inverse.apply(angular_velocity)
+    quat_xyzw = quat_xyzw / np.linalg.norm(quat_xyzw, axis=1, keepdims=True)
+    u, w = quat_xyzw[:, :3], quat_xyzw[:, 3:]
+
+    def inverse_rotated(vector):
+        # R^T x for the unit quaternion (u, w): x - 2 w (u x x) + 2 u x (u x x).
+        cross = np.cross(u, vector)
+        return vector - 2.0 * w * cross + 2.0 * np.cross(u, cross)
+
+    return inverse_rotated(velocity), inverse_rotated(angular_velocity)
 
 
 def _odometry(samples, frames):
