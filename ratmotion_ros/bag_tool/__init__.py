@@ -1,1 +1,1 @@
-"""``ratmotion_bag``: keyframe messages of a rosbag2 bag in, sampled motions out."""
+"""``ratmotion_bag``: keyframe messages or pose streams of a bag in, sampled motions out."""
