@@ -485,14 +485,24 @@ def test_a_motion_over_the_output_cap_is_skipped(tmp_path, capsys):
 
 
 def test_stamps_past_the_int32_seconds_skip_the_motion(tmp_path, capsys):
-    stamps = _stamps(5)
+    stamps = _stamps(10)
     late = (INT32_MAX + 1) * NS_PER_S + STEP * np.arange(5)
+    receive = np.concatenate([stamps[:5], late])
     source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)),
-                        receive=late)
-    status, out, err = _run(capsys, source, tmp_path / 'out', '--topic', '/stream', '--stamps',
-                            'receive')
+                        receive=receive)
+    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream', '--stamps',
+                          'receive', '--samples-per-segment', 2)
+    assert status == 0 and 'written: 9' in out
+    assert (f'skipped motion 1 (5 keyframes, t = {late[0]} .. {late[-1]} ns): its stamps lie '
+            'outside the int32 seconds of builtin_interfaces/Time') in out
+    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    np.testing.assert_array_equal(poses.stamps_ns[::2], stamps[:5])
+    (tmp_path / 'late').mkdir()
+    source = stream_bag(tmp_path / 'late' / 'in', ODOMETRY, stamps[:5],
+                        *screw(_seconds(stamps[:5])), receive=late)
+    status, _, err = _run(capsys, source, tmp_path / 'late' / 'out', '--topic', '/stream',
+                          '--stamps', 'receive')
     assert status == 2
-    assert 'its stamps lie outside the int32 seconds of builtin_interfaces/Time' in out
     assert err.startswith('ERROR: no output message could be written to /trajectory')
 
 

@@ -16,8 +16,8 @@ evaluated at exactly those.
 
 from dataclasses import dataclass
 
-from msg_adapters.stamps import INT32_MAX
-from msg_adapters.stamps import INT32_MIN
+from msg_adapters import AdapterError
+from msg_adapters.pose_data import checked_stamps
 from msg_adapters.stamps import NS_PER_S
 from msg_adapters.stamps import seconds_after
 import numpy as np
@@ -189,13 +189,27 @@ def _plan(timeline, options, requested):
     return KeyframePlan.of(timeline, options.samples_per_segment)
 
 
+def _encodable(stamps_ns):
+    """Whether a message can hold every stamp of ``stamps_ns``."""
+    try:
+        checked_stamps(stamps_ns, len(stamps_ns))
+    except AdapterError:
+        return False
+    return True
+
+
 def _unservable(timeline, plan, output, frames, options):
     """Why each motion cannot be served before it is fitted: '' for those that can."""
     first = timeline.stamps_ns[timeline.starts]
     last = timeline.stamps_ns[timeline.stops - 1]
     reasons = np.full(len(first), '', dtype=object)
-    outside = (first < INT32_MIN * NS_PER_S) | (last >= (INT32_MAX + 1) * NS_PER_S)
-    reasons[outside] = 'its stamps lie outside the int32 seconds of builtin_interfaces/Time'
+    if not _encodable(np.concatenate([first, last])):
+        # The messages' rule for stamps, motion by motion only when some motion breaks it.
+        for p, ends in enumerate(zip(first.tolist(), last.tolist())):
+            if not _encodable(np.array(ends)):
+                reasons[p] = ('its stamps lie outside the int32 seconds of '
+                              'builtin_interfaces/Time')
+    outside = reasons != ''
     reasons[~outside & (plan.counts == 0)] = 'none of the output stamps lies within it'
     if not output.per_sample:
         for p in np.flatnonzero(~outside & (plan.counts > 0)).tolist():
