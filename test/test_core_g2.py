@@ -8,12 +8,21 @@ import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion
 from ratmotion_ros.core import paper_example
 from ratmotion_ros.core.analysis import parametric_distance
-from ratmotion_ros.core.g2_cubic import cramer_ratios, g2_cubic_ctrl, g2_parameters, solvable
+from ratmotion_ros.core.g2_cubic import cramer_ratios, g2_cubic_ctrl, parameters_into
+from ratmotion_ros.core.g2_cubic import solvable
 from ratmotion_ros.core.perturbation import RULES
 from scipy.optimize import root
 from scipy.spatial.transform import Rotation, Slerp
 
 P_HAT = np.array([0.05, -0.05, 0.05])
+
+
+def _g2_parameters(d):
+    """``phi', lambda', phi'', lambda''`` ``(S, 2)`` each, from ``d (S, 2, 4)``, one by one."""
+    p = np.empty((len(d), 4, 2))
+    for s in range(len(d)):
+        parameters_into(d[s], p[s])
+    return p[:, 0], p[:, 1], p[:, 2], p[:, 3]
 
 
 def _table1(times_scale=1.0):
@@ -70,8 +79,7 @@ def _random_solvable(rng, count):
 def test_closed_form_matches_direct_solve_of_22():
     rng = np.random.default_rng(7)
     for q0, q1, u0, u1, v0, v1 in _random_solvable(rng, 20):
-        p = g2_parameters(cramer_ratios(q0, q1, u0, u1, v0, v1).d)
-        phi1, lam1, phi2, lam2 = p.phi1, p.lam1, p.phi2, p.lam2
+        phi1, lam1, phi2, lam2 = _g2_parameters(cramer_ratios(q0, q1, u0, u1, v0, v1).d)
         ctrl = g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1)[0]
 
         def equations(x):

@@ -4,10 +4,19 @@ import numpy as np
 import pytest
 from ratmotion_ros.core import paper_example
 from ratmotion_ros.core.bezier import bernstein_basis, derivative_ctrl
-from ratmotion_ros.core.g2_cubic import cramer_ratios, g2_cubic_ctrl, g2_parameters, solvable
+from ratmotion_ros.core.g2_cubic import cramer_ratios, g2_cubic_ctrl, parameters_into
+from ratmotion_ros.core.g2_cubic import solvable
 from ratmotion_ros.core.quaternion import unit_curve_derivatives, xyzw_to_wxyz
 from ratmotion_ros.core.time_law import is_monotone, time_law_coefficients, time_law_values
 from ratmotion_ros.core.translation import hermite_weight_derivatives, translation_ctrl
+
+
+def _g2_parameters(d):
+    """``phi', lambda', phi'', lambda''`` ``(S, 2)`` each, from ``d (S, 2, 4)``, one by one."""
+    p = np.empty((len(d), 4, 2))
+    for s in range(len(d)):
+        parameters_into(d[s], p[s])
+    return p[:, 0], p[:, 1], p[:, 2], p[:, 3]
 
 
 def _ends(coeffs):
@@ -114,8 +123,7 @@ def test_g2_segments_through_psi_have_the_hermite_derivatives_in_the_knot_parame
     q0, u0, v0, q1, u1, v1 = local
     ratios = cramer_ratios(q0, q1, u0, u1, v0, v1)
     assert solvable(ratios).all()
-    p = g2_parameters(ratios.d)
-    phi1, lam1, phi2, lam2 = p.phi1, p.lam1, p.phi2, p.lam2
+    phi1, lam1, phi2, lam2 = _g2_parameters(ratios.d)
     # Exact data that no cubic holds: the reparameterization is far from the identity.
     assert np.max(np.abs(phi1 - 1.0)) > 0.05 and np.max(np.abs(phi2)) > 0.05
     q_ctrl = g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1)

@@ -197,17 +197,27 @@ def quintic_hermite_ctrl(q0, q1, u0, u1, v0, v1, index):
 @kernel
 def _quintic_kernel(q0, q1, u0, u1, v0, v1, index, out):
     """``quintic_hermite_ctrl`` into the planes ``out (dim, 6, K)``."""
-    for d in range(out.shape[0]):
-        for k in range(index.shape[0]):
-            s = index[k]
-            p1 = q0[s, d] + u0[s, d] / 5.0
-            p4 = q1[s, d] - u1[s, d] / 5.0
-            out[d, 0, k] = q0[s, d]
-            out[d, 1, k] = p1
-            out[d, 2, k] = v0[s, d] / 20.0 + 2.0 * p1 - q0[s, d]
-            out[d, 3, k] = v1[s, d] / 20.0 + 2.0 * p4 - q1[s, d]
-            out[d, 4, k] = p4
-            out[d, 5, k] = q1[s, d]
+    points = np.empty((6, out.shape[0]))
+    for k in range(index.shape[0]):
+        s = index[k]
+        quintic_into(q0[s], q1[s], u0[s], u1[s], v0[s], v1[s], points)
+        for j in range(6):
+            for d in range(out.shape[0]):
+                out[d, j, k] = points[j, d]
+
+
+@inline
+def quintic_into(q0, q1, u0, u1, v0, v1, ctrl):
+    """One segment's quintic Hermite control points into ``ctrl (6, dim)``, point by row."""
+    for d in range(ctrl.shape[1]):
+        p1 = q0[d] + u0[d] / 5.0
+        p4 = q1[d] - u1[d] / 5.0
+        ctrl[0, d] = q0[d]
+        ctrl[1, d] = p1
+        ctrl[2, d] = v0[d] / 20.0 + 2.0 * p1 - q0[d]
+        ctrl[3, d] = v1[d] / 20.0 + 2.0 * p4 - q1[d]
+        ctrl[4, d] = p4
+        ctrl[5, d] = q1[d]
 
 
 def elevation_matrix(degree, target):
@@ -285,37 +295,11 @@ def _monomial_kernel(ctrl_planes, index, matrix, out):
                 out[d, k, index[s]] = acc
 
 
-def take_segments(ctrl, index):
-    """
-    Control points of the segments ``index``, ``(K, n + 1, dim)``, component-major.
-
-    Parameters
-    ----------
-    ctrl : ndarray, shape (S, n + 1, dim)
-        Control points of all segments.
-    index : ndarray of int, shape (K,)
-        The segments to keep.
-
-    """
-    out = np.empty(ctrl.shape[::-1][:2] + (len(index),))
-    _take_kernel(planes(ctrl), index, out)
-    return out.transpose(2, 1, 0)
-
-
-@kernel
-def _take_kernel(ctrl_planes, index, out):
-    """``take_segments`` of the planes ``ctrl_planes (dim, n + 1, S)`` into ``out``."""
-    for d in range(ctrl_planes.shape[0]):
-        for j in range(ctrl_planes.shape[1]):
-            for s in range(index.shape[0]):
-                out[d, j, s] = ctrl_planes[d, j, index[s]]
-
-
 def planes(ctrl):
     """
     Control points ``(S, n + 1, dim)`` as planes ``(dim, n + 1, S)``.
 
-    The core stores control points component-major (``take_segments``): their planes are
-    C-contiguous, and kernels that read them get the arrays themselves, not a copy.
+    The core stores control points component-major: their planes are C-contiguous, and
+    kernels that read them get the arrays themselves, not a copy.
     """
     return ctrl.transpose(2, 1, 0)

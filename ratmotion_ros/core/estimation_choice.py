@@ -16,10 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .estimation import estimate_knot_data
-from .g2_cubic import cramer_ratios, g2_parameters, solvable
+from .g2_cubic import cramer_into, cramer_scratch, parameters_into
 from .g2_scheme import build_g2
+from .kernels import kernel
 from .knot_data import KnotData
-from .perturbation import perturb_curvatures
+from .perturbation import condition_met
 from .scheme_build import SchemeBuild
 from .schemes import build_scheme
 
@@ -124,19 +125,61 @@ def _screened(knot_data, starts):
 
     No knot to perturb, and every solvable segment's reparameterization near the identity: a
     motion that fails these fails ``consistent_motions`` too, and its quartic data need no
-    build.
+    build. Each motion is screened segment by segment up to its first failure (noisy
+    motions fail within a few segments), with the build's own per-segment steps.
     """
-    local = knot_data.local()
-    ratios = cramer_ratios(local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
-    n_knots = len(knot_data.knots)
-    bad = np.zeros(n_knots, dtype=bool)
-    bad[perturb_curvatures(knot_data, ratios).knots] = True
-    with np.errstate(invalid='ignore', divide='ignore'):
-        p = g2_parameters(ratios.d)
-        far = ((np.abs(p.phi1 - 1.0) > MAX_PHI1_OFFSET)
-               | (np.abs(p.phi2) > MAX_PHI2)).any(axis=1)
-    bad[:-1] |= solvable(ratios) & knot_data.active & far
-    return ~np.logical_or.reduceat(bad, starts)
+    out = np.empty(len(starts), dtype=bool)
+    bounds = np.append(starts, len(knot_data.knots)).astype(np.int64)
+    _screen_kernel(knot_data.h, knot_data.q, knot_data.u, knot_data.v, bounds,
+                   np.array([MAX_PHI1_OFFSET, MAX_PHI2]), out)
+    return out
+
+
+@kernel
+def _screen_kernel(h, q, u, v, bounds, limits, out):
+    """``_screened`` into ``out``: motion ``e`` spans knots ``bounds[e] .. bounds[e + 1] - 1``."""
+    scratch = cramer_scratch()
+    local = np.empty((4, 4))
+    d = np.empty((2, 2, 4))
+    normal = np.empty((2, 2, 4))
+    p = np.empty((4, 2))
+    zero = np.zeros(4)
+    for e in range(bounds.shape[0] - 1):
+        lo, hi = bounds[e], bounds[e + 1]
+        good = True
+        # Segment s's ratios go to slot s % 2; the left neighbour's are in the other slot.
+        left_used = False
+        for s in range(lo, hi - 1):
+            now, before = s % 2, 1 - s % 2
+            # As KnotData.local: h U and h^2 V at both ends.
+            h1, h2 = h[s], h[s] ** 2
+            for k in range(4):
+                local[0, k] = h1 * u[s, k]
+                local[1, k] = h1 * u[s + 1, k]
+                local[2, k] = h2 * v[s, k]
+                local[3, k] = h2 * v[s + 1, k]
+            degenerate = cramer_into(q[s], q[s + 1], local[0], local[1], local[2], local[3],
+                                     scratch, d[now], normal[now])
+            # Knot s, between segments s - 1 and s (Remark 6's conditions).
+            if not (condition_met(left_used, normal[before, 1],
+                                  u[s - 1] if s > lo else zero, v[s], True)
+                    and condition_met(not degenerate, normal[now, 0], u[s + 1], v[s], False)):
+                good = False
+                break
+            if not degenerate and d[now, 0, 3] < 0.0 and d[now, 1, 3] > 0.0:
+                parameters_into(d[now], p)
+                for i in range(2):
+                    if abs(p[0, i] - 1.0) > limits[0] or abs(p[2, i]) > limits[1]:
+                        good = False
+                if not good:
+                    break
+            left_used = not degenerate
+        # The last knot has its left condition only.
+        if good:
+            last = hi - 1
+            good = condition_met(left_used, normal[1 - last % 2, 1], u[last - 1], v[last],
+                                 True)
+        out[e] = good
 
 
 def _mixed(quartic, spline, keep):

@@ -90,67 +90,64 @@ def cramer_ratios(q0, q1, u0, u1, v0, v1):
 @kernel
 def _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal):
     """``cramer_ratios`` into ``d, degenerate, normal``, one segment at a time."""
-    # cols: U0, U1, V0, V1 with their in-plane coordinates and lengths.
-    cols = np.empty((4, 4))
-    plane = np.empty((4, 2))
-    length = np.empty(4)
-    e0, e1, f0, f1, b = np.empty((5, 4))
+    scratch = cramer_scratch()
     for s in range(q0.shape[0]):
-        copy4(e0, q0[s])
-        r00 = normalise(e0)
-        copy4(e1, q1[s])
-        r01 = remove(e1, e0)
-        r11 = normalise(e1)
-        worst = worse(np.inf, r11, np.sqrt(dot4(q1[s], q1[s])))
-        # Inputs may differ in memory layout, so each column is copied by its own call.
-        _project(u0[s], e0, e1, cols[0], plane[0], length, 0)
-        _project(u1[s], e0, e1, cols[1], plane[1], length, 1)
-        _project(v0[s], e0, e1, cols[2], plane[2], length, 2)
-        _project(v1[s], e0, e1, cols[3], plane[3], length, 3)
+        degenerate[s] = cramer_into(q0[s], q1[s], u0[s], u1[s], v0[s], v1[s], scratch, d[s],
+                                    normal[s])
+
+
+@inline
+def cramer_scratch():
+    """Work arrays of ``cramer_into``, allocated once per kernel call."""
+    return np.empty((4, 4)), np.empty((4, 2)), np.empty(4), np.empty((5, 4))
+
+
+@inline
+def cramer_into(q0, q1, u0, u1, v0, v1, scratch, d, normal):
+    """One segment's ``d (2, 4)`` and ``normal (2, 4)``; return whether it is degenerate."""
+    # cols: U0, U1, V0, V1 with their in-plane coordinates and lengths.
+    cols, plane, length, basis = scratch
+    e0, e1, f0, f1, b = basis[0], basis[1], basis[2], basis[3], basis[4]
+    copy4(e0, q0)
+    r00 = normalise(e0)
+    copy4(e1, q1)
+    r01 = remove(e1, e0)
+    r11 = normalise(e1)
+    worst = worse(np.inf, r11, np.sqrt(dot4(q1, q1)))
+    # Inputs may differ in memory layout, so each column is copied by its own call.
+    _project(u0, e0, e1, cols[0], plane[0], length, 0)
+    _project(u1, e0, e1, cols[1], plane[1], length, 1)
+    _project(v0, e0, e1, cols[2], plane[2], length, 2)
+    _project(v1, e0, e1, cols[3], plane[3], length, 3)
+    for i in range(2):
+        # Columns U_i, V_i and right-hand side U_{1-i} of end i.
+        cu, cv, cb = (0, 2, 1) if i == 0 else (1, 3, 0)
+        copy4(f0, cols[cu])
+        r22 = normalise(f0)
+        copy4(f1, cols[cv])
+        r23 = remove(f1, f0)
+        r33 = normalise(f1)
+        copy4(b, cols[cb])
+        y2 = remove(b, f0)
+        y3 = dot4(f1, b)
+        x4 = y3 / r33
+        x3 = (y2 - r23 * x4) / r22
+        # Back in the plane: s = x1 Q_i + x2 Q_{1-i} with Q_0 = r00 e0 and
+        # Q_1 = r01 e0 + r11 e1.
+        s0 = plane[cb, 0] - x3 * plane[cu, 0] - x4 * plane[cv, 0]
+        s1 = plane[cb, 1] - x3 * plane[cu, 1] - x4 * plane[cv, 1]
+        x_q1 = s1 / r11
+        x_q0 = (s0 - r01 * x_q1) / r00
+        d[i, 0], d[i, 1] = (x_q0, x_q1) if i == 0 else (x_q1, x_q0)
+        d[i, 2], d[i, 3] = x3, x4
+        copy4(normal[i], f1)
+        worst = worse(worse(worst, r22, length[cu]), r33, length[cv])
+    degenerate = ill_conditioned(worst)
+    if degenerate:
         for i in range(2):
-            # Columns U_i, V_i and right-hand side U_{1-i} of end i.
-            cu, cv, cb = (0, 2, 1) if i == 0 else (1, 3, 0)
-            copy4(f0, cols[cu])
-            r22 = normalise(f0)
-            copy4(f1, cols[cv])
-            r23 = remove(f1, f0)
-            r33 = normalise(f1)
-            copy4(b, cols[cb])
-            y2 = remove(b, f0)
-            y3 = dot4(f1, b)
-            x4 = y3 / r33
-            x3 = (y2 - r23 * x4) / r22
-            # Back in the plane: s = x1 Q_i + x2 Q_{1-i} with Q_0 = r00 e0 and
-            # Q_1 = r01 e0 + r11 e1.
-            s0 = plane[cb, 0] - x3 * plane[cu, 0] - x4 * plane[cv, 0]
-            s1 = plane[cb, 1] - x3 * plane[cu, 1] - x4 * plane[cv, 1]
-            x_q1 = s1 / r11
-            x_q0 = (s0 - r01 * x_q1) / r00
-            d[s, i, 0], d[s, i, 1] = (x_q0, x_q1) if i == 0 else (x_q1, x_q0)
-            d[s, i, 2], d[s, i, 3] = x3, x4
-            copy4(normal[s, i], f1)
-            worst = worse(worse(worst, r22, length[cu]), r33, length[cv])
-        degenerate[s] = ill_conditioned(worst)
-        if degenerate[s]:
-            d[s] = np.nan
-
-
-@dataclass(frozen=True)
-class G2Parameters:
-    """
-    Reparameterization and scaling derivatives of G2 cubics at both ends.
-
-    Attributes
-    ----------
-    phi1, lam1, phi2, lam2 : ndarray, shape (S, 2)
-        ``phi_i'``, ``lambda_i'``, ``phi_i''``, ``lambda_i''`` at ``t = i``.
-
-    """
-
-    phi1: np.ndarray
-    lam1: np.ndarray
-    phi2: np.ndarray
-    lam2: np.ndarray
+            for j in range(4):
+                d[i, j] = np.nan
+    return degenerate
 
 
 def solvable(ratios):
@@ -158,62 +155,59 @@ def solvable(ratios):
     return ~ratios.degenerate & (ratios.d[:, 0, 3] < 0.0) & (ratios.d[:, 1, 3] > 0.0)
 
 
-def g2_parameters(d):
+@inline
+def parameters_into(d, p):
     """
-    Reparameterization and scaling derivatives of the unique G2 cubic (SPEC section 3).
+    Reparameterization and scaling derivatives of one segment's G2 cubic (SPEC section 3).
 
-    Parameters
-    ----------
-    d : ndarray, shape (S, 2, 4)
-        ``D_{i,j}`` of solvable segments.
-
-    Returns
-    -------
-    G2Parameters
-
+    From ``D_{i,j}`` of a solvable segment, ``d (2, 4)``, into ``p (4, 2)``: rows ``phi_i'``,
+    ``lambda_i'``, ``phi_i''``, ``lambda_i''``, columns ``t = i``.
     """
-    out = np.empty((4, len(d), 2))
-    _parameters_kernel(d, out)
-    return G2Parameters(phi1=out[0], lam1=out[1], phi2=out[2], lam2=out[3])
+    d04, d14 = d[0, 3], d[1, 3]
+    p[0, 0] = 2.0 * np.cbrt(d04 ** 2 * d14)
+    p[0, 1] = -2.0 * np.cbrt(d14 ** 2 * d04)
+    p[1, 0] = -3.0 - p[0, 0] * d[1, 1]
+    p[1, 1] = 3.0 - p[0, 1] * d[0, 1]
+    for i in range(2):
+        sign = 1.0 - 2.0 * i
+        # m_i = (-1)^(1 - i) phi_{1-i}' / 3, from (26).
+        m = (p[0, 0] if i else -p[0, 1]) / 3.0
+        p[3, i] = 6.0 * (m * d[i, 0] - 1.0 - 2.0 * sign * p[1, i] / 3.0)
+        p[2, i] = 6.0 * (m * d[i, 2] - 2.0 * sign * p[0, i] / 3.0 - p[1, i] * p[0, i] / 3.0)
 
 
-@kernel
-def _parameters_kernel(d, out):
-    """``g2_parameters`` into ``out (4, S, 2)``: ``phi', lambda', phi'', lambda''``."""
-    phi1, lam1, phi2, lam2 = out
-    for s in range(d.shape[0]):
-        d04, d14 = d[s, 0, 3], d[s, 1, 3]
-        phi1[s, 0] = 2.0 * np.cbrt(d04 ** 2 * d14)
-        phi1[s, 1] = -2.0 * np.cbrt(d14 ** 2 * d04)
-        lam1[s, 0] = -3.0 - phi1[s, 0] * d[s, 1, 1]
-        lam1[s, 1] = 3.0 - phi1[s, 1] * d[s, 0, 1]
-        for i in range(2):
-            sign = 1.0 - 2.0 * i
-            # m_i = (-1)^(1 - i) phi_{1-i}' / 3, from (26).
-            m = (phi1[s, 0] if i else -phi1[s, 1]) / 3.0
-            lam2[s, i] = 6.0 * (m * d[s, i, 0] - 1.0 - 2.0 * sign * lam1[s, i] / 3.0)
-            phi2[s, i] = 6.0 * (m * d[s, i, 2] - 2.0 * sign * phi1[s, i] / 3.0
-                                - lam1[s, i] * phi1[s, i] / 3.0)
-
-
-def g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1):
+def g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1, index=None):
     """
-    Cubic control quaternions ``(S, 4, 4)`` from (22): ``B0 = Q0 ... B3 = Q1``.
+    Cubic control quaternions ``(K, 4, 4)`` from (22): ``B0 = Q0 ... B3 = Q1``.
 
-    Stored component-major (memory order ``(4, 4, S)``), as every control-point stack of
-    the core: evaluation then works on long rows.
+    Of the segments ``index`` (default all). Stored component-major (memory order
+    ``(4, 4, K)``), as every control-point stack of the core: evaluation then works on long
+    rows.
     """
-    ctrl = np.empty((4, 4, len(q0)))
-    _cubic_kernel(q0, q1, u0, u1, phi1, lam1, ctrl)
+    index = np.arange(len(q0)) if index is None else index
+    ctrl = np.empty((4, 4, len(index)))
+    _cubic_kernel(q0, q1, u0, u1, phi1, lam1, index, ctrl)
     return ctrl.transpose(2, 1, 0)
 
 
 @kernel
-def _cubic_kernel(q0, q1, u0, u1, phi1, lam1, ctrl):
-    """``g2_cubic_ctrl`` into the planes ``ctrl (4, 4, S)``."""
-    for s in range(q0.shape[0]):
-        for k in range(4):
-            ctrl[k, 0, s] = q0[s, k]
-            ctrl[k, 1, s] = q0[s, k] + (lam1[s, 0] * q0[s, k] + phi1[s, 0] * u0[s, k]) / 3.0
-            ctrl[k, 2, s] = q1[s, k] - (lam1[s, 1] * q1[s, k] + phi1[s, 1] * u1[s, k]) / 3.0
-            ctrl[k, 3, s] = q1[s, k]
+def _cubic_kernel(q0, q1, u0, u1, phi1, lam1, index, ctrl):
+    """``g2_cubic_ctrl`` into the planes ``ctrl (4, 4, K)``."""
+    points = np.empty((4, 4))
+    for i in range(index.shape[0]):
+        s = index[i]
+        cubic_into(q0[s], q1[s], u0[s], u1[s], phi1[s, 0], phi1[s, 1], lam1[s, 0], lam1[s, 1],
+                   points)
+        for j in range(4):
+            for k in range(4):
+                ctrl[k, j, i] = points[j, k]
+
+
+@inline
+def cubic_into(q0, q1, u0, u1, phi0, phi1, lam0, lam1, ctrl):
+    """One segment's cubic control quaternions (22) into ``ctrl (4, 4)``, point by row."""
+    for k in range(4):
+        ctrl[0, k] = q0[k]
+        ctrl[1, k] = q0[k] + (lam0 * q0[k] + phi0 * u0[k]) / 3.0
+        ctrl[2, k] = q1[k] - (lam1 * q1[k] + phi1 * u1[k]) / 3.0
+        ctrl[3, k] = q1[k]

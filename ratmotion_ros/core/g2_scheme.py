@@ -4,18 +4,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bezier import take_segments
 from .c1_cubic import c1_curvatures
 from .c2_quintic import quintic_group, UNIT_PHI
-from .g2_cubic import cramer_ratios, g2_cubic_ctrl
-from .g2_cubic import g2_parameters, solvable
+from .g2_cubic import cramer_ratios, cubic_into, g2_cubic_ctrl, parameters_into
+from .g2_cubic import solvable
+from .kernels import kernel
 from .perturbation import perturb_curvatures, Perturbations
 from .quintic_guard import strays_from_quintic
 from .scheme_build import SchemeBuild
 from .segments import SegmentGroup, SegmentTable
-from .shape_guard import check_shape, ShapeCheck
+from .shape_guard import check_shape, sample_basis, shape_into, ShapeCheck
 from .time_law import is_monotone, time_law_coefficients
-from .translation import hermite_weight_derivatives, translation_ctrl
+from .translation import translation_end_into, weight_into
 
 # Segment table columns, indexed by code.
 _REASONS = np.array(['', 'degenerate', 'unsolvable', 'shape', 'time_law'])
@@ -25,15 +25,14 @@ _SCHEMES = np.array(['c2_fallback', 'g2'])
 @dataclass
 class _Cubics:
     """
-    Theorem 5's cubic of every segment, solved as if solvable, with its guard and translation.
+    Theorem 5's cubic of every segment, solved as if solvable, with its shape guard.
 
-    Build-local: ``build_g2`` replaces the rows of the segments it solves again.
+    Build-local: ``build_g2`` replaces the rows of the segments it solves again. The control
+    points are not kept: the guards and the final group build them from the parameters.
     """
 
     phi: np.ndarray
     lam: np.ndarray
-    q_ctrl: np.ndarray
-    w_ctrl: np.ndarray
     min_norm: np.ndarray
     max_norm: np.ndarray
     excursion: np.ndarray
@@ -110,21 +109,18 @@ def build_g2(knot_data):
     monotone = is_monotone(laws)
     code[ok & ~monotone] = 4
     ok &= monotone
-    # The quintic of every active segment: the reference of the translation guard, and the
+    # The translation guard compares with the quintic on the same data, which is also the
     # fallback of the segments that fail it or an earlier test.
-    quintics = quintic_group(local, np.flatnonzero(active))
-    row = np.cumsum(active) - 1
     cubic = np.flatnonzero(ok)
-    stray = strays_from_quintic(cubic, cubics.q_ctrl, cubics.w_ctrl, laws, quintics, row, local)
+    stray = strays_from_quintic(cubic, cubics.phi, cubics.lam, laws, local)
     code[cubic[stray]] = 3
     ok[cubic[stray]] = False
     cubics.phi[~ok], cubics.lam[~ok] = UNIT_PHI, 0.0
-    cubic = np.flatnonzero(ok)
-    groups = [_cubic_group(cubics, cubic, n_seg)]
+    groups = [_cubic_group(cubics, np.flatnonzero(ok), local)]
     # Inactive segments get no curve: nothing reads them.
     fallback = np.flatnonzero(active & ~ok)
     if len(fallback):
-        group = _rows(quintics, row[fallback])
+        group = quintic_group(local, fallback)
         groups.append(group)
         cubics.set_shape(fallback, check_shape(group.q_ctrl))
     table = SegmentTable(scheme=_SCHEMES[ok.view(np.int8)], degree=np.where(ok, 6, 10),
@@ -135,35 +131,61 @@ def build_g2(knot_data):
                        table=table, perturbations=perturbations, warnings=(), pieces=1)
 
 
-def _cubic_group(cubics, index, n_seg):
+def _cubic_group(cubics, index, local):
     """Return the G2 cubics of the segments ``index`` as a group."""
-    q_ctrl, w_ctrl = cubics.q_ctrl, cubics.w_ctrl
-    if len(index) < n_seg:
-        q_ctrl, w_ctrl = take_segments(q_ctrl, index), take_segments(w_ctrl, index)
-    return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_ctrl)
+    w_planes = np.empty((3, 6, len(index)))
+    _numerator_kernel(index, cubics.phi, cubics.lam, local.q0, local.q1, local.u0, local.u1,
+                      local.v0, local.v1, local.c, local.t, local.f, w_planes)
+    q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.u0, local.u1, cubics.phi[:, :2],
+                           cubics.lam[:, :2], index)
+    return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_planes.transpose(2, 1, 0))
 
 
-def _rows(group, rows):
-    """Return the segments at ``rows`` of a group."""
-    return SegmentGroup(index=group.index[rows], q_ctrl=take_segments(group.q_ctrl, rows),
-                        w_ctrl=take_segments(group.w_ctrl, rows))
+@kernel
+def _numerator_kernel(index, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, w_planes):
+    """Numerators ``w`` of the G2 segments ``index`` into the planes ``w_planes (3, 6, K)``."""
+    w_ctrl = np.empty((6, 3))
+    rd, offset = np.empty(3), np.empty(3)
+    for k in range(index.shape[0]):
+        s = index[k]
+        for e in range(2):
+            q, u, v = (q0[s], u0[s], v0[s]) if e == 0 else (q1[s], u1[s], v1[s])
+            weight_into(q, u, v, phi[s, e], lam[s, e], phi[s, 2 + e], lam[s, 2 + e], rd)
+            # Relative to the segment's first keyframe: translation-equivariant (SPEC 10).
+            for d in range(3):
+                offset[d] = c[s, e, d] - c[s, 0, d]
+            translation_end_into(rd[0], rd[1], rd[2], phi[s, e], phi[s, 2 + e], offset,
+                                 t[s, e], f[s, e], e, w_ctrl)
+        for j in range(6):
+            for d in range(3):
+                w_planes[d, j, k] = w_ctrl[j, d]
 
 
 def solve_cubics(local, ratios):
-    """Solve Theorem 5's cubic, its shape check and its translation on every segment."""
-    with np.errstate(invalid='ignore', divide='ignore'):
-        p = g2_parameters(ratios.d)
-        phi1, lam1, phi2, lam2 = p.phi1, p.lam1, p.phi2, p.lam2
-        q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.u0, local.u1, phi1, lam1)
-        shape = check_shape(q_ctrl)
-        rd = hermite_weight_derivatives(phi1, lam1, phi2, lam2, local.q0, local.q1, local.u0,
-                                        local.u1, local.v0, local.v1)
-        # Relative to the segment's first keyframe: translation-equivariant (SPEC 10).
-        w_ctrl = translation_ctrl(rd, phi1, phi2, local.c - local.c[:, :1], local.t, local.f)
-    return _Cubics(phi=np.concatenate([phi1, phi2], axis=1),
-                   lam=np.concatenate([lam1, lam2], axis=1), q_ctrl=q_ctrl, w_ctrl=w_ctrl,
-                   min_norm=shape.min_norm, max_norm=shape.max_norm,
-                   excursion=shape.excursion, bound=shape.bound)
+    """Solve Theorem 5's cubic and its shape check on every segment, ``_Cubics``."""
+    n_seg = len(local.q0)
+    phi, lam, shape = np.empty((n_seg, 4)), np.empty((n_seg, 4)), np.empty((4, n_seg))
+    _solve_kernel(local.q0, local.q1, local.u0, local.u1, ratios.d, sample_basis(3), phi, lam,
+                  shape)
+    return _Cubics(phi=phi, lam=lam, min_norm=shape[0], max_norm=shape[1],
+                   excursion=shape[2], bound=shape[3])
+
+
+@kernel
+def _solve_kernel(q0, q1, u0, u1, d, basis, phi, lam, shape):
+    """``solve_cubics`` into ``phi, lam (S, 4)`` (ends 0, 1 of ' then '') and ``shape (4, S)``."""
+    p = np.empty((4, 2))
+    ctrl = np.empty((4, 4))
+    result = np.empty(4)
+    for s in range(q0.shape[0]):
+        parameters_into(d[s], p)
+        for e in range(2):
+            phi[s, e], phi[s, 2 + e] = p[0, e], p[2, e]
+            lam[s, e], lam[s, 2 + e] = p[1, e], p[3, e]
+        cubic_into(q0[s], q1[s], u0[s], u1[s], p[0, 0], p[0, 1], p[1, 0], p[1, 1], ctrl)
+        shape_into(ctrl, basis, result)
+        for r in range(4):
+            shape[r, s] = result[r]
 
 
 def _adjacent(knots, n_seg):

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .c1_cubic import c1_curvature
-from .kernels import dot4, kernel
+from .kernels import dot4, inline, kernel
 
 # The first four are Remark 6's; 'c1_cubic_mean' is the shape remedy of ``build_g2``.
 RULES = ('negate', 'c1_cubic_left', 'c1_cubic_right', 'hyperplane', 'c1_cubic_mean')
@@ -92,7 +92,7 @@ def _perturb_kernel(q, u, v, h, normal, ignored, knots, v_new, rule):
     Remark 6 at each of ``knots``: ``v_new`` and ``rule`` (1 + index in RULES, 0: unchanged).
 
     The left condition of knot k lives on end 1 of segment k - 1, the right one on end 0 of
-    segment k; ``num`` is <normal, U> at that segment's other end.
+    segment k (``condition_met``).
     """
     n_seg = h.shape[0]
     zero = np.zeros(4)
@@ -103,10 +103,10 @@ def _perturb_kernel(q, u, v, h, normal, ignored, knots, v_new, rule):
         need_right = k < n_seg and not ignored[k]
         n_left = normal[k - 1, 1] if k > 0 else zero
         n_right = normal[k, 0] if k < n_seg else zero
-        num_left = dot4(n_left, u[k - 1]) if k > 0 else 0.0
-        num_right = dot4(n_right, u[k + 1]) if k < n_seg else 0.0
-        ok_l = not need_left or num_left * dot4(n_left, v[k]) > 0.0
-        ok_r = not need_right or num_right * dot4(n_right, v[k]) < 0.0
+        # Knots without a side pass a row they do not read.
+        u_left, u_right = u[k - 1] if k > 0 else zero, u[k + 1] if k < n_seg else zero
+        ok_l = condition_met(need_left, n_left, u_left, v[k], True)
+        ok_r = condition_met(need_right, n_right, u_right, v[k], False)
         if ok_l and ok_r:
             continue
         if not ok_l and not ok_r and need_left and need_right:
@@ -118,8 +118,8 @@ def _perturb_kernel(q, u, v, h, normal, ignored, knots, v_new, rule):
         # the left segment's end for a failing left condition, else the right segment's start.
         fix_left = not ok_l
         c1_curvature(q, u, h, k - 1 if fix_left else k, 1 if fix_left else 0, candidate)
-        if ((not need_left or num_left * dot4(n_left, candidate) > 0.0)
-                and (not need_right or num_right * dot4(n_right, candidate) < 0.0)):
+        if (condition_met(need_left, n_left, u_left, candidate, True)
+                and condition_met(need_right, n_right, u_right, candidate, False)):
             for c in range(4):
                 v_new[k, c] = candidate[c]
             rule[i] = 2 if fix_left else 3
@@ -135,8 +135,22 @@ def _perturb_kernel(q, u, v, h, normal, ignored, knots, v_new, rule):
             step = 1.0
         for c in range(4):
             v_pi[c] = v[k, c] + step * (candidate[c] - v[k, c])
-        flip = not ((not need_left or num_left * dot4(n_left, v_pi) > 0.0)
-                    and (not need_right or num_right * dot4(n_right, v_pi) < 0.0))
+        flip = not (condition_met(need_left, n_left, u_left, v_pi, True)
+                    and condition_met(need_right, n_right, u_right, v_pi, False))
         for c in range(4):
             v_new[k, c] = -v_pi[c] if flip else v_pi[c]
         rule[i] = 4
+
+
+@inline
+def condition_met(need, normal, u_other, v, left):
+    """
+    Whether curvature ``v`` meets one side's condition at a knot (True if it has none).
+
+    ``normal``: the side segment's hyperplane normal at this knot; ``u_other``: ``U`` at
+    that segment's other knot. Left: ``<n, U> <n, V> > 0``; right: ``< 0``.
+    """
+    if not need:
+        return True
+    sign = dot4(normal, u_other) * dot4(normal, v)
+    return sign > 0.0 if left else sign < 0.0

@@ -13,9 +13,11 @@ may stray ``TRANSLATION_BOUND`` times the segment's length ``L = max(|C1 - C0|, 
 
 import numpy as np
 
-from .bezier import bernstein_at, bernstein_basis, planes
+from .bezier import bernstein_at, bernstein_basis, quintic_into
+from .g2_cubic import cubic_into
 from .kernels import dot4, inline, kernel
 from .time_law import law_at
+from .translation import translation_end_into, weight_into
 
 TRANSLATION_BOUND = 0.05
 ROTATION_BOUND = 0.05
@@ -26,42 +28,46 @@ MIN_ARC = 0.05
 SAMPLES = 4
 
 
-def strays_from_quintic(index, cubic_q, cubic_w, laws, quintic, row, local):
+def strays_from_quintic(index, phi, lam, laws, local):
     """
     Which G2 segments stray from the C2 quintic, ``(K,)`` bool.
+
+    Both curves are built from the segment-local data inside the loop, as ``g2_cubic_ctrl``,
+    ``translation_ctrl`` and ``quintic_group`` build them: no control points are stored.
 
     Parameters
     ----------
     index : ndarray of int, shape (K,)
         The G2 segments to check.
-    cubic_q, cubic_w : ndarray, shape (S, 4, 4), (S, 6, 3)
-        Control points of every segment's G2 cubic and its numerator.
+    phi, lam : ndarray, shape (S, 4)
+        Every segment's ``(phi_0', phi_1', phi_0'', phi_1'')`` and the same of ``lambda``.
     laws : ndarray, shape (S, 6)
         Every segment's time law (``time_law_coefficients``).
-    quintic : SegmentGroup
-        Quintics of the same knot data; segment ``s`` is row ``row[s]``.
-    row : ndarray of int, shape (S,)
-        Row of each segment in ``quintic``.
     local : LocalData
         Segment-local data of every segment.
 
     """
     s = (np.arange(SAMPLES) + 0.5) / SAMPLES
     out = np.empty(len(index), dtype=bool)
-    _stray_kernel(index, *map(planes, (cubic_q, cubic_w, quintic.q_ctrl, quintic.w_ctrl)), laws,
-                  row, local.c, local.t, local.q0, local.q1, s, bernstein_basis(5, s),
+    _stray_kernel(index, phi, lam, laws, local.q0, local.q1, local.u0, local.u1, local.v0,
+                  local.v1, local.c, local.t, local.f, s, bernstein_basis(5, s),
                   np.array([TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC]), out)
     return out
 
 
 @kernel
-def _stray_kernel(index, cubic_q, cubic_w, quintic_q, quintic_w, laws, row, c, t, q0, q1, s,
-                  basis, bounds, out):
+def _stray_kernel(index, phi, lam, laws, q0, q1, u0, u1, v0, v1, c, t, f, s, basis, bounds,
+                  out):
     """``strays_from_quintic`` into ``out``: both curves at the samples, one segment at a time."""
-    b_cubic, b_quintic = np.empty(cubic_q.shape[1]), np.empty(cubic_w.shape[1])
+    cubic_q, quintic_q = np.empty((4, 4)), np.empty((6, 4))
+    cubic_w, quintic_w = np.empty((6, 3)), np.empty((6, 3))
+    rd, offset = np.empty((2, 3)), np.empty((2, 3))
+    b_cubic, b_quintic = np.empty(4), np.empty(6)
     qa, qb, wa, wb = np.empty(4), np.empty(4), np.empty(3), np.empty(3)
     for k in range(index.shape[0]):
         seg = index[k]
+        _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q, cubic_w,
+                quintic_q, quintic_w)
         length = 0.0
         for e in range(2):
             length = max(length, np.sqrt(t[seg, e, 0] ** 2 + t[seg, e, 1] ** 2
@@ -79,10 +85,10 @@ def _stray_kernel(index, cubic_q, cubic_w, quintic_q, quintic_w, laws, row, c, t
             at = law_at(laws, seg, s[j])
             bernstein_at(at, b_cubic)
             bernstein_at(at, b_quintic)
-            _plane_point(cubic_q, seg, b_cubic, 4, 4, qa)
-            _plane_point(cubic_w, seg, b_quintic, 3, 6, wa)
-            _plane_point(quintic_q, row[seg], basis[j], 4, 6, qb)
-            _plane_point(quintic_w, row[seg], basis[j], 3, 6, wb)
+            _point(cubic_q, b_cubic, 4, 4, qa)
+            _point(cubic_w, b_quintic, 3, 6, wa)
+            _point(quintic_q, basis[j], 4, 6, qb)
+            _point(quintic_w, basis[j], 3, 6, wb)
             ra, rb = dot4(qa, qa), dot4(qb, qb)
             inv_a, inv_b = 1.0 / ra, 1.0 / rb
             moved2 = 0.0
@@ -98,16 +104,41 @@ def _stray_kernel(index, cubic_q, cubic_w, quintic_q, quintic_w, laws, row, c, t
 
 
 @inline
-def _plane_point(planes, seg, weights, dim, size, out):
+def _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q, cubic_w,
+            quintic_q, quintic_w):
+    """Control points of segment ``seg``'s G2 cubic and C2 quintic and their numerators."""
+    q0s, q1s, u0s, u1s, v0s, v1s = q0[seg], q1[seg], u0[seg], u1[seg], v0[seg], v1[seg]
+    cubic_into(q0s, q1s, u0s, u1s, phi[seg, 0], phi[seg, 1], lam[seg, 0], lam[seg, 1],
+               cubic_q)
+    quintic_into(q0s, q1s, u0s, u1s, v0s, v1s, quintic_q)
+    for d in range(3):
+        # Relative to the segment's first keyframe, as the schemes build it.
+        offset[0, d] = c[seg, 0, d] - c[seg, 0, d]
+        offset[1, d] = c[seg, 1, d] - c[seg, 0, d]
+    weight_into(q0s, u0s, v0s, phi[seg, 0], lam[seg, 0], phi[seg, 2], lam[seg, 2], rd[0])
+    weight_into(q1s, u1s, v1s, phi[seg, 1], lam[seg, 1], phi[seg, 3], lam[seg, 3], rd[1])
+    for e in range(2):
+        translation_end_into(rd[e, 0], rd[e, 1], rd[e, 2], phi[seg, e], phi[seg, 2 + e],
+                             offset[e], t[seg, e], f[seg, e], e, cubic_w)
+    # The quintic: phi' = 1, lambda' = lambda'' = phi'' = 0.
+    weight_into(q0s, u0s, v0s, 1.0, 0.0, 0.0, 0.0, rd[0])
+    weight_into(q1s, u1s, v1s, 1.0, 0.0, 0.0, 0.0, rd[1])
+    for e in range(2):
+        translation_end_into(rd[e, 0], rd[e, 1], rd[e, 2], 1.0, 0.0, offset[e], t[seg, e],
+                             f[seg, e], e, quintic_w)
+
+
+@inline
+def _point(ctrl, weights, dim, size, out):
     """
-    Write ``sum_j weights[j] ctrl_j`` of segment ``seg`` of ``planes (dim, size, S)``.
+    Write ``sum_j weights[j] ctrl[j]`` of control points ``ctrl (size, dim)`` to ``out``.
 
     The callers pass ``dim`` and ``size`` as literals: the compiled loops are unrolled.
     """
     for d in range(dim):
         acc = 0.0
         for j in range(size):
-            acc += weights[j] * planes[d, j, seg]
+            acc += weights[j] * ctrl[j, d]
         out[d] = acc
 
 

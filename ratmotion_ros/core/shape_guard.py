@@ -73,7 +73,7 @@ def check_shape(ctrl_wxyz):
 
     """
     out = np.empty((4, len(ctrl_wxyz)))
-    _shape_kernel(planes(ctrl_wxyz), _sample_basis(ctrl_wxyz.shape[1] - 1), out)
+    _shape_kernel(planes(ctrl_wxyz), sample_basis(ctrl_wxyz.shape[1] - 1), out)
     min_norm, max_norm, excursion, bound = out
     return ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion, bound=bound)
 
@@ -84,34 +84,47 @@ def _shape_kernel(ctrl_planes, basis, out):
     last = ctrl_planes.shape[1] - 1
     # One segment's control points, gathered from the planes ``(4, n + 1, S)``.
     ctrl = np.empty((last + 1, 4))
+    result = np.empty(4)
     for s in range(ctrl_planes.shape[2]):
         for j in range(last + 1):
             for d in range(4):
                 ctrl[j, d] = ctrl_planes[d, j, s]
-        start, end = ctrl[0], ctrl[last]
-        cos_arc = nan_min(nan_max(dot4(start, end), -1.0), 1.0)
-        out[3, s] = nan_max(MIN_EXCURSION_BOUND, 2.0 * np.arccos(cos_arc))
-        # Every point of the curve lies within ``dev`` of the chord Q0 Q1, whose points have
-        # norms in [cos(arc / 2), 1] and directions on the arc.
-        # Distances of the inner control points B to the chord, from dot products only:
-        # |B - Q0 - a (Q1 - Q0)|^2 with a the clipped projection parameter.
-        chord2 = 2.0 - 2.0 * cos_arc
-        dev2 = 0.0
-        for j in range(1, last):
-            inner = ctrl[j]
-            b_start = dot4(inner, start)
-            along_chord = dot4(inner, end) - b_start - (cos_arc - 1.0)
-            offset2 = dot4(inner, inner) - 2.0 * b_start + 1.0
-            along = nan_min(nan_max(along_chord / chord2, 0.0), 1.0) if chord2 > 0.0 else 0.0
-            dev2 = nan_max(dev2, offset2 - 2.0 * along * along_chord + along ** 2 * chord2)
-        dev = np.sqrt(dev2)
-        nearest = np.sqrt((1.0 + cos_arc) / 2.0)
-        out[0, s] = nearest - dev
-        out[1, s] = 1.0 + dev
-        out[2, s] = 2.0 * np.arcsin(nan_min(1.0, dev / nearest))
-        if not (out[2, s] <= out[3, s] and out[1, s] <= NORM_RANGE
-                and out[0, s] >= 1.0 / NORM_RANGE):
-            _sample_segment(ctrl, cos_arc, basis, out[:3, s])
+        shape_into(ctrl, basis, result)
+        for r in range(4):
+            out[r, s] = result[r]
+
+
+@inline
+def shape_into(ctrl, basis, out):
+    """
+    One segment's ``min_norm, max_norm, excursion, bound`` into ``out (4,)``.
+
+    ``ctrl (n + 1, 4)``: its control points; ``basis``: ``sample_basis(n)``.
+    """
+    last = ctrl.shape[0] - 1
+    start, end = ctrl[0], ctrl[last]
+    cos_arc = nan_min(nan_max(dot4(start, end), -1.0), 1.0)
+    out[3] = nan_max(MIN_EXCURSION_BOUND, 2.0 * np.arccos(cos_arc))
+    # Every point of the curve lies within ``dev`` of the chord Q0 Q1, whose points have
+    # norms in [cos(arc / 2), 1] and directions on the arc.
+    # Distances of the inner control points B to the chord, from dot products only:
+    # |B - Q0 - a (Q1 - Q0)|^2 with a the clipped projection parameter.
+    chord2 = 2.0 - 2.0 * cos_arc
+    dev2 = 0.0
+    for j in range(1, last):
+        inner = ctrl[j]
+        b_start = dot4(inner, start)
+        along_chord = dot4(inner, end) - b_start - (cos_arc - 1.0)
+        offset2 = dot4(inner, inner) - 2.0 * b_start + 1.0
+        along = nan_min(nan_max(along_chord / chord2, 0.0), 1.0) if chord2 > 0.0 else 0.0
+        dev2 = nan_max(dev2, offset2 - 2.0 * along * along_chord + along ** 2 * chord2)
+    dev = np.sqrt(dev2)
+    nearest = np.sqrt((1.0 + cos_arc) / 2.0)
+    out[0] = nearest - dev
+    out[1] = 1.0 + dev
+    out[2] = 2.0 * np.arcsin(nan_min(1.0, dev / nearest))
+    if not (out[2] <= out[3] and out[1] <= NORM_RANGE and out[0] >= 1.0 / NORM_RANGE):
+        _sample_segment(ctrl, cos_arc, basis, out)
 
 
 @inline
@@ -140,7 +153,7 @@ def _sample_segment(ctrl, cos_arc, basis, out):
 
 
 @functools.lru_cache(maxsize=None)
-def _sample_basis(degree):
+def sample_basis(degree):
     """Bernstein basis ``(SAMPLES - 1, degree + 1)`` at the guard's interior samples."""
     basis = bernstein_basis(degree, np.linspace(0.0, 1.0, SAMPLES + 1)[1:-1])
     basis.flags.writeable = False

@@ -62,7 +62,7 @@ def time_law_coefficients(phi1, phi2):
     Parameters
     ----------
     phi1, phi2 : ndarray, shape (K, 2)
-        ``phi'`` and ``phi''`` at ``t = 0, 1`` (as ``g2_cubic.g2_parameters`` returns them);
+        ``phi'`` and ``phi''`` at ``t = 0, 1`` (as ``g2_cubic.parameters_into`` gives them);
         ``phi' > 0``.
 
     Returns

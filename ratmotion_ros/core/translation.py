@@ -8,7 +8,7 @@ position data through the reparameterization ``phi`` found in the rotational par
 import numpy as np
 
 from .bezier import end_derivatives
-from .kernels import dot4, kernel
+from .kernels import dot4, inline, kernel
 
 
 def weight_end_derivatives(q_ctrl):
@@ -51,15 +51,20 @@ def hermite_weight_derivatives(phi1, lam1, phi2, lam2, q0, q1, u0, u1, v0, v1):
 def _weight_kernel(phi1, lam1, phi2, lam2, q0, q1, u0, u1, v0, v1, rd):
     """``hermite_weight_derivatives`` into ``rd (S, 2, 3)``."""
     for s in range(phi1.shape[0]):
-        for e in range(2):
-            q, u, v = (q0[s], u0[s], v0[s]) if e == 0 else (q1[s], u1[s], v1[s])
-            qu, uu, qv = dot4(q, u), dot4(u, u), dot4(q, v)
-            p1, l1 = phi1[s, e], lam1[s, e]
-            dq2 = l1 ** 2 + 2.0 * l1 * p1 * qu + p1 ** 2 * uu
-            rd[s, e, 0] = 1.0
-            rd[s, e, 1] = 2.0 * (l1 + p1 * qu)
-            rd[s, e, 2] = 2.0 * (dq2 + lam2[s, e] + (2.0 * l1 * p1 + phi2[s, e]) * qu
-                                 + p1 ** 2 * qv)
+        weight_into(q0[s], u0[s], v0[s], phi1[s, 0], lam1[s, 0], phi2[s, 0], lam2[s, 0],
+                    rd[s, 0])
+        weight_into(q1[s], u1[s], v1[s], phi1[s, 1], lam1[s, 1], phi2[s, 1], lam2[s, 1],
+                    rd[s, 1])
+
+
+@inline
+def weight_into(q, u, v, p1, l1, p2, l2, out):
+    """``r, r', r''`` at one end from its data and ``phi', lambda', phi'', lambda''``."""
+    qu, uu, qv = dot4(q, u), dot4(u, u), dot4(q, v)
+    dq2 = l1 ** 2 + 2.0 * l1 * p1 * qu + p1 ** 2 * uu
+    out[0] = 1.0
+    out[1] = 2.0 * (l1 + p1 * qu)
+    out[2] = 2.0 * (dq2 + l2 + (2.0 * l1 * p1 + p2) * qu + p1 ** 2 * qv)
 
 
 def translation_ctrl(rd, phi1, phi2, c, t, f):
@@ -87,16 +92,29 @@ def translation_ctrl(rd, phi1, phi2, c, t, f):
 @kernel
 def _translation_kernel(rd, phi1, phi2, c, t, f, ctrl):
     """``translation_ctrl`` into the planes ``ctrl (3, 6, S)``."""
+    points = np.empty((6, 3))
     for s in range(rd.shape[0]):
         for e in range(2):
-            r, dr, ddr = rd[s, e, 0], rd[s, e, 1], rd[s, e, 2]
-            p1, p2 = phi1[s, e], phi2[s, e]
-            # End e fixes the control points 0, 1, 2 (e = 0) or 5, 4, 3 (e = 1).
-            at, step = (0, 1) if e == 0 else (5, -1)
+            translation_end_into(rd[s, e, 0], rd[s, e, 1], rd[s, e, 2], phi1[s, e], phi2[s, e],
+                                 c[s, e], t[s, e], f[s, e], e, points)
+        for j in range(6):
             for k in range(3):
-                w = r * c[s, e, k]
-                dw = dr * c[s, e, k] + p1 * t[s, e, k]
-                ddw = ddr * c[s, e, k] + (2.0 * dr * p1 + p2) * t[s, e, k] + p1 ** 2 * f[s, e, k]
-                ctrl[k, at, s] = w
-                ctrl[k, at + step, s] = w + step * dw / 5.0
-                ctrl[k, at + 2 * step, s] = ddw / 20.0 + 2.0 * ctrl[k, at + step, s] - w
+                ctrl[k, j, s] = points[j, k]
+
+
+@inline
+def translation_end_into(r, dr, ddr, p1, p2, c, t, f, e, ctrl):
+    """
+    Write the three control points ``ctrl (6, 3)`` (point by row) that end ``e`` of ``w`` fixes.
+
+    ``c, t, f (3,)``: the end's position (relative to the segment's origin) and derivatives.
+    """
+    # End e fixes the control points 0, 1, 2 (e = 0) or 5, 4, 3 (e = 1).
+    at, step = (0, 1) if e == 0 else (5, -1)
+    for k in range(3):
+        w = r * c[k]
+        dw = dr * c[k] + p1 * t[k]
+        ddw = ddr * c[k] + (2.0 * dr * p1 + p2) * t[k] + p1 ** 2 * f[k]
+        ctrl[at, k] = w
+        ctrl[at + step, k] = w + step * dw / 5.0
+        ctrl[at + 2 * step, k] = ddw / 20.0 + 2.0 * ctrl[at + step, k] - w
