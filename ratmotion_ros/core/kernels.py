@@ -37,8 +37,8 @@ class Kernel:
 
 
 def _one_layout(value):
-    if isinstance(value, np.ndarray) and not (value.flags.c_contiguous
-                                              and value.flags.writeable):
+    # ``carray``: C-contiguous, aligned and writeable, in one flags object.
+    if isinstance(value, np.ndarray) and not value.flags.carray:
         return np.array(value, order='C')
     return value
 

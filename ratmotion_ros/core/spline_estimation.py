@@ -194,13 +194,15 @@ def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
     quat = np.ascontiguousarray(quat_wxyz, dtype=float)
     n_knots = len(knots)
     bounds = np.append(np.zeros(1, dtype=np.int64) if starts is None else starts, n_knots)
-    ends = (_chord_rates(knots, quat, bounds) if end_rates is None
+    # Without given end rates the kernel writes the chord rates into ``ends``.
+    chord = end_rates is None
+    ends = (np.empty((len(bounds) - 1, 2, 3)) if chord
             else np.ascontiguousarray(end_rates, dtype=float))
     rates = np.empty((n_knots, 3))
     accelerations = np.empty((n_knots, 3))
     converged = np.empty(len(bounds) - 1, dtype=np.bool_)
-    _rate_spline_kernel(knots, quat, bounds.astype(np.int64), ends, rates, accelerations,
-                        converged)
+    _rate_spline_kernel(knots, quat, bounds.astype(np.int64), chord, ends, rates,
+                        accelerations, converged)
     first, second = np.empty((n_knots, 4)), np.empty((n_knots, 4))
     _unit_curve_kernel(quat, rates, accelerations, first, second)
     if not converged.all():
@@ -209,33 +211,6 @@ def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None):
         first = np.where(diverged, component_first, first)
         second = np.where(diverged, component_second, second)
     return first, second
-
-
-def _chord_rates(knots, quat, bounds):
-    """Constant rates ``(B, 2, 3)`` of the first and last segment of every sequence."""
-    lo, hi = bounds[:-1], bounds[1:] - 1
-    ends = np.empty((len(lo), 2, 3))
-    ends[:, 0] = _step_log(quat[lo], quat[lo + 1]) / (knots[lo + 1] - knots[lo])[:, None]
-    ends[:, 1] = _step_log(quat[hi - 1], quat[hi]) / (knots[hi] - knots[hi - 1])[:, None]
-    return ends
-
-
-def _step_log(q0, q1):
-    """Rotation vectors ``(M, 3)`` of ``conj(q0) q1``, ``quat_wxyz`` stacks on one hemisphere."""
-    w = np.sum(q0 * q1, axis=1)
-    v = _vector_of_conjugate_times(q0, q1)
-    s = np.linalg.norm(v, axis=1)
-    # angle / sin(angle / 2), with the limit 2 / w (w = 1 on one hemisphere) at s = 0; each
-    # branch divides only where it is taken (w = 0 at a half turn, where s = 1).
-    turned = s > 0.0
-    scale = np.where(turned, 2.0 * np.arctan2(s, w) / np.where(turned, s, 1.0),
-                     2.0 / np.where(turned, 1.0, w))
-    return scale[:, None] * v
-
-
-def _vector_of_conjugate_times(a, b):
-    """Vector part ``(M, 3)`` of ``conj(a) b`` for ``quat_wxyz`` stacks."""
-    return a[:, :1] * b[:, 1:] - b[:, :1] * a[:, 1:] - np.cross(a[:, 1:], b[:, 1:])
 
 
 @kernel
@@ -263,11 +238,13 @@ def _times_pure(q, v, out):
 
 
 @kernel
-def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations, converged):
+def _rate_spline_kernel(knots, quat, bounds, chord, ends, rates, accelerations, converged):
     """
     Body rates and accelerations of the rate spline into ``rates``, ``accelerations``.
 
-    ``converged[b]``: whether sequence ``b``'s rate iteration met ``RATE_TOLERANCE``.
+    ``ends (B, 2, 3)``: the end rates of every sequence; with ``chord``, the kernel writes
+    them first: the constant rates of the end segments. ``converged[b]``: whether sequence
+    ``b``'s rate iteration met ``RATE_TOLERANCE``.
     """
     n_all = knots.shape[0]
     delta = np.empty((n_all, 3))
@@ -283,6 +260,10 @@ def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations, converg
         for s in range(lo, hi - 1):
             _log_of_step(quat[s], quat[s + 1], delta[s])
             _jacobians(delta[s], jac[s], inv[s])
+        if chord:
+            for k in range(3):
+                ends[b, 0, k] = delta[lo, k] / (knots[lo + 1] - knots[lo])
+                ends[b, 1, k] = delta[hi - 2, k] / (knots[hi - 1] - knots[hi - 2])
         converged[b] = True
         if hi - lo == 2:
             h = knots[lo + 1] - knots[lo]
