@@ -63,7 +63,6 @@ def _stray_kernel(index, phi, lam, laws, q0, q1, u0, u1, v0, v1, c, t, f, s, bas
     cubic_w, quintic_w = np.empty((6, 3)), np.empty((6, 3))
     rd, offset = np.empty((2, 3)), np.empty((2, 3))
     b_cubic, b_quintic = np.empty(4), np.empty(6)
-    qa, qb, wa, wb = np.empty(4), np.empty(4), np.empty(3), np.empty(3)
     for k in range(index.shape[0]):
         seg = index[k]
         _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q, cubic_w,
@@ -79,23 +78,24 @@ def _stray_kernel(index, phi, lam, laws, q0, q1, u0, u1, v0, v1, c, t, f, s, bas
         # between them is 4 arcsin(chord / 2).
         turn = bounds[1] * max(_rotation_angle(q0[seg], q1[seg]), bounds[2])
         chord2 = (2.0 * np.sin(min(turn, 2.0 * np.pi) / 4.0)) ** 2
-        moved2, bound2 = 0.0, (bounds[0] * length) ** 2
+        bound2 = (bounds[0] * length) ** 2
         strays = False
         for j in range(s.shape[0]):
             at = law_at(laws, seg, s[j])
             bernstein_at(at, b_cubic)
             bernstein_at(at, b_quintic)
-            _point(cubic_q, b_cubic, 4, 4, qa)
-            _point(cubic_w, b_quintic, 3, 6, wa)
-            _point(quintic_q, basis[j], 4, 6, qb)
-            _point(quintic_w, basis[j], 3, 6, wb)
-            ra, rb = dot4(qa, qa), dot4(qb, qb)
+            a0, a1, a2, a3 = _point4(cubic_q, b_cubic, 4)
+            w0, w1, w2 = _point3(cubic_w, b_quintic, 6)
+            b0, b1, b2, b3 = _point4(quintic_q, basis[j], 6)
+            x0, x1, x2 = _point3(quintic_w, basis[j], 6)
+            # Summed in the order of dot4.
+            ra = a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3
+            rb = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
             inv_a, inv_b = 1.0 / ra, 1.0 / rb
-            moved2 = 0.0
-            for d in range(3):
-                moved2 += (wa[d] * inv_a - wb[d] * inv_b) ** 2
+            moved2 = ((w0 * inv_a - x0 * inv_b) ** 2 + (w1 * inv_a - x1 * inv_b) ** 2
+                      + (w2 * inv_a - x2 * inv_b) ** 2)
             # Squared chord between the unit quaternions, from their dot product.
-            turned2 = 2.0 - 2.0 * dot4(qa, qb) / np.sqrt(ra * rb)
+            turned2 = 2.0 - 2.0 * (a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3) / np.sqrt(ra * rb)
             # Written so that NaN (an unsolved cubic) strays.
             if not (moved2 <= bound2 and turned2 <= chord2):
                 strays = True
@@ -129,17 +129,31 @@ def _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q,
 
 
 @inline
-def _point(ctrl, weights, dim, size, out):
+def _point4(ctrl, weights, size):
     """
-    Write ``sum_j weights[j] ctrl[j]`` of control points ``ctrl (size, dim)`` to ``out``.
+    Return ``sum_j weights[j] ctrl[j]`` of quaternion control points ``ctrl (size, 4)``.
 
-    The callers pass ``dim`` and ``size`` as literals: the compiled loops are unrolled.
+    The callers pass ``size`` as a literal: the compiled loop is unrolled, the sums stay in
+    registers.
     """
-    for d in range(dim):
-        acc = 0.0
-        for j in range(size):
-            acc += weights[j] * ctrl[j, d]
-        out[d] = acc
+    a0 = a1 = a2 = a3 = 0.0
+    for j in range(size):
+        a0 += weights[j] * ctrl[j, 0]
+        a1 += weights[j] * ctrl[j, 1]
+        a2 += weights[j] * ctrl[j, 2]
+        a3 += weights[j] * ctrl[j, 3]
+    return a0, a1, a2, a3
+
+
+@inline
+def _point3(ctrl, weights, size):
+    """Return ``sum_j weights[j] ctrl[j]`` of points ``ctrl (size, 3)``, as ``_point4``."""
+    a0 = a1 = a2 = 0.0
+    for j in range(size):
+        a0 += weights[j] * ctrl[j, 0]
+        a1 += weights[j] * ctrl[j, 1]
+        a2 += weights[j] * ctrl[j, 2]
+    return a0, a1, a2
 
 
 @inline

@@ -250,6 +250,7 @@ def _rate_spline_kernel(knots, quat, bounds, chord, ends, rates, accelerations, 
     delta = np.empty((n_all, 3))
     jac = np.empty((n_all, 3, 3))
     inv = np.empty((n_all, 3, 3))
+    coefficients = np.empty((n_all, 3))
     # Factored rows of the block-tridiagonal system: inverse pivots and elimination factors.
     pivot_inv = np.empty((n_all, 3, 3))
     factor = np.empty((n_all, 3, 3))
@@ -259,7 +260,7 @@ def _rate_spline_kernel(knots, quat, bounds, chord, ends, rates, accelerations, 
         lo, hi = bounds[b], bounds[b + 1]
         for s in range(lo, hi - 1):
             _log_of_step(quat[s], quat[s + 1], delta[s])
-            _jacobians(delta[s], jac[s], inv[s])
+            _jacobians(delta[s], jac[s], inv[s], coefficients[s])
         if chord:
             for k in range(3):
                 ends[b, 0, k] = delta[lo, k] / (knots[lo + 1] - knots[lo])
@@ -279,8 +280,8 @@ def _rate_spline_kernel(knots, quat, bounds, chord, ends, rates, accelerations, 
                 rates[i, k] = 0.0
         converged[b] = False
         for _ in range(RATE_ITERATIONS):
-            change = _rate_sweep(knots, lo, hi, delta, jac, inv, pivot_inv, factor, rates, rhs,
-                                 tmp, work)
+            change = _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, factor,
+                                 rates, rhs, tmp, work)
             if change <= RATE_TOLERANCE:
                 converged[b] = True
                 break
@@ -296,7 +297,7 @@ def _rate_spline_kernel(knots, quat, bounds, chord, ends, rates, accelerations, 
         _matvec(inv[s], rates[s + 1], tmp)
         for k in range(3):
             second[k] = -6.0 * delta[s, k] / h ** 2 + 2.0 * rates[s, k] / h + 4.0 * tmp[k] / h
-        _nonlinear_term(delta[s], tmp, work)
+        _nonlinear_term(delta[s], coefficients[s], tmp, work)
         _matvec(jac[s], second, tmp)
         for k in range(3):
             accelerations[hi - 1, k] = tmp[k] + work[k]
@@ -343,12 +344,13 @@ def _factor_rows(knots, lo, hi, jac, inv, pivot_inv, factor):
 
 
 @inline
-def _rate_sweep(knots, lo, hi, delta, jac, inv, pivot_inv, factor, rates, rhs, tmp, work):
+def _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, factor, rates, rhs,
+                tmp, work):
     """Solve the factored rows once with the nonlinear terms of ``rates``; the largest change."""
     for i in range(lo + 1, hi - 1):
         hl, hr = knots[i] - knots[i - 1], knots[i + 1] - knots[i]
         _matvec(inv[i - 1], rates[i], tmp)
-        _nonlinear_term(delta[i - 1], tmp, work)
+        _nonlinear_term(delta[i - 1], coefficients[i - 1], tmp, work)
         for k in range(3):
             rhs[i, k] = 6.0 * (delta[i - 1, k] / hl ** 2 + delta[i, k] / hr ** 2) - work[k]
         if i == lo + 1:
@@ -422,10 +424,15 @@ def _coefficients(x):
 
 
 @inline
-def _jacobians(d, jac, inv):
-    """Right Jacobian ``J(d)`` of ``exp`` (body rate = ``J theta'``) and its inverse."""
+def _jacobians(d, jac, inv, coefficients):
+    """
+    Right Jacobian ``J(d)`` of ``exp`` (body rate = ``J theta'``) and its inverse.
+
+    ``coefficients (3,)`` receives ``b, a'/x, b'/x`` of the step for ``_nonlinear_term``.
+    """
     norm2 = d[0] ** 2 + d[1] ** 2 + d[2] ** 2
-    a, b, c, _, _ = _coefficients(np.sqrt(norm2))
+    a, b, c, da, db = _coefficients(np.sqrt(norm2))
+    coefficients[0], coefficients[1], coefficients[2] = b, da, db
     for r in range(3):
         for k in range(3):
             eye = 1.0 if r == k else 0.0
@@ -437,9 +444,13 @@ def _jacobians(d, jac, inv):
 
 
 @inline
-def _nonlinear_term(d, v, out):
-    """``(dJ/dt) theta'`` at ``theta = d``, ``theta' = v``: the rate-squared part of ``alpha``."""
-    _, b, _, da, db = _coefficients(np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2))
+def _nonlinear_term(d, coefficients, v, out):
+    """
+    ``(dJ/dt) theta'`` at ``theta = d``, ``theta' = v``: the rate-squared part of ``alpha``.
+
+    ``coefficients``: ``b, a'/x, b'/x`` of ``d`` (``_jacobians``), the same in every sweep.
+    """
+    b, da, db = coefficients[0], coefficients[1], coefficients[2]
     dv = d[0] * v[0] + d[1] * v[1] + d[2] * v[2]
     c0, c1, c2 = d[1] * v[2] - d[2] * v[1], d[2] * v[0] - d[0] * v[2], d[0] * v[1] - d[1] * v[0]
     # d x (d x v) and v x (d x v).

@@ -71,20 +71,29 @@ def time_law_coefficients(phi1, phi2):
 
     """
     phi1 = np.asarray(phi1, dtype=float)
-    phi2 = np.asarray(phi2, dtype=float)
-    d1 = 1.0 / phi1
-    d2 = -phi2 * d1 ** 3
-    coeffs = np.zeros((len(phi1), 6))
-    coeffs[:, 1] = d1[:, 0]
-    coeffs[:, 2] = d2[:, 0] / 2.0
-    # What the quadratic start leaves of the conditions at s = 1, for s^3, s^4, s^5 to meet.
-    value = 1.0 - d1[:, 0] - d2[:, 0] / 2.0
-    slope = d1[:, 1] - d1[:, 0] - d2[:, 0]
-    curvature = d2[:, 1] - d2[:, 0]
-    coeffs[:, 3] = 10.0 * value - 4.0 * slope + curvature / 2.0
-    coeffs[:, 4] = -15.0 * value + 7.0 * slope - curvature
-    coeffs[:, 5] = 6.0 * value - 3.0 * slope + curvature / 2.0
+    coeffs = np.empty((len(phi1), 6))
+    _coefficients_kernel(phi1, np.asarray(phi2, dtype=float), coeffs)
     return coeffs
+
+
+@kernel
+def _coefficients_kernel(phi1, phi2, coeffs):
+    """``time_law_coefficients`` into ``coeffs (K, 6)``, one segment at a time."""
+    for k in range(phi1.shape[0]):
+        d1_0, d1_1 = 1.0 / phi1[k, 0], 1.0 / phi1[k, 1]
+        d2_0 = -phi2[k, 0] * (d1_0 * d1_0 * d1_0)
+        d2_1 = -phi2[k, 1] * (d1_1 * d1_1 * d1_1)
+        coeffs[k, 0] = 0.0
+        coeffs[k, 1] = d1_0
+        coeffs[k, 2] = d2_0 / 2.0
+        # What the quadratic start leaves of the conditions at s = 1, for s^3, s^4, s^5 to
+        # meet.
+        value = 1.0 - d1_0 - d2_0 / 2.0
+        slope = d1_1 - d1_0 - d2_0
+        curvature = d2_1 - d2_0
+        coeffs[k, 3] = 10.0 * value - 4.0 * slope + curvature / 2.0
+        coeffs[k, 4] = -15.0 * value + 7.0 * slope - curvature
+        coeffs[k, 5] = 6.0 * value - 3.0 * slope + curvature / 2.0
 
 
 def time_law_values(coeffs, segment, s):
@@ -150,28 +159,25 @@ def is_monotone(coeffs):
 
     """
     coeffs = np.asarray(coeffs, dtype=float)
-    # Bernstein coefficients of the quartic psi' on [0, 1]: b_j = sum_i C(j, i) / C(4, i) a_i
-    # for psi' = sum_i a_i s^i, a_i = (i + 1) c_{i+1}.
-    a = coeffs[:, 1:] * np.arange(1.0, 6.0)
-    to_bernstein = np.array([[1.0, 0.0, 0.0, 0.0, 0.0],
-                             [1.0, 1 / 4, 0.0, 0.0, 0.0],
-                             [1.0, 2 / 4, 1 / 6, 0.0, 0.0],
-                             [1.0, 3 / 4, 3 / 6, 1 / 4, 0.0],
-                             [1.0, 1.0, 1.0, 1.0, 1.0]])
-    bernstein = np.ascontiguousarray(a @ to_bernstein.T)
     out = np.empty(len(coeffs), dtype=bool)
-    _monotone_kernel(bernstein, MAX_BISECTIONS, out)
+    _monotone_kernel(coeffs, MAX_BISECTIONS, out)
     return out
 
 
 @kernel
-def _monotone_kernel(bernstein, max_bisections, out):
+def _monotone_kernel(coeffs, max_bisections, out):
     """``is_monotone`` into ``out``: depth-first bisection of each quartic's Bernstein form."""
     stack = np.empty((max_bisections + 2, 5))
     depth = np.empty(max_bisections + 2, dtype=np.int64)
     tri = np.empty((5, 5))
-    for k in range(bernstein.shape[0]):
-        stack[0] = bernstein[k]
+    for k in range(coeffs.shape[0]):
+        # Bernstein coefficients of the quartic psi' on [0, 1]:
+        # b_j = sum_i C(j, i) / C(4, i) a_i for psi' = sum_i a_i s^i, a_i = (i + 1) c_{i+1}.
+        for j in range(5):
+            acc = 0.0
+            for i in range(j + 1):
+                acc += _binomial(j, i) / _binomial(4, i) * ((i + 1) * coeffs[k, i + 1])
+            stack[0, j] = acc
         depth[0] = 0
         top = 1
         positive = True
@@ -198,3 +204,12 @@ def _monotone_kernel(bernstein, max_bisections, out):
                 depth[top] = depth[top + 1] = level + 1
                 top += 2
         out[k] = positive
+
+
+@inline
+def _binomial(n, k):
+    """``C(n, k)`` as a float, for the small sizes of a quartic."""
+    value = 1.0
+    for j in range(k):
+        value = value * (n - j) / (j + 1)
+    return value
