@@ -17,8 +17,7 @@ from bench_core import best, size_arguments, smooth_keyframes  # noqa: E402
 import numpy as np  # noqa: E402
 from ratmotion_ros.core import interpolate_motion  # noqa: E402
 from ratmotion_ros.core.estimation import estimate_knot_data  # noqa: E402
-from ratmotion_ros.core.g2_cubic import cramer_ratios  # noqa: E402
-from ratmotion_ros.core.g2_scheme import build_g2, solve_cubics  # noqa: E402
+from ratmotion_ros.core.g2_scheme import build_g2, solve_segments  # noqa: E402
 from ratmotion_ros.core.validation import validate_motion  # noqa: E402
 from scipy.spatial.transform import Rotation, RotationSpline  # noqa: E402
 
@@ -29,20 +28,19 @@ def phases(n, repeats, rng):
     valid = validate_motion(pos, quat, None, 'g2', herm)
     knot_data = estimate_knot_data(valid.keyframes, valid.given)
     local = knot_data.local()
-    args = (local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
-    ratios = cramer_ratios(*args)
     rot = Rotation.from_quat(quat)
     baseline = best(lambda: RotationSpline(u, rot), repeats)
     whole = best(lambda: interpolate_motion(pos, quat, hermite=herm), repeats)
     build = best(lambda: build_g2(knot_data), repeats)
     parts = [
         ('validation', best(lambda: validate_motion(pos, quat, None, 'g2', herm), repeats)),
+        ('knot data', best(lambda: estimate_knot_data(valid.keyframes, valid.given), repeats)),
         ('segment-local data', best(knot_data.local, repeats)),
-        ('Cramer ratios', best(lambda: cramer_ratios(*args), repeats)),
-        ('cubic, shape guard, translation', best(lambda: solve_cubics(local, ratios), repeats)),
+        ('Cramer ratios, cubic, guards, time law',
+         best(lambda: solve_segments(local, knot_data.active), repeats)),
     ]
-    inside = sum(t for name, t in parts[1:4])
-    parts.insert(4, ('rest of build_g2 (perturbation, fallbacks, table)', build - inside))
+    inside = sum(t for name, t in parts[2:4])
+    parts.insert(4, ('rest of build_g2 (perturbation, fallbacks, group, table)', build - inside))
     return baseline, whole, parts
 
 

@@ -18,8 +18,8 @@ class CramerRatios:
     """
     The ratios ``D_{i,j}`` of SPEC section 3 and the conditioning of ``A_0, A_1``.
 
-    Build-local: each ``cramer_ratios`` call makes new arrays for its caller, which may
-    replace rows where the data change (``set_rows``).
+    Build-local: ``g2_scheme.solve_segments`` makes new arrays for its caller, which solves
+    again the rows where the data change (``cramer_into``, one segment at a time).
 
     Attributes
     ----------
@@ -37,17 +37,6 @@ class CramerRatios:
     degenerate: np.ndarray
     normal: np.ndarray
 
-    def take(self, index):
-        """Return the ratios of the segments ``index``."""
-        return CramerRatios(d=self.d[index], degenerate=self.degenerate[index],
-                            normal=self.normal[index])
-
-    def set_rows(self, seg, ratios):
-        """Replace the rows ``seg`` by those of ``ratios`` (of these segments only)."""
-        self.d[seg] = ratios.d
-        self.degenerate[seg] = ratios.degenerate
-        self.normal[seg] = ratios.normal
-
 
 @inline
 def _project(x, e0, e1, out, coords, length, c):
@@ -58,44 +47,6 @@ def _project(x, e0, e1, out, coords, length, c):
     coords[1] = remove(out, e1)
 
 
-def cramer_ratios(q0, q1, u0, u1, v0, v1):
-    """
-    Solve ``A_i x = U_{1-i}`` with ``A_i = (Q_i, Q_{1-i}, U_i, V_i)``, so ``x = D_{i,:}``.
-
-    Modified Gram-Schmidt in the column order of ``A_i``, with the right-hand side swept
-    along (Björck's augmented form), which keeps the back-substitution as accurate as LU where
-    columns are nearly parallel (short segments). Both ends share the plane of ``Q_0, Q_1``,
-    so ``U_0, U_1, V_0, V_1`` are projected off it once; each end then orthonormalises its own
-    ``U_i, V_i`` in the complement. The same pass gives the conditioning and the normal of
-    Remark 6.
-
-    Parameters
-    ----------
-    q0, q1, u0, u1, v0, v1 : ndarray, shape (S, 4)
-        Segment-local Hermite data.
-
-    Returns
-    -------
-    CramerRatios
-
-    """
-    n_seg = len(q0)
-    d = np.empty((n_seg, 2, 4))
-    degenerate = np.empty(n_seg, dtype=bool)
-    normal = np.empty((n_seg, 2, 4))
-    _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal)
-    return CramerRatios(d=d, degenerate=degenerate, normal=normal)
-
-
-@kernel
-def _cramer_kernel(q0, q1, u0, u1, v0, v1, d, degenerate, normal):
-    """``cramer_ratios`` into ``d, degenerate, normal``, one segment at a time."""
-    scratch = cramer_scratch()
-    for s in range(q0.shape[0]):
-        degenerate[s] = cramer_into(q0[s], q1[s], u0[s], u1[s], v0[s], v1[s], scratch, d[s],
-                                    normal[s])
-
-
 @inline
 def cramer_scratch():
     """Work arrays of ``cramer_into``, allocated once per kernel call."""
@@ -104,7 +55,20 @@ def cramer_scratch():
 
 @inline
 def cramer_into(q0, q1, u0, u1, v0, v1, scratch, d, normal):
-    """One segment's ``d (2, 4)`` and ``normal (2, 4)``; return whether it is degenerate."""
+    """
+    Solve ``A_i x = U_{1-i}`` with ``A_i = (Q_i, Q_{1-i}, U_i, V_i)``, so ``x = D_{i,:}``.
+
+    For one segment's local data ``q0 ... v1 (4,)``, into its ``d (2, 4)`` and
+    ``normal (2, 4)`` (``CramerRatios``); return whether it is degenerate. ``scratch``:
+    ``cramer_scratch()``.
+
+    Modified Gram-Schmidt in the column order of ``A_i``, with the right-hand side swept
+    along (Björck's augmented form), which keeps the back-substitution as accurate as LU where
+    columns are nearly parallel (short segments). Both ends share the plane of ``Q_0, Q_1``,
+    so ``U_0, U_1, V_0, V_1`` are projected off it once; each end then orthonormalises its own
+    ``U_i, V_i`` in the complement. The same pass gives the conditioning and the normal of
+    Remark 6.
+    """
     # cols: U0, U1, V0, V1 with their in-plane coordinates and lengths.
     cols, plane, length, basis = scratch
     e0, e1, f0, f1, b = basis[0], basis[1], basis[2], basis[3], basis[4]

@@ -6,15 +6,15 @@ import numpy as np
 
 from .c1_cubic import c1_curvatures
 from .c2_quintic import quintic_group, UNIT_PHI
-from .g2_cubic import cramer_ratios, cubic_into, g2_cubic_ctrl, parameters_into
-from .g2_cubic import solvable
+from .g2_cubic import cramer_into, cramer_scratch, CramerRatios, cubic_into, g2_cubic_ctrl
+from .g2_cubic import parameters_into, solvable
 from .kernels import kernel
 from .perturbation import perturb_curvatures, Perturbations
-from .quintic_guard import strays_from_quintic
+from .quintic_guard import guard_arrays, stray_scratch, strays
 from .scheme_build import SchemeBuild
 from .segments import SegmentGroup, SegmentTable
-from .shape_guard import check_shape, sample_basis, shape_into, ShapeCheck
-from .time_law import is_monotone, time_law_coefficients
+from .shape_guard import check_shape, passes, sample_basis, shape_into, ShapeCheck
+from .time_law import law_into, MAX_BISECTIONS, monotone, monotone_scratch
 from .translation import translation_end_into, weight_into
 
 # Segment table columns, indexed by code.
@@ -23,36 +23,114 @@ _SCHEMES = np.array(['c2_fallback', 'g2'])
 
 
 @dataclass
-class _Cubics:
+class _Solved:
     """
-    Theorem 5's cubic of every segment, solved as if solvable, with its shape guard.
+    Every segment's Cramer ratios, Theorem 5's cubic (solved as if solvable), guards and code.
 
-    Build-local: ``build_g2`` replaces the rows of the segments it solves again. The control
-    points are not kept: the guards and the final group build them from the parameters.
+    Build-local: ``build_g2`` solves all segments once, then again those whose curvature data
+    it changes (``solve``, in place). The control points are not kept: the guards and the
+    final group build them from the parameters.
+
+    Attributes
+    ----------
+    ratios : CramerRatios
+    phi, lam : ndarray, shape (S, 4)
+        ``(phi_0', phi_1', phi_0'', phi_1'')`` and the same of ``lambda``.
+    shape : ndarray, shape (4, S)
+        ``min_norm, max_norm, excursion, bound`` of the rotation guard (``shape_guard``).
+    code : ndarray of int8, shape (S,)
+        Index into ``_REASONS``: 0 where the G2 cubic serves.
+
     """
 
+    ratios: CramerRatios
     phi: np.ndarray
     lam: np.ndarray
-    min_norm: np.ndarray
-    max_norm: np.ndarray
-    excursion: np.ndarray
-    bound: np.ndarray
+    shape: np.ndarray
+    code: np.ndarray
+
+    @classmethod
+    def empty(cls, n_seg):
+        """Return arrays for ``n_seg`` segments, to be solved."""
+        return cls(ratios=CramerRatios(d=np.empty((n_seg, 2, 4)),
+                                       degenerate=np.empty(n_seg, dtype=bool),
+                                       normal=np.empty((n_seg, 2, 4))),
+                   phi=np.empty((n_seg, 4)), lam=np.empty((n_seg, 4)),
+                   shape=np.empty((4, n_seg)), code=np.empty(n_seg, dtype=np.int8))
+
+    def solve(self, local, active, index):
+        """Solve the segments ``index`` on ``local`` (their rows are replaced)."""
+        _segment_kernel(np.asarray(index, dtype=np.int64), active, local.q0, local.q1,
+                        local.u0, local.u1, local.v0, local.v1, local.c, local.t, local.f,
+                        sample_basis(3), *guard_arrays(), MAX_BISECTIONS, self.ratios.d,
+                        self.ratios.degenerate, self.ratios.normal, self.phi, self.lam,
+                        self.shape, self.code)
 
     @property
-    def shape(self):
+    def shape_check(self):
         """Return the ShapeCheck of the cubics."""
-        return ShapeCheck(min_norm=self.min_norm, max_norm=self.max_norm,
-                          excursion=self.excursion, bound=self.bound)
-
-    def set_rows(self, seg, cubics):
-        """Replace the rows ``seg`` by those of ``cubics`` (of these segments only)."""
-        for name in self.__dataclass_fields__:
-            getattr(self, name)[seg] = getattr(cubics, name)
+        min_norm, max_norm, excursion, bound = self.shape
+        return ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion,
+                          bound=bound)
 
     def set_shape(self, seg, shape):
         """Record the ShapeCheck of the segments ``seg`` (their fallback's)."""
-        self.min_norm[seg], self.max_norm[seg] = shape.min_norm, shape.max_norm
-        self.excursion[seg], self.bound[seg] = shape.excursion, shape.bound
+        self.shape[0, seg], self.shape[1, seg] = shape.min_norm, shape.max_norm
+        self.shape[2, seg], self.shape[3, seg] = shape.excursion, shape.bound
+
+
+@kernel
+def _segment_kernel(index, active, q0, q1, u0, u1, v0, v1, c, t, f, shape_basis, samples,
+                    quintic_basis, bounds, max_bisections, d, degenerate, normal, phi, lam,
+                    shape, code):
+    """
+    ``_Solved.solve``: per segment, ratios, cubic, rotation guard, time law, quintic guard.
+
+    The tests in the order of the fallback reasons: degenerate, unsolvable, ``'shape'``
+    (rotation guard), ``'time_law'`` (monotone psi), ``'shape'`` (quintic guard).
+    """
+    cramer = cramer_scratch()
+    guard = stray_scratch()
+    law_scratch = monotone_scratch(max_bisections)
+    p = np.empty((4, 2))
+    ctrl = np.empty((4, 4))
+    result = np.empty(4)
+    law = np.empty((1, 6))
+    for k in range(index.shape[0]):
+        s = index[k]
+        degenerate[s] = cramer_into(q0[s], q1[s], u0[s], u1[s], v0[s], v1[s], cramer, d[s],
+                                    normal[s])
+        # Every segment is solved as if solvable (the others give NaN and are masked out).
+        parameters_into(d[s], p)
+        for e in range(2):
+            phi[s, e], phi[s, 2 + e] = p[0, e], p[2, e]
+            lam[s, e], lam[s, 2 + e] = p[1, e], p[3, e]
+        cubic_into(q0[s], q1[s], u0[s], u1[s], p[0, 0], p[0, 1], p[1, 0], p[1, 1], ctrl)
+        shape_into(ctrl, shape_basis, result)
+        for r in range(4):
+            shape[r, s] = result[r]
+        solvable = not degenerate[s] and d[s, 0, 3] < 0.0 and d[s, 1, 3] > 0.0
+        if not (solvable and active[s]):
+            code[s] = 1 if degenerate[s] else 2
+        elif not passes(result):
+            code[s] = 3
+        else:
+            # A G2 segment is traversed through its time law, which must be monotone.
+            law_into(p[0, 0], p[0, 1], p[2, 0], p[2, 1], law[0])
+            if not monotone(law[0], max_bisections, law_scratch):
+                code[s] = 4
+            elif strays(s, phi, lam, law, 0, q0, q1, u0, u1, v0, v1, c, t, f, samples,
+                        quintic_basis, bounds, guard):
+                code[s] = 3
+            else:
+                code[s] = 0
+
+
+def solve_segments(local, active):
+    """Solve every segment of ``local`` (``active (S,)``: the motions' own), ``_Solved``."""
+    solved = _Solved.empty(len(active))
+    solved.solve(local, active, np.arange(len(active)))
+    return solved
 
 
 def build_g2(knot_data):
@@ -71,16 +149,13 @@ def build_g2(knot_data):
         group.
 
     """
-    n_seg = len(knot_data.knots) - 1
     original_v = knot_data.v
     active = knot_data.active
     local = knot_data.local()
-    ratios = cramer_ratios(local.q0, local.q1, local.u0, local.u1, local.v0, local.v1)
-    knot_data, first = _perturb(knot_data, local, ratios)
-    # Every segment is solved as if solvable (the others give NaN and are masked out), in
-    # one pass over blocks of segments.
-    cubics = solve_cubics(local, ratios)
-    rejected = solvable(ratios) & active & ~cubics.shape.passed
+    # Every segment in one pass; the few whose curvature data change are solved again.
+    solved = solve_segments(local, active)
+    knot_data, first = _perturb(knot_data, local, solved)
+    rejected = solvable(solved.ratios) & active & ~solved.shape_check.passed
     steps = [first]
     if rejected.any():
         # Shape remedy (SPEC section 4): curvature data estimated from rough keyframes make
@@ -92,52 +167,37 @@ def build_g2(knot_data):
         v[knots] = _c1_mean_curvature(knot_data, knots)
         steps.append(Perturbations(knots=knots, rules=np.full(len(knots), 'c1_cubic_mean'),
                                    v_old_wxyz=knot_data.v[knots], v_new_wxyz=v[knots]))
-        knot_data = _with_curvature(knot_data, local, ratios, v, knots)
-        knot_data, again = _perturb(knot_data, local, ratios, knots)
+        knot_data = _with_curvature(knot_data, local, solved, v, knots)
+        knot_data, again = _perturb(knot_data, local, solved, knots)
         steps.append(again)
-        redo = _adjacent(np.concatenate([knots, again.knots]), n_seg)
-        cubics.set_rows(redo, solve_cubics(local.take(redo), ratios.take(redo)))
     perturbations = _merge(steps, original_v, knot_data.v)
-    ok = solvable(ratios) & active
-    passed = cubics.shape.passed
-    # Codes into _REASONS: one lookup instead of string operations per segment.
-    code = np.where(ratios.degenerate, 1, 2)
-    code[ok] = np.where(passed[ok], 0, 3)
-    ok &= passed
-    # A G2 segment is traversed through its time law, which must be monotone.
-    laws = time_law_coefficients(cubics.phi[:, :2], cubics.phi[:, 2:])
-    monotone = is_monotone(laws)
-    code[ok & ~monotone] = 4
-    ok &= monotone
-    # The translation guard compares with the quintic on the same data, which is also the
-    # fallback of the segments that fail it or an earlier test.
-    cubic = np.flatnonzero(ok)
-    stray = strays_from_quintic(cubic, cubics.phi, cubics.lam, laws, local)
-    code[cubic[stray]] = 3
-    ok[cubic[stray]] = False
-    cubics.phi[~ok], cubics.lam[~ok] = UNIT_PHI, 0.0
-    groups = [_cubic_group(cubics, np.flatnonzero(ok), local)]
-    # Inactive segments get no curve: nothing reads them.
+    code = solved.code
+    ok = code == 0
+    solved.phi[~ok], solved.lam[~ok] = UNIT_PHI, 0.0
+    groups = [_cubic_group(solved, np.flatnonzero(ok), local)]
+    # The C2 quintic on the same data serves the others. Inactive segments get no curve:
+    # nothing reads them.
     fallback = np.flatnonzero(active & ~ok)
     if len(fallback):
         group = quintic_group(local, fallback)
         groups.append(group)
-        cubics.set_shape(fallback, check_shape(group.q_ctrl))
+        solved.set_shape(fallback, check_shape(group.q_ctrl))
+    min_norm, max_norm, excursion, bound = solved.shape
     table = SegmentTable(scheme=_SCHEMES[ok.view(np.int8)], degree=np.where(ok, 6, 10),
-                         phi=cubics.phi, lam=cubics.lam, fallback_reason=_REASONS[code],
-                         min_norm=cubics.min_norm, max_norm=cubics.max_norm,
-                         excursion=cubics.excursion, excursion_bound=cubics.bound)
+                         phi=solved.phi, lam=solved.lam, fallback_reason=_REASONS[code],
+                         min_norm=min_norm, max_norm=max_norm, excursion=excursion,
+                         excursion_bound=bound)
     return SchemeBuild(knot_data=knot_data, groups=tuple(g for g in groups if len(g.index)),
                        table=table, perturbations=perturbations, warnings=(), pieces=1)
 
 
-def _cubic_group(cubics, index, local):
+def _cubic_group(solved, index, local):
     """Return the G2 cubics of the segments ``index`` as a group."""
     w_planes = np.empty((3, 6, len(index)))
-    _numerator_kernel(index, cubics.phi, cubics.lam, local.q0, local.q1, local.u0, local.u1,
+    _numerator_kernel(index, solved.phi, solved.lam, local.q0, local.q1, local.u0, local.u1,
                       local.v0, local.v1, local.c, local.t, local.f, w_planes)
-    q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.u0, local.u1, cubics.phi[:, :2],
-                           cubics.lam[:, :2], index)
+    q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.u0, local.u1, solved.phi[:, :2],
+                           solved.lam[:, :2], index)
     return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_planes.transpose(2, 1, 0))
 
 
@@ -161,33 +221,6 @@ def _numerator_kernel(index, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, w_planes
                 w_planes[d, j, k] = w_ctrl[j, d]
 
 
-def solve_cubics(local, ratios):
-    """Solve Theorem 5's cubic and its shape check on every segment, ``_Cubics``."""
-    n_seg = len(local.q0)
-    phi, lam, shape = np.empty((n_seg, 4)), np.empty((n_seg, 4)), np.empty((4, n_seg))
-    _solve_kernel(local.q0, local.q1, local.u0, local.u1, ratios.d, sample_basis(3), phi, lam,
-                  shape)
-    return _Cubics(phi=phi, lam=lam, min_norm=shape[0], max_norm=shape[1],
-                   excursion=shape[2], bound=shape[3])
-
-
-@kernel
-def _solve_kernel(q0, q1, u0, u1, d, basis, phi, lam, shape):
-    """``solve_cubics`` into ``phi, lam (S, 4)`` (ends 0, 1 of ' then '') and ``shape (4, S)``."""
-    p = np.empty((4, 2))
-    ctrl = np.empty((4, 4))
-    result = np.empty(4)
-    for s in range(q0.shape[0]):
-        parameters_into(d[s], p)
-        for e in range(2):
-            phi[s, e], phi[s, 2 + e] = p[0, e], p[2, e]
-            lam[s, e], lam[s, 2 + e] = p[1, e], p[3, e]
-        cubic_into(q0[s], q1[s], u0[s], u1[s], p[0, 0], p[0, 1], p[1, 0], p[1, 1], ctrl)
-        shape_into(ctrl, basis, result)
-        for r in range(4):
-            shape[r, s] = result[r]
-
-
 def _adjacent(knots, n_seg):
     """Return the segments ``(K,)`` sharing one of the knots, whose curvature enters only them."""
     touched = np.zeros(n_seg + 1, dtype=bool)
@@ -196,22 +229,21 @@ def _adjacent(knots, n_seg):
     return np.flatnonzero(touched[:-1] | touched[1:])
 
 
-def _with_curvature(knot_data, local, ratios, v, knots):
-    """Take new curvature data at ``knots``: this build's local data and ratios follow."""
+def _with_curvature(knot_data, local, solved, v, knots):
+    """Take new curvature data at ``knots``: this build's local data and segments follow."""
     seg = _adjacent(knots, len(local.v0))
     local.set_curvature(seg, knot_data.h, v)
-    ratios.set_rows(seg, cramer_ratios(local.q0[seg], local.q1[seg], local.u0[seg],
-                                       local.u1[seg], local.v0[seg], local.v1[seg]))
+    solved.solve(local, knot_data.active, seg)
     return knot_data.with_curvature(v)
 
 
-def _perturb(knot_data, local, ratios, knots=None):
-    """Remark 6 where the conditions fail (among ``knots``); local data and ratios follow."""
-    perturbations = perturb_curvatures(knot_data, ratios, knots)
+def _perturb(knot_data, local, solved, knots=None):
+    """Remark 6 where the conditions fail (among ``knots``); local data and segments follow."""
+    perturbations = perturb_curvatures(knot_data, solved.ratios, knots)
     if len(perturbations.knots):
         v = knot_data.v.copy()
         v[perturbations.knots] = perturbations.v_new_wxyz
-        knot_data = _with_curvature(knot_data, local, ratios, v, perturbations.knots)
+        knot_data = _with_curvature(knot_data, local, solved, v, perturbations.knots)
     return knot_data, perturbations
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from .bezier import bernstein_at, bernstein_basis, quintic_into
 from .g2_cubic import cubic_into
-from .kernels import dot4, inline, kernel
+from .kernels import dot4, inline
 from .time_law import law_at
 from .translation import translation_end_into, weight_into
 
@@ -28,79 +28,66 @@ MIN_ARC = 0.05
 SAMPLES = 4
 
 
-def strays_from_quintic(index, phi, lam, laws, local):
-    """
-    Which G2 segments stray from the C2 quintic, ``(K,)`` bool.
-
-    Both curves are built from the segment-local data inside the loop, as ``g2_cubic_ctrl``,
-    ``translation_ctrl`` and ``quintic_group`` build them: no control points are stored.
-
-    Parameters
-    ----------
-    index : ndarray of int, shape (K,)
-        The G2 segments to check.
-    phi, lam : ndarray, shape (S, 4)
-        Every segment's ``(phi_0', phi_1', phi_0'', phi_1'')`` and the same of ``lambda``.
-    laws : ndarray, shape (S, 6)
-        Every segment's time law (``time_law_coefficients``).
-    local : LocalData
-        Segment-local data of every segment.
-
-    """
+def guard_arrays():
+    """Return the samples, the quintic basis at them and the bounds, for ``strays``."""
     s = (np.arange(SAMPLES) + 0.5) / SAMPLES
-    out = np.empty(len(index), dtype=bool)
-    _stray_kernel(index, phi, lam, laws, local.q0, local.q1, local.u0, local.u1, local.v0,
-                  local.v1, local.c, local.t, local.f, s, bernstein_basis(5, s),
-                  np.array([TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC]), out)
-    return out
+    return s, bernstein_basis(5, s), np.array([TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC])
 
 
-@kernel
-def _stray_kernel(index, phi, lam, laws, q0, q1, u0, u1, v0, v1, c, t, f, s, basis, bounds,
-                  out):
-    """``strays_from_quintic`` into ``out``: both curves at the samples, one segment at a time."""
-    cubic_q, quintic_q = np.empty((4, 4)), np.empty((6, 4))
-    cubic_w, quintic_w = np.empty((6, 3)), np.empty((6, 3))
-    rd, offset = np.empty((2, 3)), np.empty((2, 3))
-    b_cubic, b_quintic = np.empty(4), np.empty(6)
-    for k in range(index.shape[0]):
-        seg = index[k]
-        _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q, cubic_w,
-                quintic_q, quintic_w)
-        length = 0.0
-        for e in range(2):
-            length = max(length, np.sqrt(t[seg, e, 0] ** 2 + t[seg, e, 1] ** 2
-                                         + t[seg, e, 2] ** 2))
-        chord = np.sqrt((c[seg, 1, 0] - c[seg, 0, 0]) ** 2 + (c[seg, 1, 1] - c[seg, 0, 1]) ** 2
-                        + (c[seg, 1, 2] - c[seg, 0, 2]) ** 2)
-        length = max(length, chord)
-        # The rotation bound as a bound on the chord between the unit quaternions: the angle
-        # between them is 4 arcsin(chord / 2).
-        turn = bounds[1] * max(_rotation_angle(q0[seg], q1[seg]), bounds[2])
-        chord2 = (2.0 * np.sin(min(turn, 2.0 * np.pi) / 4.0)) ** 2
-        bound2 = (bounds[0] * length) ** 2
-        strays = False
-        for j in range(s.shape[0]):
-            at = law_at(laws, seg, s[j])
-            bernstein_at(at, b_cubic)
-            bernstein_at(at, b_quintic)
-            a0, a1, a2, a3 = _point4(cubic_q, b_cubic, 4)
-            w0, w1, w2 = _point3(cubic_w, b_quintic, 6)
-            b0, b1, b2, b3 = _point4(quintic_q, basis[j], 6)
-            x0, x1, x2 = _point3(quintic_w, basis[j], 6)
-            # Summed in the order of dot4.
-            ra = a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3
-            rb = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
-            inv_a, inv_b = 1.0 / ra, 1.0 / rb
-            moved2 = ((w0 * inv_a - x0 * inv_b) ** 2 + (w1 * inv_a - x1 * inv_b) ** 2
-                      + (w2 * inv_a - x2 * inv_b) ** 2)
-            # Squared chord between the unit quaternions, from their dot product.
-            turned2 = 2.0 - 2.0 * (a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3) / np.sqrt(ra * rb)
-            # Written so that NaN (an unsolved cubic) strays.
-            if not (moved2 <= bound2 and turned2 <= chord2):
-                strays = True
-                break
-        out[k] = strays
+@inline
+def stray_scratch():
+    """Work arrays of ``strays``, allocated once per kernel call."""
+    return (np.empty((4, 4)), np.empty((6, 4)), np.empty((6, 3)), np.empty((6, 3)),
+            np.empty((2, 3)), np.empty((2, 3)), np.empty(4), np.empty(6))
+
+
+@inline
+def strays(seg, phi, lam, laws, law_row, q0, q1, u0, u1, v0, v1, c, t, f, s, basis, bounds,
+           scratch):
+    """
+    Whether segment ``seg``'s G2 curve strays from its quintic: both curves at the samples.
+
+    ``phi, lam (S, 4)``: every segment's ``(phi_0', phi_1', phi_0'', phi_1'')`` and the same
+    of ``lambda``; ``laws[law_row]``: the segment's time law; the other arrays: segment-local
+    data (``LocalData``); ``s, basis, bounds``: ``guard_arrays()``. The curves are built in
+    the loop from the local data, as ``g2_cubic_ctrl``, ``translation_ctrl`` and
+    ``quintic_group`` build them.
+    """
+    cubic_q, quintic_q, cubic_w, quintic_w, rd, offset, b_cubic, b_quintic = scratch
+    _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q, cubic_w,
+            quintic_q, quintic_w)
+    length = 0.0
+    for e in range(2):
+        length = max(length, np.sqrt(t[seg, e, 0] ** 2 + t[seg, e, 1] ** 2
+                                     + t[seg, e, 2] ** 2))
+    chord = np.sqrt((c[seg, 1, 0] - c[seg, 0, 0]) ** 2 + (c[seg, 1, 1] - c[seg, 0, 1]) ** 2
+                    + (c[seg, 1, 2] - c[seg, 0, 2]) ** 2)
+    length = max(length, chord)
+    # The rotation bound as a bound on the chord between the unit quaternions: the angle
+    # between them is 4 arcsin(chord / 2).
+    turn = bounds[1] * max(_rotation_angle(q0[seg], q1[seg]), bounds[2])
+    chord2 = (2.0 * np.sin(min(turn, 2.0 * np.pi) / 4.0)) ** 2
+    bound2 = (bounds[0] * length) ** 2
+    for j in range(s.shape[0]):
+        at = law_at(laws, law_row, s[j])
+        bernstein_at(at, b_cubic)
+        bernstein_at(at, b_quintic)
+        a0, a1, a2, a3 = _point4(cubic_q, b_cubic, 4)
+        w0, w1, w2 = _point3(cubic_w, b_quintic, 6)
+        b0, b1, b2, b3 = _point4(quintic_q, basis[j], 6)
+        x0, x1, x2 = _point3(quintic_w, basis[j], 6)
+        # Summed in the order of dot4.
+        ra = a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3
+        rb = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
+        inv_a, inv_b = 1.0 / ra, 1.0 / rb
+        moved2 = ((w0 * inv_a - x0 * inv_b) ** 2 + (w1 * inv_a - x1 * inv_b) ** 2
+                  + (w2 * inv_a - x2 * inv_b) ** 2)
+        # Squared chord between the unit quaternions, from their dot product.
+        turned2 = 2.0 - 2.0 * (a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3) / np.sqrt(ra * rb)
+        # Written so that NaN (an unsolved cubic) strays.
+        if not (moved2 <= bound2 and turned2 <= chord2):
+            return True
+    return False
 
 
 @inline

@@ -123,8 +123,14 @@ def shape_into(ctrl, basis, out):
     out[0] = nearest - dev
     out[1] = 1.0 + dev
     out[2] = 2.0 * np.arcsin(nan_min(1.0, dev / nearest))
-    if not (out[2] <= out[3] and out[1] <= NORM_RANGE and out[0] >= 1.0 / NORM_RANGE):
+    if not passes(out):
         _sample_segment(ctrl, cos_arc, basis, out)
+
+
+@inline
+def passes(out):
+    """``ShapeCheck.passed`` of one segment's ``min_norm, max_norm, excursion, bound``."""
+    return out[2] <= out[3] and out[1] <= NORM_RANGE and out[0] >= 1.0 / NORM_RANGE
 
 
 @inline

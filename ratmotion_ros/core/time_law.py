@@ -80,20 +80,25 @@ def time_law_coefficients(phi1, phi2):
 def _coefficients_kernel(phi1, phi2, coeffs):
     """``time_law_coefficients`` into ``coeffs (K, 6)``, one segment at a time."""
     for k in range(phi1.shape[0]):
-        d1_0, d1_1 = 1.0 / phi1[k, 0], 1.0 / phi1[k, 1]
-        d2_0 = -phi2[k, 0] * (d1_0 * d1_0 * d1_0)
-        d2_1 = -phi2[k, 1] * (d1_1 * d1_1 * d1_1)
-        coeffs[k, 0] = 0.0
-        coeffs[k, 1] = d1_0
-        coeffs[k, 2] = d2_0 / 2.0
-        # What the quadratic start leaves of the conditions at s = 1, for s^3, s^4, s^5 to
-        # meet.
-        value = 1.0 - d1_0 - d2_0 / 2.0
-        slope = d1_1 - d1_0 - d2_0
-        curvature = d2_1 - d2_0
-        coeffs[k, 3] = 10.0 * value - 4.0 * slope + curvature / 2.0
-        coeffs[k, 4] = -15.0 * value + 7.0 * slope - curvature
-        coeffs[k, 5] = 6.0 * value - 3.0 * slope + curvature / 2.0
+        law_into(phi1[k, 0], phi1[k, 1], phi2[k, 0], phi2[k, 1], coeffs[k])
+
+
+@inline
+def law_into(phi1_0, phi1_1, phi2_0, phi2_1, coeffs):
+    """One segment's ``psi`` coefficients ``(6,)`` from ``phi'`` and ``phi''`` at both ends."""
+    d1_0, d1_1 = 1.0 / phi1_0, 1.0 / phi1_1
+    d2_0 = -phi2_0 * (d1_0 * d1_0 * d1_0)
+    d2_1 = -phi2_1 * (d1_1 * d1_1 * d1_1)
+    coeffs[0] = 0.0
+    coeffs[1] = d1_0
+    coeffs[2] = d2_0 / 2.0
+    # What the quadratic start leaves of the conditions at s = 1, for s^3, s^4, s^5 to meet.
+    value = 1.0 - d1_0 - d2_0 / 2.0
+    slope = d1_1 - d1_0 - d2_0
+    curvature = d2_1 - d2_0
+    coeffs[3] = 10.0 * value - 4.0 * slope + curvature / 2.0
+    coeffs[4] = -15.0 * value + 7.0 * slope - curvature
+    coeffs[5] = 6.0 * value - 3.0 * slope + curvature / 2.0
 
 
 def time_law_values(coeffs, segment, s):
@@ -144,66 +149,57 @@ def law_at(coeffs, seg, s, order=0):
     return acc
 
 
-def is_monotone(coeffs):
+@inline
+def monotone_scratch(max_bisections):
+    """Work arrays of ``monotone``, allocated once per kernel call."""
+    return (np.empty((max_bisections + 2, 5)), np.empty(max_bisections + 2, dtype=np.int64),
+            np.empty((5, 5)))
+
+
+@inline
+def monotone(coeffs, max_bisections, scratch):
     """
-    Whether ``psi' > 0`` on all of [0, 1], for every segment, ``(K,)`` bool.
+    Whether ``psi' > 0`` on all of [0, 1] for one segment's law ``coeffs (6,)``.
 
-    Decided on the Bernstein form of the quartic ``psi'`` by bisection: a piece whose
-    Bernstein coefficients are all positive is positive (convex hull); a non-positive value
-    at an end of a piece proves the contrary. Never sampled only: True is a proof.
-
-    Parameters
-    ----------
-    coeffs : ndarray, shape (K, 6)
-        As ``time_law_coefficients`` returns them; NaN gives False.
-
+    Decided on the Bernstein form of the quartic ``psi'`` by depth-first bisection: a piece
+    whose Bernstein coefficients are all positive is positive (convex hull); a non-positive
+    value at an end of a piece proves the contrary. Never sampled only: True is a proof. NaN
+    gives False. ``scratch``: ``monotone_scratch(max_bisections)``.
     """
-    coeffs = np.asarray(coeffs, dtype=float)
-    out = np.empty(len(coeffs), dtype=bool)
-    _monotone_kernel(coeffs, MAX_BISECTIONS, out)
-    return out
-
-
-@kernel
-def _monotone_kernel(coeffs, max_bisections, out):
-    """``is_monotone`` into ``out``: depth-first bisection of each quartic's Bernstein form."""
-    stack = np.empty((max_bisections + 2, 5))
-    depth = np.empty(max_bisections + 2, dtype=np.int64)
-    tri = np.empty((5, 5))
-    for k in range(coeffs.shape[0]):
-        # Bernstein coefficients of the quartic psi' on [0, 1]:
-        # b_j = sum_i C(j, i) / C(4, i) a_i for psi' = sum_i a_i s^i, a_i = (i + 1) c_{i+1}.
-        for j in range(5):
-            acc = 0.0
-            for i in range(j + 1):
-                acc += _binomial(j, i) / _binomial(4, i) * ((i + 1) * coeffs[k, i + 1])
-            stack[0, j] = acc
-        depth[0] = 0
-        top = 1
-        positive = True
-        while top > 0 and positive:
-            top -= 1
-            b = stack[top]
-            level = depth[top]
-            if not (b[0] > 0.0 and b[4] > 0.0):
-                positive = False
-            elif b[1] > 0.0 and b[2] > 0.0 and b[3] > 0.0:
-                continue
-            elif level == max_bisections:
-                positive = False
-            else:
-                # de Casteljau at 1/2: the left piece is tri[:, 0], the right tri[4 - j, j].
-                for j in range(5):
-                    tri[0, j] = b[j]
-                for r in range(1, 5):
-                    for j in range(5 - r):
-                        tri[r, j] = 0.5 * (tri[r - 1, j] + tri[r - 1, j + 1])
-                for j in range(5):
-                    stack[top, j] = tri[4 - j, j]
-                    stack[top + 1, j] = tri[j, 0]
-                depth[top] = depth[top + 1] = level + 1
-                top += 2
-        out[k] = positive
+    stack, depth, tri = scratch
+    # Bernstein coefficients of the quartic psi' on [0, 1]:
+    # b_j = sum_i C(j, i) / C(4, i) a_i for psi' = sum_i a_i s^i, a_i = (i + 1) c_{i+1}.
+    for j in range(5):
+        acc = 0.0
+        for i in range(j + 1):
+            acc += _binomial(j, i) / _binomial(4, i) * ((i + 1) * coeffs[i + 1])
+        stack[0, j] = acc
+    depth[0] = 0
+    top = 1
+    positive = True
+    while top > 0 and positive:
+        top -= 1
+        b = stack[top]
+        level = depth[top]
+        if not (b[0] > 0.0 and b[4] > 0.0):
+            positive = False
+        elif b[1] > 0.0 and b[2] > 0.0 and b[3] > 0.0:
+            continue
+        elif level == max_bisections:
+            positive = False
+        else:
+            # de Casteljau at 1/2: the left piece is tri[:, 0], the right tri[4 - j, j].
+            for j in range(5):
+                tri[0, j] = b[j]
+            for r in range(1, 5):
+                for j in range(5 - r):
+                    tri[r, j] = 0.5 * (tri[r - 1, j] + tri[r - 1, j + 1])
+            for j in range(5):
+                stack[top, j] = tri[4 - j, j]
+                stack[top + 1, j] = tri[j, 0]
+            depth[top] = depth[top + 1] = level + 1
+            top += 2
+    return positive
 
 
 @inline
