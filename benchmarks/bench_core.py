@@ -12,9 +12,9 @@ it times
   by ``sample(100)``, against evaluating the RotationSpline at the same parameters;
 - the peak memory of a fit (tracemalloc), per keyframe, to show it is linear in N;
 - then each ``estimation`` plus the fit, from keyframes alone, on the smooth keyframes and on
-  the same keyframes with noise (``'auto'`` keeps the quartic data of the first and takes
-  the spline data for the second, after a G2 solve on the quartic data), against the
-  construction of RotationSpline and CubicSpline together.
+  the same keyframes with noise (``'auto'`` takes the spline data for both: their quartic
+  data fail its screen, benchmarks/README.md), against the construction of RotationSpline
+  and CubicSpline together.
 
 Each timing is the best of several repeats. Ratios are RotationSpline's time / ours.
 """
