@@ -13,9 +13,11 @@ may stray ``TRANSLATION_BOUND`` times the segment's length ``L = max(|C1 - C0|, 
 
 import numpy as np
 
-from .bezier import bernstein_at, bernstein_basis, planes
-from .kernels import dot4, inline, kernel
+from .bezier import bernstein_at, bernstein_basis, quintic_into
+from .g2_cubic import cubic_into
+from .kernels import dot4, inline
 from .time_law import law_at
+from .translation import translation_end_into, weight_into
 
 TRANSLATION_BOUND = 0.05
 ROTATION_BOUND = 0.05
@@ -26,89 +28,119 @@ MIN_ARC = 0.05
 SAMPLES = 4
 
 
-def strays_from_quintic(index, cubic_q, cubic_w, laws, quintic, row, local):
-    """
-    Which G2 segments stray from the C2 quintic, ``(K,)`` bool.
-
-    Parameters
-    ----------
-    index : ndarray of int, shape (K,)
-        The G2 segments to check.
-    cubic_q, cubic_w : ndarray, shape (S, 4, 4), (S, 6, 3)
-        Control points of every segment's G2 cubic and its numerator.
-    laws : ndarray, shape (S, 6)
-        Every segment's time law (``time_law_coefficients``).
-    quintic : SegmentGroup
-        Quintics of the same knot data; segment ``s`` is row ``row[s]``.
-    row : ndarray of int, shape (S,)
-        Row of each segment in ``quintic``.
-    local : LocalData
-        Segment-local data of every segment.
-
-    """
+def guard_arrays():
+    """Return the samples, the quintic basis at them and the bounds, for ``strays``."""
     s = (np.arange(SAMPLES) + 0.5) / SAMPLES
-    out = np.empty(len(index), dtype=bool)
-    _stray_kernel(index, *map(planes, (cubic_q, cubic_w, quintic.q_ctrl, quintic.w_ctrl)), laws,
-                  row, local.c, local.t, local.q0, local.q1, s, bernstein_basis(5, s),
-                  np.array([TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC]), out)
-    return out
-
-
-@kernel
-def _stray_kernel(index, cubic_q, cubic_w, quintic_q, quintic_w, laws, row, c, t, q0, q1, s,
-                  basis, bounds, out):
-    """``strays_from_quintic`` into ``out``: both curves at the samples, one segment at a time."""
-    b_cubic, b_quintic = np.empty(cubic_q.shape[1]), np.empty(cubic_w.shape[1])
-    qa, qb, wa, wb = np.empty(4), np.empty(4), np.empty(3), np.empty(3)
-    for k in range(index.shape[0]):
-        seg = index[k]
-        length = 0.0
-        for e in range(2):
-            length = max(length, np.sqrt(t[seg, e, 0] ** 2 + t[seg, e, 1] ** 2
-                                         + t[seg, e, 2] ** 2))
-        chord = np.sqrt((c[seg, 1, 0] - c[seg, 0, 0]) ** 2 + (c[seg, 1, 1] - c[seg, 0, 1]) ** 2
-                        + (c[seg, 1, 2] - c[seg, 0, 2]) ** 2)
-        length = max(length, chord)
-        # The rotation bound as a bound on the chord between the unit quaternions: the angle
-        # between them is 4 arcsin(chord / 2).
-        turn = bounds[1] * max(_rotation_angle(q0[seg], q1[seg]), bounds[2])
-        chord2 = (2.0 * np.sin(min(turn, 2.0 * np.pi) / 4.0)) ** 2
-        moved2, bound2 = 0.0, (bounds[0] * length) ** 2
-        strays = False
-        for j in range(s.shape[0]):
-            at = law_at(laws, seg, s[j])
-            bernstein_at(at, b_cubic)
-            bernstein_at(at, b_quintic)
-            _plane_point(cubic_q, seg, b_cubic, 4, 4, qa)
-            _plane_point(cubic_w, seg, b_quintic, 3, 6, wa)
-            _plane_point(quintic_q, row[seg], basis[j], 4, 6, qb)
-            _plane_point(quintic_w, row[seg], basis[j], 3, 6, wb)
-            ra, rb = dot4(qa, qa), dot4(qb, qb)
-            inv_a, inv_b = 1.0 / ra, 1.0 / rb
-            moved2 = 0.0
-            for d in range(3):
-                moved2 += (wa[d] * inv_a - wb[d] * inv_b) ** 2
-            # Squared chord between the unit quaternions, from their dot product.
-            turned2 = 2.0 - 2.0 * dot4(qa, qb) / np.sqrt(ra * rb)
-            # Written so that NaN (an unsolved cubic) strays.
-            if not (moved2 <= bound2 and turned2 <= chord2):
-                strays = True
-                break
-        out[k] = strays
+    return s, bernstein_basis(5, s), np.array([TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC])
 
 
 @inline
-def _plane_point(planes, seg, weights, dim, size, out):
-    """
-    Write ``sum_j weights[j] ctrl_j`` of segment ``seg`` of ``planes (dim, size, S)``.
+def stray_scratch():
+    """Work arrays of ``strays``, allocated once per kernel call."""
+    return (np.empty((4, 4)), np.empty((6, 4)), np.empty((6, 3)), np.empty((6, 3)),
+            np.empty((2, 3)), np.empty((2, 3)), np.empty(4), np.empty(6))
 
-    The callers pass ``dim`` and ``size`` as literals: the compiled loops are unrolled.
+
+@inline
+def strays(seg, phi, lam, laws, law_row, q0, q1, u0, u1, v0, v1, c, t, f, s, basis, bounds,
+           scratch):
     """
-    for d in range(dim):
-        acc = 0.0
-        for j in range(size):
-            acc += weights[j] * planes[d, j, seg]
-        out[d] = acc
+    Whether segment ``seg``'s G2 curve strays from its quintic: both curves at the samples.
+
+    ``phi, lam (S, 4)``: every segment's ``(phi_0', phi_1', phi_0'', phi_1'')`` and the same
+    of ``lambda``; ``laws[law_row]``: the segment's time law; the other arrays: segment-local
+    data (``LocalData``); ``s, basis, bounds``: ``guard_arrays()``. The curves are built in
+    the loop from the local data, as ``g2_cubic_ctrl``, ``translation_ctrl`` and
+    ``quintic_group`` build them.
+    """
+    cubic_q, quintic_q, cubic_w, quintic_w, rd, offset, b_cubic, b_quintic = scratch
+    _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q, cubic_w,
+            quintic_q, quintic_w)
+    length = 0.0
+    for e in range(2):
+        length = max(length, np.sqrt(t[seg, e, 0] ** 2 + t[seg, e, 1] ** 2
+                                     + t[seg, e, 2] ** 2))
+    chord = np.sqrt((c[seg, 1, 0] - c[seg, 0, 0]) ** 2 + (c[seg, 1, 1] - c[seg, 0, 1]) ** 2
+                    + (c[seg, 1, 2] - c[seg, 0, 2]) ** 2)
+    length = max(length, chord)
+    # The rotation bound as a bound on the chord between the unit quaternions: the angle
+    # between them is 4 arcsin(chord / 2).
+    turn = bounds[1] * max(_rotation_angle(q0[seg], q1[seg]), bounds[2])
+    chord2 = (2.0 * np.sin(min(turn, 2.0 * np.pi) / 4.0)) ** 2
+    bound2 = (bounds[0] * length) ** 2
+    for j in range(s.shape[0]):
+        at = law_at(laws, law_row, s[j])
+        bernstein_at(at, b_cubic)
+        bernstein_at(at, b_quintic)
+        a0, a1, a2, a3 = _point4(cubic_q, b_cubic, 4)
+        w0, w1, w2 = _point3(cubic_w, b_quintic, 6)
+        b0, b1, b2, b3 = _point4(quintic_q, basis[j], 6)
+        x0, x1, x2 = _point3(quintic_w, basis[j], 6)
+        # Summed in the order of dot4.
+        ra = a0 * a0 + a1 * a1 + a2 * a2 + a3 * a3
+        rb = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
+        inv_a, inv_b = 1.0 / ra, 1.0 / rb
+        moved2 = ((w0 * inv_a - x0 * inv_b) ** 2 + (w1 * inv_a - x1 * inv_b) ** 2
+                  + (w2 * inv_a - x2 * inv_b) ** 2)
+        # Squared chord between the unit quaternions, from their dot product.
+        turned2 = 2.0 - 2.0 * (a0 * b0 + a1 * b1 + a2 * b2 + a3 * b3) / np.sqrt(ra * rb)
+        # Written so that NaN (an unsolved cubic) strays.
+        if not (moved2 <= bound2 and turned2 <= chord2):
+            return True
+    return False
+
+
+@inline
+def _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q, cubic_w,
+            quintic_q, quintic_w):
+    """Control points of segment ``seg``'s G2 cubic and C2 quintic and their numerators."""
+    q0s, q1s, u0s, u1s, v0s, v1s = q0[seg], q1[seg], u0[seg], u1[seg], v0[seg], v1[seg]
+    cubic_into(q0s, q1s, u0s, u1s, phi[seg, 0], phi[seg, 1], lam[seg, 0], lam[seg, 1],
+               cubic_q)
+    quintic_into(q0s, q1s, u0s, u1s, v0s, v1s, quintic_q)
+    for d in range(3):
+        # Relative to the segment's first keyframe, as the schemes build it.
+        offset[0, d] = c[seg, 0, d] - c[seg, 0, d]
+        offset[1, d] = c[seg, 1, d] - c[seg, 0, d]
+    weight_into(q0s, u0s, v0s, phi[seg, 0], lam[seg, 0], phi[seg, 2], lam[seg, 2], rd[0])
+    weight_into(q1s, u1s, v1s, phi[seg, 1], lam[seg, 1], phi[seg, 3], lam[seg, 3], rd[1])
+    for e in range(2):
+        translation_end_into(rd[e, 0], rd[e, 1], rd[e, 2], phi[seg, e], phi[seg, 2 + e],
+                             offset[e], t[seg, e], f[seg, e], e, cubic_w)
+    # The quintic: phi' = 1, lambda' = lambda'' = phi'' = 0.
+    weight_into(q0s, u0s, v0s, 1.0, 0.0, 0.0, 0.0, rd[0])
+    weight_into(q1s, u1s, v1s, 1.0, 0.0, 0.0, 0.0, rd[1])
+    for e in range(2):
+        translation_end_into(rd[e, 0], rd[e, 1], rd[e, 2], 1.0, 0.0, offset[e], t[seg, e],
+                             f[seg, e], e, quintic_w)
+
+
+@inline
+def _point4(ctrl, weights, size):
+    """
+    Return ``sum_j weights[j] ctrl[j]`` of quaternion control points ``ctrl (size, 4)``.
+
+    The callers pass ``size`` as a literal: the compiled loop is unrolled, the sums stay in
+    registers.
+    """
+    a0 = a1 = a2 = a3 = 0.0
+    for j in range(size):
+        a0 += weights[j] * ctrl[j, 0]
+        a1 += weights[j] * ctrl[j, 1]
+        a2 += weights[j] * ctrl[j, 2]
+        a3 += weights[j] * ctrl[j, 3]
+    return a0, a1, a2, a3
+
+
+@inline
+def _point3(ctrl, weights, size):
+    """Return ``sum_j weights[j] ctrl[j]`` of points ``ctrl (size, 3)``, as ``_point4``."""
+    a0 = a1 = a2 = 0.0
+    for j in range(size):
+        a0 += weights[j] * ctrl[j, 0]
+        a1 += weights[j] * ctrl[j, 1]
+        a2 += weights[j] * ctrl[j, 2]
+    return a0, a1, a2
 
 
 @inline

@@ -208,15 +208,17 @@ def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None, c
     quat = np.ascontiguousarray(quat_wxyz, dtype=float)
     n_knots = len(knots)
     bounds = np.append(np.zeros(1, dtype=np.int64) if starts is None else starts, n_knots)
-    ends = (_chord_rates(knots, quat, bounds) if end_rates is None
+    # Without given end rates the kernel writes the chord rates into ``ends``.
+    chord = end_rates is None
+    ends = (np.empty((len(bounds) - 1, 2, 3)) if chord
             else np.ascontiguousarray(end_rates, dtype=float))
     if clamped is not None:
         ends = np.where(clamped[:, :, None], 0.0, ends)
     rates = np.empty((n_knots, 3))
     accelerations = np.empty((n_knots, 3))
     converged = np.empty(len(bounds) - 1, dtype=np.bool_)
-    _rate_spline_kernel(knots, quat, bounds.astype(np.int64), ends, rates, accelerations,
-                        converged)
+    _rate_spline_kernel(knots, quat, bounds.astype(np.int64), chord, ends, rates,
+                        accelerations, converged)
     first, second = np.empty((n_knots, 4)), np.empty((n_knots, 4))
     _unit_curve_kernel(quat, rates, accelerations, first, second)
     if not converged.all():
@@ -226,33 +228,6 @@ def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None, c
         first = np.where(diverged, component_first, first)
         second = np.where(diverged, component_second, second)
     return first, second
-
-
-def _chord_rates(knots, quat, bounds):
-    """Constant rates ``(B, 2, 3)`` of the first and last segment of every sequence."""
-    lo, hi = bounds[:-1], bounds[1:] - 1
-    ends = np.empty((len(lo), 2, 3))
-    ends[:, 0] = _step_log(quat[lo], quat[lo + 1]) / (knots[lo + 1] - knots[lo])[:, None]
-    ends[:, 1] = _step_log(quat[hi - 1], quat[hi]) / (knots[hi] - knots[hi - 1])[:, None]
-    return ends
-
-
-def _step_log(q0, q1):
-    """Rotation vectors ``(M, 3)`` of ``conj(q0) q1``, ``quat_wxyz`` stacks on one hemisphere."""
-    w = np.sum(q0 * q1, axis=1)
-    v = _vector_of_conjugate_times(q0, q1)
-    s = np.linalg.norm(v, axis=1)
-    # angle / sin(angle / 2), with the limit 2 / w (w = 1 on one hemisphere) at s = 0; each
-    # branch divides only where it is taken (w = 0 at a half turn, where s = 1).
-    turned = s > 0.0
-    scale = np.where(turned, 2.0 * np.arctan2(s, w) / np.where(turned, s, 1.0),
-                     2.0 / np.where(turned, 1.0, w))
-    return scale[:, None] * v
-
-
-def _vector_of_conjugate_times(a, b):
-    """Vector part ``(M, 3)`` of ``conj(a) b`` for ``quat_wxyz`` stacks."""
-    return a[:, :1] * b[:, 1:] - b[:, :1] * a[:, 1:] - np.cross(a[:, 1:], b[:, 1:])
 
 
 @kernel
@@ -280,16 +255,19 @@ def _times_pure(q, v, out):
 
 
 @kernel
-def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations, converged):
+def _rate_spline_kernel(knots, quat, bounds, chord, ends, rates, accelerations, converged):
     """
     Body rates and accelerations of the rate spline into ``rates``, ``accelerations``.
 
-    ``converged[b]``: whether sequence ``b``'s rate iteration met ``RATE_TOLERANCE``.
+    ``ends (B, 2, 3)``: the end rates of every sequence; with ``chord``, the kernel writes
+    them first: the constant rates of the end segments. ``converged[b]``: whether sequence
+    ``b``'s rate iteration met ``RATE_TOLERANCE``.
     """
     n_all = knots.shape[0]
     delta = np.empty((n_all, 3))
     jac = np.empty((n_all, 3, 3))
     inv = np.empty((n_all, 3, 3))
+    coefficients = np.empty((n_all, 3))
     # Factored rows of the block-tridiagonal system: inverse pivots and elimination factors.
     pivot_inv = np.empty((n_all, 3, 3))
     factor = np.empty((n_all, 3, 3))
@@ -299,7 +277,11 @@ def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations, converg
         lo, hi = bounds[b], bounds[b + 1]
         for s in range(lo, hi - 1):
             _log_of_step(quat[s], quat[s + 1], delta[s])
-            _jacobians(delta[s], jac[s], inv[s])
+            _jacobians(delta[s], jac[s], inv[s], coefficients[s])
+        if chord:
+            for k in range(3):
+                ends[b, 0, k] = delta[lo, k] / (knots[lo + 1] - knots[lo])
+                ends[b, 1, k] = delta[hi - 2, k] / (knots[hi - 1] - knots[hi - 2])
         converged[b] = True
         if hi - lo == 2:
             h = knots[lo + 1] - knots[lo]
@@ -315,8 +297,8 @@ def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations, converg
                 rates[i, k] = 0.0
         converged[b] = False
         for _ in range(RATE_ITERATIONS):
-            change = _rate_sweep(knots, lo, hi, delta, jac, inv, pivot_inv, factor, rates, rhs,
-                                 tmp, work)
+            change = _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, factor,
+                                 rates, rhs, tmp, work)
             if change <= RATE_TOLERANCE:
                 converged[b] = True
                 break
@@ -332,7 +314,7 @@ def _rate_spline_kernel(knots, quat, bounds, ends, rates, accelerations, converg
         _matvec(inv[s], rates[s + 1], tmp)
         for k in range(3):
             second[k] = -6.0 * delta[s, k] / h ** 2 + 2.0 * rates[s, k] / h + 4.0 * tmp[k] / h
-        _nonlinear_term(delta[s], tmp, work)
+        _nonlinear_term(delta[s], coefficients[s], tmp, work)
         _matvec(jac[s], second, tmp)
         for k in range(3):
             accelerations[hi - 1, k] = tmp[k] + work[k]
@@ -379,12 +361,13 @@ def _factor_rows(knots, lo, hi, jac, inv, pivot_inv, factor):
 
 
 @inline
-def _rate_sweep(knots, lo, hi, delta, jac, inv, pivot_inv, factor, rates, rhs, tmp, work):
+def _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, factor, rates, rhs,
+                tmp, work):
     """Solve the factored rows once with the nonlinear terms of ``rates``; the largest change."""
     for i in range(lo + 1, hi - 1):
         hl, hr = knots[i] - knots[i - 1], knots[i + 1] - knots[i]
         _matvec(inv[i - 1], rates[i], tmp)
-        _nonlinear_term(delta[i - 1], tmp, work)
+        _nonlinear_term(delta[i - 1], coefficients[i - 1], tmp, work)
         for k in range(3):
             rhs[i, k] = 6.0 * (delta[i - 1, k] / hl ** 2 + delta[i, k] / hr ** 2) - work[k]
         if i == lo + 1:
@@ -458,10 +441,15 @@ def _coefficients(x):
 
 
 @inline
-def _jacobians(d, jac, inv):
-    """Right Jacobian ``J(d)`` of ``exp`` (body rate = ``J theta'``) and its inverse."""
+def _jacobians(d, jac, inv, coefficients):
+    """
+    Right Jacobian ``J(d)`` of ``exp`` (body rate = ``J theta'``) and its inverse.
+
+    ``coefficients (3,)`` receives ``b, a'/x, b'/x`` of the step for ``_nonlinear_term``.
+    """
     norm2 = d[0] ** 2 + d[1] ** 2 + d[2] ** 2
-    a, b, c, _, _ = _coefficients(np.sqrt(norm2))
+    a, b, c, da, db = _coefficients(np.sqrt(norm2))
+    coefficients[0], coefficients[1], coefficients[2] = b, da, db
     for r in range(3):
         for k in range(3):
             eye = 1.0 if r == k else 0.0
@@ -473,9 +461,13 @@ def _jacobians(d, jac, inv):
 
 
 @inline
-def _nonlinear_term(d, v, out):
-    """``(dJ/dt) theta'`` at ``theta = d``, ``theta' = v``: the rate-squared part of ``alpha``."""
-    _, b, _, da, db = _coefficients(np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2))
+def _nonlinear_term(d, coefficients, v, out):
+    """
+    ``(dJ/dt) theta'`` at ``theta = d``, ``theta' = v``: the rate-squared part of ``alpha``.
+
+    ``coefficients``: ``b, a'/x, b'/x`` of ``d`` (``_jacobians``), the same in every sweep.
+    """
+    b, da, db = coefficients[0], coefficients[1], coefficients[2]
     dv = d[0] * v[0] + d[1] * v[1] + d[2] * v[2]
     c0, c1, c2 = d[1] * v[2] - d[2] * v[1], d[2] * v[0] - d[0] * v[2], d[0] * v[1] - d[1] * v[0]
     # d x (d x v) and v x (d x v).
