@@ -208,16 +208,16 @@ def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None, c
     quat = np.ascontiguousarray(quat_wxyz, dtype=float)
     n_knots = len(knots)
     bounds = np.append(np.zeros(1, dtype=np.int64) if starts is None else starts, n_knots)
-    # Without given end rates the kernel writes the chord rates into ``ends``.
+    at_rest = (np.zeros((len(bounds) - 1, 2), dtype=np.bool_) if clamped is None
+               else np.ascontiguousarray(clamped, dtype=np.bool_))
+    # Without given end rates the kernel writes the chord rates into the ends not at rest.
     chord = end_rates is None
-    ends = (np.empty((len(bounds) - 1, 2, 3)) if chord
-            else np.ascontiguousarray(end_rates, dtype=float))
-    if clamped is not None:
-        ends = np.where(clamped[:, :, None], 0.0, ends)
+    ends = (np.zeros((len(bounds) - 1, 2, 3)) if chord
+            else np.where(at_rest[:, :, None], 0.0, np.asarray(end_rates, dtype=float)))
     rates = np.empty((n_knots, 3))
     accelerations = np.empty((n_knots, 3))
     converged = np.empty(len(bounds) - 1, dtype=np.bool_)
-    _rate_spline_kernel(knots, quat, bounds.astype(np.int64), chord, ends, rates,
+    _rate_spline_kernel(knots, quat, bounds.astype(np.int64), chord, at_rest, ends, rates,
                         accelerations, converged)
     first, second = np.empty((n_knots, 4)), np.empty((n_knots, 4))
     _unit_curve_kernel(quat, rates, accelerations, first, second)
@@ -255,13 +255,14 @@ def _times_pure(q, v, out):
 
 
 @kernel
-def _rate_spline_kernel(knots, quat, bounds, chord, ends, rates, accelerations, converged):
+def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accelerations,
+                        converged):
     """
     Body rates and accelerations of the rate spline into ``rates``, ``accelerations``.
 
     ``ends (B, 2, 3)``: the end rates of every sequence; with ``chord``, the kernel writes
-    them first: the constant rates of the end segments. ``converged[b]``: whether sequence
-    ``b``'s rate iteration met ``RATE_TOLERANCE``.
+    them first at the ends not ``at_rest (B, 2)``: the constant rates of the end segments.
+    ``converged[b]``: whether sequence ``b``'s rate iteration met ``RATE_TOLERANCE``.
     """
     n_all = knots.shape[0]
     delta = np.empty((n_all, 3))
@@ -280,8 +281,10 @@ def _rate_spline_kernel(knots, quat, bounds, chord, ends, rates, accelerations, 
             _jacobians(delta[s], jac[s], inv[s], coefficients[s])
         if chord:
             for k in range(3):
-                ends[b, 0, k] = delta[lo, k] / (knots[lo + 1] - knots[lo])
-                ends[b, 1, k] = delta[hi - 2, k] / (knots[hi - 1] - knots[hi - 2])
+                if not at_rest[b, 0]:
+                    ends[b, 0, k] = delta[lo, k] / (knots[lo + 1] - knots[lo])
+                if not at_rest[b, 1]:
+                    ends[b, 1, k] = delta[hi - 2, k] / (knots[hi - 1] - knots[hi - 2])
         converged[b] = True
         if hi - lo == 2:
             h = knots[lo + 1] - knots[lo]
