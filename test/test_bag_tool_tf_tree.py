@@ -282,6 +282,63 @@ def test_edges_at_different_rates_interpolated_then_composed():
     np.testing.assert_allclose(_as_matrices(composed), want, rtol=0, atol=1e-6)
 
 
+def _fitted(chain):
+    """Interpolate every dynamic edge of the chain (knots in seconds after STAMP)."""
+    return [interpolate_motion(edge.translations, edge.quat_xyzw,
+                               times=(edge.stamps_ns - STAMP) / NS)
+            for edge in chain.dynamic_edges]
+
+
+def _angular_velocity(quat_xyzw, h):
+    """World angular velocity at the middle rows from quaternions at ``t - h, t, t + h``."""
+    dq = (quat_xyzw[2] - quat_xyzw[0]) / (2.0 * h)
+    conjugate = quat_xyzw[1] * np.array([-1.0, -1.0, -1.0, 1.0])
+    return 2.0 * tf_tree.quat_product(dq, conjugate)[:, :3]
+
+
+@pytest.mark.parametrize('parent, child', [
+    ('map', 'camera'), ('camera', 'map'), ('laser', 'map'), ('camera', 'laser'),
+    ('odom', 'base_link'), ('base_link', 'odom'),
+])
+def test_composed_kinematics_are_the_derivatives_of_the_composed_poses(parent, child):
+    """Velocities and accelerations against central differences of the composed poses."""
+    chain = tf_tree.find_chain(_edges(), parent, child)
+    motions = _fitted(chain)
+    seconds = np.sort(RNG.uniform(0.5, 3.5, 23))
+    h = 2e-4
+
+    def composed(at):
+        return tf_tree.compose_kinematics(
+            chain, [Transforms(*motion.evaluate(at)) for motion in motions],
+            [motion.kinematics(at) for motion in motions])
+
+    poses, rates = composed(seconds)
+    np.testing.assert_allclose(poses.translations, tf_tree.compose(
+        chain, [Transforms(*motion.evaluate(seconds)) for motion in motions]).translations,
+        rtol=0, atol=1e-15)
+    shifted = [composed(seconds + k * h)[0] for k in (-2, -1, 0, 1, 2)]
+    positions = np.array([pose.translations for pose in shifted])
+    quats = np.array([pose.quat_xyzw for pose in shifted])
+    velocity = (positions[3] - positions[1]) / (2.0 * h)
+    acceleration = (positions[3] - 2.0 * positions[2] + positions[1]) / h ** 2
+    omega = _angular_velocity(quats[1:4], h)
+    alpha = (_angular_velocity(quats[2:5], h) - _angular_velocity(quats[0:3], h)) / (2.0 * h)
+    for got, want in ((rates.velocity, velocity), (rates.angular_velocity, omega),
+                      (rates.acceleration, acceleration),
+                      (rates.angular_acceleration, alpha)):
+        np.testing.assert_allclose(got, want, rtol=0, atol=2e-5)
+    assert max(np.abs(rates.velocity).max(), np.abs(rates.angular_velocity).max()) > 0.1
+
+
+def test_compose_kinematics_needs_one_kinematics_per_dynamic_edge():
+    chain = tf_tree.find_chain(_edges(), 'map', 'camera')
+    poses = _poses_at(chain, np.linspace(0.0, 1.0, 3))
+    with pytest.raises(TfTreeError, match=r'^compose_kinematics needs one kinematics \(velocity, '
+                       r'angular_velocity, acceleration, angular_acceleration\) per dynamic '
+                       r"edge of the chain, 2, got 1: \['Transforms'\]$"):
+        tf_tree.compose_kinematics(chain, poses, poses[:1])
+
+
 def test_common_span_is_where_every_dynamic_edge_has_data():
     edges = tf_tree.tf_edges(_stream([(10, 'a', 'b'), (40, 'a', 'b'), (20, 'b', 'c'),
                                       (50, 'b', 'c')]))

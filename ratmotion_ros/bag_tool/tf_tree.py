@@ -442,6 +442,143 @@ def _components(array):
     return tuple(np.ascontiguousarray(array.T))
 
 
+@dataclass(frozen=True, eq=False)
+class ChainKinematics:
+    """
+    Velocities and accelerations of a composed chain: of ``child`` in ``parent``, n stamps.
+
+    Expressed in the parent frame, as the core's ``Kinematics`` of each edge is in its own.
+
+    Attributes
+    ----------
+    velocity, acceleration : ndarray, shape (n, 3)
+        Of the child frame's origin.
+    angular_velocity, angular_acceleration : ndarray, shape (n, 3)
+        Of the child frame.
+
+    """
+
+    velocity: np.ndarray
+    angular_velocity: np.ndarray
+    acceleration: np.ndarray
+    angular_acceleration: np.ndarray
+
+
+_KINEMATICS = ('velocity', 'angular_velocity', 'acceleration', 'angular_acceleration')
+
+
+def _cross(a, b):
+    """Cross products of vectors given as components ``(x, y, z)``, broadcast."""
+    ax, ay, az = a
+    bx, by, bz = b
+    return (ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx)
+
+
+def _add(*vectors):
+    return tuple(sum(values) for values in zip(*vectors))
+
+
+def _scale(factor, vector):
+    return tuple(factor * value for value in vector)
+
+
+def _inverse_rates(quat, translation, rates):
+    """
+    Return the rates of the inverse ``(R^T, -R^T t)`` of ``(R, t)``, in the child frame.
+
+    ``omega' = -R^T omega``, ``v' = R^T (omega x t - v)``, ``alpha' = -R^T alpha`` and
+    ``a' = R^T (alpha x t - omega x (omega x t) + 2 omega x v - a)``: the derivatives of
+    ``R^T`` and ``-R^T t`` with ``dR/dt = [omega] R``.
+    """
+    v, omega, a, alpha = rates
+    x, y, z, w = quat
+    conjugate = (-x, -y, -z, w)
+    omega_t = _cross(omega, translation)
+    return (_rotate(conjugate, _add(omega_t, _scale(-1.0, v))),
+            _scale(-1.0, _rotate(conjugate, omega)),
+            _rotate(conjugate, _add(_cross(alpha, translation),
+                                    _scale(-1.0, _cross(omega, omega_t)),
+                                    _scale(2.0, _cross(omega, v)), _scale(-1.0, a))),
+            _scale(-1.0, _rotate(conjugate, alpha)))
+
+
+def _product_rates(quat_a, rates_a, translation_b, rates_b):
+    """
+    Return the rates of ``A B`` from those of ``A`` (in its parent) and ``B`` (in its own).
+
+    With ``p = R_a t_b``: ``omega = omega_a + R_a omega_b``,
+    ``v = v_a + omega_a x p + R_a v_b``, ``alpha = alpha_a + omega_a x R_a omega_b + R_a
+    alpha_b`` and ``a = a_a + alpha_a x p + omega_a x (omega_a x p) + 2 omega_a x R_a v_b +
+    R_a a_b``.
+    """
+    v_a, omega_a, a_a, alpha_a = rates_a
+    v_b, omega_b, a_b, alpha_b = (_rotate(quat_a, rate) for rate in rates_b)
+    p = _rotate(quat_a, translation_b)
+    omega_p = _cross(omega_a, p)
+    return (_add(v_a, omega_p, v_b), _add(omega_a, omega_b),
+            _add(a_a, _cross(alpha_a, p), _cross(omega_a, omega_p),
+                 _scale(2.0, _cross(omega_a, v_b)), a_b),
+            _add(alpha_a, _cross(omega_a, omega_b), alpha_b))
+
+
+def _checked(chain, dynamic_poses):
+    dynamic_poses = tuple(dynamic_poses)
+    edges = chain.dynamic_edges
+    if len(dynamic_poses) != len(edges) or set(map(type, dynamic_poses)) - {Transforms}:
+        raise TfTreeError(f'compose needs one Transforms per dynamic edge of the chain, '
+                          f'{len(edges)}, got {len(dynamic_poses)}: '
+                          f'{[type(poses).__name__ for poses in dynamic_poses]}')
+    return dynamic_poses
+
+
+def _fold(chain, dynamic_poses, dynamic_rates=None):
+    """Multiply the chain's steps; with ``dynamic_rates``, carry their rates along too."""
+    counts = [len(poses.translations) for poses in dynamic_poses]
+    if dynamic_rates is not None:
+        counts += [len(getattr(rates, name)) for rates in dynamic_rates for name in _KINEMATICS]
+    if len(set(counts)) > 1:
+        raise TfTreeError(f'the Transforms of the dynamic edges must have one length, got '
+                          f'{counts}')
+    pending = iter(dynamic_poses)
+    pending_rates = iter(dynamic_rates or ())
+    zero = (0.0, 0.0, 0.0)
+    translation = quat = rates = None
+    for step in chain.steps:
+        transforms = step.edge if step.edge.static else next(pending)
+        step_translation = _components(transforms.translations)
+        step_quat = _components(transforms.quat_xyzw)
+        step_rates = None
+        if dynamic_rates is not None:
+            edge_rates = None if step.edge.static else next(pending_rates)
+            step_rates = (zero,) * 4 if edge_rates is None else tuple(
+                _components(np.asarray(getattr(edge_rates, name), dtype=float))
+                for name in _KINEMATICS)
+        if step.inverted:
+            if step_rates is not None:
+                step_rates = _inverse_rates(step_quat, step_translation, step_rates)
+            x, y, z, w = step_quat
+            step_quat = (-x, -y, -z, w)
+            step_translation = tuple(-value for value in _rotate(step_quat, step_translation))
+        if quat is None:
+            translation, quat, rates = step_translation, step_quat, step_rates
+        else:
+            if rates is not None:
+                rates = _product_rates(quat, rates, step_translation, step_rates)
+            translation = tuple(a + b for a, b in zip(translation, _rotate(quat,
+                                                                           step_translation)))
+            quat = _product(quat, step_quat)
+    norm = np.sqrt(sum(value * value for value in quat))
+    count = counts[0] if counts else 1
+    composed = Transforms(np.stack(np.broadcast_arrays(*translation, np.zeros(count)),
+                                   axis=1)[:, :3],
+                          np.stack([value / norm for value in quat], axis=1))
+    if rates is None:
+        return composed, None
+    return composed, ChainKinematics(*(
+        np.stack(np.broadcast_arrays(*rate, np.zeros(count)), axis=1)[:, :3]
+        for rate in rates))
+
+
 def compose(chain, dynamic_poses):
     """
     Compose the pose of ``chain.child`` in ``chain.parent`` at n stamps.
@@ -465,32 +602,48 @@ def compose(chain, dynamic_poses):
         Not one Transforms per dynamic edge, or Transforms of different lengths.
 
     """
-    dynamic_poses = tuple(dynamic_poses)
-    edges = chain.dynamic_edges
-    if len(dynamic_poses) != len(edges) or set(map(type, dynamic_poses)) - {Transforms}:
-        raise TfTreeError(f'compose needs one Transforms per dynamic edge of the chain, '
-                          f'{len(edges)}, got {len(dynamic_poses)}: '
-                          f'{[type(poses).__name__ for poses in dynamic_poses]}')
-    counts = [len(poses.translations) for poses in dynamic_poses]
-    if len(set(counts)) > 1:
-        raise TfTreeError(f'the Transforms of the dynamic edges must have one length, got '
-                          f'{counts}')
-    pending = iter(dynamic_poses)
-    translation = quat = None
-    for step in chain.steps:
-        transforms = step.edge if step.edge.static else next(pending)
-        step_translation = _components(transforms.translations)
-        step_quat = _components(transforms.quat_xyzw)
-        if step.inverted:
-            x, y, z, w = step_quat
-            step_quat = (-x, -y, -z, w)
-            step_translation = tuple(-value for value in _rotate(step_quat, step_translation))
-        if quat is None:
-            translation, quat = step_translation, step_quat
-        else:
-            translation = tuple(a + b for a, b in zip(translation, _rotate(quat,
-                                                                           step_translation)))
-            quat = _product(quat, step_quat)
-    norm = np.sqrt(sum(value * value for value in quat))
-    return Transforms(np.stack(translation, axis=1),
-                      np.stack([value / norm for value in quat], axis=1))
+    return _fold(chain, _checked(chain, dynamic_poses))[0]
+
+
+def compose_kinematics(chain, dynamic_poses, dynamic_kinematics):
+    """
+    Compose the pose of ``chain.child`` in ``chain.parent``, and its rates, at n stamps.
+
+    The rates of every step are those of its transform (inverted for an inverted step: see
+    ``_inverse_rates``); a static step's are zero. The product of two steps follows
+    ``_product_rates``.
+
+    Parameters
+    ----------
+    chain : TfChain
+        The steps to multiply.
+    dynamic_poses : sequence of Transforms
+        As for :func:`compose`.
+    dynamic_kinematics : sequence
+        One per dynamic edge, in the same order: the edge's ``velocity``,
+        ``angular_velocity``, ``acceleration`` and ``angular_acceleration`` ``(n, 3)`` in its
+        parent frame (as the core's ``Kinematics``), at the same n stamps.
+
+    Returns
+    -------
+    Transforms
+    ChainKinematics
+        In ``chain.parent``.
+
+    Raises
+    ------
+    TfTreeError
+        Not one Transforms and one kinematics per dynamic edge, or arrays of different
+        lengths.
+
+    """
+    dynamic_poses = _checked(chain, dynamic_poses)
+    dynamic_kinematics = tuple(dynamic_kinematics)
+    if len(dynamic_kinematics) != len(dynamic_poses) or any(
+            not all(hasattr(rates, name) for name in _KINEMATICS)
+            for rates in dynamic_kinematics):
+        raise TfTreeError(f'compose_kinematics needs one kinematics (velocity, angular_velocity, '
+                          f'acceleration, angular_acceleration) per dynamic edge of the chain, '
+                          f'{len(dynamic_poses)}, got {len(dynamic_kinematics)}: '
+                          f'{[type(rates).__name__ for rates in dynamic_kinematics]}')
+    return _fold(chain, dynamic_poses, dynamic_kinematics)
