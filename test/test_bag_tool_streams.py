@@ -327,10 +327,10 @@ def test_tf_without_frames_is_an_error_that_lists_the_pairs(tmp_path, capsys):
     assert os.listdir(tmp_path) == ['in']
 
 
-@pytest.mark.parametrize('msgtype', [TF_MESSAGE, TRANSFORM_STAMPED])
-def test_a_missing_frame_pair_is_an_error_that_lists_the_pairs(tmp_path, capsys, msgtype):
+def test_a_missing_frame_pair_is_an_error_that_lists_the_pairs(tmp_path, capsys):
+    # A TFMessage topic without the pair gives a chain instead: test_bag_tool_tf_chain.py.
     stamps = _stamps(5)
-    source = stream_bag(tmp_path / 'in', msgtype, stamps, *screw(_seconds(stamps)))
+    source = stream_bag(tmp_path / 'in', TRANSFORM_STAMPED, stamps, *screw(_seconds(stamps)))
     status, _, err = _run(capsys, source, tmp_path / 'out', '--topic', '/stream', '--frames',
                           'base', 'odom')
     assert status == 1

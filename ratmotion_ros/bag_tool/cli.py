@@ -109,7 +109,8 @@ def _parser(schemes, estimations, storages, output_types, stamps, max_gap_s, chi
                              "bag's receive times")
     parser.add_argument('--frames', nargs=2, metavar=('PARENT', 'CHILD'),
                         help='TFMessage or TransformStamped stream: the transform to follow '
-                             '(required for TFMessage)')
+                             '(required for TFMessage; a TFMessage topic without the pair '
+                             'gives the chain joining the frames through it and /tf_static)')
     parser.add_argument('--max-gap', type=_positive_float, metavar='SECONDS',
                         help='stream: a longer interval between stamps splits the stream into '
                              f'separate motions ({max_gap_s:g})')
@@ -202,12 +203,24 @@ def _stream_lines(stream):
         f'  duplicates dropped: {stream.duplicates}, conflicting stamps skipped: '
         f'{stream.conflict_stamps} ({stream.conflict_poses} poses)',
     ]
+    lines += [_edge_line(edge) for edge in stream.edges]
     if stream.requested_stamps is not None:
         lines.append(f'  requested stamps: {stream.requested_stamps}, skipped (outside the '
                      f'motions or in a gap): {stream.skipped_stamps}')
     lines += [f'  skipped motion {m.index} ({m.keyframes} keyframes, t = {m.first_ns} .. '
               f'{m.last_ns} ns): {m.reason}' for m in stream.skipped_motions]
     return lines
+
+
+def _edge_line(edge):
+    # A chain's motions are where every dynamic edge has one: each edge's counts.
+    step = (f'  chain edge {edge.parent!r} -> {edge.child!r}'
+            f'{" (inverted)" if edge.inverted else ""}: ')
+    if edge.static:
+        return step + 'static'
+    return step + (f'{edge.keyframes} keyframes in {edge.motions} motions, {edge.gaps} gaps, '
+                   f'{edge.single_poses} single poses, {edge.duplicates} duplicates, '
+                   f'{edge.conflict_stamps} conflicting stamps')
 
 
 def _on_signal(signum, frame):

@@ -51,8 +51,10 @@ from .stream_input import CHILDLESS_TYPES
 from .stream_input import FRAME_PAIR_TYPES
 from .stream_input import requested_stamps
 from .stream_input import STAMPS
+from .stream_input import STATIC_TOPIC
 from .stream_input import STREAM_TYPES
 from .stream_input import StreamInputError
+from .stream_input import TF_MESSAGE
 from .stream_outputs import OUTPUTS
 from .streams import DEFAULT_CHILD_FRAME
 from .streams import DEFAULT_MAX_GAP_S
@@ -697,11 +699,23 @@ def _write(reader, writer, run):
 
 
 def _read_stream(reader, run):
-    """Read the stream topic's and the at stamps topic's messages with their receive stamps."""
+    """
+    Read the stream topic's, the at stamps topic's and the static topic's messages.
+
+    Returns
+    -------
+    messages, receive_ns, at_messages, at_receive_ns
+        The stream's and the at stamps topic's messages with their receive stamps.
+    static_messages : list of bytes or None
+        For a TFMessage stream, the static topic's TFMessages; None without the topic.
+
+    """
     input_ids = {c.id for c in run.inputs}
     at_ids = {c.id for c in run.at_stamps}
-    messages, receive, at_messages, at_receive = [], [], [], []
-    selected = [c for c in reader.connections if c.id in input_ids or c.id in at_ids]
+    static_ids = {c.id for c in run.static}
+    messages, receive, at_messages, at_receive, static = [], [], [], [], []
+    selected = [c for c in reader.connections
+                if c.id in input_ids or c.id in at_ids or c.id in static_ids]
     for connection, timestamp, data in _read_messages(reader, selected, run.input_bag):
         # The at stamps topic may be the stream topic itself.
         if connection.id in input_ids:
@@ -710,8 +724,18 @@ def _read_stream(reader, run):
         if connection.id in at_ids:
             at_messages.append(data)
             at_receive.append(timestamp)
+        if connection.id in static_ids:
+            static.append(data)
     return (messages, np.array(receive, np.int64), at_messages,
-            np.array(at_receive, np.int64))
+            np.array(at_receive, np.int64), static if run.static else None)
+
+
+def _static_connections(reader, msgtype, topic):
+    """Return the static topic's connections, which complete a TFMessage stream's chains."""
+    if msgtype != TF_MESSAGE or topic == STATIC_TOPIC:
+        return []
+    return [c for c in reader.connections
+            if c.topic == STATIC_TOPIC and c.msgtype == TF_MESSAGE]
 
 
 def _stream_tally(prepared, receive_ns, processed, requested_skipped, at_topic):
@@ -720,15 +744,17 @@ def _stream_tally(prepared, receive_ns, processed, requested_skipped, at_topic):
     tally.skipped = [SkippedMessage(row.index, int(receive_ns[row.index]), row.reason)
                      for row in prepared.skipped_rows]
     tally.output_poses = prepared.samples
-    for p, motion in prepared.motions:
+    for label, motion in prepared.fits:
         report = motion.report
         tally.perturbed_knots += len(report.perturbed_knots)
         tally.fallback_segments += len(report.fallback_segments)
         tally.adjusted_messages += bool(len(report.perturbed_knots) or
                                         len(report.fallback_segments))
-        tally.warnings.extend(f'motion {p}: {text}' for text in report.warnings)
+        tally.warnings.extend(f'{label}: {text}' for text in report.warnings)
     tally.warnings.extend(f'{at_topic} message {row.index}: skipped, {row.reason}'
                           for row in requested_skipped)
+    tally.warnings.extend(f'{STATIC_TOPIC} message {row.index}: skipped, {row.reason}'
+                          for row in prepared.static_skipped)
     tally.output_msgtype = prepared.output.msgtype
     tally.stream = prepared.report
     return tally
@@ -749,14 +775,14 @@ def _copied_items(reader, copies, input_bag):
 
 def _write_stream(reader, writer, run):
     """Read the whole stream, resample it, and write it merged in time with the copies."""
-    messages, receive_ns, at_messages, at_receive = _read_stream(reader, run)
+    messages, receive_ns, at_messages, at_receive, static = _read_stream(reader, run)
     requested, requested_skipped = None, ()
     if run.at_stamps:
         requested, requested_skipped = requested_stamps(
             run.at_stamps[0].msgtype, at_messages, at_receive, run.stream.stamps)
     try:
         prepared = prepare_stream(run.inputs[0].msgtype, messages, receive_ns, run.stream,
-                                  requested)
+                                  requested, static)
     except StreamInputError as error:
         raise BagToolError(f'topic {run.topic}: {error}') from None
     tally = _stream_tally(prepared, receive_ns, len(messages), requested_skipped,
@@ -790,6 +816,7 @@ class _RunInputs:
     topic: str
     inputs: list
     at_stamps: list
+    static: list
     output_topic: str
     copy_other_topics: bool
     options: ConversionOptions
@@ -909,7 +936,8 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
         stream = _stream_options(inputs[0].msgtype, topic, stream_arguments, options)
         at_connections = [] if at_stamps is None else _at_stamps_connections(
             reader, input_bag, at_stamps, stream.stamps)
-        run = _RunInputs(input_bag, topic, inputs, at_connections, output_topic,
+        static = _static_connections(reader, inputs[0].msgtype, topic)
+        run = _RunInputs(input_bag, topic, inputs, at_connections, static, output_topic,
                          copy_other_topics, options, stream, stream_arguments, progress)
         staging = _staging_dir(output_bag, storage)
         try:

@@ -8,6 +8,11 @@ and the child frame (empty for the types without one). A stream is one pair: for
 ``frames`` names it (a /tf topic carries many); for the other types it is the first row's,
 unless ``frames`` names one of a TransformStamped topic. Rows of another pair in a stream of
 one, and rows whose pose is not finite or whose quaternion is zero, are skipped and listed.
+
+A TFMessage topic that holds no transform of the pair itself gives the chain of edges joining
+the two frames (:mod:`.tf_tree`) through its own transforms and those of the static topic
+(``/tf_static``), if the bag has one: :class:`ChainPoses`, one stream of poses per dynamic
+edge of the chain.
 """
 
 from dataclasses import dataclass
@@ -15,6 +20,10 @@ from dataclasses import dataclass
 from msg_adapters import cdr_streams
 from msg_adapters import TransformStream
 import numpy as np
+
+from .tf_tree import find_chain
+from .tf_tree import tf_edges
+from .tf_tree import TfTreeError
 
 POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
 POSE_WITH_COVARIANCE = 'geometry_msgs/msg/PoseWithCovarianceStamped'
@@ -34,10 +43,12 @@ _DECODERS = {
     TF_MESSAGE: cdr_streams.tf_message_batch_to_numpy,
 }
 STAMPS = ('header', 'receive')
+# The topic of the static transforms that complete a chain of a TFMessage topic.
+STATIC_TOPIC = '/tf_static'
 
 
 class StreamInputError(Exception):
-    """A stream that cannot be read as asked: a frame pair missing or not named."""
+    """A stream that cannot be read as asked: a frame pair missing, not named or unchained."""
 
 
 @dataclass(frozen=True)
@@ -89,12 +100,40 @@ class StreamPoses:
     skipped: tuple
 
 
+@dataclass(frozen=True, eq=False)
+class ChainPoses:
+    """
+    The poses of every dynamic edge of the TF chain between two frames.
+
+    Attributes
+    ----------
+    chain : TfChain
+        The steps from ``frame_id`` to ``child_frame_id``.
+    edges : tuple of StreamPoses
+        One per ``chain.dynamic_edges``, in that order, each with its own valid rows.
+    frame_id, child_frame_id : str
+        The frames joined.
+    skipped : tuple of SkippedRow
+        Malformed messages of the topic and invalid rows of the chain's edges, in order.
+    static_skipped : tuple of SkippedRow
+        Malformed messages of the static topic.
+
+    """
+
+    chain: object
+    edges: tuple
+    frame_id: str
+    child_frame_id: str
+    skipped: tuple
+    static_skipped: tuple
+
+
 def _pair_rows(stream, msgtype, frames):
     """
     Select the rows of the stream's frame pair; return them (a mask) and the pair.
 
-    A direct edge: the rows whose header frame and child frame are ``frames``. Composing a
-    chain of edges of /tf and /tf_static would take the place of this selection for TF input.
+    A direct edge: the rows whose header frame and child frame are ``frames``. A TFMessage
+    topic without them is read as a chain instead (:func:`_chain_poses`).
     """
     parents = np.array(stream.frame_ids, dtype=object)
     children = np.array(getattr(stream, 'child_frame_ids', ('',) * len(parents)), dtype=object)
@@ -107,7 +146,7 @@ def _pair_rows(stream, msgtype, frames):
             return np.zeros(0, bool), ('', '')
         frames = (parents[0], children[0])
     selected = (parents == frames[0]) & (children == frames[1])
-    if msgtype in FRAME_PAIR_TYPES and len(parents) and not selected.any():
+    if msgtype == TRANSFORM_STAMPED and len(parents) and not selected.any():
         raise StreamInputError(f'no transform from {frames[0]!r} to {frames[1]!r} in the topic; '
                                f'present: {_present(parents, children)}')
     return selected, tuple(frames)
@@ -126,9 +165,46 @@ def _invalid(positions, quat_xyzw):
                     np.where(zero, 'its quaternion is zero', ''))
 
 
-def stream_poses(msgtype, messages, receive_ns, stamps='header', frames=None):
+def _valid_rows(positions, quat_xyzw, indices, selected):
+    """Drop the selected rows that cannot be keyframes: ``(keep mask, their SkippedRows)``."""
+    invalid = _invalid(positions, quat_xyzw)
+    bad = selected & (invalid != '')
+    return selected & ~bad, [SkippedRow(i, reason) for i, reason in
+                             zip(indices[bad].tolist(), invalid[bad].tolist())]
+
+
+def _chain_poses(stream, receive_ns, stamps, frames, static_messages, skipped):
+    static, static_skipped = None, ()
+    if static_messages is not None:
+        static = cdr_streams.tf_message_batch_to_numpy(static_messages, skip_malformed=True)
+        static_skipped = tuple(SkippedRow(m.index, m.reason) for m in static.skipped)
+    if static is not None and not len(static.frame_ids):
+        static = None
+    try:
+        chain = find_chain(tf_edges(stream, static), *frames)
+    except TfTreeError as error:
+        raise StreamInputError(str(error)) from None
+    edges = []
+    for edge in chain.dynamic_edges:
+        indices = edge.message_indices
+        keep, bad = _valid_rows(edge.translations, edge.quat_xyzw, indices,
+                                np.ones(len(indices), bool))
+        skipped += bad
+        own = edge.stamps_ns if stamps == 'header' else receive_ns[indices]
+        edges.append(StreamPoses(
+            stamps_ns=own[keep], positions=edge.translations[keep],
+            quat_xyzw=edge.quat_xyzw[keep], message_indices=indices[keep],
+            frame_id=edge.parent, child_frame_id=edge.child, skipped=()))
+    return ChainPoses(chain=chain, edges=tuple(edges), frame_id=frames[0],
+                      child_frame_id=frames[1],
+                      skipped=tuple(sorted(skipped, key=lambda row: row.index)),
+                      static_skipped=static_skipped)
+
+
+def stream_poses(msgtype, messages, receive_ns, stamps='header', frames=None,
+                 static_messages=None):
     """
-    Decode the messages of a stream topic and select its frame pair.
+    Decode the messages of a stream topic and select its frame pair, or its TF chain.
 
     Parameters
     ----------
@@ -142,31 +218,35 @@ def stream_poses(msgtype, messages, receive_ns, stamps='header', frames=None):
         ``'header'`` or ``'receive'``: the stamps of the poses.
     frames : tuple of str, optional
         ``(parent, child)``: the pair of a TFMessage topic (required) or TransformStamped one.
+    static_messages : list of bytes, optional
+        The static topic's TFMessages, for a chain of a TFMessage topic.
 
     Returns
     -------
-    StreamPoses
+    StreamPoses or ChainPoses
+        ChainPoses for a TFMessage topic that holds transforms but none of ``frames``.
 
     Raises
     ------
     StreamInputError
-        A TFMessage topic without ``frames``, or ``frames`` that name no pair of the topic.
+        A TFMessage topic without ``frames``, ``frames`` that name no pair of a
+        TransformStamped topic, or no chain of a TFMessage one (as ``tf_tree.find_chain``).
 
     """
     stream = _DECODERS[msgtype](messages, skip_malformed=True)
     skipped = [SkippedRow(m.index, m.reason) for m in stream.skipped]
     selected, (frame_id, child_frame_id) = _pair_rows(stream, msgtype, frames)
+    if msgtype == TF_MESSAGE and len(selected) and not selected.any():
+        return _chain_poses(stream, receive_ns, stamps, tuple(frames), static_messages,
+                            skipped)
     indices = stream.message_indices
     if frames is None:
         skipped += [SkippedRow(i, f"its frames differ from the stream's {frame_id!r} -> "
                                   f'{child_frame_id!r}') for i in indices[~selected].tolist()]
     positions = stream.translations if isinstance(stream, TransformStream) else \
         stream.positions
-    invalid = _invalid(positions, stream.quat_xyzw)
-    bad = selected & (invalid != '')
-    skipped += [SkippedRow(i, reason)
-                for i, reason in zip(indices[bad].tolist(), invalid[bad].tolist())]
-    keep = selected & ~bad
+    keep, bad = _valid_rows(positions, stream.quat_xyzw, indices, selected)
+    skipped += bad
     own = stream.stamps_ns if stamps == 'header' else receive_ns[indices]
     return StreamPoses(stamps_ns=own[keep], positions=positions[keep],
                        quat_xyzw=stream.quat_xyzw[keep], message_indices=indices[keep],

@@ -9,9 +9,13 @@ motions cannot be served. :func:`encoded_messages` then evaluates each served mo
 chunk (``SplineMotion.evaluate`` and, for the outputs with velocities, ``kinematics``, one
 call each per chunk) and encodes every chunk with one batch encoder.
 
-Stamps: knots are seconds after the stream's first stamp (``seconds_after``), so that stamps
-of 1.7e18 ns keep their nanoseconds; output stamps are integer nanoseconds, and the motions are
-evaluated at exactly those.
+A TFMessage topic without the frame pair itself is a TF chain (:mod:`.tf_chain`): every
+dynamic edge's motions are fitted in the same one batched call, and each chain motion is
+evaluated as the composition of its edges' motions at the output stamps.
+
+Stamps: knots are seconds after the stream's first stamp (a chain's: its first chain motion's
+start) (``seconds_after``), so that stamps of 1.7e18 ns keep their nanoseconds; output stamps
+are integer nanoseconds, and the motions are evaluated at exactly those.
 """
 
 from dataclasses import dataclass
@@ -25,11 +29,14 @@ import numpy as np
 from .resampling import KeyframePlan
 from .resampling import RatePlan
 from .resampling import RequestedPlan
+from .stream_input import ChainPoses
 from .stream_input import stream_poses
 from .stream_outputs import Frames
 from .stream_outputs import OUTPUTS
 from .stream_outputs import Samples
 from .stream_timeline import timeline as stream_timeline
+from .tf_chain import chain_times
+from .tf_chain import ChainMotion
 from ..core import interpolate_motions
 from ..core import MotionInputError
 
@@ -129,6 +136,9 @@ class StreamReport:
     skipped_motions : tuple of SkippedMotion
     frames : Frames
         The output's frames.
+    edges : tuple of EdgeReport
+        For a TF chain, its steps in order; empty otherwise. The counts above are then the
+        sums over the dynamic edges, and ``motions`` the chain motions.
 
     """
 
@@ -144,6 +154,35 @@ class StreamReport:
     skipped_stamps: int
     skipped_motions: tuple
     frames: Frames
+    edges: tuple = ()
+
+
+@dataclass(frozen=True)
+class EdgeReport:
+    """
+    One step of a TF chain, for the summary.
+
+    Attributes
+    ----------
+    parent, child : str
+        The edge's frames.
+    static, inverted : bool
+        From the static topic; walked from child to parent.
+    keyframes, motions, gaps, duplicates, conflict_stamps, single_poses : int
+        As in StreamReport, for a dynamic edge; 0 for a static one.
+
+    """
+
+    parent: str
+    child: str
+    static: bool
+    inverted: bool
+    keyframes: int = 0
+    motions: int = 0
+    gaps: int = 0
+    duplicates: int = 0
+    conflict_stamps: int = 0
+    single_poses: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -159,9 +198,14 @@ class PreparedStream:
     anchor_ns : int
         Second 0 of the knots.
     motions : list
-        ``(motion index, SplineMotion)`` of every motion served, in time order.
+        ``(motion index, SplineMotion or ChainMotion)`` of every motion served, in time order.
+    fits : list
+        ``(label, SplineMotion)`` of every motion fitted by the core (for a chain: of every
+        edge motion), for their reports.
     skipped_rows : tuple of SkippedRow
         Input messages left out.
+    static_skipped : tuple of SkippedRow
+        Malformed messages of the static topic (a TF chain's).
     report : StreamReport
     messages : int
         Output messages :func:`encoded_messages` will yield.
@@ -175,7 +219,9 @@ class PreparedStream:
     plan: object
     anchor_ns: int
     motions: list
+    fits: list
     skipped_rows: tuple
+    static_skipped: tuple
     report: StreamReport
     messages: int
     samples: int
@@ -221,9 +267,70 @@ def _unservable(timeline, plan, output, frames, options):
     return reasons
 
 
-def prepare_stream(msgtype, messages, receive_ns, options, requested=None):
+def _knots(timeline, anchor, a, b):
+    return (timeline.positions[a:b], timeline.quat_xyzw[a:b],
+            seconds_after(anchor, timeline.stamps_ns[a:b]))
+
+
+def _fit_stream(timeline, fit, options):
+    """Fit the motions ``fit`` of one stream: ``(motions, fits, failures)``."""
+    anchor = timeline.anchor_ns
+    fitted = interpolate_motions(
+        [_knots(timeline, anchor, a, b)
+         for a, b in zip(timeline.starts[fit].tolist(), timeline.stops[fit].tolist())],
+        scheme=options.scheme, estimation=options.estimation)
+    motions, failures = [], {}
+    for p, motion in zip(fit, fitted):
+        if isinstance(motion, MotionInputError):
+            failures[p] = str(motion)
+        else:
+            motions.append((p, motion))
+    return motions, [(f'motion {p}', motion) for p, motion in motions], failures
+
+
+def _fit_chain(poses, timelines, times, fit, options):
+    """Fit the edge motions the chain motions ``fit`` use, all at once; compose them."""
+    anchor = times.anchor_ns
+    edges = poses.chain.dynamic_edges
+    needed = sorted({(e, int(m)) for p in fit for e, m in enumerate(times.members[p])})
+    fitted = dict(zip(needed, interpolate_motions(
+        [_knots(timelines[e], anchor, int(timelines[e].starts[m]), int(timelines[e].stops[m]))
+         for e, m in needed], scheme=options.scheme, estimation=options.estimation)))
+    motions, failures = [], {}
+    for p in fit:
+        parts = [(e, fitted[e, int(m)]) for e, m in enumerate(times.members[p])]
+        failed = [(e, part) for e, part in parts if isinstance(part, MotionInputError)]
+        if failed:
+            e, error = failed[0]
+            failures[p] = f'edge {edges[e].parent!r} -> {edges[e].child!r}: {error}'
+        else:
+            motions.append((p, ChainMotion(poses.chain, tuple(part for _, part in parts))))
+    fits = [(f'edge {edges[e].parent!r} -> {edges[e].child!r} motion {m}', motion)
+            for (e, m), motion in fitted.items() if not isinstance(motion, MotionInputError)]
+    return motions, fits, failures
+
+
+def _edge_reports(chain, timelines):
+    pending = iter(timelines)
+    reports = []
+    for step in chain.steps:
+        edge = step.edge
+        if edge.static:
+            reports.append(EdgeReport(edge.parent, edge.child, True, step.inverted))
+            continue
+        t = next(pending)
+        reports.append(EdgeReport(edge.parent, edge.child, False, step.inverted,
+                                  keyframes=len(t.stamps_ns), motions=len(t.starts),
+                                  gaps=t.gaps, duplicates=t.duplicates,
+                                  conflict_stamps=t.conflict_stamps,
+                                  single_poses=t.single_poses))
+    return tuple(reports)
+
+
+def prepare_stream(msgtype, messages, receive_ns, options, requested=None,
+                   static_messages=None):
     """
-    Decode, split and fit a stream topic, and decide its output.
+    Decode, split and fit a stream topic (or a TF chain), and decide its output.
 
     Parameters
     ----------
@@ -237,6 +344,8 @@ def prepare_stream(msgtype, messages, receive_ns, options, requested=None):
         What to output, and how.
     requested : ndarray of int64, optional
         Sorted stamps to sample at, instead of the rate or the keyframe stamps.
+    static_messages : list of bytes, optional
+        The static topic's messages, for a TF chain.
 
     Returns
     -------
@@ -248,44 +357,48 @@ def prepare_stream(msgtype, messages, receive_ns, options, requested=None):
         As ``stream_input.stream_poses``.
 
     """
-    poses = stream_poses(msgtype, messages, receive_ns, options.stamps, options.frames)
-    timeline = stream_timeline(poses.stamps_ns, poses.positions, poses.quat_xyzw,
-                               poses.message_indices, int(round(options.max_gap_s * NS_PER_S)))
+    poses = stream_poses(msgtype, messages, receive_ns, options.stamps, options.frames,
+                         static_messages)
+    max_gap_ns = int(round(options.max_gap_s * NS_PER_S))
+    chained = isinstance(poses, ChainPoses)
+    timelines = [stream_timeline(edge.stamps_ns, edge.positions, edge.quat_xyzw,
+                                 edge.message_indices, max_gap_ns)
+                 for edge in (poses.edges if chained else (poses,))]
+    times = chain_times(timelines) if chained else timelines[0]
     output = OUTPUTS[options.output_type]
     frames = Frames(poses.frame_id, poses.child_frame_id or options.child_frame)
-    plan = _plan(timeline, options, requested)
-    reasons = _unservable(timeline, plan, output, frames, options)
-    anchor = timeline.anchor_ns
-    knots = seconds_after(anchor, timeline.stamps_ns)
+    plan = _plan(times, options, requested)
+    reasons = _unservable(times, plan, output, frames, options)
     fit = [p for p in range(len(reasons)) if not reasons[p]]
-    fitted = interpolate_motions(
-        [(timeline.positions[a:b], timeline.quat_xyzw[a:b], knots[a:b])
-         for a, b in zip(timeline.starts[fit].tolist(), timeline.stops[fit].tolist())],
-        scheme=options.scheme, estimation=options.estimation)
-    motions = []
-    for p, motion in zip(fit, fitted):
-        if isinstance(motion, MotionInputError):
-            reasons[p] = str(motion)
-        else:
-            motions.append((p, motion))
+    motions, fits, failures = (
+        _fit_chain(poses, timelines, times, fit, options) if chained else
+        _fit_stream(times, fit, options))
+    for p, reason in failures.items():
+        reasons[p] = reason
     served = [p for p, _ in motions]
     samples = int(plan.counts[served].sum())
+
+    def total(name):
+        return sum(getattr(timeline, name) for timeline in timelines)
+
     report = StreamReport(
-        keyframes=len(timeline.stamps_ns), motions=len(timeline.starts), gaps=timeline.gaps,
-        max_gap_s=options.max_gap_s, duplicates=timeline.duplicates,
-        conflict_stamps=timeline.conflict_stamps, conflict_poses=timeline.conflict_poses,
-        single_poses=timeline.single_poses,
+        keyframes=sum(len(timeline.stamps_ns) for timeline in timelines),
+        motions=len(times.starts), gaps=total('gaps'), max_gap_s=options.max_gap_s,
+        duplicates=total('duplicates'), conflict_stamps=total('conflict_stamps'),
+        conflict_poses=total('conflict_poses'), single_poses=total('single_poses'),
         requested_stamps=None if requested is None else len(requested),
         skipped_stamps=plan.skipped_stamps + (
             int(plan.counts[reasons != ''].sum()) if requested is not None else 0),
         skipped_motions=tuple(
-            SkippedMotion(p, int(timeline.stamps_ns[timeline.starts[p]]),
-                          int(timeline.stamps_ns[timeline.stops[p] - 1]),
-                          int(timeline.stops[p] - timeline.starts[p]), reasons[p])
+            SkippedMotion(p, int(times.stamps_ns[times.starts[p]]),
+                          int(times.stamps_ns[times.stops[p] - 1]),
+                          int(times.stops[p] - times.starts[p]), reasons[p])
             for p in np.flatnonzero(reasons != '').tolist()),
-        frames=frames)
-    return PreparedStream(output=output, frames=frames, plan=plan, anchor_ns=anchor,
-                          motions=motions, skipped_rows=poses.skipped, report=report,
+        frames=frames, edges=_edge_reports(poses.chain, timelines) if chained else ())
+    return PreparedStream(output=output, frames=frames, plan=plan, anchor_ns=times.anchor_ns,
+                          motions=motions, fits=fits, skipped_rows=poses.skipped,
+                          static_skipped=poses.static_skipped if chained else (),
+                          report=report,
                           messages=samples if output.per_sample else len(motions),
                           samples=samples)
 
