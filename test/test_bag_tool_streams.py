@@ -5,6 +5,7 @@
 """``ratmotion_bag`` on pose streams: every input and output type, resampling, gaps, errors."""
 
 import os
+from pathlib import Path
 
 import bag_tool_bags as bags
 from msg_adapters import cdr
@@ -25,6 +26,7 @@ from ratmotion_ros.bag_tool.resampling import KeyframePlan
 from ratmotion_ros.bag_tool.resampling import RatePlan
 from ratmotion_ros.bag_tool.stream_outputs import body_twist
 from ratmotion_ros.bag_tool.stream_timeline import timeline as stream_timeline
+from ratmotion_ros.tools import sample_bags
 from rosbags.rosbag2 import Reader
 from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
@@ -732,3 +734,27 @@ def test_body_twist_is_the_inverse_rotation_of_the_world_twist():
     linear_body, angular_body = body_twist(quat_xyzw, velocity, angular)
     np.testing.assert_allclose(linear_body, rotation.inv().apply(velocity), rtol=0, atol=1e-14)
     np.testing.assert_allclose(angular_body, rotation.inv().apply(angular), rtol=0, atol=1e-14)
+
+
+def test_the_stop_of_sample_pose_stamped_is_held_without_overshoot(tmp_path, capsys):
+    """The 1 s stop (5 .. 6 s, 21 identical poses) is a pause: constant, zero twist."""
+    source = Path(__file__).resolve().parents[1] / 'bags' / 'sample_pose_stamped'
+    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/pose', '--rate', 100,
+                          '--output-type', 'odometry')
+    assert status == 0 and 'skipped: 0' in out
+    odometry = cdr_streams.odometry_batch_to_numpy(_written(tmp_path / 'out')[2])
+    seconds = (odometry.stamps_ns - sample_bags.STREAM_START_NS) / NS_PER_S
+    start, duration = sample_bags.PAUSE
+    stop = (seconds >= start) & (seconds <= start + duration)
+    assert np.count_nonzero(stop) == 101
+    held = sample_bags.stop_and_go_circle(np.array([round(start * NS_PER_S)]))
+    np.testing.assert_allclose(odometry.positions[stop], np.repeat(held.positions, 101, 0),
+                               rtol=0, atol=1e-12)
+    _quat_close(odometry.quat_xyzw[stop], np.repeat(held.quat_xyzw, 101, 0), 1e-12)
+    np.testing.assert_allclose(odometry.linear[stop], 0.0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(odometry.angular[stop], 0.0, rtol=0, atol=1e-12)
+    # No overshoot: around the stop the robot never backs up along the circle nor turns back.
+    near = (seconds > start - 1.0) & (seconds < start + duration + 1.0)
+    angle = np.unwrap(np.arctan2(odometry.positions[near, 1], odometry.positions[near, 0]))
+    yaw = np.unwrap(Rotation.from_quat(odometry.quat_xyzw[near]).as_euler('xyz')[:, 2])
+    assert np.diff(angle).min() >= -1e-12 and np.diff(yaw).min() >= -1e-12
