@@ -6,6 +6,7 @@
 
 import bag_tool_bags as bags
 from msg_adapters import cdr
+from msg_adapters import cdr_streams
 import numpy as np
 import pytest
 from ratmotion_ros.bag_tool.processing import process_bag
@@ -49,11 +50,44 @@ def test_tool_output_equals_the_committed_expected_output(tmp_path, source, expe
     _assert_same_bag(tmp_path / 'out', SAMPLES / 'expected' / expected)
 
 
+STREAM_DECODERS = {
+    'geometry_msgs/msg/PoseStamped': (cdr_streams.pose_stamped_batch_to_numpy,
+                                      ('positions', 'quat_xyzw')),
+    'nav_msgs/msg/Odometry': (cdr_streams.odometry_batch_to_numpy,
+                              ('positions', 'quat_xyzw', 'linear', 'angular')),
+    'tf2_msgs/msg/TFMessage': (cdr_streams.tf_message_batch_to_numpy,
+                               ('translations', 'quat_xyzw')),
+}
+
+
+@pytest.mark.parametrize('expected', sorted(bag_tool_samples.STREAM_EXPECTED))
+def test_stream_output_equals_the_committed_expected_output(tmp_path, expected):
+    """Stamps, receive times and frames exact, values within 1e-12."""
+    source, arguments = bag_tool_samples.STREAM_EXPECTED[expected]
+    summary = process_bag(SAMPLES / source, tmp_path / 'out', storage='mcap', **arguments)
+    assert summary.written > 0
+    got, want = bags.read_bag(tmp_path / 'out'), bags.read_bag(SAMPLES / 'expected' / expected)
+    assert sorted(got) == sorted(want)
+    [(topic, (connection, messages))] = want.items()
+    other, other_messages = got[topic]
+    assert (other.msgtype, other.ext) == (connection.msgtype, connection.ext)
+    assert [t for t, _ in other_messages] == [t for t, _ in messages]
+    decode, fields = STREAM_DECODERS[connection.msgtype]
+    a = decode([data for _, data in messages])
+    b = decode([data for _, data in other_messages])
+    np.testing.assert_array_equal(b.stamps_ns, a.stamps_ns)
+    assert b.frame_ids == a.frame_ids
+    assert getattr(b, 'child_frame_ids', None) == getattr(a, 'child_frame_ids', None)
+    for field in fields:
+        np.testing.assert_allclose(getattr(b, field), getattr(a, field), rtol=0, atol=1e-12)
+    assert sum(f.stat().st_size for f in (SAMPLES / 'expected' / expected).iterdir()) < 100_000
+
+
 def test_committed_inputs_are_what_the_script_writes(tmp_path):
     written, kept = bag_tool_samples.write_sample_bags(tmp_path)
     assert kept == []
     assert len(written) == len(bag_tool_samples.INPUTS) + len(bag_tool_samples.STREAMS) + \
-        len(bag_tool_samples.EXPECTED)
+        len(bag_tool_samples.EXPECTED) + len(bag_tool_samples.STREAM_EXPECTED)
     for name in bag_tool_samples.INPUTS:
         _assert_same_bag(tmp_path / name, SAMPLES / name)
     assert sum(f.stat().st_size for f in SAMPLES.rglob('*') if f.is_file()) < 1_000_000

@@ -67,6 +67,16 @@ INPUTS = {'sample_keyframes': 'sqlite3', 'sample_keyframes_mcap': 'mcap'}
 # Expected output directory -> (input topic, output topic).
 EXPECTED = {'trajectory': ('/keyframes', '/trajectory'),
             'trajectory_path': ('/keyframes_path', '/trajectory_path')}
+# Expected outputs of the stream bags (mcap, compact): directory -> (input bag, the
+# ``process_bag`` arguments). Small rates keep each under 100 kB.
+STREAM_EXPECTED = {
+    'odometry_5hz': ('sample_odometry', {'topic': '/odom', 'output_type': 'odometry',
+                                         'rate': 5.0}),
+    'pose_stamped_10hz': ('sample_pose_stamped', {'topic': '/pose', 'rate': 10.0}),
+    'tf_map_camera_20hz': ('sample_tf', {'topic': '/tf', 'frames': ('map', 'camera'),
+                                         'rate': 20.0, 'output_type': 'tf',
+                                         'output_topic': '/tf'}),
+}
 # 2023-11-14T22:13:20Z: stamps of a plausible recording, with sec far from zero.
 BASE_NS = 1_700_000_000 * NS_PER_S
 
@@ -577,6 +587,13 @@ def write_sample_bags(dest):
         else:
             process_bag(dest / 'sample_keyframes', target, topic=topic,
                         output_topic=output_topic)
+            written.append(target)
+    for name, (source, arguments) in STREAM_EXPECTED.items():
+        target = dest / 'expected' / name
+        if target.exists():
+            kept.append(target)
+        else:
+            process_bag(dest / source, target, storage='mcap', **arguments)
             written.append(target)
     return written, kept
 
