@@ -293,3 +293,35 @@ def test_edges_whose_motions_do_not_overlap_write_nothing(tmp_path, capsys):
     assert status == bag_tool.EXIT_NOTHING_WRITTEN
     assert 'stream: 22 keyframes in 0 motions' in out and err.startswith('ERROR: ')
     assert os.listdir(tmp_path) == ['in']
+
+
+def test_receive_stamps_of_a_chain_are_its_messages_receive_times(tmp_path, capsys):
+    status, out, _ = _run(capsys, SAMPLE_TF, tmp_path / 'out', '--topic', '/tf', '--frames',
+                          'map', 'camera', '--rate', '20', '--stamps', 'receive')
+    assert status == 0, out
+    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out'))
+    latency = sample_bags.LATENCY_NS
+    np.testing.assert_array_equal(poses.stamps_ns,
+                                  START + latency + 50_000_000 * np.arange(121))
+    seconds = (poses.stamps_ns - START - latency) / NS_PER_S
+    np.testing.assert_allclose(_matrices(poses.positions, poses.quat_xyzw),
+                               _expected('map', 'camera', seconds), rtol=0, atol=2e-6)
+
+
+def test_duplicates_and_conflicts_are_resolved_per_edge(tmp_path, capsys):
+    duplicate = cdr_streams.numpy_to_tf_message_batch(
+        [START + 500_000_000], *_screw(np.array([0.5]), *A_B), 'a', 'b')
+    # A stamp of b -> c (30 Hz from 0.5 s), with another pose.
+    conflict_ns = START + 500_000_000 + 15 * (NS_PER_S // 30)
+    conflict = cdr_streams.numpy_to_tf_message_batch(
+        [conflict_ns], np.zeros((1, 3)), [[0.0, 0.0, 0.0, 1.0]], 'b', 'c')
+    source = _chain_bag(tmp_path / 'in', [START], extra_tf=[
+        (START + 500_000_000, duplicate[0]), (conflict_ns, conflict[0])])
+    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/tf', '--frames', 'a',
+                          'd')
+    assert status == 0, out
+    assert "chain edge 'a' -> 'b': 24 keyframes in 2 motions, 1 gaps, 0 single poses, " \
+           '1 duplicates, 0 conflicting stamps' in out
+    assert "chain edge 'b' -> 'c': 90 keyframes in 1 motions, 0 gaps, 0 single poses, " \
+           '0 duplicates, 1 conflicting stamps' in out
+    assert 'duplicates dropped: 1, conflicting stamps skipped: 1 (2 poses)' in out
