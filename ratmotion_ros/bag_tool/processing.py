@@ -894,7 +894,8 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
         ``at_stamps``.
     frames : tuple of str, optional
         ``(parent, child)``: the transform of a TFMessage (required) or TransformStamped
-        topic.
+        topic. A TFMessage topic without that pair gives the TF chain joining the frames
+        through it and the bag's ``/tf_static`` topic, if any.
     max_gap : float, optional
         Seconds between two stamps beyond which the stream is split (default 0.5).
     rate : float, optional
@@ -919,8 +920,9 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
         Bad arguments (``samples_per_segment`` whose smallest trajectory exceeds
         ``max_output_bytes`` among them, stream options for a keyframe topic), a missing,
         unreadable or damaged input, an unknown topic or one of an unsupported type, a frame
-        pair the topic does not hold, an existing output, or a failure to write (a full disk,
-        an output name too long). Nothing is left behind then.
+        pair the topic does not hold (TFMessage: that no chain joins), an existing output,
+        or a failure to write (a full disk, an output name too long). Nothing is left behind
+        then.
 
     """
     start = time.perf_counter()
