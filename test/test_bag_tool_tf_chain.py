@@ -14,6 +14,8 @@ from msg_adapters.stamps import NS_PER_S
 import numpy as np
 import pytest
 from ratmotion_ros.bag_tool import cli as bag_tool
+from ratmotion_ros.bag_tool.stream_timeline import timeline as stream_timeline
+from ratmotion_ros.bag_tool.tf_chain import chain_times
 from ratmotion_ros.bag_tool.tf_tree import quat_product
 from ratmotion_ros.tools import sample_bags
 from scipy.spatial.transform import Rotation
@@ -325,3 +327,28 @@ def test_duplicates_and_conflicts_are_resolved_per_edge(tmp_path, capsys):
     assert "chain edge 'b' -> 'c': 90 keyframes in 1 motions, 0 gaps, 0 single poses, " \
            '0 duplicates, 1 conflicting stamps' in out
     assert 'duplicates dropped: 1, conflicting stamps skipped: 1 (2 poses)' in out
+
+
+def _timeline(stamps):
+    stamps = np.asarray(stamps, dtype=np.int64)
+    count = len(stamps)
+    return stream_timeline(stamps, np.zeros((count, 3)), np.tile([0.0, 0.0, 0.0, 1.0],
+                                                                 (count, 1)),
+                           np.arange(count), max_gap_ns=10)
+
+
+def test_chain_motions_are_the_intersections_of_the_edges_motions():
+    # Edge 0: motions 0 .. 20 and 40 .. 60; edge 1: 10 .. 30 (every 2) and 45 .. 49, then a
+    # single pose at 70.
+    first = _timeline([0, 5, 10, 15, 20, 40, 45, 50, 55, 60])
+    second = _timeline(list(range(10, 31, 2)) + [45, 47, 49, 70])
+    times = chain_times([first, second])
+    ends = [(times.stamps_ns[a], times.stamps_ns[b - 1])
+            for a, b in zip(times.starts, times.stops)]
+    assert ends == [(10, 20), (45, 49)]
+    np.testing.assert_array_equal(times.members, [[0, 0], [1, 1]])
+    # The stamps of the edge with most keyframes inside, and the ends.
+    np.testing.assert_array_equal(times.stamps_ns, [10, 12, 14, 16, 18, 20, 45, 47, 49])
+    assert times.anchor_ns == 10
+    # An instant in common is no chain motion.
+    assert len(chain_times([_timeline([0, 5]), _timeline([5, 9])]).starts) == 0
