@@ -4,9 +4,12 @@
 
 """The committed sample bags: regenerable by their script, and the tool still gives the outputs."""
 
+from types import SimpleNamespace
+
 import bag_tool_bags as bags
 from msg_adapters import cdr
 from msg_adapters import cdr_streams
+from msg_adapters.rosbags_msgs import TYPESTORE
 import numpy as np
 import pytest
 from ratmotion_ros.bag_tool.processing import process_bag
@@ -14,6 +17,7 @@ from ratmotion_ros.tools import demo
 from ratmotion_ros.tools import sample_bags as bag_tool_samples
 
 SAMPLES = bag_tool_samples.SOURCE_BAGS
+MULTI_DOF = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
 DECODERS = {bags.POSE_ARRAY: cdr.pose_array_to_numpy, bags.PATH: cdr.path_to_numpy,
             bags.STRING: bytes}
 
@@ -50,7 +54,43 @@ def test_tool_output_equals_the_committed_expected_output(tmp_path, source, expe
     _assert_same_bag(tmp_path / 'out', SAMPLES / 'expected' / expected)
 
 
+def _multi_dof(messages):
+    """Return the stamps, frames and point values of MultiDOFJointTrajectory messages."""
+    decoded = [TYPESTORE.deserialize_cdr(data, MULTI_DOF) for data in messages]
+    points = [p for message in decoded for p in message.points]
+
+    def vectors(field, part, axes='xyz'):
+        return np.array([[getattr(getattr(getattr(p, field)[0], part), a) for a in axes]
+                         for p in points])
+
+    return SimpleNamespace(
+        stamps_ns=np.array([m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec
+                            for m in decoded]),
+        frame_ids=[m.header.frame_id for m in decoded],
+        child_frame_ids=[tuple(m.joint_names) for m in decoded],
+        times=np.array([p.time_from_start.sec * 10 ** 9 + p.time_from_start.nanosec
+                        for p in points], dtype=float),
+        translations=vectors('transforms', 'translation'),
+        quat_xyzw=vectors('transforms', 'rotation', 'xyzw'),
+        velocities=np.concatenate([vectors('velocities', 'linear'),
+                                   vectors('velocities', 'angular')], axis=1),
+        accelerations=np.concatenate([vectors('accelerations', 'linear'),
+                                      vectors('accelerations', 'angular')], axis=1))
+
+
+def _paths(messages):
+    decoded = [cdr.path_to_numpy(data) for data in messages]
+    return SimpleNamespace(
+        stamps_ns=np.concatenate([path.stamps_ns for path in decoded]),
+        frame_ids=[frame for path in decoded for frame in path.frame_ids],
+        positions=np.concatenate([path.positions for path in decoded]),
+        quat_xyzw=np.concatenate([path.quat_xyzw for path in decoded]))
+
+
 STREAM_DECODERS = {
+    'nav_msgs/msg/Path': (_paths, ('positions', 'quat_xyzw')),
+    MULTI_DOF: (_multi_dof, ('times', 'translations', 'quat_xyzw', 'velocities',
+                             'accelerations')),
     'geometry_msgs/msg/PoseStamped': (cdr_streams.pose_stamped_batch_to_numpy,
                                       ('positions', 'quat_xyzw')),
     'nav_msgs/msg/Odometry': (cdr_streams.odometry_batch_to_numpy,

@@ -76,6 +76,11 @@ STREAM_EXPECTED = {
     'tf_map_camera_20hz': ('sample_tf', {'topic': '/tf', 'frames': ('map', 'camera'),
                                          'rate': 20.0, 'output_type': 'tf',
                                          'output_topic': '/tf'}),
+    'path_amcl_10hz': ('sample_pose_with_covariance', {'topic': '/amcl_pose',
+                                                       'output_type': 'path', 'rate': 10.0}),
+    'multi_dof_drone_50hz': ('sample_transform_stamped', {'topic': '/mocap/drone',
+                                                          'output_type': 'multi_dof',
+                                                          'rate': 50.0}),
 }
 # 2023-11-14T22:13:20Z: stamps of a plausible recording, with sec far from zero.
 BASE_NS = 1_700_000_000 * NS_PER_S
