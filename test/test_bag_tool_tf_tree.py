@@ -262,12 +262,10 @@ def test_edges_at_different_rates_interpolated_then_composed():
     """Interpolate map -> odom (10 Hz) and odom -> base_link (50 Hz), compose at 30 Hz."""
     edges = _edges()
     chain = tf_tree.find_chain(edges, 'map', 'camera')
-    span = tf_tree.common_span(chain)
-    assert (span.start_ns, span.end_ns) == (STAMP, STAMP + 4 * NS)
-    # Camera stamps at 30 Hz with jitter, some outside the span.
+    # Camera stamps at 30 Hz with jitter, some outside the edges' common span.
     stamps = STAMP + np.round(np.arange(-0.5, 4.5, 1 / 30) * NS).astype(np.int64) + \
         RNG.integers(-2_000_000, 2_000_000, 150)
-    stamps = stamps[span.contains(stamps)]
+    stamps = stamps[(stamps >= STAMP) & (stamps <= STAMP + 4 * NS)]
     assert stamps[0] >= STAMP and stamps[-1] <= STAMP + 4 * NS
     poses = []
     for edge in chain.dynamic_edges:
@@ -337,24 +335,6 @@ def test_compose_kinematics_needs_one_kinematics_per_dynamic_edge():
                        r'angular_velocity, acceleration, angular_acceleration\) per dynamic '
                        r"edge of the chain, 2, got 1: \['Transforms'\]$"):
         tf_tree.compose_kinematics(chain, poses, poses[:1])
-
-
-def test_common_span_is_where_every_dynamic_edge_has_data():
-    edges = tf_tree.tf_edges(_stream([(10, 'a', 'b'), (40, 'a', 'b'), (20, 'b', 'c'),
-                                      (50, 'b', 'c')]))
-    span = tf_tree.common_span(tf_tree.find_chain(edges, 'a', 'c'))
-    assert span == tf_tree.StampSpan(20, 40)
-    np.testing.assert_array_equal(span.contains([19, 20, 30, 40, 41]),
-                                  [False, True, True, True, False])
-
-
-def test_common_span_rejects_edges_without_a_common_stamp():
-    edges = tf_tree.tf_edges(_stream([(10, 'a', 'b'), (20, 'a', 'b'), (30, 'b', 'c')]))
-    chain = tf_tree.find_chain(edges, 'a', 'c')
-    with pytest.raises(TfTreeError, match=r"^the dynamic edges of 'a' -> 'c' have no stamp in "
-                                          r"common \(ns\): 'a' -> 'b' \[10, 20\], "
-                                          r"'b' -> 'c' \[30, 30\]$"):
-        tf_tree.common_span(chain)
 
 
 def test_static_edges_ahead_of_a_chain_are_not_checked():

@@ -193,4 +193,3 @@ def test_tf_bag_holds_the_chain_map_odom_base_link_camera():
     np.testing.assert_allclose(
         Rotation.from_quat(camera.quat_xyzw).as_rotvec(), [[0.0, np.radians(15.0), 0.0]],
         rtol=0, atol=1e-15)
-    assert tf_tree.common_span(chain) == tf_tree.StampSpan(START, START + 6 * NS_PER_S)

@@ -155,27 +155,6 @@ class Transforms:
                                            'Transforms'))
 
 
-@dataclass(frozen=True)
-class StampSpan:
-    """
-    The closed interval of stamps in which every dynamic edge of a chain has transforms.
-
-    Attributes
-    ----------
-    start_ns, end_ns : int
-        First and last stamp, nanoseconds.
-
-    """
-
-    start_ns: int
-    end_ns: int
-
-    def contains(self, stamps_ns):
-        """Return which of ``stamps_ns (n,)`` lie in the span, a bool array ``(n,)``."""
-        stamps = np.asarray(stamps_ns)
-        return (stamps >= self.start_ns) & (stamps <= self.end_ns)
-
-
 def _pairs(stream):
     """
     Group a stream's rows by (parent, child).
@@ -366,37 +345,6 @@ def find_chain(edges, parent, child):
         raise TfTreeError(f'the chain {_frames(up_path + down_path[-2::-1])} holds static '
                           f'transforms only: a constant transform, no motion')
     return chain
-
-
-def common_span(chain):
-    """
-    Return the stamps at which every dynamic edge of ``chain`` has transforms.
-
-    Parameters
-    ----------
-    chain : TfChain
-        A chain from :func:`find_chain`.
-
-    Returns
-    -------
-    StampSpan
-        From the latest first stamp to the earliest last stamp of the dynamic edges.
-
-    Raises
-    ------
-    TfTreeError
-        Dynamic edges whose stamps do not overlap.
-
-    """
-    edges = chain.dynamic_edges
-    span = StampSpan(max(int(edge.stamps_ns[0]) for edge in edges),
-                     min(int(edge.stamps_ns[-1]) for edge in edges))
-    if span.start_ns > span.end_ns:
-        listed = ', '.join(f'{edge.parent!r} -> {edge.child!r} [{edge.stamps_ns[0]}, '
-                           f'{edge.stamps_ns[-1]}]' for edge in edges)
-        raise TfTreeError(f'the dynamic edges of {chain.parent!r} -> {chain.child!r} have no '
-                          f'stamp in common (ns): {listed}')
-    return span
 
 
 def _product(a, b):
