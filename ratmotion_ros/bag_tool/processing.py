@@ -19,12 +19,11 @@ like a complete bag: the staging directory is removed on any exception, Ctrl-C i
 that a killed process left behind is removed by :func:`remove_stale_staging`.
 """
 
+from bisect import bisect_right
 from contextlib import suppress
 from dataclasses import dataclass
 import errno
-import heapq
 import math
-from operator import itemgetter
 import os
 from pathlib import Path
 import re
@@ -43,6 +42,7 @@ from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2 import WriterError
 
+from .bulk_write import write_messages
 from .conversion import CODECS
 from .conversion import convert_messages
 from .conversion import OWN_OUTPUT_TYPES
@@ -760,17 +760,63 @@ def _stream_tally(prepared, receive_ns, processed, requested_skipped, at_topic):
     return tally
 
 
-def _output_items(prepared, output):
-    for receive_ns, messages in encoded_messages(prepared):
-        yield from zip(receive_ns.tolist(), [output] * len(messages), messages)
-
-
 def _copied_items(reader, copies, input_bag):
     selected = [c for c in reader.connections if c.id in copies]
     if not selected:
         return
     for connection, timestamp, data in _read_messages(reader, selected, input_bag):
         yield timestamp, copies[connection.id], data
+
+
+class _MergedWriter:
+    """
+    The output's chunks and the copied messages written merged in time.
+
+    The order is ``heapq.merge``'s of the output's messages before the copies (at equal
+    stamps, the output's first), each input in time order; the output's messages between two
+    copies are written with one ``write_messages`` call.
+    """
+
+    def __init__(self, writer, output, copied, progress, total):
+        self.writer, self.output, self.progress, self.total = writer, output, progress, total
+        self.copied = copied
+        self.pending = next(copied, None)
+        self.written = self.copies = 0
+
+    def _advance(self, count):
+        # The callback is called once per message written, as on the keyframe topics' path.
+        if self.progress is not None:
+            done = self.written + self.copies
+            for step in range(done - count + 1, done + 1):
+                self.progress(step, self.total)
+
+    def _write_output(self, stamps, messages):
+        write_messages(self.writer, self.output, stamps, messages)
+        self.written += len(messages)
+        self._advance(len(messages))
+
+    def _write_copy(self):
+        timestamp, connection, data = self.pending
+        self.writer.write(connection, timestamp, data)
+        self.copies += 1
+        self._advance(1)
+        self.pending = next(self.copied, None)
+
+    def chunk(self, stamps, messages):
+        """Write one chunk of the output, ``stamps`` (list of int) in time order."""
+        lo = 0
+        while self.pending is not None and self.pending[0] < stamps[-1]:
+            hi = bisect_right(stamps, self.pending[0], lo)
+            if hi > lo:
+                self._write_output(stamps[lo:hi], messages[lo:hi])
+                lo = hi
+            self._write_copy()
+        self._write_output(stamps[lo:], messages[lo:])
+
+    def finish(self):
+        """Write the copies after the output's last message."""
+        while self.pending is not None:
+            self._write_copy()
 
 
 def _write_stream(reader, writer, run):
@@ -793,18 +839,12 @@ def _write_stream(reader, writer, run):
     copies = _copies(reader, writer, {c.id for c in run.inputs}, run.copy_other_topics,
                      run.output_topic)
     total = prepared.messages + sum(c.msgcount for c in reader.connections if c.id in copies)
-    done = 0
-    for timestamp, connection, data in heapq.merge(
-            _output_items(prepared, output), _copied_items(reader, copies, run.input_bag),
-            key=itemgetter(0)):
-        writer.write(connection, timestamp, data)
-        if connection is output:
-            tally.written += 1
-        else:
-            tally.copied += 1
-        done += 1
-        if run.progress is not None:
-            run.progress(done, total)
+    merged = _MergedWriter(writer, output, _copied_items(reader, copies, run.input_bag),
+                           run.progress, total)
+    for chunk_ns, chunk in encoded_messages(prepared):
+        merged.chunk(chunk_ns.tolist(), chunk)
+    merged.finish()
+    tally.written, tally.copied = merged.written, merged.copies
     return tally
 
 
