@@ -12,6 +12,7 @@ equally laid out records, read or written in one numpy call.
 """
 
 from dataclasses import dataclass
+from itertools import chain
 import struct
 
 from msg_adapters.errors import AdapterError
@@ -495,9 +496,17 @@ def record_block(prefix, count, fields):
                      (message[split:].view(rest), slice(1, None)))
 
 
+# Records cut per struct unpack call by split_records: fewer, larger calls.
+_SPLIT_GROUP = 16
+
+
 def split_records(records):
     """Return the bytes of every record of a record array, as separate messages."""
-    # Slices of a memoryview copy each message once; tobytes() and bytes slices would copy twice.
+    # A struct of _SPLIT_GROUP fields of the record's size copies each message once, straight
+    # into its bytes, with one unpack per group instead of one slice per message.
     data = memoryview(np.ascontiguousarray(records).view(np.uint8))
     size = records.dtype.itemsize
-    return [bytes(data[offset:offset + size]) for offset in range(0, len(data), size)]
+    grouped = len(records) // _SPLIT_GROUP * _SPLIT_GROUP * size
+    return list(chain.from_iterable(chain(
+        struct.Struct(f'{size}s' * _SPLIT_GROUP).iter_unpack(data[:grouped]),
+        struct.Struct(f'{size}s').iter_unpack(data[grouped:]))))
