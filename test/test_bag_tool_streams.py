@@ -4,6 +4,7 @@
 
 """``ratmotion_bag`` on pose streams: every input and output type, resampling, gaps, errors."""
 
+from dataclasses import replace
 import os
 from pathlib import Path
 
@@ -15,6 +16,7 @@ from msg_adapters import Header
 from msg_adapters.rosbags_msgs import TYPESTORE
 from msg_adapters.stamps import INT32_MAX
 from msg_adapters.stamps import NS_PER_S
+from msg_adapters.stamps import seconds_after
 import numpy as np
 import pytest
 from ratmotion_ros.bag_tool import cli as bag_tool
@@ -26,6 +28,7 @@ from ratmotion_ros.bag_tool.resampling import KeyframePlan
 from ratmotion_ros.bag_tool.resampling import RatePlan
 from ratmotion_ros.bag_tool.stream_outputs import body_twist
 from ratmotion_ros.bag_tool.stream_timeline import timeline as stream_timeline
+from ratmotion_ros.core import interpolate_motion
 from ratmotion_ros.tools import sample_bags
 from rosbags.rosbag2 import Reader
 from scipy.linalg import expm
@@ -758,3 +761,40 @@ def test_the_stop_of_sample_pose_stamped_is_held_without_overshoot(tmp_path, cap
     angle = np.unwrap(np.arctan2(odometry.positions[near, 1], odometry.positions[near, 0]))
     yaw = np.unwrap(Rotation.from_quat(odometry.quat_xyzw[near]).as_euler('xyz')[:, 2])
     assert np.diff(angle).min() >= -1e-12 and np.diff(yaw).min() >= -1e-12
+
+
+def test_the_summary_counts_degenerate_and_pause_segments_apart(tmp_path):
+    """A planar stop-and-go circle falls back on degenerate data and at its pause, as expected."""
+    source = Path(__file__).resolve().parents[1] / 'bags' / 'sample_pose_stamped'
+    summary = process_bag(source, tmp_path / 'out', topic='/pose', rate=100.0)
+    assert (summary.stream.motions, summary.stream.gaps, summary.stream.duplicates) == (2, 1, 0)
+    assert not summary.skipped
+    # The same motions, split at the gap, fitted by the core alone: their segments' reasons.
+    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(source, '/pose')[2])
+    cut = np.flatnonzero(np.diff(poses.stamps_ns) > 0.5 * NS_PER_S) + 1
+    reasons = np.concatenate([
+        interpolate_motion(poses.positions[a:b], poses.quat_xyzw[a:b],
+                           times=seconds_after(poses.stamps_ns[0], poses.stamps_ns[a:b])
+                           ).segments.fallback_reason
+        for a, b in zip([0, *cut], [*cut, len(poses.stamps_ns)])])
+    assert summary.degenerate_segments == np.count_nonzero(reasons == 'degenerate') > 0
+    assert summary.pause_segments == np.count_nonzero(reasons == 'pause') > 0
+    others = reasons[(reasons != '') & (reasons != 'degenerate') & (reasons != 'pause')]
+    assert summary.fallback_segments == len(others)
+    assert summary.fallback_reasons == tuple(
+        (reason, int(np.count_nonzero(others == reason))) for reason in sorted(set(others)))
+    assert (f'fallback segments: {len(others)}; degenerate: {summary.degenerate_segments}; '
+            f'pause: {summary.pause_segments}, motions with either: '
+            f'{summary.adjusted_messages}') in bag_tool.format_summary(summary)
+
+
+def test_the_summary_lists_the_other_fallbacks_by_reason(tmp_path):
+    summary = replace(_screw_summary(tmp_path), fallback_segments=3,
+                      fallback_reasons=(('shape', 1), ('time_law', 2)), degenerate_segments=300,
+                      pause_segments=4)
+    assert ('fallback segments: 3 (shape 1, time_law 2); degenerate: 300; pause: 4, motions '
+            'with either: ') in bag_tool.format_summary(summary)
+
+
+def _screw_summary(tmp_path):
+    return process_bag(_screw_bag(tmp_path / 'in')[0], tmp_path / 'out', topic='/stream')

@@ -37,6 +37,9 @@ RATIO_LINES = {
         (rf'^rosbags objects / ratmotion_bag = {NUMBER} \(floor: >= 5\)$', 1),
         (rf'^\| (io baseline|ratmotion_bag|rosbags objects) \| {NUMBER} \| {NUMBER} \| '
          rf'{NUMBER} \|$', 3)],
+    'bench_bulk_write.py': [
+        (rf'^\| 0 \| {NUMBER} \| {NUMBER} \| {NUMBER} \|$', 1),
+        (rf'^median loop {NUMBER} s, bulk {NUMBER} s; median loop / bulk = {NUMBER}$', 1)],
     'bench_bag_machinery.py': [
         (rf'^\| 1 \| without \| {NUMBER} \| {NUMBER} \| {NUMBER} \|$', 3),
         (rf'^(allocator|writeback|worker): median without / with = {NUMBER} ', 3)],

@@ -183,8 +183,7 @@ def format_summary(summary):
               for s in summary.skipped]
     if summary.stream is not None:
         lines += _stream_lines(summary.stream)
-    lines.append(f'  perturbed knots: {summary.perturbed_knots}, fallback segments: '
-                 f'{summary.fallback_segments}, '
+    lines.append(f'  perturbed knots: {summary.perturbed_knots}, {_fallback_text(summary)}, '
                  f'{"messages" if summary.stream is None else "motions"} with either: '
                  f'{summary.adjusted_messages}')
     lines += [f'  warning: {text}' for text in summary.warnings]
@@ -192,6 +191,18 @@ def format_summary(summary):
         lines.append(f'  other topics: {summary.copied} messages copied')
     lines.append(f'  elapsed: {summary.elapsed_s:.2f} s')
     return '\n'.join(lines)
+
+
+def _fallback_text(summary):
+    """Return the fallback segments: a stream's by reason, the expected paths counted apart."""
+    text = f'fallback segments: {summary.fallback_segments}'
+    if summary.stream is None:
+        return text
+    if summary.fallback_reasons:
+        text += ' (' + ', '.join(f'{reason} {count}'
+                                 for reason, count in summary.fallback_reasons) + ')'
+    return (f'{text}; degenerate: {summary.degenerate_segments}; '
+            f'pause: {summary.pause_segments}')
 
 
 def _stream_lines(stream):

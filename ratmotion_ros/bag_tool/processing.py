@@ -73,6 +73,10 @@ BATCH_MESSAGES = 128
 BATCH_BYTES = 4 << 20
 # rosbag2 metadata version 9 is the one ROS 2 Jazzy writes.
 BAG_VERSION = 9
+# The core's fallback reasons of expected paths, counted apart in a stream's summary as in the
+# node's diagnostics: degenerate data (a rotation about one fixed axis) and a pause.
+DEGENERATE_FALLBACK = 'degenerate'
+PAUSE_FALLBACK = 'pause'
 # A fully qualified ROS 2 topic name: '/'-separated tokens that do not start with a digit.
 _TOPIC_NAME = re.compile(r'(/[A-Za-z_][A-Za-z0-9_]*)+')
 # A staging directory: the tool's name, the writer's pid, mkdtemp's 8 random characters.
@@ -154,9 +158,12 @@ class BagSummary:
     perturbed_knots : int
         Knots whose curvature data the core changed, over all messages.
     fallback_segments : int
-        Segments built by the fallback construction, over all messages.
+        Segments built by the fallback construction, over all messages; for a stream topic,
+        those built for a reason other than degenerate data or a pause (expected paths,
+        counted apart).
     adjusted_messages : int
-        Messages with at least one perturbed knot or fallback segment.
+        Messages (motions, for a stream topic) with at least one perturbed knot or one of the
+        ``fallback_segments``.
     warnings : tuple of str
         The core's notes, each prefixed with the message index.
     copied : int
@@ -168,6 +175,13 @@ class BagSummary:
     stream : StreamReport or None
         For a stream topic: its keyframes, motions, gaps, duplicates, conflicts, requested
         stamps and skipped motions.
+    fallback_reasons : tuple of (str, int)
+        For a stream topic, the ``fallback_segments`` by the core's reason (e.g.
+        ``('shape', 1)``), sorted by reason; empty for keyframe topics, whose messages' reports
+        list the segments without their reasons.
+    degenerate_segments, pause_segments : int
+        For a stream topic, the segments that fell back on degenerate data (a rotation about
+        one fixed axis, as every planar motion has) or at a pause; 0 for keyframe topics.
 
     """
 
@@ -187,6 +201,9 @@ class BagSummary:
     elapsed_s: float
     output_msgtype: str = ''
     stream: object = None
+    fallback_reasons: tuple = ()
+    degenerate_segments: int = 0
+    pause_segments: int = 0
 
 
 @dataclass(frozen=True)
@@ -586,6 +603,8 @@ class _Tally:
         self.warnings = []
         self.output_msgtype = ''
         self.stream = None
+        self.fallback_reasons = {}
+        self.degenerate_segments = self.pause_segments = 0
 
     def add(self, conversion, timestamp):
         index = self.processed
@@ -746,10 +765,19 @@ def _stream_tally(prepared, receive_ns, processed, requested_skipped, at_topic):
     tally.output_poses = prepared.samples
     for label, motion in prepared.fits:
         report = motion.report
+        reasons, counts = np.unique(motion.segments.fallback_reason, return_counts=True)
+        unexpected = 0
+        for reason, count in zip(reasons.tolist(), counts.tolist()):
+            if reason == DEGENERATE_FALLBACK:
+                tally.degenerate_segments += count
+            elif reason == PAUSE_FALLBACK:
+                tally.pause_segments += count
+            elif reason:
+                tally.fallback_reasons[reason] = tally.fallback_reasons.get(reason, 0) + count
+                unexpected += count
         tally.perturbed_knots += len(report.perturbed_knots)
-        tally.fallback_segments += len(report.fallback_segments)
-        tally.adjusted_messages += bool(len(report.perturbed_knots) or
-                                        len(report.fallback_segments))
+        tally.fallback_segments += unexpected
+        tally.adjusted_messages += bool(len(report.perturbed_knots) or unexpected)
         tally.warnings.extend(f'{label}: {text}' for text in report.warnings)
     tally.warnings.extend(f'{at_topic} message {row.index}: skipped, {row.reason}'
                           for row in requested_skipped)
@@ -1011,4 +1039,6 @@ def _summary(tally, output_bag, topic, msgtype, output_topic, start):
         perturbed_knots=tally.perturbed_knots, fallback_segments=tally.fallback_segments,
         adjusted_messages=tally.adjusted_messages, warnings=tuple(tally.warnings),
         copied=tally.copied, elapsed_s=time.perf_counter() - start,
-        output_msgtype=tally.output_msgtype, stream=tally.stream)
+        output_msgtype=tally.output_msgtype, stream=tally.stream,
+        fallback_reasons=tuple(sorted(tally.fallback_reasons.items())),
+        degenerate_segments=tally.degenerate_segments, pause_segments=tally.pause_segments)
