@@ -1,7 +1,7 @@
 """
 Interleaved A/B of ``bulk_write.write_messages`` against a loop of ``Writer.write``.
 
-    .venv/bin/python benchmarks/bench_bulk_write.py [--messages 400000] [--size 708]
+    .venv/bin/python benchmarks/bench_bulk_write.py [--messages 400000] [--size 724]
         [--chunk 65536] [--storage sqlite3] [--pairs 7] [--smoke]
 
 Both write ``--messages`` messages of ``--size`` bytes (distinct, pre-built) at increasing
@@ -65,7 +65,7 @@ def main(argv=None):
     """Time both variants pair by pair; print each pair and the medians."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
     parser.add_argument('--messages', type=int, default=400_000)
-    parser.add_argument('--size', type=int, default=708)
+    parser.add_argument('--size', type=int, default=724)
     parser.add_argument('--chunk', type=int, default=65_536)
     parser.add_argument('--storage', default='sqlite3', choices=tuple(STORAGES))
     parser.add_argument('--pairs', type=int, default=7)
