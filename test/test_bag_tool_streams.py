@@ -5,6 +5,7 @@
 """``ratmotion_bag`` on pose streams: every input and output type, resampling, gaps, errors."""
 
 from dataclasses import replace
+import heapq
 import os
 from pathlib import Path
 
@@ -798,3 +799,23 @@ def test_the_summary_lists_the_other_fallbacks_by_reason(tmp_path):
 
 def _screw_summary(tmp_path):
     return process_bag(_screw_bag(tmp_path / 'in')[0], tmp_path / 'out', topic='/stream')
+
+
+@pytest.mark.parametrize('storage', ['sqlite3', 'mcap'])
+def test_copies_merge_with_the_output_chunks_as_heapq_merge(tmp_path, monkeypatch, storage):
+    """Copies inside a chunk, at a chunk's ends and at an output stamp: the output's first."""
+    monkeypatch.setattr(bag_tool_streams, 'CHUNK_SAMPLES', 4)
+    stamps = _stamps(5)
+    # Output stamps every 20 ms from T0 to T0 + 200 ms: chunks of 4 end at 60, 140 and 200 ms.
+    notes = [(int(T0 + ms * 1_000_000), bags.string(str(ms)))
+             for ms in (-1, 10, 40, 60, 61, 140, 150, 200, 300)]
+    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)),
+                        extra=[('/notes', bags.STRING, notes, [])], storage=storage)
+    summary = process_bag(source, tmp_path / 'out', topic='/stream', rate=50.0,
+                          copy_other_topics=True, storage=storage)
+    assert (summary.written, summary.copied) == (11, len(notes))
+    with Reader(tmp_path / 'out') as reader:
+        written = [(c.topic, t) for c, t, _ in reader.messages()]
+    output = [(t, '/trajectory') for topic, t in written if topic == '/trajectory']
+    expected = heapq.merge(output, [(t, '/notes') for t, _ in notes], key=lambda item: item[0])
+    assert written == [(topic, t) for t, topic in expected]
