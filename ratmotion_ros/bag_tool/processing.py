@@ -19,12 +19,11 @@ like a complete bag: the staging directory is removed on any exception, Ctrl-C i
 that a killed process left behind is removed by :func:`remove_stale_staging`.
 """
 
+from bisect import bisect_right
 from contextlib import suppress
 from dataclasses import dataclass
 import errno
-import heapq
 import math
-from operator import itemgetter
 import os
 from pathlib import Path
 import re
@@ -43,6 +42,7 @@ from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2 import WriterError
 
+from .bulk_write import write_messages
 from .conversion import CODECS
 from .conversion import convert_messages
 from .conversion import OWN_OUTPUT_TYPES
@@ -73,6 +73,10 @@ BATCH_MESSAGES = 128
 BATCH_BYTES = 4 << 20
 # rosbag2 metadata version 9 is the one ROS 2 Jazzy writes.
 BAG_VERSION = 9
+# The core's fallback reasons of expected paths, counted apart in a stream's summary as in the
+# node's diagnostics: degenerate data (a rotation about one fixed axis) and a pause.
+DEGENERATE_FALLBACK = 'degenerate'
+PAUSE_FALLBACK = 'pause'
 # A fully qualified ROS 2 topic name: '/'-separated tokens that do not start with a digit.
 _TOPIC_NAME = re.compile(r'(/[A-Za-z_][A-Za-z0-9_]*)+')
 # A staging directory: the tool's name, the writer's pid, mkdtemp's 8 random characters.
@@ -154,9 +158,12 @@ class BagSummary:
     perturbed_knots : int
         Knots whose curvature data the core changed, over all messages.
     fallback_segments : int
-        Segments built by the fallback construction, over all messages.
+        Segments built by the fallback construction, over all messages; for a stream topic,
+        those built for a reason other than degenerate data or a pause (expected paths,
+        counted apart).
     adjusted_messages : int
-        Messages with at least one perturbed knot or fallback segment.
+        Messages (motions, for a stream topic) with at least one perturbed knot or one of the
+        ``fallback_segments``.
     warnings : tuple of str
         The core's notes, each prefixed with the message index.
     copied : int
@@ -168,6 +175,13 @@ class BagSummary:
     stream : StreamReport or None
         For a stream topic: its keyframes, motions, gaps, duplicates, conflicts, requested
         stamps and skipped motions.
+    fallback_reasons : tuple of (str, int)
+        For a stream topic, the ``fallback_segments`` by the core's reason (e.g.
+        ``('shape', 1)``), sorted by reason; empty for keyframe topics, whose messages' reports
+        list the segments without their reasons.
+    degenerate_segments, pause_segments : int
+        For a stream topic, the segments that fell back on degenerate data (a rotation about
+        one fixed axis, as every planar motion has) or at a pause; 0 for keyframe topics.
 
     """
 
@@ -187,6 +201,9 @@ class BagSummary:
     elapsed_s: float
     output_msgtype: str = ''
     stream: object = None
+    fallback_reasons: tuple = ()
+    degenerate_segments: int = 0
+    pause_segments: int = 0
 
 
 @dataclass(frozen=True)
@@ -586,6 +603,8 @@ class _Tally:
         self.warnings = []
         self.output_msgtype = ''
         self.stream = None
+        self.fallback_reasons = {}
+        self.degenerate_segments = self.pause_segments = 0
 
     def add(self, conversion, timestamp):
         index = self.processed
@@ -746,10 +765,19 @@ def _stream_tally(prepared, receive_ns, processed, requested_skipped, at_topic):
     tally.output_poses = prepared.samples
     for label, motion in prepared.fits:
         report = motion.report
+        reasons, counts = np.unique(motion.segments.fallback_reason, return_counts=True)
+        unexpected = 0
+        for reason, count in zip(reasons.tolist(), counts.tolist()):
+            if reason == DEGENERATE_FALLBACK:
+                tally.degenerate_segments += count
+            elif reason == PAUSE_FALLBACK:
+                tally.pause_segments += count
+            elif reason:
+                tally.fallback_reasons[reason] = tally.fallback_reasons.get(reason, 0) + count
+                unexpected += count
         tally.perturbed_knots += len(report.perturbed_knots)
-        tally.fallback_segments += len(report.fallback_segments)
-        tally.adjusted_messages += bool(len(report.perturbed_knots) or
-                                        len(report.fallback_segments))
+        tally.fallback_segments += unexpected
+        tally.adjusted_messages += bool(len(report.perturbed_knots) or unexpected)
         tally.warnings.extend(f'{label}: {text}' for text in report.warnings)
     tally.warnings.extend(f'{at_topic} message {row.index}: skipped, {row.reason}'
                           for row in requested_skipped)
@@ -760,17 +788,63 @@ def _stream_tally(prepared, receive_ns, processed, requested_skipped, at_topic):
     return tally
 
 
-def _output_items(prepared, output):
-    for receive_ns, messages in encoded_messages(prepared):
-        yield from zip(receive_ns.tolist(), [output] * len(messages), messages)
-
-
 def _copied_items(reader, copies, input_bag):
     selected = [c for c in reader.connections if c.id in copies]
     if not selected:
         return
     for connection, timestamp, data in _read_messages(reader, selected, input_bag):
         yield timestamp, copies[connection.id], data
+
+
+class _MergedWriter:
+    """
+    The output's chunks and the copied messages written merged in time.
+
+    The order is ``heapq.merge``'s of the output's messages before the copies (at equal
+    stamps, the output's first), each input in time order; the output's messages between two
+    copies are written with one ``write_messages`` call.
+    """
+
+    def __init__(self, writer, output, copied, progress, total):
+        self.writer, self.output, self.progress, self.total = writer, output, progress, total
+        self.copied = copied
+        self.pending = next(copied, None)
+        self.written = self.copies = 0
+
+    def _advance(self, count):
+        # The callback is called once per message written, as on the keyframe topics' path.
+        if self.progress is not None:
+            done = self.written + self.copies
+            for step in range(done - count + 1, done + 1):
+                self.progress(step, self.total)
+
+    def _write_output(self, stamps, messages):
+        write_messages(self.writer, self.output, stamps, messages)
+        self.written += len(messages)
+        self._advance(len(messages))
+
+    def _write_copy(self):
+        timestamp, connection, data = self.pending
+        self.writer.write(connection, timestamp, data)
+        self.copies += 1
+        self._advance(1)
+        self.pending = next(self.copied, None)
+
+    def chunk(self, stamps, messages):
+        """Write one chunk of the output, ``stamps`` (list of int) in time order."""
+        lo = 0
+        while self.pending is not None and self.pending[0] < stamps[-1]:
+            hi = bisect_right(stamps, self.pending[0], lo)
+            if hi > lo:
+                self._write_output(stamps[lo:hi], messages[lo:hi])
+                lo = hi
+            self._write_copy()
+        self._write_output(stamps[lo:], messages[lo:])
+
+    def finish(self):
+        """Write the copies after the output's last message."""
+        while self.pending is not None:
+            self._write_copy()
 
 
 def _write_stream(reader, writer, run):
@@ -793,18 +867,12 @@ def _write_stream(reader, writer, run):
     copies = _copies(reader, writer, {c.id for c in run.inputs}, run.copy_other_topics,
                      run.output_topic)
     total = prepared.messages + sum(c.msgcount for c in reader.connections if c.id in copies)
-    done = 0
-    for timestamp, connection, data in heapq.merge(
-            _output_items(prepared, output), _copied_items(reader, copies, run.input_bag),
-            key=itemgetter(0)):
-        writer.write(connection, timestamp, data)
-        if connection is output:
-            tally.written += 1
-        else:
-            tally.copied += 1
-        done += 1
-        if run.progress is not None:
-            run.progress(done, total)
+    merged = _MergedWriter(writer, output, _copied_items(reader, copies, run.input_bag),
+                           run.progress, total)
+    for chunk_ns, chunk in encoded_messages(prepared):
+        merged.chunk(chunk_ns.tolist(), chunk)
+    merged.finish()
+    tally.written, tally.copied = merged.written, merged.copies
     return tally
 
 
@@ -971,4 +1039,6 @@ def _summary(tally, output_bag, topic, msgtype, output_topic, start):
         perturbed_knots=tally.perturbed_knots, fallback_segments=tally.fallback_segments,
         adjusted_messages=tally.adjusted_messages, warnings=tuple(tally.warnings),
         copied=tally.copied, elapsed_s=time.perf_counter() - start,
-        output_msgtype=tally.output_msgtype, stream=tally.stream)
+        output_msgtype=tally.output_msgtype, stream=tally.stream,
+        fallback_reasons=tuple(sorted(tally.fallback_reasons.items())),
+        degenerate_segments=tally.degenerate_segments, pause_segments=tally.pause_segments)
