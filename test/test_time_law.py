@@ -10,7 +10,7 @@ from ratmotion_ros.core.knot_data import LocalData
 from ratmotion_ros.core.quaternion import unit_curve_derivatives, xyzw_to_wxyz
 from ratmotion_ros.core.time_law import MAX_BISECTIONS, monotone, monotone_scratch
 from ratmotion_ros.core.time_law import time_law_coefficients, time_law_values
-from ratmotion_ros.core.translation import hermite_weight_derivatives, translation_ctrl
+from ratmotion_ros.core.translation import numerator_planes
 
 
 def _solved(q0, q1, u0, u1, v0, v1):
@@ -139,9 +139,11 @@ def test_g2_segments_through_psi_have_the_hermite_derivatives_in_the_knot_parame
     # Exact data that no cubic holds: the reparameterization is far from the identity.
     assert np.max(np.abs(phi1 - 1.0)) > 0.05 and np.max(np.abs(phi2)) > 0.05
     q_ctrl = g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1)
-    rd = hermite_weight_derivatives(phi1, lam1, phi2, lam2, q0, q1, u0, u1, v0, v1)
     c, t, f = (np.stack([x[:-1], x[1:]], axis=1) for x in (C, h * T, h ** 2 * F))
-    w_ctrl = translation_ctrl(rd, phi1, phi2, c, t, f)
+    local = LocalData(q0=q0, q1=q1, u0=u0, u1=u1, v0=v0, v1=v1, c=c, t=t, f=f)
+    # Relative to each segment's first keyframe: the derivatives checked below are the same.
+    w_ctrl = numerator_planes(np.arange(len(q0)), solved.phi, solved.lam,
+                              local).transpose(2, 1, 0)
     coeffs = time_law_coefficients(phi1, phi2)
     assert is_monotone(coeffs).all()
     n_seg = len(q0)

@@ -13,9 +13,10 @@ from .perturbation import Perturbations
 from .scheme_build import SchemeBuild
 from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape
-from .translation import hermite_weight_derivatives, translation_ctrl
+from .translation import numerator_planes
 
 UNIT_PHI = np.array([1.0, 1.0, 0.0, 0.0])
+_NO_LAMBDA = np.zeros((1, 4))
 
 
 def quintic_group(local, index):
@@ -36,14 +37,9 @@ def quintic_group(local, index):
     """
     q_ctrl = quintic_hermite_ctrl(local.q0, local.q1, local.u0, local.u1, local.v0, local.v1,
                                   index)
-    ones, zeros = np.ones((len(index), 2)), np.zeros((len(index), 2))
-    # Every segment (a C2 build, or the reference of the G2 guard) needs no copy.
-    part = local if len(index) == len(local.q0) else local.take(index)
-    rd = hermite_weight_derivatives(ones, zeros, zeros, zeros, part.q0, part.q1, part.u0,
-                                    part.u1, part.v0, part.v1)
-    # Relative to the segment's first keyframe: translation-equivariant (SPEC 10).
-    w_ctrl = translation_ctrl(rd, ones, zeros, part.c - part.c[:, :1], part.t, part.f)
-    return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_ctrl)
+    # The G2 conditions with phi' = 1, phi'' = lambda' = lambda'' = 0 (module docstring).
+    w_planes = numerator_planes(index, UNIT_PHI[None], _NO_LAMBDA, local)
+    return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_planes.transpose(2, 1, 0))
 
 
 def build_c2(knot_data):

@@ -15,7 +15,7 @@ from .scheme_build import SchemeBuild
 from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape, passes, sample_basis, shape_into, ShapeCheck
 from .time_law import law_into, MAX_BISECTIONS, monotone, monotone_scratch
-from .translation import translation_end_into, weight_into
+from .translation import numerator_planes
 
 # Segment table columns, indexed by code.
 _REASONS = np.array(['', 'degenerate', 'unsolvable', 'shape', 'time_law'])
@@ -193,32 +193,10 @@ def build_g2(knot_data):
 
 def _cubic_group(solved, index, local):
     """Return the G2 cubics of the segments ``index`` as a group."""
-    w_planes = np.empty((3, 6, len(index)))
-    _numerator_kernel(index, solved.phi, solved.lam, local.q0, local.q1, local.u0, local.u1,
-                      local.v0, local.v1, local.c, local.t, local.f, w_planes)
+    w_planes = numerator_planes(index, solved.phi, solved.lam, local)
     q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.u0, local.u1, solved.phi[:, :2],
                            solved.lam[:, :2], index)
     return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_planes.transpose(2, 1, 0))
-
-
-@kernel
-def _numerator_kernel(index, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, w_planes):
-    """Numerators ``w`` of the G2 segments ``index`` into the planes ``w_planes (3, 6, K)``."""
-    w_ctrl = np.empty((6, 3))
-    rd, offset = np.empty(3), np.empty(3)
-    for k in range(index.shape[0]):
-        s = index[k]
-        for e in range(2):
-            q, u, v = (q0[s], u0[s], v0[s]) if e == 0 else (q1[s], u1[s], v1[s])
-            weight_into(q, u, v, phi[s, e], lam[s, e], phi[s, 2 + e], lam[s, 2 + e], rd)
-            # Relative to the segment's first keyframe: translation-equivariant (SPEC 10).
-            for d in range(3):
-                offset[d] = c[s, e, d] - c[s, 0, d]
-            translation_end_into(rd[0], rd[1], rd[2], phi[s, e], phi[s, 2 + e], offset,
-                                 t[s, e], f[s, e], e, w_ctrl)
-        for j in range(6):
-            for d in range(3):
-                w_planes[d, j, k] = w_ctrl[j, d]
 
 
 def _adjacent(knots, n_seg):

@@ -46,6 +46,8 @@ def same_poses(positions, dots):
     """
     same = dots > PAUSE_DOT
     # Positions are compared where the rotations repeat only: few pairs, if any.
+    if not same.any():
+        return same
     pairs = np.flatnonzero(same)
     same[pairs] = np.all(positions[pairs] == positions[pairs + 1], axis=1)
     return same

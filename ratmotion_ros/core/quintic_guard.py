@@ -11,6 +11,8 @@ may stray ``TRANSLATION_BOUND`` times the segment's length ``L = max(|C1 - C0|, 
 ``ROTATION_BOUND`` times ``max(arc, MIN_ARC)`` (design notes: Recorded data in the core).
 """
 
+import functools
+
 import numpy as np
 
 from .bezier import bernstein_at, bernstein_basis, quintic_into
@@ -30,8 +32,19 @@ SAMPLES = 4
 
 def guard_arrays():
     """Return the samples, the quintic basis at them and the bounds, for ``strays``."""
+    return _guard_arrays(TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC)
+
+
+@functools.lru_cache(maxsize=None)
+def _guard_arrays(translation_bound, rotation_bound, min_arc):
+    """
+    ``guard_arrays`` for these bounds, built once.
+
+    Every G2 build passes them to its kernel, which only reads them (writeable arrays, the
+    one layout of ``kernels.Kernel``).
+    """
     s = (np.arange(SAMPLES) + 0.5) / SAMPLES
-    return s, bernstein_basis(5, s), np.array([TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC])
+    return s, bernstein_basis(5, s), np.array([translation_bound, rotation_bound, min_arc])
 
 
 @inline
@@ -50,7 +63,7 @@ def strays(seg, phi, lam, laws, law_row, q0, q1, u0, u1, v0, v1, c, t, f, s, bas
     ``phi, lam (S, 4)``: every segment's ``(phi_0', phi_1', phi_0'', phi_1'')`` and the same
     of ``lambda``; ``laws[law_row]``: the segment's time law; the other arrays: segment-local
     data (``LocalData``); ``s, basis, bounds``: ``guard_arrays()``. The curves are built in
-    the loop from the local data, as ``g2_cubic_ctrl``, ``translation_ctrl`` and
+    the loop from the local data, as ``g2_cubic_ctrl``, ``numerator_planes`` and
     ``quintic_group`` build them.
     """
     cubic_q, quintic_q, cubic_w, quintic_w, rd, offset, b_cubic, b_quintic = scratch

@@ -21,42 +21,6 @@ def weight_end_derivatives(q_ctrl):
     return np.stack([r, dr, ddr], axis=-1)
 
 
-def hermite_weight_derivatives(phi1, lam1, phi2, lam2, q0, q1, u0, u1, v0, v1):
-    """
-    ``r, r', r''`` of ``r = |q|^2`` at both ends, from the G2 conditions (9)-(10).
-
-    With unit ``Q``, ``q' = lambda' Q + phi' U`` and
-    ``q'' = lambda'' Q + (2 lambda' phi' + phi'') U + phi'^2 V`` at each end, so ``r`` needs
-    only the dot products ``<Q, U>``, ``<U, U>``, ``<Q, V>`` of the knot data, not the control
-    points.
-
-    Parameters
-    ----------
-    phi1, lam1, phi2, lam2 : ndarray, shape (S, 2)
-        ``phi'``, ``lambda'``, ``phi''``, ``lambda''`` at ``t = 0, 1``.
-    q0, q1, u0, u1, v0, v1 : ndarray, shape (S, 4)
-        Segment-local quaternion data at both ends.
-
-    Returns
-    -------
-    ndarray, shape (S, 2, 3)
-
-    """
-    rd = np.empty((len(phi1), 2, 3))
-    _weight_kernel(phi1, lam1, phi2, lam2, q0, q1, u0, u1, v0, v1, rd)
-    return rd
-
-
-@kernel
-def _weight_kernel(phi1, lam1, phi2, lam2, q0, q1, u0, u1, v0, v1, rd):
-    """``hermite_weight_derivatives`` into ``rd (S, 2, 3)``."""
-    for s in range(phi1.shape[0]):
-        weight_into(q0[s], u0[s], v0[s], phi1[s, 0], lam1[s, 0], phi2[s, 0], lam2[s, 0],
-                    rd[s, 0])
-        weight_into(q1[s], u1[s], v1[s], phi1[s, 1], lam1[s, 1], phi2[s, 1], lam2[s, 1],
-                    rd[s, 1])
-
-
 @inline
 def weight_into(q, u, v, p1, l1, p2, l2, out):
     """``r, r', r''`` at one end from its data and ``phi', lambda', phi'', lambda''``."""
@@ -65,41 +29,6 @@ def weight_into(q, u, v, p1, l1, p2, l2, out):
     out[0] = 1.0
     out[1] = 2.0 * (l1 + p1 * qu)
     out[2] = 2.0 * (dq2 + l2 + (2.0 * l1 * p1 + p2) * qu + p1 ** 2 * qv)
-
-
-def translation_ctrl(rd, phi1, phi2, c, t, f):
-    """
-    Quintic ``w`` control points ``(S, 6, 3)`` of every segment.
-
-    Stored component-major (memory order ``(3, 6, S)``), like the quaternion control points.
-
-    Parameters
-    ----------
-    rd : ndarray, shape (S, 2, 3)
-        ``r, r', r''`` at ``t = 0, 1`` (``weight_end_derivatives``).
-    phi1, phi2 : ndarray, shape (S, 2)
-        ``phi'`` and ``phi''`` at ``t = 0, 1``.
-    c, t, f : ndarray, shape (S, 2, 3)
-        Positions and their first and second derivatives in the segment-local parameter,
-        at the start and end of each segment.
-
-    """
-    ctrl = np.empty((3, 6, len(rd)))
-    _translation_kernel(rd, phi1, phi2, c, t, f, ctrl)
-    return ctrl.transpose(2, 1, 0)
-
-
-@kernel
-def _translation_kernel(rd, phi1, phi2, c, t, f, ctrl):
-    """``translation_ctrl`` into the planes ``ctrl (3, 6, S)``."""
-    points = np.empty((6, 3))
-    for s in range(rd.shape[0]):
-        for e in range(2):
-            translation_end_into(rd[s, e, 0], rd[s, e, 1], rd[s, e, 2], phi1[s, e], phi2[s, e],
-                                 c[s, e], t[s, e], f[s, e], e, points)
-        for j in range(6):
-            for k in range(3):
-                ctrl[k, j, s] = points[j, k]
 
 
 @inline
@@ -118,3 +47,40 @@ def translation_end_into(r, dr, ddr, p1, p2, c, t, f, e, ctrl):
         ctrl[at, k] = w
         ctrl[at + step, k] = w + step * dw / 5.0
         ctrl[at + 2 * step, k] = ddw / 20.0 + 2.0 * ctrl[at + step, k] - w
+
+
+def numerator_planes(index, phi, lam, local):
+    """
+    Numerators ``w`` of the segments ``index`` of ``local``, as planes ``(3, 6, K)``.
+
+    ``phi, lam (S, 4)``: every segment's ``(phi_0', phi_1', phi_0'', phi_1'')`` and the same
+    of ``lambda``, or one row ``(1, 4)`` for all segments alike (the quintic's identity).
+    Each segment is built relative to its first keyframe: translation-equivariant (SPEC 10).
+    """
+    w_planes = np.empty((3, 6, len(index)))
+    _numerator_kernel(np.asarray(index, dtype=np.int64), phi, lam, local.q0, local.u0,
+                      local.v0, local.q1, local.u1, local.v1, local.c, local.t, local.f,
+                      w_planes)
+    return w_planes
+
+
+@kernel
+def _numerator_kernel(index, phi, lam, q0, u0, v0, q1, u1, v1, c, t, f, w_planes):
+    """``numerator_planes`` into ``w_planes (3, 6, K)``."""
+    w_ctrl = np.empty((6, 3))
+    rd, offset = np.empty(3), np.empty(3)
+    shared = phi.shape[0] == 1
+    for k in range(index.shape[0]):
+        s = index[k]
+        row = 0 if shared else s
+        for e in range(2):
+            q, u, v = (q0[s], u0[s], v0[s]) if e == 0 else (q1[s], u1[s], v1[s])
+            weight_into(q, u, v, phi[row, e], lam[row, e], phi[row, 2 + e], lam[row, 2 + e],
+                        rd)
+            for d in range(3):
+                offset[d] = c[s, e, d] - c[s, 0, d]
+            translation_end_into(rd[0], rd[1], rd[2], phi[row, e], phi[row, 2 + e], offset,
+                                 t[s, e], f[s, e], e, w_ctrl)
+        for j in range(6):
+            for d in range(3):
+                w_planes[d, j, k] = w_ctrl[j, d]

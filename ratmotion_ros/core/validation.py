@@ -49,11 +49,11 @@ class ValidMotion:
 def validate_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=None,
                     g1_inserted=None):
     """Validate one motion's input (every ``MotionInputError`` of ``interpolate_motion``)."""
-    positions = _finite_array('positions', positions, 3)
+    positions, peak = _finite_peak('positions', positions, 3)
     n_knots = len(positions)
     if n_knots < 2:
         raise MotionInputError(f'positions must hold at least 2 keyframes, got {n_knots}')
-    large = np.flatnonzero(_large_rows(positions, MAX_POSITION))
+    large = np.flatnonzero(_large_rows(positions, MAX_POSITION)) if peak > MAX_POSITION else ()
     if len(large):
         raise MotionInputError(
             f'positions must be at most {MAX_POSITION:g} in absolute value (larger ones '
@@ -61,12 +61,12 @@ def validate_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=No
     quat_xyzw = _finite_array('quat_xyzw', quat_xyzw, 4, n_knots)
     options = scheme_options(scheme, g1_phi, g1_inserted, n_knots)
     knots = _knots(times, n_knots)
-    hermite = _hermite(hermite, n_knots)
+    hermite, peaks = _hermite(hermite, n_knots)
     aligned = aligned_quaternions(quat_xyzw, _ONE_MOTION)
     zero = np.flatnonzero(_zero_rows(aligned.norms))
     if len(zero):
         raise MotionInputError(f'quat_xyzw[{zero[0]}] is a zero quaternion')
-    _hermite_bounded(hermite, knots[-1] - knots[0], aligned.norms)
+    _hermite_bounded(hermite, peaks, knots[-1] - knots[0], aligned.norms)
     keyframes = Keyframes(knots=knots, positions=positions, q=aligned.q, signs=aligned.signs,
                           norms=aligned.norms, starts=_ONE_MOTION,
                           pause=same_poses(positions, aligned.dots),
@@ -257,6 +257,8 @@ def ambiguity_warnings(dots):
     """
     # Compare the dot products; take arccos of the few found only.
     idx = np.flatnonzero(dots <= AMBIGUOUS_DOT)
+    if not len(idx):
+        return ()
     angles = 2.0 * np.arccos(np.clip(dots[idx], -1.0, 1.0))
     return tuple(f'keyframes {i} and {i + 1}: rotations {np.degrees(a):.1f} degrees apart, '
                  'the direction of turn is ambiguous' for i, a in zip(idx, angles))
@@ -264,17 +266,25 @@ def ambiguity_warnings(dots):
 
 def _finite_array(name, value, width, length=None):
     """``value`` as a finite float array ``(length, width)``, or MotionInputError."""
+    return _finite_peak(name, value, width, length)[0]
+
+
+def _finite_peak(name, value, width, length=None):
+    """``_finite_array`` and the largest absolute value of the array (0 if it is empty)."""
     array = _numeric(name, value)
     expected = f'({"N + 1" if length is None else length}, {width})'
     wrong_length = length is not None and array.shape[:1] != (length,)
     if array.ndim != 2 or array.shape[1] != width or wrong_length:
         raise MotionInputError(f'{name} must have shape {expected}, got {array.shape}')
-    bad = np.flatnonzero(_nonfinite_rows(array))
-    if len(bad):
+    # One pass for the finite check and the magnitude checks that follow: the largest
+    # absolute value is finite (not NaN, not inf) only if every value is.
+    peak = float(np.abs(array).max()) if array.size else 0.0
+    if not peak < np.inf:
+        bad = np.flatnonzero(_nonfinite_rows(array))
         raise MotionInputError(f'{name}[{bad[0]}] contains NaN or inf')
     # One memory layout for every caller: each new layout would make numba compile the
     # kernels again.
-    return np.ascontiguousarray(array)
+    return np.ascontiguousarray(array), peak
 
 
 def _numeric(name, value):
@@ -323,29 +333,41 @@ def _knots(times, n_knots):
 
 
 def _hermite(hermite, n_knots):
-    """``hermite`` with every given field a finite float array of its shape."""
+    """
+    ``hermite`` with every given field a finite float array of its shape, and their peaks.
+
+    The peaks (largest absolute value of each given field, by name) serve
+    ``_hermite_bounded``.
+    """
     if hermite is None:
-        return HermiteData()
+        return HermiteData(), {}
     if not isinstance(hermite, HermiteData):
         raise MotionInputError(f'hermite must be a HermiteData, got {type(hermite).__name__}')
-    return HermiteData(**{
-        name: None if getattr(hermite, name) is None else
-        _finite_array(f'hermite.{name}', getattr(hermite, name), width, n_knots)
-        for name, width in (('T', 3), ('F', 3), ('U', 4), ('V', 4))})
+    fields, peaks = {}, {}
+    for name, width in (('T', 3), ('F', 3), ('U', 4), ('V', 4)):
+        value = getattr(hermite, name)
+        if value is None:
+            fields[name] = None
+        else:
+            fields[name], peaks[name] = _finite_peak(f'hermite.{name}', value, width, n_knots)
+    return HermiteData(**fields), peaks
 
 
-def _hermite_bounded(hermite, span, norms):
+def _hermite_bounded(hermite, peaks, span, norms):
     """Raise MotionInputError for given derivatives too large over one segment."""
+    min_norm = None
     for name, order, relative in (('T', 1, False), ('F', 2, False), ('U', 1, True),
                                   ('V', 2, True)):
         field = getattr(hermite, name)
         if field is None:
             continue
         limit = MAX_QUAT_RATE if relative else MAX_POSITION
+        if relative and min_norm is None:
+            min_norm = float(np.min(norms))
         # The bound of every row at once: rounding is monotone, so no row's size (below)
-        # exceeds it, and a field within it needs no pass over its short rows.
-        with np.errstate(over='ignore'):
-            bound = np.max(np.abs(field)) * span ** order / (np.min(norms) if relative else 1.0)
+        # exceeds it, and a field within it needs no pass over its short rows. Python
+        # floats: an overflow gives inf, as numpy's, without a warning to silence.
+        bound = peaks[name] * float(span ** order) / (min_norm if relative else 1.0)
         if bound <= limit:
             continue
         # The field's size over the longest possible segment, relative to |q| for rotations.
