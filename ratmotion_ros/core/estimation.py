@@ -83,11 +83,13 @@ def _estimated(knots, positions, q, starts, clamped, estimation, with_positions,
             t, f = spline_derivatives(knots, positions, starts, clamped)
         if with_rotations:
             u, v = rotation_spline_derivatives(knots, q, starts, clamped=clamped)
-    elif with_positions or with_rotations:
-        # One fit for positions and quaternions: the weights depend on the knots only.
-        first, second = local_polynomial_derivatives(
-            knots, np.concatenate([positions, q], axis=1), starts)
-        t, f, u, v = first[:, :3], second[:, :3], first[:, 3:], second[:, 3:]
+    else:
+        # One fit each, as the splines: contiguous derivatives, which the kernels that read
+        # them take as they are (columns of one fit would be copied at every call).
+        if with_positions:
+            t, f = local_polynomial_derivatives(knots, positions, starts)
+        if with_rotations:
+            u, v = local_polynomial_derivatives(knots, q, starts)
     return t, f, u, v
 
 

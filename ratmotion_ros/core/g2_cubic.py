@@ -144,7 +144,9 @@ def g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1, index=None):
     """
     Cubic control quaternions ``(K, 4, 4)`` from (22): ``B0 = Q0 ... B3 = Q1``.
 
-    Of the segments ``index`` (default all). Stored component-major (memory order
+    Of the segments ``index`` (default all); ``phi1, lam1 (S, 2)`` hold ``phi'`` and
+    ``lambda'`` at both ends in their first two columns (wider rows, as ``(S, 4)`` stacks of
+    first and second derivatives, are read there). Stored component-major (memory order
     ``(4, 4, K)``), as every control-point stack of the core: evaluation then works on long
     rows.
     """

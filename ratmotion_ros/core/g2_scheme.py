@@ -194,8 +194,10 @@ def build_g2(knot_data):
 def _cubic_group(solved, index, local):
     """Return the G2 cubics of the segments ``index`` as a group."""
     w_planes = numerator_planes(index, solved.phi, solved.lam, local)
-    q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.u0, local.u1, solved.phi[:, :2],
-                           solved.lam[:, :2], index)
+    # The whole rows: the kernel reads phi' and lambda' from columns 0 and 1, and a strided
+    # view would be copied to the one layout.
+    q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.u0, local.u1, solved.phi, solved.lam,
+                           index)
     return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_planes.transpose(2, 1, 0))
 
 

@@ -74,9 +74,11 @@ def given_derivatives(hermite, keyframes):
     # through the aligned unit quaternions, and no square of a large |q| can overflow.
     scale = keyframes.signs[:, None] / keyframes.norms[:, None]
     if hermite.U is not None:
-        du = xyzw_to_wxyz(hermite.U) * scale
+        # C order: the reordered view's layout would be copied again by the kernel.
+        du = np.multiply(xyzw_to_wxyz(hermite.U), scale, order='C')
         # Without V only the first derivative can be converted; V alone is just rescaled.
-        dv = np.zeros_like(du) if hermite.V is None else xyzw_to_wxyz(hermite.V) * scale
+        dv = (np.zeros_like(du) if hermite.V is None
+              else np.multiply(xyzw_to_wxyz(hermite.V), scale, order='C'))
         _, u, v = unit_curve_derivatives(keyframes.q, du, dv)
         v = None if hermite.V is None else v
     elif hermite.V is not None:

@@ -161,6 +161,6 @@ def _sample_segment(ctrl, cos_arc, basis, out):
 @functools.lru_cache(maxsize=None)
 def sample_basis(degree):
     """Bernstein basis ``(SAMPLES - 1, degree + 1)`` at the guard's interior samples."""
-    basis = bernstein_basis(degree, np.linspace(0.0, 1.0, SAMPLES + 1)[1:-1])
-    basis.flags.writeable = False
-    return basis
+    # Shared by every caller, and only read by the kernels; writeable, the one layout of
+    # ``kernels.Kernel`` (a read-only array would be copied at every call).
+    return bernstein_basis(degree, np.linspace(0.0, 1.0, SAMPLES + 1)[1:-1])
