@@ -63,6 +63,7 @@ from .streams import prepare_stream
 from .streams import StreamOptions
 from ..core import ESTIMATIONS
 from ..core import SCHEMES
+from ..core.constants import DEGENERATE_FALLBACK, PAUSE_FALLBACK
 from ..limits import MAX_OUTPUT_BYTES
 
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
@@ -73,10 +74,6 @@ BATCH_MESSAGES = 128
 BATCH_BYTES = 4 << 20
 # rosbag2 metadata version 9 is the one ROS 2 Jazzy writes.
 BAG_VERSION = 9
-# The core's fallback reasons of expected paths, counted apart in a stream's summary as in the
-# node's diagnostics: degenerate data (a rotation about one fixed axis) and a pause.
-DEGENERATE_FALLBACK = 'degenerate'
-PAUSE_FALLBACK = 'pause'
 # A fully qualified ROS 2 topic name: '/'-separated tokens that do not start with a digit.
 _TOPIC_NAME = re.compile(r'(/[A-Za-z_][A-Za-z0-9_]*)+')
 # A staging directory: the tool's name, the writer's pid, mkdtemp's 8 random characters.

@@ -45,3 +45,11 @@ AMBIGUOUS_DOT = np.cos(AMBIGUOUS_ANGLE / 2.0)
 # marks the system degenerate. It lies between what consistent data on short segments and
 # nearly planar rotations give (design notes).
 DEGENERATE_RATIO = 1e-6
+# Why a segment fell back from its scheme's own construction (``SegmentTable.fallback_reason``).
+# Degenerate data (a rotation about one fixed axis, as every planar motion has) and a pause are
+# the expected paths; front ends report them apart from the others.
+DEGENERATE_FALLBACK = 'degenerate'
+PAUSE_FALLBACK = 'pause'
+SHAPE_FALLBACK = 'shape'
+UNSOLVABLE_FALLBACK = 'unsolvable'
+TIME_LAW_FALLBACK = 'time_law'

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .constants import DEGENERATE_FALLBACK
 from .estimation import estimate_knot_data
 from .g2_cubic import cramer_into, cramer_scratch, parameters_into
 from .g2_scheme import build_g2
@@ -111,7 +112,7 @@ def consistent_motions(build, starts):
     # Per knot, so that one reduction over every motion's knots covers its segments too:
     # segment s starts at knot s, and the inactive segment after a motion marks nothing.
     bad = np.zeros(n_knots, dtype=bool)
-    bad[:-1] = active & ((reason != '') & (reason != 'degenerate') | solved & far)
+    bad[:-1] = active & ((reason != '') & (reason != DEGENERATE_FALLBACK) | solved & far)
     bad[build.perturbations.knots] = True
     any_solved = np.zeros(n_knots, dtype=bool)
     any_solved[:-1] = solved

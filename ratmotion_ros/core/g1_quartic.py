@@ -41,6 +41,7 @@ import numpy as np
 
 from .bezier import bezier_at, bezier_on_grid, derivative_ctrl, product_weights
 from .c1_cubic import c1_cubic_ctrl
+from .constants import DEGENERATE_FALLBACK, SHAPE_FALLBACK
 from .gram_schmidt import copy4, ill_conditioned, normalise, remove, worse
 from .kernels import dot4, kernel
 from .knot_data import KnotData
@@ -337,7 +338,7 @@ def build_g1(knot_data, phi, inserted):
     d, degenerate = ratios.d, ratios.degenerate
     # D_4 > 0 holds now in exact arithmetic; a rounding-level D_4 means A is too close to
     # singular for the conditioning test, and the construction that needs no A serves.
-    reason = np.where(degenerate | ~(d[:, 3] > 0.0), 'degenerate', '').astype('<U10')
+    reason = np.where(degenerate | ~(d[:, 3] > 0.0), DEGENERATE_FALLBACK, '').astype('<U10')
     ok = np.flatnonzero(reason == '')
 
     ctrl = np.empty((n_int, 2, 3, 4))
@@ -346,7 +347,7 @@ def build_g1(knot_data, phi, inserted):
     ctrl[ok], phi_a[ok], lam[ok] = theorem2_pair(q0[ok], qa[ok], q1[ok], u0[ok], u1[ok],
                                                  phi[ok], d[ok])
     passed = check_shape(ctrl[ok].reshape(-1, 3, 4)).passed.reshape(-1, 2).all(axis=1)
-    reason[ok[~passed]] = 'shape'
+    reason[ok[~passed]] = SHAPE_FALLBACK
     line = reason != ''
     lam[line] = 0.0
     ctrl[line], phi_a[line] = collinear_pair(q0[line], q1[line], u0[line], u1[line], phi[line],
@@ -398,8 +399,9 @@ def build_g1(knot_data, phi, inserted):
         aligned = q_mid * np.sign(_dot(target, q_mid))[:, None]
         angle = 4.0 * np.arctan2(np.linalg.norm(target - aligned, axis=-1),
                                  np.linalg.norm(target + aligned, axis=-1))
-        why = {'': 'D_4 <= 0, replaced by r(t*) of Remark 4', 'degenerate': 'degenerate interval',
-               'shape': 'the Theorem 2 pair failed the shape guard'}
+        why = {'': 'D_4 <= 0, replaced by r(t*) of Remark 4',
+               DEGENERATE_FALLBACK: 'degenerate interval',
+               SHAPE_FALLBACK: 'the Theorem 2 pair failed the shape guard'}
         missed = [f'keyframe {k}: the G1 motion misses its rotation by {np.degrees(x):.3g} '
                   f'degrees ({why[r]})' for k, x, r in zip(a + 1, angle, reason)
                   if x > MISSED_ANGLE]

@@ -6,6 +6,8 @@ import numpy as np
 
 from .c1_cubic import c1_curvatures
 from .c2_quintic import quintic_group, UNIT_PHI
+from .constants import DEGENERATE_FALLBACK, SHAPE_FALLBACK, TIME_LAW_FALLBACK
+from .constants import UNSOLVABLE_FALLBACK
 from .g2_cubic import cramer_into, cramer_scratch, CramerRatios, cubic_into, g2_cubic_ctrl
 from .g2_cubic import parameters_into, solvable
 from .kernels import kernel
@@ -18,7 +20,8 @@ from .time_law import law_into, MAX_BISECTIONS, monotone, monotone_scratch
 from .translation import numerator_planes
 
 # Segment table columns, indexed by code.
-_REASONS = np.array(['', 'degenerate', 'unsolvable', 'shape', 'time_law'])
+_REASONS = np.array(['', DEGENERATE_FALLBACK, UNSOLVABLE_FALLBACK, SHAPE_FALLBACK,
+                     TIME_LAW_FALLBACK])
 _SCHEMES = np.array(['c2_fallback', 'g2'])
 
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constants import PAUSE_DOT
+from .constants import DEGENERATE_FALLBACK, PAUSE_DOT, PAUSE_FALLBACK
 
 # Next to a knot at rest, the motion strays from the chord between the keyframes by at most
 # this fraction of it (``without_overshoot``): room for a curved approach (the arc of a
@@ -148,10 +148,11 @@ def with_pause_reasons(build, keyframes):
     rest &= np.repeat(paused, np.diff(np.append(keyframes.starts, len(rest))))
     reason = build.table.fallback_reason
     interval = np.arange(len(reason)) // build.pieces
-    relabel = (rest[interval] | rest[interval + 1]) & (reason == 'degenerate')
+    relabel = (rest[interval] | rest[interval + 1]) & (reason == DEGENERATE_FALLBACK)
     if not relabel.any():
         return build
-    table = dataclasses.replace(build.table, fallback_reason=np.where(relabel, 'pause', reason))
+    table = dataclasses.replace(build.table,
+                                fallback_reason=np.where(relabel, PAUSE_FALLBACK, reason))
     return dataclasses.replace(build, table=table)
 
 

@@ -7,14 +7,11 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from diagnostic_msgs.msg import KeyValue
 import numpy as np
 
+from ..core.constants import DEGENERATE_FALLBACK, PAUSE_FALLBACK
+
 # Indices listed in a status (and a log line); the rest are counted, so that a status stays
 # small whatever the input's length.
 SHOWN_INDICES = 10
-# Fallback on a degenerate segment (e.g. a rotation about one fixed axis, as every planar
-# motion has) and on a segment next to a pause (a robot standing still) are expected paths,
-# reported as values; every other reason warns.
-DEGENERATE_FALLBACK = 'degenerate'
-PAUSE_FALLBACK = 'pause'
 
 
 @dataclass(frozen=True)
