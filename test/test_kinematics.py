@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion, paper_example
-from ratmotion_ros.core.kinematics import motion_kinematics, origin_derivatives
+from ratmotion_ros.core.kinematics import Kinematics, kinematics_into
 from ratmotion_ros.core.quaternion import unit_curve_derivatives, wxyz_to_xyzw, xyzw_to_wxyz
 from ratmotion_ros.core.time_law import time_law_coefficients, time_law_values
 from scipy.spatial.transform import Rotation
@@ -55,26 +55,36 @@ def _screw_segment(s, identity):
     c = np.array([1e3, -2e3, 5e2]) + np.outer(H * s, VELOCITY)
     dc_t = np.outer(H * g1, VELOCITY)
     ddc_t = np.outer(H * g2, VELOCITY)
+    return (q, dq, ddq), _numerator((q, dq, ddq), (c, dc_t, ddc_t)), (d_psi, dd_psi)
+
+
+def _numerator(quats, origins):
+    """``w = r c`` and its first two derivatives from ``q`` and ``c`` and theirs, ``r = |q|^2``."""
+    (q, dq, ddq), (c, dc, ddc) = quats, origins
     r = np.sum(q * q, axis=1)[:, None]
     dr = 2.0 * np.sum(q * dq, axis=1)[:, None]
     ddr = 2.0 * (np.sum(dq * dq, axis=1) + np.sum(q * ddq, axis=1))[:, None]
-    w = r * c
-    dw = dr * c + r * dc_t
-    ddw = ddr * c + 2.0 * dr * dc_t + r * ddc_t
-    return (q, dq, ddq), (w, dw, ddw), (c, dc_t, ddc_t), (d_psi, dd_psi)
+    return r * c, dr * c + r * dc, ddr * c + 2.0 * dr * dc + r * ddc
+
+
+def _stack_kinematics(quats, ws, d_psi, dd_psi, h):
+    """``kinematics_into`` on every sample of derivative stacks, ``(M, 4)`` and ``(M, 3)``."""
+    q, w = np.stack(quats, axis=1), np.stack(ws, axis=1)
+    out = np.empty((4, len(q), 3))
+    for m in range(len(q)):
+        kinematics_into(q[m], w[m], float(d_psi[m]), float(dd_psi[m]), float(h), out, m)
+    return Kinematics(*out)
 
 
 @pytest.mark.parametrize('identity', [True, False])
 def test_constant_twist_screw_motion(identity):
     s = np.linspace(0.0, 1.0, 41)
-    quats, ws, cs, (d_psi, dd_psi) = _screw_segment(s, identity)
-    c, dc, ddc = origin_derivatives(*ws, *quats)
-    for ours, exact in zip((c, dc, ddc), cs):
-        assert np.allclose(ours, exact, rtol=0.0, atol=1e-9 * max(1.0, np.max(np.abs(exact))))
-    k = motion_kinematics(*quats, dc, ddc, d_psi, dd_psi, np.full(len(s), H))
+    quats, ws, (d_psi, dd_psi) = _screw_segment(s, identity)
+    k = _stack_kinematics(quats, ws, d_psi, dd_psi, H)
     assert np.allclose(k.velocity, VELOCITY, rtol=0.0, atol=1e-11)
     assert np.allclose(k.angular_velocity, OMEGA, rtol=0.0, atol=1e-12)
-    assert np.allclose(k.acceleration, 0.0, rtol=0.0, atol=1e-11)
+    # c'' comes from w = r c with |c| about 2e3: its rounding is a few 1e-12 per ulp of w.
+    assert np.allclose(k.acceleration, 0.0, rtol=0.0, atol=3e-11)
     assert np.allclose(k.angular_acceleration, 0.0, rtol=0.0, atol=1e-12)
 
 
@@ -96,7 +106,7 @@ def _pose(u, identity):
 def _kinematics(u, identity):
     t, d_psi, dd_psi = _time_law(identity, u / H)
     q, c = _paper_segment(t)
-    return motion_kinematics(*q, c[1], c[2], d_psi, dd_psi, np.full(len(u), H))
+    return _stack_kinematics(q, _numerator(q, c), d_psi, dd_psi, H)
 
 
 @pytest.mark.parametrize('identity', [True, False])
@@ -183,3 +193,14 @@ def test_motion_velocity_at_the_knots_is_the_data_through_the_time_law():
     assert np.allclose(w, omega, rtol=0.0, atol=1e-10)
     v_raw, _ = raw.velocity(times)
     assert np.max(np.abs(v_raw - herm.T)) > 1e-2
+
+
+def test_motion_kinematics_do_not_depend_on_the_order_of_the_parameters():
+    times, c, q, _ = paper_example.keyframes(0.5)
+    motion = interpolate_motion(c, q, times=times, estimation='quartic')
+    u = np.concatenate([np.linspace(times[0], times[-1], 41), times])
+    # Shuffled: most samples leave their neighbour's segment for one that is not the next.
+    order = np.random.default_rng(4).permutation(len(u))
+    ordered, shuffled = motion.kinematics(u), motion.kinematics(u[order])
+    for name in ('velocity', 'angular_velocity', 'acceleration', 'angular_acceleration'):
+        assert np.array_equal(getattr(shuffled, name), getattr(ordered, name)[order]), name

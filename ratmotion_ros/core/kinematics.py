@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .kernels import inline
+
 
 @dataclass(frozen=True)
 class Kinematics:
@@ -37,68 +39,50 @@ class Kinematics:
     angular_acceleration: np.ndarray
 
 
-def origin_derivatives(w, dw, ddw, q, dq, ddq):
+@inline
+def kinematics_into(q, w, d_psi, dd_psi, h, out, m):
     """
-    ``c, c', c''`` of the origin ``c = w / |q|^2`` from those of ``w`` and ``q``.
+    One sample's velocities and accelerations in the knot parameter, into ``out[:, m]``.
 
     Parameters
     ----------
-    w, dw, ddw : ndarray, shape (M, 3)
-        Numerator of the origin and its derivatives.
-    q, dq, ddq : ndarray, shape (M, 4)
-        Quaternion curve (``quat_wxyz``, any norm) and its derivatives, same parameter.
-
-    Returns
-    -------
-    c, dc, ddc : ndarray, shape (M, 3)
-
-    """
-    r, dr, ddr = _weight(q, dq, ddq)
-    c = w / r
-    dc = (dw - dr * c) / r
-    ddc = (ddw - 2.0 * dr * dc - ddr * c) / r
-    return c, dc, ddc
-
-
-def motion_kinematics(q, dq, ddq, dc, ddc, d_psi, dd_psi, h):
-    """
-    Linear and angular velocity and acceleration in the knot parameter.
-
-    Parameters
-    ----------
-    q, dq, ddq : ndarray, shape (M, 4)
-        Segment quaternion curve (``quat_wxyz``, any norm) and its derivatives in the
-        segment parameter ``t``, at ``t = psi(s)``.
-    dc, ddc : ndarray, shape (M, 3)
-        First and second derivatives of the origin in ``t`` (``origin_derivatives``).
-    d_psi, dd_psi : ndarray, shape (M,)
+    q : ndarray, shape (3, 4)
+        Segment quaternion curve (``quat_wxyz``, any norm) and its first two derivatives in
+        the segment parameter ``t``, at ``t = psi(s)``.
+    w : ndarray, shape (3, 3)
+        Numerator ``w`` of the origin ``c = w / |q|^2`` and its first two derivatives, same
+        parameter.
+    d_psi, dd_psi : float
         ``psi'(s)`` and ``psi''(s)`` of the time law (1 and 0 for the raw parameter).
-    h : ndarray, shape (M,)
-        Length of each sample's knot interval.
-
-    Returns
-    -------
-    Kinematics
+    h : float
+        Length of the sample's knot interval.
+    out : ndarray, shape (4, M, 3)
+        Velocity, angular velocity, acceleration and angular acceleration of the ``M``
+        samples (the order of ``Kinematics``).
+    m : int
+        The sample's row of ``out``.
 
     """
-    r, dr, _ = _weight(q, dq, ddq)
-    omega = 2.0 * _vector_times_conjugate(dq, q) / r
-    alpha = 2.0 * _vector_times_conjugate(ddq, q) / r - omega * dr / r
-    p1 = (np.asarray(d_psi, dtype=float) / h)[:, None]
-    p2 = (np.asarray(dd_psi, dtype=float) / h ** 2)[:, None]
-    return Kinematics(velocity=dc * p1, angular_velocity=omega * p1,
-                      acceleration=ddc * p1 ** 2 + dc * p2,
-                      angular_acceleration=alpha * p1 ** 2 + omega * p2)
-
-
-def _weight(q, dq, ddq):
-    """``r = |q|^2`` and its first two derivatives, each ``(M, 1)``."""
-    r = np.einsum('md,md->m', q, q)[:, None]
-    dr = 2.0 * np.einsum('md,md->m', q, dq)[:, None]
-    ddr = 2.0 * (np.einsum('md,md->m', dq, dq) + np.einsum('md,md->m', q, ddq))[:, None]
-    return r, dr, ddr
-
-
-def _vector_times_conjugate(a, b):
-    """Vector part ``(M, 3)`` of ``a conj(b)`` for ``quat_wxyz`` stacks ``(M, 4)``."""
-    return b[:, :1] * a[:, 1:] - a[:, :1] * b[:, 1:] - np.cross(a[:, 1:], b[:, 1:])
+    q0, q1, q2 = q[0], q[1], q[2]
+    # r = |q|^2 and its derivatives in t.
+    r = q0[0] * q0[0] + q0[1] * q0[1] + q0[2] * q0[2] + q0[3] * q0[3]
+    dr = 2.0 * (q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3])
+    ddr = 2.0 * ((q1[0] * q1[0] + q1[1] * q1[1] + q1[2] * q1[2] + q1[3] * q1[3])
+                 + (q0[0] * q2[0] + q0[1] * q2[1] + q0[2] * q2[2] + q0[3] * q2[3]))
+    p1 = d_psi / h
+    p2 = dd_psi / (h * h)
+    for i in range(3):
+        # The origin c = w / r: c' = (w' - r' c) / r, c'' = (w'' - 2 r' c' - r'' c) / r.
+        c = w[0, i] / r
+        dc = (w[1, i] - dr * c) / r
+        ddc = (w[2, i] - 2.0 * dr * dc - ddr * c) / r
+        # Vector parts of q' conj(q) and q'' conj(q): b0 a_v - a0 b_v - a_v x b_v.
+        j, k = (i + 1) % 3 + 1, (i + 2) % 3 + 1
+        v1 = q0[0] * q1[i + 1] - q1[0] * q0[i + 1] - (q1[j] * q0[k] - q1[k] * q0[j])
+        v2 = q0[0] * q2[i + 1] - q2[0] * q0[i + 1] - (q2[j] * q0[k] - q2[k] * q0[j])
+        omega = 2.0 * v1 / r
+        alpha = 2.0 * v2 / r - omega * dr / r
+        out[0, m, i] = dc * p1
+        out[1, m, i] = omega * p1
+        out[2, m, i] = ddc * (p1 * p1) + dc * p2
+        out[3, m, i] = alpha * (p1 * p1) + omega * p2

@@ -9,7 +9,7 @@ import numpy as np
 from .bezier import bernstein_at, bernstein_basis, bezier_point, elevate, horner
 from .bezier import monomial_planes_into, planes, product_weights
 from .kernels import inline, kernel
-from .kinematics import motion_kinematics, origin_derivatives
+from .kinematics import Kinematics, kinematics_into
 from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
 from .time_law import IDENTITY, law_at, segment_laws, time_law_values
 from .validation import body_point_checked, order_checked, parameters_checked
@@ -250,11 +250,11 @@ class SplineMotion:
             each ``(M, 3)``.
 
         """
-        seg, s = self._locate(u)
-        t, d_psi, dd_psi, _ = time_law_values(self._laws, seg, s)
-        q, w = self._curve_derivatives(seg, t, 2)
-        _, dc, ddc = origin_derivatives(*w, *q)
-        return motion_kinematics(*q, dc, ddc, d_psi, dd_psi, self._h[seg])
+        u = parameters_checked(u, self.knots[0], self.knots[-1])
+        out = np.empty((4, len(u), 3))
+        _kinematics_kernel(self.knots, self._h, *self._monomials, self._laws, u, out)
+        return Kinematics(velocity=out[0], angular_velocity=out[1], acceleration=out[2],
+                          angular_acceleration=out[3])
 
     def _curve_derivatives(self, seg, t, order):
         """Return derivatives ``0 .. order`` of ``q (.., M, 4)`` and ``w (.., M, 3)`` in ``t``."""
@@ -407,22 +407,50 @@ def segment_origins(build):
 @kernel
 def _evaluate_kernel(knots, q_mono, w_mono, origin, laws, u, out):
     """Poses at ``u (M,)`` into the rows of ``out (M, 7)`` (as ``_write_pose``)."""
-    n_seg = len(knots) - 1
     seg = 0
     for m in range(len(u)):
         at = u[m]
-        # Sorted parameters (the common case) mostly stay in a segment or step to the next.
-        if not knots[seg] <= at < knots[seg + 1]:
-            if seg + 2 <= n_seg and knots[seg + 1] <= at < knots[seg + 2]:
-                seg += 1
-            else:
-                # A knot belongs to the segment it starts; the last knot to the last segment.
-                seg = min(max(np.searchsorted(knots, at, side='right') - 1, 0), n_seg - 1)
+        seg = _segment_at(knots, seg, at)
         t = law_at(laws, seg, (at - knots[seg]) / (knots[seg + 1] - knots[seg]))
         _write_pose(out, m, horner(q_mono, 0, seg, t, 0), horner(q_mono, 1, seg, t, 0),
                     horner(q_mono, 2, seg, t, 0), horner(q_mono, 3, seg, t, 0),
                     horner(w_mono, 0, seg, t, 0), horner(w_mono, 1, seg, t, 0),
                     horner(w_mono, 2, seg, t, 0), origin[seg])
+
+
+@kernel
+def _kinematics_kernel(knots, h, q_mono, w_mono, laws, u, out):
+    """``kinematics`` at ``u (M,)`` into ``out (4, M, 3)``, in the order of ``Kinematics``."""
+    q = np.empty((3, 4))
+    w = np.empty((3, 3))
+    seg = 0
+    for m in range(len(u)):
+        at = u[m]
+        seg = _segment_at(knots, seg, at)
+        s = (at - knots[seg]) / h[seg]
+        t = law_at(laws, seg, s, 0)
+        for component in range(4):
+            q[0, component] = horner(q_mono, component, seg, t, 0)
+            q[1, component] = horner(q_mono, component, seg, t, 1)
+            q[2, component] = horner(q_mono, component, seg, t, 2)
+        for component in range(3):
+            w[0, component] = horner(w_mono, component, seg, t, 0)
+            w[1, component] = horner(w_mono, component, seg, t, 1)
+            w[2, component] = horner(w_mono, component, seg, t, 2)
+        kinematics_into(q, w, law_at(laws, seg, s, 1), law_at(laws, seg, s, 2), h[seg], out, m)
+
+
+@inline
+def _segment_at(knots, seg, at):
+    """Segment of parameter ``at``, searched from ``seg``, the previous sample's."""
+    n_seg = len(knots) - 1
+    # Sorted parameters (the common case) mostly stay in a segment or step to the next.
+    if knots[seg] <= at < knots[seg + 1]:
+        return seg
+    if seg + 2 <= n_seg and knots[seg + 1] <= at < knots[seg + 2]:
+        return seg + 1
+    # A knot belongs to the segment it starts; the last knot to the last segment.
+    return min(max(np.searchsorted(knots, at, side='right') - 1, 0), n_seg - 1)
 
 
 @kernel
