@@ -83,7 +83,7 @@ def test_constant_twist_screw_motion(identity):
     k = _stack_kinematics(quats, ws, d_psi, dd_psi, H)
     assert np.allclose(k.velocity, VELOCITY, rtol=0.0, atol=1e-11)
     assert np.allclose(k.angular_velocity, OMEGA, rtol=0.0, atol=1e-12)
-    # c'' comes from w = r c with |c| about 2e3: its rounding is a few 1e-12 per ulp of w.
+    # c'' comes from w = r c with |c| about 2e3: its rounding is about 1e-11.
     assert np.allclose(k.acceleration, 0.0, rtol=0.0, atol=3e-11)
     assert np.allclose(k.angular_acceleration, 0.0, rtol=0.0, atol=1e-12)
 

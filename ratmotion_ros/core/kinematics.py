@@ -10,6 +10,9 @@ those in ``t`` by the chain rule: ``d/du = psi'(s) / h d/dt`` on first derivativ
 The body rotates by ``R(q) p = q p conj(q) / |q|^2``; its angular velocity in the world frame
 is ``omega = 2 vec(q' conj(q)) / r`` (the scalar part of ``q' conj(q)`` only changes ``|q|``),
 and, since ``q' conj(q')`` is real, ``alpha = omega' = 2 vec(q'' conj(q)) / r - omega r' / r``.
+
+:func:`kinematics_into` takes one sample's derivatives, for the kernel that evaluates them
+(``SplineMotion.kinematics``): the formulas in registers, no ``(M, 3)`` temporaries.
 """
 
 from dataclasses import dataclass
