@@ -451,3 +451,10 @@ def test_quaternion_product_matches_scipy():
                                rtol=0, atol=1e-14)
     one = tf_tree.quat_product(a.as_quat()[0], b.as_quat()[0])
     np.testing.assert_array_equal(one, product[0])
+
+
+def test_inverse_rotated_is_the_transposed_rotation():
+    rotations = Rotation.random(50, random_state=7)
+    vectors = RNG.normal(size=(50, 3))
+    np.testing.assert_allclose(tf_tree.inverse_rotated(rotations.as_quat(), vectors),
+                               rotations.inv().apply(vectors), rtol=0, atol=1e-14)

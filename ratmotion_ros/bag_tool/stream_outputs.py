@@ -22,6 +22,8 @@ from msg_adapters import cdr_streams
 from msg_adapters import Header
 import numpy as np
 
+from .tf_tree import inverse_rotated
+
 
 @dataclass(frozen=True, eq=False)
 class Samples:
@@ -111,14 +113,7 @@ def body_twist(quat_xyzw, velocity, angular_velocity):
 
     """
     quat_xyzw = quat_xyzw / np.linalg.norm(quat_xyzw, axis=1, keepdims=True)
-    u, w = quat_xyzw[:, :3], quat_xyzw[:, 3:]
-
-    def inverse_rotated(vector):
-        # R^T x for the unit quaternion (u, w): x - 2 w (u x x) + 2 u x (u x x).
-        cross = np.cross(u, vector)
-        return vector - 2.0 * w * cross + 2.0 * np.cross(u, cross)
-
-    return inverse_rotated(velocity), inverse_rotated(angular_velocity)
+    return inverse_rotated(quat_xyzw, velocity), inverse_rotated(quat_xyzw, angular_velocity)
 
 
 def _odometry(samples, frames):

@@ -385,6 +385,26 @@ def quat_product(a_xyzw, b_xyzw):
                              np.moveaxis(np.asarray(b_xyzw, dtype=float), -1, 0)), axis=-1)
 
 
+def inverse_rotated(quat_xyzw, vectors):
+    """
+    Return ``R^T x`` for every row: world-frame vectors expressed in the rotated frame.
+
+    Parameters
+    ----------
+    quat_xyzw : ndarray, shape (n, 4)
+        Unit quaternions of the rotations ``R``.
+    vectors : ndarray, shape (n, 3)
+        The vectors ``x``.
+
+    Returns
+    -------
+    ndarray, shape (n, 3)
+
+    """
+    x, y, z, w = _components(quat_xyzw)
+    return np.stack(_rotate((-x, -y, -z, w), _components(vectors)), axis=1)
+
+
 def _components(array):
     """Rows ``(n, k)`` as k contiguous arrays ``(n,)``: elementwise arithmetic runs fastest."""
     return tuple(np.ascontiguousarray(array.T))
