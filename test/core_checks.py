@@ -1,6 +1,8 @@
 """Shared checks for the core tests: geometric continuity measured from exact derivatives."""
 
 import numpy as np
+from ratmotion_ros.core.g2_scheme import solve_segments
+from ratmotion_ros.core.knot_data import LocalData
 from scipy.spatial.transform import Rotation
 
 BODY_POINTS = np.array([[0.0, 0.0, 0.0], [0.3, -0.2, 0.5], [-1.0, 0.4, 0.2], [2.0, 1.0, -1.5]])
@@ -55,3 +57,15 @@ def hemisphere_signs(quat):
     """Signs ``(N,)``, the first +1, that put consecutive quaternions on one hemisphere."""
     flips = np.where(np.einsum('ij,ij->i', quat[:-1], quat[1:]) < 0.0, -1.0, 1.0)
     return np.concatenate(([1.0], np.cumprod(flips)))
+
+
+def solved_segments(q0, q1, u0, u1, v0, v1):
+    """Solve segment-local quaternion data ``(S, 4)`` each as the G2 build does, no positions."""
+    zero = np.zeros((len(q0), 2, 3))
+    local = LocalData(q0=q0, q1=q1, u0=u0, u1=u1, v0=v0, v1=v1, c=zero, t=zero, f=zero)
+    return solve_segments(local, np.ones(len(q0), dtype=bool))
+
+
+def g2_parameters(solved):
+    """``phi', lambda', phi'', lambda''`` ``(S, 2)`` each."""
+    return solved.phi[:, :2], solved.lam[:, :2], solved.phi[:, 2:], solved.lam[:, 2:]

@@ -2,32 +2,19 @@
 
 from math import comb
 
-from core_checks import assert_g2, assert_interpolates, rotation_walk
+from core_checks import assert_g2, assert_interpolates, g2_parameters, rotation_walk
+from core_checks import solved_segments
 import numpy as np
 import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion
 from ratmotion_ros.core import paper_example
 from ratmotion_ros.core.analysis import parametric_distance
 from ratmotion_ros.core.g2_cubic import g2_cubic_ctrl, solvable
-from ratmotion_ros.core.g2_scheme import solve_segments
-from ratmotion_ros.core.knot_data import LocalData
 from ratmotion_ros.core.perturbation import RULES
 from scipy.optimize import root
 from scipy.spatial.transform import Rotation, Slerp
 
 P_HAT = np.array([0.05, -0.05, 0.05])
-
-
-def _solved(q0, q1, u0, u1, v0, v1):
-    """Solve segment-local quaternion data ``(S, 4)`` each as the G2 build does, no positions."""
-    zero = np.zeros((len(q0), 2, 3))
-    local = LocalData(q0=q0, q1=q1, u0=u0, u1=u1, v0=v0, v1=v1, c=zero, t=zero, f=zero)
-    return solve_segments(local, np.ones(len(q0), dtype=bool))
-
-
-def _g2_parameters(solved):
-    """``phi', lambda', phi'', lambda''`` ``(S, 2)`` each."""
-    return solved.phi[:, :2], solved.lam[:, :2], solved.phi[:, 2:], solved.lam[:, 2:]
 
 
 def _table1(times_scale=1.0):
@@ -76,7 +63,7 @@ def _random_solvable(rng, count):
         q0, q1 = q0 / np.linalg.norm(q0), q1 / np.linalg.norm(q1)
         u0, u1, v0, v1 = rng.normal(size=(4, 4))
         data = [x[None] for x in (q0, q1, u0, u1, v0, v1)]
-        if solvable(_solved(*data).ratios)[0]:
+        if solvable(solved_segments(*data).ratios)[0]:
             found.append(data)
     return found
 
@@ -84,7 +71,7 @@ def _random_solvable(rng, count):
 def test_closed_form_matches_direct_solve_of_22():
     rng = np.random.default_rng(7)
     for q0, q1, u0, u1, v0, v1 in _random_solvable(rng, 20):
-        phi1, lam1, phi2, lam2 = _g2_parameters(_solved(q0, q1, u0, u1, v0, v1))
+        phi1, lam1, phi2, lam2 = g2_parameters(solved_segments(q0, q1, u0, u1, v0, v1))
         ctrl = g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1)[0]
 
         def equations(x):

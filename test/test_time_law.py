@@ -1,28 +1,16 @@
 """The time law psi of G2 segments: end conditions, exact identity, monotonicity, C2 in time."""
 
+from core_checks import g2_parameters, solved_segments
 import numpy as np
 import pytest
 from ratmotion_ros.core import paper_example
 from ratmotion_ros.core.bezier import bernstein_basis, derivative_ctrl
 from ratmotion_ros.core.g2_cubic import g2_cubic_ctrl, solvable
-from ratmotion_ros.core.g2_scheme import solve_segments
 from ratmotion_ros.core.knot_data import LocalData
 from ratmotion_ros.core.quaternion import unit_curve_derivatives, xyzw_to_wxyz
 from ratmotion_ros.core.time_law import MAX_BISECTIONS, monotone, monotone_scratch
 from ratmotion_ros.core.time_law import time_law_coefficients, time_law_values
 from ratmotion_ros.core.translation import numerator_planes
-
-
-def _solved(q0, q1, u0, u1, v0, v1):
-    """Solve segment-local quaternion data ``(S, 4)`` each as the G2 build does, no positions."""
-    zero = np.zeros((len(q0), 2, 3))
-    local = LocalData(q0=q0, q1=q1, u0=u0, u1=u1, v0=v0, v1=v1, c=zero, t=zero, f=zero)
-    return solve_segments(local, np.ones(len(q0), dtype=bool))
-
-
-def _g2_parameters(solved):
-    """``phi', lambda', phi'', lambda''`` ``(S, 2)`` each."""
-    return solved.phi[:, :2], solved.lam[:, :2], solved.phi[:, 2:], solved.lam[:, 2:]
 
 
 def is_monotone(coeffs):
@@ -133,9 +121,9 @@ def test_g2_segments_through_psi_have_the_hermite_derivatives_in_the_knot_parame
     C, T, F = paper_example.position(times)
     local = [x[:-1] for x in (Q, h * U, h ** 2 * V)] + [x[1:] for x in (Q, h * U, h ** 2 * V)]
     q0, u0, v0, q1, u1, v1 = local
-    solved = _solved(q0, q1, u0, u1, v0, v1)
+    solved = solved_segments(q0, q1, u0, u1, v0, v1)
     assert solvable(solved.ratios).all()
-    phi1, lam1, phi2, lam2 = _g2_parameters(solved)
+    phi1, lam1, phi2, lam2 = g2_parameters(solved)
     # Exact data that no cubic holds: the reparameterization is far from the identity.
     assert np.max(np.abs(phi1 - 1.0)) > 0.05 and np.max(np.abs(phi2)) > 0.05
     q_ctrl = g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1)
