@@ -1,8 +1,11 @@
 """Shared checks for the core tests: geometric continuity measured from exact derivatives."""
 
 import numpy as np
+import pytest
+from ratmotion_ros.core import MotionInputError
 from ratmotion_ros.core.g2_scheme import solve_segments
 from ratmotion_ros.core.knot_data import LocalData
+from ratmotion_ros.core.validation import validate_entries, validate_motion
 from scipy.spatial.transform import Rotation
 
 BODY_POINTS = np.array([[0.0, 0.0, 0.0], [0.3, -0.2, 0.5], [-1.0, 0.4, 0.2], [2.0, 1.0, -1.5]])
@@ -69,3 +72,13 @@ def solved_segments(q0, q1, u0, u1, v0, v1):
 def g2_parameters(solved):
     """``phi', lambda', phi'', lambda''`` ``(S, 2)`` each."""
     return solved.phi[:, :2], solved.lam[:, :2], solved.phi[:, 2:], solved.lam[:, 2:]
+
+
+def assert_only_middle_entry_fails(entries):
+    """Of three entries ``(positions, quat_xyzw, times)``, only the middle one fails, as alone."""
+    results = validate_entries(entries, 'g2')
+    assert not isinstance(results[0], MotionInputError)
+    assert not isinstance(results[2], MotionInputError)
+    with pytest.raises(MotionInputError) as single:
+        validate_motion(*entries[1], 'g2')
+    assert isinstance(results[1], MotionInputError) and str(results[1]) == str(single.value)

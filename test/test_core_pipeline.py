@@ -2,10 +2,10 @@
 
 import dataclasses
 
-from core_checks import rotation_walk
+from core_checks import assert_only_middle_entry_fails, rotation_walk
 import numpy as np
 import pytest
-from ratmotion_ros.core import interpolate_motion, MotionInputError, paper_example
+from ratmotion_ros.core import interpolate_motion, paper_example
 from ratmotion_ros.core import sample_motions
 from ratmotion_ros.core.estimation import estimate_knot_data
 from ratmotion_ros.core.scheme_build import SchemeBuild
@@ -32,12 +32,7 @@ def _three(seed=3):
 def test_each_rule_marks_only_its_entry_with_the_error_of_one_motion(spoil):
     entries = _three()
     spoil(*entries[1])
-    results = validate_entries(entries, 'g2')
-    assert not isinstance(results[0], MotionInputError)
-    assert not isinstance(results[2], MotionInputError)
-    with pytest.raises(MotionInputError) as single:
-        validate_motion(*entries[1], 'g2')
-    assert isinstance(results[1], MotionInputError) and str(results[1]) == str(single.value)
+    assert_only_middle_entry_fails(entries)
 
 
 def test_entries_checked_together_equal_those_checked_alone():

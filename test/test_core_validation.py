@@ -4,6 +4,7 @@ import re
 import subprocess
 import sys
 
+from core_checks import assert_only_middle_entry_fails
 import numpy as np
 import pytest
 
@@ -11,7 +12,7 @@ from ratmotion_ros.core import HermiteData, interpolate_motion, interpolate_moti
 from ratmotion_ros.core import MotionInputError, sample_motions
 from ratmotion_ros.core.constants import MAX_G1_PHI, MAX_POSITION, MAX_QUAT_RATE, MAX_SAMPLES
 from ratmotion_ros.core.constants import MAX_TIME_SPAN, MIN_GAP_RATIO, MIN_TIME_GAP
-from ratmotion_ros.core.validation import validate_entries, validate_motion
+from ratmotion_ros.core.validation import validate_motion
 
 POS = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 1.0, 0.0], [3.0, 1.0, 1.0]])
 QUAT = np.array([[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.2, 0.98], [0.1, 0.0, 0.4, 0.9],
@@ -191,12 +192,7 @@ def test_a_gap_is_compared_with_the_keyframes_around_it(ratio, rejected):
 def test_limits_mark_only_their_entry_with_the_error_of_one_motion(spoil):
     entries = [(POS.copy(), QUAT.copy(), np.array([0.0, 1.0, 2.5, 3.0])) for _ in range(3)]
     spoil(*entries[1])
-    results = validate_entries(entries, 'g2')
-    assert not isinstance(results[0], MotionInputError)
-    assert not isinstance(results[2], MotionInputError)
-    with pytest.raises(MotionInputError) as single:
-        validate_motion(*entries[1], 'g2')
-    assert isinstance(results[1], MotionInputError) and str(results[1]) == str(single.value)
+    assert_only_middle_entry_fails(entries)
 
 
 @pytest.mark.parametrize('entry, found', [
