@@ -1,6 +1,13 @@
-"""Argument parsing shared by the console scripts: a usage error is ``ERROR: ...``, exit 1."""
+"""
+What the console scripts share: usage errors and output on stdout.
+
+A usage error is ``ERROR: ...`` on stderr and exit status 1. A script's report on stdout goes
+through :func:`print_report`, so that a reader that stops early (``ratmotion_bag ... | head -1``)
+loses the rest of the report, never the run or its exit status.
+"""
 
 import argparse
+import os
 import sys
 
 
@@ -39,3 +46,23 @@ def parse_or_report(parser, argv):
         parser.print_usage(sys.stderr)
         print(f'ERROR: {error}', file=sys.stderr)
         return None
+
+
+def print_report(text):
+    """
+    Print ``text`` to stdout; when the reader has closed the pipe, drop it silently.
+
+    Parameters
+    ----------
+    text : str
+        The report, without the final newline.
+
+    """
+    try:
+        print(text, flush=True)
+    except BrokenPipeError:
+        # Later writes, and the interpreter's flush at exit, go nowhere instead of raising
+        # again (the recipe of the Python documentation's note on SIGPIPE).
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)

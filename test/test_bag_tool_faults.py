@@ -27,6 +27,7 @@ from ratmotion_ros.bag_tool import conversion as bag_tool_conversion
 from ratmotion_ros.bag_tool import processing as bag_tool_processing
 from ratmotion_ros.bag_tool.processing import process_bag
 from ratmotion_ros.limits import MAX_OUTPUT_BYTES
+from rosbags.rosbag2 import Reader
 from rosbags.rosbag2 import Writer
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -390,6 +391,33 @@ def test_staging_directories_carry_the_pid(tmp_path):
     process_bag(source, tmp_path / 'out', progress=look)
     assert seen and all(name.startswith(f'.ratmotion_bag.{os.getpid()}.') for name in seen)
     assert bag_tool_processing._STAGING.fullmatch(seen[0])
+
+
+# --- A reader that closes stdout early ------------------------------------------------------
+
+
+@pytest.mark.parametrize('messages, status', [(3, 0), (0, bag_tool.EXIT_NOTHING_WRITTEN)])
+def test_a_closed_stdout_loses_the_summary_not_the_run(tmp_path, messages, status):
+    # As `ratmotion_bag IN OUT | head -0`: the pipe is closed before the summary is written.
+    source = _keyframe_bag(tmp_path / 'in', messages=messages)
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        result = subprocess.run(
+            [sys.executable, '-m', 'ratmotion_ros.bag_tool', str(source),
+             str(tmp_path / 'out')], cwd=ROOT, stdin=subprocess.DEVNULL, stdout=write_end,
+            stderr=subprocess.PIPE, text=True, timeout=TIMEOUT_S)
+    finally:
+        os.close(write_end)
+    assert result.returncode == status
+    assert 'Traceback' not in result.stderr and 'BrokenPipe' not in result.stderr
+    if status == 0:
+        assert result.stderr == ''
+        with Reader(tmp_path / 'out') as reader:
+            assert reader.message_count == messages
+    else:
+        assert result.stderr.startswith('ERROR: no output message could be written')
+        assert not (tmp_path / 'out').exists()
 
 
 # --- Signals, in a process of its own ----------------------------------------------------------

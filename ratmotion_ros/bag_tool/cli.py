@@ -13,7 +13,9 @@ The command-line half; the work is :func:`ratmotion_ros.bag_tool.processing.proc
 Exit status 0 on success; 1 with ``ERROR: ...`` on stderr for anything that stops the run; 2
 (``EXIT_NOTHING_WRITTEN``) when the input was read but no output message could be written
 (every message or motion skipped, an empty topic: the summary says why); 130 on SIGINT
-(Ctrl-C) and 143 on SIGTERM. No output is left behind unless the status is 0.
+(Ctrl-C) and 143 on SIGTERM. No output is left behind unless the status is 0. The summary goes
+to stdout after the output is complete: a reader that closes the pipe early (``| head``) loses
+the summary, not the output or the status.
 
 The signal handlers are installed before the core and rosbags are imported, so a signal at
 start-up is handled like one later on; :func:`main` restores the previous handlers on return.
@@ -28,6 +30,7 @@ import time
 
 from ..cli import ArgumentParser
 from ..cli import parse_or_report
+from ..cli import print_report
 from ..limits import MAX_OUTPUT_BYTES
 
 # Redraws of the progress line at most this often (s): a terminal is slow to scroll.
@@ -290,7 +293,7 @@ class _Run:
                 child_frame=args.child_frame)
         except processing.NothingWrittenError as error:
             self.end_progress()
-            print(format_summary(error.summary))
+            print_report(format_summary(error.summary))
             print(f'ERROR: {error}', file=sys.stderr)
             return EXIT_NOTHING_WRITTEN
         except processing.BagToolError as error:
@@ -298,7 +301,7 @@ class _Run:
             print(f'ERROR: {error}', file=sys.stderr)
             return 1
         self.end_progress()
-        print(format_summary(summary))
+        print_report(format_summary(summary))
         return 0
 
     def end_progress(self):

@@ -24,7 +24,7 @@ from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d.art3d import Line3DCollection
 import numpy as np
 
-from ..cli import ArgumentParser, parse_or_report
+from ..cli import ArgumentParser, parse_or_report, print_report
 from ..core import HermiteData, interpolate_motion, paper_example
 from ..core.analysis import body_point, continuity_report, curvature_torsion
 from ..core.analysis import parametric_distance
@@ -416,8 +416,7 @@ def main(argv=None):
     except OSError as error:
         print(f'ERROR: {error}', file=sys.stderr)
         return 1
-    print(table)
-    print(f'wrote {", ".join(OUTPUTS)} to {outdir}')
+    print_report(f'{table}\nwrote {", ".join(OUTPUTS)} to {outdir}')
     return 0
 
 

@@ -60,6 +60,7 @@ from ..bag_tool.processing import BagToolError
 from ..bag_tool.processing import process_bag
 from ..bag_tool.processing import STORAGES
 from ..bag_tool.tf_tree import quat_product
+from ..cli import print_report
 from ..core import paper_example
 
 SOURCE_BAGS = Path(__file__).resolve().parents[2] / 'bags'
@@ -627,10 +628,8 @@ def main(argv=None):
     except (BagToolError, OSError) as error:
         print(f'ERROR: {error}', file=sys.stderr)
         return 1
-    for path in written:
-        print(f'wrote {path}')
-    for path in kept:
-        print(f'kept existing {path}')
+    lines = [f'wrote {path}' for path in written] + [f'kept existing {path}' for path in kept]
+    print_report('\n'.join(lines))
     return 0
 
 
