@@ -444,6 +444,25 @@ def test_duplicates_are_dropped_and_conflicts_skipped(tmp_path, capsys):
     np.testing.assert_array_equal(poses.stamps_ns, np.delete(stamps, 6))
 
 
+def test_stamps_too_close_to_separate_are_one_stamp(tmp_path, capsys):
+    # Stamps 200 ns after stamps 3 and 7: the same pose at the first (a duplicate), a different
+    # one at the second (a conflict). Either pair alone would make the core reject the motion.
+    stamps = _stamps(11)
+    positions, quat_xyzw = screw(_seconds(stamps))
+    order = [0, 1, 2, 3, 3, 4, 5, 6, 7, 7, 8, 9, 10]
+    all_stamps = stamps[order].copy()
+    all_stamps[[4, 9]] += 200
+    all_positions, all_quat = positions[order].copy(), quat_xyzw[order].copy()
+    all_positions[9, 0] += 0.01
+    source = stream_bag(tmp_path / 'in', POSE_STAMPED, all_stamps, all_positions, all_quat)
+    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
+                          '--samples-per-segment', 1)
+    assert status == 0
+    assert 'duplicates dropped: 1, conflicting stamps skipped: 1 (2 poses)' in out
+    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    np.testing.assert_array_equal(poses.stamps_ns, np.delete(stamps, 7))
+
+
 def test_malformed_and_invalid_messages_are_skipped_and_listed(tmp_path, capsys):
     stamps = _stamps(9)
     positions, quat_xyzw = screw(_seconds(stamps))
@@ -650,6 +669,30 @@ def test_process_bag_checks_the_stream_arguments(tmp_path, kwargs, message):
     with pytest.raises(BagToolError) as caught:
         process_bag(tmp_path / 'in', tmp_path / 'out', **kwargs)
     assert str(caught.value).startswith(message)
+
+
+@pytest.mark.parametrize('offsets, kept', [
+    # 10 ns after a stamp inside a 20 ms grid: one stamp with it.
+    ([0, 20_000_000, 20_000_010, 40_000_000, 60_000_000], [0, 1, 3, 4]),
+    # The same 10 ns gap after a gap of the stream: judged within its own run only, where it
+    # is the whole motion.
+    ([0, 20_000_000, 40_000_000, 940_000_000, 940_000_010], [0, 1, 2, 3, 4]),
+    # 10 us apart, with neighbours 20 ms away: separable.
+    ([0, 20_000_000, 20_010_000, 40_000_000], [0, 1, 2, 3]),
+])
+def test_stamps_closer_than_the_core_separates_are_one(offsets, kept):
+    stamps = T0 + np.array(offsets)
+    line = stream_timeline(stamps, np.zeros((len(stamps), 3)),
+                           np.tile([0, 0, 0, 1.0], (len(stamps), 1)), np.arange(len(stamps)),
+                           NS_PER_S // 2)
+    np.testing.assert_array_equal(line.stamps_ns, stamps[kept])
+    assert line.duplicates == len(stamps) - len(kept)
+
+
+def test_an_empty_stream_has_no_motion():
+    line = stream_timeline(np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 4)),
+                           np.zeros(0, np.int64), NS_PER_S)
+    assert (len(line.stamps_ns), len(line.starts), line.duplicates) == (0, 0, 0)
 
 
 def test_the_rate_plan_on_the_integer_grid():

@@ -3,7 +3,10 @@ Stamped poses into motions: sorted by stamp, repeated stamps resolved, split at 
 
 A stamp that several poses share keeps one of them when they are all the same pose (the others
 are duplicates, dropped: the same transform recorded twice) and none when they differ (a
-conflict: no pose at that stamp can be trusted). The stamps left increase strictly; wherever
+conflict: no pose at that stamp can be trusted). Stamps closer together than a motion can
+separate (the core's rule, :func:`ratmotion_ros.core.validation.short_gaps`, a few
+microseconds at most at the usual rates) count as one stamp, the first of them: one such pair
+would otherwise make its whole motion unusable. The stamps left increase strictly; wherever
 two follow each other more than ``max_gap_ns`` apart, the stream is split, and each run of at
 least two poses is one motion. Nothing is interpolated across a gap, and a run of a single pose
 cannot be interpolated at all: it is counted, not served.
@@ -11,7 +14,10 @@ cannot be interpolated at all: it is counted, not served.
 
 from dataclasses import dataclass
 
+from msg_adapters.stamps import seconds_after
 import numpy as np
+
+from ..core.validation import short_gaps
 
 
 @dataclass(frozen=True, eq=False)
@@ -30,9 +36,9 @@ class Timeline:
     starts, stops : ndarray of int64, shape (P,)
         Keyframes ``starts[p]:stops[p]`` form motion ``p`` (at least two each).
     duplicates : int
-        Poses dropped because an equal pose has the same stamp.
+        Poses dropped because an equal pose has the same stamp (or one too close to tell apart).
     conflict_stamps : int
-        Stamps dropped because their poses differ.
+        Stamps (or runs of stamps too close to tell apart) dropped because their poses differ.
     conflict_poses : int
         Poses at those stamps.
     gaps : int
@@ -67,6 +73,15 @@ def _same_pose(positions, quat_xyzw, first):
     return same_position & (np.all(q == q_first, axis=1) | np.all(q == -q_first, axis=1))
 
 
+def _inseparable(distinct_ns, max_gap_ns):
+    """Whether each of the strictly increasing stamps is too close to the one before it."""
+    # The core's rule, within the runs that the gaps leave.
+    run = np.concatenate([[0], np.cumsum(np.diff(distinct_ns) > max_gap_ns)])
+    bounds = np.flatnonzero(np.diff(run, prepend=-1, append=run[-1] + 1))
+    first, last = bounds[:-1][run], bounds[1:][run] - 1
+    return short_gaps(seconds_after(distinct_ns[0], distinct_ns), first, last)
+
+
 def timeline(stamps_ns, positions, quat_xyzw, message_indices, max_gap_ns):
     """
     Sort stamped poses, resolve repeated stamps and split the stream at its gaps.
@@ -95,6 +110,9 @@ def timeline(stamps_ns, positions, quat_xyzw, message_indices, max_gap_ns):
     count = len(stamps)
     starts_stamp = np.ones(count, bool)
     starts_stamp[1:] = stamps[1:] != stamps[:-1]
+    if count:
+        starts_stamp[np.flatnonzero(starts_stamp)[1:]] = ~_inseparable(stamps[starts_stamp],
+                                                                       max_gap_ns)
     group_first = np.maximum.accumulate(np.where(starts_stamp, np.arange(count), 0))
     same = _same_pose(positions, quat_xyzw, group_first)
     group_starts = np.flatnonzero(starts_stamp)

@@ -161,11 +161,11 @@ def _plain_entries(entries):
     within = np.ones(len(knots) - 1, dtype=bool)
     within[starts[1:] - 1] = False
     lasts = starts + sizes - 1
-    required, _, _ = _required_gaps(knots, np.repeat(starts, sizes), np.repeat(lasts, sizes))
     broken = (_nonfinite_rows(positions) | _nonfinite_rows(quat_xyzw) | ~np.isfinite(knots)
               | _large_rows(positions, MAX_POSITION) | _zero_rows(aligned.norms))
     # A pair of rows breaks a rule of its first row's motion.
-    broken[:-1] |= within & (_falling_pairs(knots) | ~(_gaps(knots) >= required))
+    short = short_gaps(knots, np.repeat(starts, sizes), np.repeat(lasts, sizes))
+    broken[:-1] |= within & (_falling_pairs(knots) | short)
     pause = same_poses(positions, aligned.dots)
     bad = np.logical_or.reduceat(broken, starts) | _long_spans(_span(knots, starts, lasts))
     ambiguous = np.logical_or.reduceat(np.append(aligned.dots <= AMBIGUOUS_DOT, False), starts)
@@ -216,6 +216,29 @@ def _gaps(knots):
     """``np.diff(knots)``; inf where the difference of two finite knots overflows."""
     with np.errstate(over='ignore'):
         return np.diff(knots)
+
+
+def short_gaps(knots, first, last):
+    """
+    Gaps between consecutive knots too short for the fits around them.
+
+    A gap must be at least ``MIN_TIME_GAP`` and at least ``MIN_GAP_RATIO`` of the time from
+    ``GAP_NEIGHBOURS`` knots before it to as many after it, within its motion.
+
+    Parameters
+    ----------
+    knots : ndarray, shape (M,)
+        Increasing knots of one or more motions stored one after the other.
+    first, last : ndarray of int, shape (M,)
+        The first and last row of each row's motion.
+
+    Returns
+    -------
+    ndarray of bool, shape (M - 1,)
+        Whether the gap after each knot is too short (meaningless between two motions).
+
+    """
+    return ~(_gaps(knots) >= _required_gaps(knots, first, last)[0])
 
 
 def _required_gaps(knots, first, last):
@@ -318,11 +341,11 @@ def _knots(times, n_knots):
     if _long_spans(span):
         raise MotionInputError(f'times must span at most {MAX_TIME_SPAN:g} (times[-1] - '
                                f'times[0]), got {span:g}')
-    required, lo, hi = _required_gaps(knots, np.zeros(n_knots, dtype=int),
-                                      np.full(n_knots, n_knots - 1))
-    close = np.flatnonzero(~(_gaps(knots) >= required))
+    first, last = np.zeros(n_knots, dtype=int), np.full(n_knots, n_knots - 1)
+    close = np.flatnonzero(short_gaps(knots, first, last))
     if len(close):
         i = close[0]
+        _, lo, hi = _required_gaps(knots, first, last)
         raise MotionInputError(
             f'consecutive times must be at least {MIN_TIME_GAP:g} apart, and at least '
             f'{MIN_GAP_RATIO:g} of the time the keyframes around them span; got '
