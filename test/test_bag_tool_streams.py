@@ -426,41 +426,27 @@ def test_receive_stamps_for_the_stream_and_the_requested_topic(tmp_path, capsys)
     np.testing.assert_allclose(poses.positions, positions, rtol=0, atol=1e-7)
 
 
-def test_duplicates_are_dropped_and_conflicts_skipped(tmp_path, capsys):
+# The second poses at stamps 3 and 6 are recorded at the same stamp, or 200 ns later: too close
+# for a motion to separate them (the core would reject the motion), so the same stamp.
+@pytest.mark.parametrize('later_ns', [0, 200])
+def test_duplicates_are_dropped_and_conflicts_skipped(tmp_path, capsys, later_ns):
     stamps = _stamps(11)
     positions, quat_xyzw = screw(_seconds(stamps))
     # Message order shuffled; stamp 3 recorded twice (the second with -q), stamp 6 twice with
     # different poses.
     order = [0, 2, 1, 3, 3, 4, 5, 6, 6, 7, 8, 9, 10]
+    all_stamps = stamps[order].copy()
+    all_stamps[[4, 8]] += later_ns
     all_positions, all_quat = positions[order].copy(), quat_xyzw[order].copy()
     all_quat[4] *= -1
     all_positions[8, 0] += 0.01
-    source = stream_bag(tmp_path / 'in', POSE_STAMPED, stamps[order], all_positions, all_quat)
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
-                          '--samples-per-segment', 1)
-    assert status == 0
-    assert 'duplicates dropped: 1, conflicting stamps skipped: 1 (2 poses)' in out
-    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
-    np.testing.assert_array_equal(poses.stamps_ns, np.delete(stamps, 6))
-
-
-def test_stamps_too_close_to_separate_are_one_stamp(tmp_path, capsys):
-    # Stamps 200 ns after stamps 3 and 7: the same pose at the first (a duplicate), a different
-    # one at the second (a conflict). Either pair alone would make the core reject the motion.
-    stamps = _stamps(11)
-    positions, quat_xyzw = screw(_seconds(stamps))
-    order = [0, 1, 2, 3, 3, 4, 5, 6, 7, 7, 8, 9, 10]
-    all_stamps = stamps[order].copy()
-    all_stamps[[4, 9]] += 200
-    all_positions, all_quat = positions[order].copy(), quat_xyzw[order].copy()
-    all_positions[9, 0] += 0.01
     source = stream_bag(tmp_path / 'in', POSE_STAMPED, all_stamps, all_positions, all_quat)
     status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
                           '--samples-per-segment', 1)
     assert status == 0
     assert 'duplicates dropped: 1, conflicting stamps skipped: 1 (2 poses)' in out
     poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
-    np.testing.assert_array_equal(poses.stamps_ns, np.delete(stamps, 7))
+    np.testing.assert_array_equal(poses.stamps_ns, np.delete(stamps, 6))
 
 
 def test_malformed_and_invalid_messages_are_skipped_and_listed(tmp_path, capsys):
