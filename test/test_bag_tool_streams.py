@@ -426,16 +426,21 @@ def test_receive_stamps_for_the_stream_and_the_requested_topic(tmp_path, capsys)
     np.testing.assert_allclose(poses.positions, positions, rtol=0, atol=1e-7)
 
 
-def test_duplicates_are_dropped_and_conflicts_skipped(tmp_path, capsys):
+# The second poses at stamps 3 and 6 are recorded at the same stamp, or 200 ns later: too close
+# for a motion to separate them (the core would reject the motion), so the same stamp.
+@pytest.mark.parametrize('later_ns', [0, 200])
+def test_duplicates_are_dropped_and_conflicts_skipped(tmp_path, capsys, later_ns):
     stamps = _stamps(11)
     positions, quat_xyzw = screw(_seconds(stamps))
     # Message order shuffled; stamp 3 recorded twice (the second with -q), stamp 6 twice with
     # different poses.
     order = [0, 2, 1, 3, 3, 4, 5, 6, 6, 7, 8, 9, 10]
+    all_stamps = stamps[order].copy()
+    all_stamps[[4, 8]] += later_ns
     all_positions, all_quat = positions[order].copy(), quat_xyzw[order].copy()
     all_quat[4] *= -1
     all_positions[8, 0] += 0.01
-    source = stream_bag(tmp_path / 'in', POSE_STAMPED, stamps[order], all_positions, all_quat)
+    source = stream_bag(tmp_path / 'in', POSE_STAMPED, all_stamps, all_positions, all_quat)
     status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
                           '--samples-per-segment', 1)
     assert status == 0
@@ -650,6 +655,30 @@ def test_process_bag_checks_the_stream_arguments(tmp_path, kwargs, message):
     with pytest.raises(BagToolError) as caught:
         process_bag(tmp_path / 'in', tmp_path / 'out', **kwargs)
     assert str(caught.value).startswith(message)
+
+
+@pytest.mark.parametrize('offsets, kept', [
+    # 10 ns after a stamp inside a 20 ms grid: one stamp with it.
+    ([0, 20_000_000, 20_000_010, 40_000_000, 60_000_000], [0, 1, 3, 4]),
+    # The same 10 ns gap after a gap of the stream: judged within its own run only, where it
+    # is the whole motion.
+    ([0, 20_000_000, 40_000_000, 940_000_000, 940_000_010], [0, 1, 2, 3, 4]),
+    # 10 us apart, with neighbours 20 ms away: separable.
+    ([0, 20_000_000, 20_010_000, 40_000_000], [0, 1, 2, 3]),
+])
+def test_stamps_closer_than_the_core_separates_are_one(offsets, kept):
+    stamps = T0 + np.array(offsets)
+    line = stream_timeline(stamps, np.zeros((len(stamps), 3)),
+                           np.tile([0, 0, 0, 1.0], (len(stamps), 1)), np.arange(len(stamps)),
+                           NS_PER_S // 2)
+    np.testing.assert_array_equal(line.stamps_ns, stamps[kept])
+    assert line.duplicates == len(stamps) - len(kept)
+
+
+def test_an_empty_stream_has_no_motion():
+    line = stream_timeline(np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 4)),
+                           np.zeros(0, np.int64), NS_PER_S)
+    assert (len(line.stamps_ns), len(line.starts), line.duplicates) == (0, 0, 0)
 
 
 def test_the_rate_plan_on_the_integer_grid():
