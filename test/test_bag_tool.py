@@ -4,6 +4,7 @@
 
 """``ratmotion_bag`` end to end: conversions, both storages, and every way a run can fail."""
 
+from collections import Counter
 import os
 from pathlib import Path
 
@@ -223,13 +224,18 @@ def test_summary_counts_perturbations_fallbacks_and_warnings(tmp_path):
     expected = [interpolate_motion(cdr.pose_array_to_numpy(data).positions,
                                    cdr.pose_array_to_numpy(data).quat_xyzw).report
                 for _, data in frames]
-    assert summary.fallback_segments == sum(len(r.fallback_segments) for r in expected) > 0
+    reasons = Counter(reason for report in expected for reason in report.fallback_reasons)
+    assert summary.degenerate_segments == reasons.pop('degenerate') > 0
+    assert summary.pause_segments == reasons.pop('pause', 0)
+    assert summary.fallback_reasons == tuple(sorted(reasons.items()))
+    assert summary.fallback_segments == sum(reasons.values())
     assert summary.perturbed_knots == sum(len(r.perturbed_knots) for r in expected)
     assert summary.warnings == tuple(f'message {i}: {text}' for i, report in enumerate(expected)
                                      for text in report.warnings)
     assert summary.warnings
     text = bag_tool.format_summary(summary)
-    assert f'fallback segments: {summary.fallback_segments}' in text
+    assert (f'fallback segments: {summary.fallback_segments}; degenerate: '
+            f'{summary.degenerate_segments}; pause: 0, messages with either: ') in text
     assert f'warning: {summary.warnings[0]}' in text
 
 

@@ -11,7 +11,10 @@ from ratmotion_ros.core import sample_motions
 
 def _entries(rng):
     times, c, q, _ = paper_example.keyframes(0.5)
-    entries = [(c, q, times), (c[:2], q[:2], None), (c[:3], -q[:3], times[:3] + 50.0)]
+    # The paper's example, pieces of it, and its positions at one fixed rotation (degenerate
+    # data: every segment falls back).
+    entries = [(c, q, times), (c[:2], q[:2], None), (c[:3], -q[:3], times[:3] + 50.0),
+               (c, np.tile(q[:1], (len(q), 1)), times)]
     for n in (4, 5, 40, 17):
         quat, pos = rotation_walk(rng, n)
         entries.append((pos, quat, np.cumsum(rng.uniform(0.2, 2.0, n)) if n % 2 else None))
@@ -25,6 +28,9 @@ def _assert_same(batch, single):
     assert np.array_equal(batch.perturbed_knots, single.perturbed_knots)
     assert np.array_equal(batch.segments.scheme, single.segments.scheme)
     assert np.array_equal(batch.report.fallback_segments, single.report.fallback_segments)
+    assert np.array_equal(batch.report.fallback_reasons, single.report.fallback_reasons)
+    assert np.array_equal(single.report.fallback_reasons,
+                          single.segments.fallback_reason[single.report.fallback_segments])
     assert batch.report.warnings == single.report.warnings
     assert np.array_equal(batch.report.estimation, single.report.estimation)
     p_hat = [0.3, -0.2, 0.1]
@@ -39,13 +45,16 @@ def test_batch_equals_one_by_one(scheme, estimation):
     results = interpolate_motions(entries, scheme=scheme, estimation=estimation)
     assert len(results) == len(entries)
     perturbed = 0
-    used = set()
+    used, reasons = set(), set()
     for (pos, quat, times), motion in zip(entries, results):
         single = interpolate_motion(pos, quat, times=times, scheme=scheme,
                                     estimation=estimation)
         _assert_same(motion, single)
         perturbed += len(motion.perturbed_knots)
         used.update(motion.report.estimation)
+        reasons.update(motion.report.fallback_reasons)
+    if scheme != 'c2':
+        assert 'degenerate' in reasons
     if scheme == 'g2' and estimation == 'quartic':
         assert perturbed > 0
     # 'auto' decides per entry: some keep their quartic data, others take spline data.
@@ -116,8 +125,8 @@ def test_sample_motions_equal_each_motion_sampled(scheme, options):
         # Each motion ends on its last keyframe exactly.
         assert np.array_equal(sampled.positions[-1], positions[-1])
         assert np.array_equal(sampled.quat_xyzw[-1], quat_xyzw[-1])
-        for field in ('perturbed_knots', 'fallback_segments', 'shape_guard_segments',
-                      'estimation'):
+        for field in ('perturbed_knots', 'fallback_segments', 'fallback_reasons',
+                      'shape_guard_segments', 'estimation'):
             assert np.array_equal(getattr(sampled.report, field), getattr(motion.report, field))
         assert sampled.report.warnings == motion.report.warnings
         warned += bool(sampled.report.warnings)

@@ -197,10 +197,8 @@ def format_summary(summary):
 
 
 def _fallback_text(summary):
-    """Return the fallback segments: a stream's by reason, the expected paths counted apart."""
+    """Return the fallback segments by reason, the expected paths counted apart."""
     text = f'fallback segments: {summary.fallback_segments}'
-    if summary.stream is None:
-        return text
     if summary.fallback_reasons:
         text += ' (' + ', '.join(f'{reason} {count}'
                                  for reason, count in summary.fallback_reasons) + ')'

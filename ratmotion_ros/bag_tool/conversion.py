@@ -52,6 +52,8 @@ class Conversion:
         Knots whose curvature data the core changed.
     fallback_segments : tuple of int
         Segments built by the fallback construction.
+    fallback_reasons : tuple of str
+        The core's reason for each of ``fallback_segments``.
     warnings : tuple of str
         The core's notes on the input.
 
@@ -62,6 +64,7 @@ class Conversion:
     output_poses: int = 0
     perturbed_knots: tuple = ()
     fallback_segments: tuple = ()
+    fallback_reasons: tuple = ()
     warnings: tuple = ()
 
 
@@ -243,4 +246,5 @@ def _encoded(codec, keyframes, motion):
     return Conversion(data=data, output_poses=len(motion.u),
                       perturbed_knots=tuple(report.perturbed_knots.tolist()),
                       fallback_segments=tuple(report.fallback_segments.tolist()),
+                      fallback_reasons=tuple(report.fallback_reasons.tolist()),
                       warnings=report.warnings)

@@ -155,9 +155,8 @@ class BagSummary:
     perturbed_knots : int
         Knots whose curvature data the core changed, over all messages.
     fallback_segments : int
-        Segments built by the fallback construction, over all messages; for a stream topic,
-        those built for a reason other than degenerate data or a pause (expected paths,
-        counted apart).
+        Segments built by the fallback construction for a reason other than degenerate data
+        or a pause (expected paths, counted apart), over all messages.
     adjusted_messages : int
         Messages (motions, for a stream topic) with at least one perturbed knot or one of the
         ``fallback_segments``.
@@ -173,12 +172,11 @@ class BagSummary:
         For a stream topic: its keyframes, motions, gaps, duplicates, conflicts, requested
         stamps and skipped motions.
     fallback_reasons : tuple of (str, int)
-        For a stream topic, the ``fallback_segments`` by the core's reason (e.g.
-        ``('shape', 1)``), sorted by reason; empty for keyframe topics, whose messages' reports
-        list the segments without their reasons.
+        The ``fallback_segments`` by the core's reason (e.g. ``('shape', 1)``), sorted by
+        reason.
     degenerate_segments, pause_segments : int
-        For a stream topic, the segments that fell back on degenerate data (a rotation about
-        one fixed axis, as every planar motion has) or at a pause; 0 for keyframe topics.
+        The segments that fell back on degenerate data (a rotation about one fixed axis, as
+        every planar motion has) or at a pause.
 
     """
 
@@ -611,11 +609,25 @@ class _Tally:
             return
         self.written += 1
         self.output_poses += conversion.output_poses
-        self.perturbed_knots += len(conversion.perturbed_knots)
-        self.fallback_segments += len(conversion.fallback_segments)
-        self.adjusted_messages += bool(conversion.perturbed_knots or
-                                       conversion.fallback_segments)
-        self.warnings.extend(f'message {index}: {text}' for text in conversion.warnings)
+        self.add_report(f'message {index}', conversion.perturbed_knots,
+                        conversion.fallback_reasons, conversion.warnings)
+
+    def add_report(self, label, perturbed_knots, fallback_reasons, warnings):
+        """Count what the core changed in one motion; degenerate and pause segments apart."""
+        reasons, counts = np.unique(np.asarray(fallback_reasons, dtype=str), return_counts=True)
+        unexpected = 0
+        for reason, count in zip(reasons.tolist(), counts.tolist()):
+            if reason == DEGENERATE_FALLBACK:
+                self.degenerate_segments += count
+            elif reason == PAUSE_FALLBACK:
+                self.pause_segments += count
+            else:
+                self.fallback_reasons[reason] = self.fallback_reasons.get(reason, 0) + count
+                unexpected += count
+        self.perturbed_knots += len(perturbed_knots)
+        self.fallback_segments += unexpected
+        self.adjusted_messages += bool(len(perturbed_knots) or unexpected)
+        self.warnings.extend(f'{label}: {text}' for text in warnings)
 
 
 @dataclass(frozen=True)
@@ -762,20 +774,8 @@ def _stream_tally(prepared, receive_ns, processed, requested_skipped, at_topic):
     tally.output_poses = prepared.samples
     for label, motion in prepared.fits:
         report = motion.report
-        reasons, counts = np.unique(motion.segments.fallback_reason, return_counts=True)
-        unexpected = 0
-        for reason, count in zip(reasons.tolist(), counts.tolist()):
-            if reason == DEGENERATE_FALLBACK:
-                tally.degenerate_segments += count
-            elif reason == PAUSE_FALLBACK:
-                tally.pause_segments += count
-            elif reason:
-                tally.fallback_reasons[reason] = tally.fallback_reasons.get(reason, 0) + count
-                unexpected += count
-        tally.perturbed_knots += len(report.perturbed_knots)
-        tally.fallback_segments += unexpected
-        tally.adjusted_messages += bool(len(report.perturbed_knots) or unexpected)
-        tally.warnings.extend(f'{label}: {text}' for text in report.warnings)
+        tally.add_report(label, report.perturbed_knots, report.fallback_reasons,
+                         report.warnings)
     tally.warnings.extend(f'{at_topic} message {row.index}: skipped, {row.reason}'
                           for row in requested_skipped)
     tally.warnings.extend(f'{STATIC_TOPIC} message {row.index}: skipped, {row.reason}'

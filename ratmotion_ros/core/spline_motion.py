@@ -28,6 +28,9 @@ class MotionReport:
         Knots whose curvature data were changed (SPEC section 4).
     fallback_segments : ndarray of int
         Segments that do not use the requested scheme's own construction.
+    fallback_reasons : ndarray of str
+        The reason of each of ``fallback_segments`` (``constants``: ``'degenerate'`` and
+        ``'pause'`` are expected paths, the others say the scheme could not serve the data).
     shape_guard_segments : ndarray of int
         Fallback segments whose G2 cubic the shape guard rejected.
     warnings : tuple of str
@@ -40,6 +43,7 @@ class MotionReport:
 
     perturbed_knots: np.ndarray
     fallback_segments: np.ndarray
+    fallback_reasons: np.ndarray
     shape_guard_segments: np.ndarray
     warnings: tuple
     estimation: np.ndarray
@@ -64,8 +68,9 @@ class MotionReport:
 
         """
         reason = build.table.fallback_reason
-        return cls(perturbed_knots=build.perturbations.knots,
-                   fallback_segments=np.flatnonzero(reason != ''),
+        fallback = np.flatnonzero(reason != '')
+        return cls(perturbed_knots=build.perturbations.knots, fallback_segments=fallback,
+                   fallback_reasons=reason[fallback],
                    shape_guard_segments=np.flatnonzero(reason == SHAPE_FALLBACK),
                    warnings=tuple(warnings) + build.warnings, estimation=estimation)
 
@@ -90,20 +95,28 @@ class MotionReport:
         """
         knots = _by_motion(self.perturbed_knots, first_knots, last_knots + 1)
         fallback = _by_motion(self.fallback_segments, first_knots, last_knots)
+        reasons = [self.fallback_reasons[part]
+                   for part in _slices(self.fallback_segments, first_knots, last_knots)]
         shape = _by_motion(self.shape_guard_segments, first_knots, last_knots)
-        return [MotionReport(perturbed_knots=k, fallback_segments=f, shape_guard_segments=g,
-                             warnings=tuple(w), estimation=self.estimation[lo:hi + 1])
-                for k, f, g, w, lo, hi in zip(knots, fallback, shape, warnings,
-                                              (first_knots // pieces).tolist(),
-                                              (last_knots // pieces).tolist())]
+        return [MotionReport(perturbed_knots=k, fallback_segments=f, fallback_reasons=r,
+                             shape_guard_segments=g, warnings=tuple(w),
+                             estimation=self.estimation[lo:hi + 1])
+                for k, f, r, g, w, lo, hi in zip(knots, fallback, reasons, shape, warnings,
+                                                 (first_knots // pieces).tolist(),
+                                                 (last_knots // pieces).tolist())]
+
+
+def _slices(sorted_index, lo, hi):
+    """Per motion ``e``, the slice of ``sorted_index`` holding its values in ``[lo[e], hi[e])``."""
+    a, b = np.searchsorted(sorted_index, lo), np.searchsorted(sorted_index, hi)
+    return [slice(x, y) for x, y in zip(a.tolist(), b.tolist())]
 
 
 def _by_motion(sorted_index, lo, hi):
     """Per motion ``e``, the values of ``sorted_index`` in ``[lo[e], hi[e])`` minus ``lo[e]``."""
-    a, b = np.searchsorted(sorted_index, lo), np.searchsorted(sorted_index, hi)
     # Most motions have none: their empty slices need no arithmetic.
-    return [sorted_index[x:y] - low if y > x else sorted_index[x:y]
-            for x, y, low in zip(a.tolist(), b.tolist(), lo.tolist())]
+    return [sorted_index[part] - low if part.stop > part.start else sorted_index[part]
+            for part, low in zip(_slices(sorted_index, lo, hi), lo.tolist())]
 
 
 class SplineMotion:
