@@ -6,6 +6,7 @@ import sqlite3
 from msg_adapters.rosbags_msgs import TYPESTORE
 import numpy as np
 import pytest
+from ratmotion_ros.bag_tool.bulk_write import ROWS_PER_STATEMENT
 from ratmotion_ros.bag_tool.bulk_write import write_messages
 from rosbags.rosbag2 import Reader
 from rosbags.rosbag2 import StoragePlugin
@@ -19,17 +20,25 @@ T0 = 1_700_000_000_000_000_000
 
 
 def _batches():
-    """Two chunks of one topic, with a message of another topic between and after them."""
+    """
+    Two chunks of one topic, with a message of another topic between and after them.
+
+    The first chunk is two statements of ``ROWS_PER_STATEMENT`` rows and some rows after them;
+    the second is fewer rows than one statement.
+    """
     rng = np.random.default_rng(7)
-    stamps = (T0 + np.cumsum(rng.integers(1, 1000, 300))).tolist()
+    first = 2 * ROWS_PER_STATEMENT + 9
+    count = first + 180
+    stamps = (T0 + np.cumsum(rng.integers(1, 1000, count))).tolist()
     data = [bytes(rng.integers(0, 256, int(n), dtype=np.uint8))
-            for n in rng.integers(8, 64, 300)]
-    return [('out', stamps[:120], data[:120]), ('other', [stamps[119]], [b'\x00\x01\x00\x00']),
-            ('out', stamps[120:], data[120:]), ('out', [], []),
+            for n in rng.integers(8, 64, count)]
+    return [('out', stamps[:first], data[:first]),
+            ('other', [stamps[first - 1]], [b'\x00\x01\x00\x00']),
+            ('out', stamps[first:], data[first:]), ('out', [], []),
             ('other', [stamps[-1] + 5], [b'\x00\x01\x00\x00'])]
 
 
-def _write(path, storage, bulk, compression=None):
+def _write(path, storage, bulk, compression=None, rows_per_statement=ROWS_PER_STATEMENT):
     writer = Writer(path, version=9, storage_plugin=storage)
     if compression is not None:
         writer.set_compression(compression, CompressionFormat.ZSTD)
@@ -38,7 +47,8 @@ def _write(path, storage, bulk, compression=None):
                    'other': writer.add_connection('/other', STRING, typestore=TYPESTORE)}
     for name, stamps, data in _batches():
         if bulk and name == 'out':
-            write_messages(writer, connections[name], stamps, data)
+            write_messages(writer, connections[name], stamps, data,
+                           rows_per_statement=rows_per_statement)
         else:
             for stamp, message in zip(stamps, data):
                 writer.write(connections[name], stamp, message)
@@ -69,8 +79,19 @@ def test_write_messages_gives_the_bag_of_a_write_loop(tmp_path, storage, compres
     loop, bulk = _bag_content(tmp_path / 'loop' / 'bag'), _bag_content(tmp_path / 'bulk' / 'bag')
     assert bulk == loop
     # The batches' message counts and times reach metadata.yaml.
-    assert 'message_count: 302' in loop[0]
-    assert len(loop[2]) == 302
+    count = 2 * ROWS_PER_STATEMENT + 9 + 180 + 2
+    assert f'message_count: {count}' in loop[0]
+    assert len(loop[2]) == count
+
+
+@pytest.mark.parametrize('rows_per_statement', [1, 7, 1000])
+def test_write_messages_gives_the_sqlite3_bag_of_a_write_loop_whatever_its_statements(
+        tmp_path, rows_per_statement):
+    _write(tmp_path / 'loop' / 'bag', StoragePlugin.SQLITE3, False)
+    _write(tmp_path / 'bulk' / 'bag', StoragePlugin.SQLITE3, True,
+           rows_per_statement=rows_per_statement)
+    loop, bulk = _bag_content(tmp_path / 'loop' / 'bag'), _bag_content(tmp_path / 'bulk' / 'bag')
+    assert bulk == loop
 
 
 def test_write_messages_refuses_a_connection_of_another_writer(tmp_path):

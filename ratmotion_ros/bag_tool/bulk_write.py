@@ -4,15 +4,18 @@ Many messages of one connection written with one storage call, as ``Writer.write
 :func:`write_messages` gives the bag that a loop of ``writer.write(connection, stamp, data)``
 over the same messages gives: the same rows of the ``messages`` table in the same order, the
 same message counts and times in ``metadata.yaml``. For a sqlite3 bag it inserts the messages
-with one ``executemany`` instead of one ``execute`` each; every other bag (mcap, or messages
-compressed one by one) is written by that loop.
+with one ``executemany`` of a statement that inserts ``ROWS_PER_STATEMENT`` rows at a time
+(a multi-row ``VALUES``, rows in message order, so that the table gets the same rows and ids
+as one ``INSERT`` per message gives), instead of one ``execute`` each; every other bag (mcap,
+or messages compressed one by one) is written by that loop.
 
 The sqlite3 path relies on these internals of ``rosbags.rosbag2`` (rosbags==0.11.9, pinned in
 requirements.txt; ``writer.py`` and ``storage_sqlite3.py``), which ``Writer.write`` itself
 uses:
 
 - ``Writer.storage``, the open storage, a ``Sqlite3Writer`` whose ``cursor`` runs
-  ``INSERT INTO messages (topic_id, timestamp, data) VALUES(?, ?, ?)`` per message;
+  ``INSERT INTO messages (topic_id, timestamp, data) VALUES(?, ?, ?)`` per message, in the
+  transaction that ``Writer.close`` commits;
 - ``Writer.compression_mode``: only ``CompressionMode.MESSAGE`` changes a message's bytes
   before the storage writes them (the file and storage modes compress at close);
 - ``Writer.connections``, the connections added, and ``Writer.counts``, ``min_timestamp`` and
@@ -21,16 +24,28 @@ uses:
 ``test/test_bag_tool_bulk_write.py`` checks that both paths give identical bags.
 """
 
+from functools import lru_cache
+from itertools import chain
 from itertools import repeat
 
 from rosbags.rosbag2.enums import CompressionMode
 from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 
-# The statement of Sqlite3Writer.write.
-_INSERT = 'INSERT INTO messages (topic_id, timestamp, data) VALUES(?, ?, ?)'
+# Rows inserted by one statement: their 3 parameters each stay under 999, the lowest default
+# SQLITE_MAX_VARIABLE_NUMBER of any SQLite version.
+ROWS_PER_STATEMENT = 256
+_PARAMETERS_PER_ROW = 3
 
 
-def write_messages(writer, connection, stamps, messages):
+@lru_cache(maxsize=None)
+def _insert(rows):
+    """Return the statement inserting ``rows`` rows; for one row, Sqlite3Writer.write's own."""
+    return ('INSERT INTO messages (topic_id, timestamp, data) VALUES'
+            + ', '.join(['(?, ?, ?)'] * rows))
+
+
+def write_messages(writer, connection, stamps, messages, *,
+                   rows_per_statement=ROWS_PER_STATEMENT):
     """
     Write ``messages`` of ``connection`` in order, as ``writer.write`` would one by one.
 
@@ -44,6 +59,8 @@ def write_messages(writer, connection, stamps, messages):
         The messages' receive stamps (ns), Python ints.
     messages : list of bytes
         The serialized messages, as many as ``stamps``.
+    rows_per_statement : int
+        Rows of one sqlite3 ``INSERT``; 1 inserts them one by one, as ``Writer.write``.
 
     Raises
     ------
@@ -61,7 +78,15 @@ def write_messages(writer, connection, stamps, messages):
         for stamp, data in zip(stamps, messages):
             writer.write(connection, stamp, data)
         return
-    storage.cursor.executemany(_INSERT, zip(repeat(connection.id), stamps, messages))
+    full = len(messages) - len(messages) % rows_per_statement
+    parameters = list(chain.from_iterable(zip(repeat(connection.id), stamps[:full],
+                                              messages[:full])))
+    width = _PARAMETERS_PER_ROW * rows_per_statement
+    storage.cursor.executemany(_insert(rows_per_statement),
+                               (parameters[lo:lo + width] for lo in range(0, len(parameters),
+                                                                          width)))
+    storage.cursor.executemany(_insert(1), zip(repeat(connection.id), stamps[full:],
+                                               messages[full:]))
     writer.counts[connection.id] += len(messages)
     writer.min_timestamp = min(writer.min_timestamp, min(stamps))
     writer.max_timestamp = max(writer.max_timestamp, max(stamps))

@@ -41,7 +41,7 @@ from ..core import interpolate_motions
 from ..core import MotionInputError
 
 # Samples evaluated and encoded at a time: bounded memory whatever the output's length.
-CHUNK_SAMPLES = 1 << 16
+CHUNK_SAMPLES = 1 << 12
 DEFAULT_MAX_GAP_S = 0.5
 DEFAULT_CHILD_FRAME = 'base_link'
 
