@@ -25,14 +25,13 @@ uses:
 """
 
 from functools import lru_cache
-from itertools import chain
 from itertools import repeat
 
 from rosbags.rosbag2.enums import CompressionMode
 from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 
-# Rows inserted by one statement: their 3 parameters each stay under 999, the lowest default
-# SQLITE_MAX_VARIABLE_NUMBER of any SQLite version.
+# Rows inserted by one statement: 256 rows of 3 parameters are 768 parameters, under 999, the
+# smallest default SQLITE_MAX_VARIABLE_NUMBER of any SQLite version (before 3.32).
 ROWS_PER_STATEMENT = 256
 _PARAMETERS_PER_ROW = 3
 
@@ -79,8 +78,10 @@ def write_messages(writer, connection, stamps, messages, *,
             writer.write(connection, stamp, data)
         return
     full = len(messages) - len(messages) % rows_per_statement
-    parameters = list(chain.from_iterable(zip(repeat(connection.id), stamps[:full],
-                                              messages[:full])))
+    # (topic_id, timestamp, data) of the first ``full`` rows, flat, in row order.
+    parameters = [connection.id] * (_PARAMETERS_PER_ROW * full)
+    parameters[1::_PARAMETERS_PER_ROW] = stamps[:full]
+    parameters[2::_PARAMETERS_PER_ROW] = messages[:full]
     width = _PARAMETERS_PER_ROW * rows_per_statement
     storage.cursor.executemany(_insert(rows_per_statement),
                                (parameters[lo:lo + width] for lo in range(0, len(parameters),
