@@ -6,14 +6,15 @@ Interleaved A/B of the stream path's write machinery: rows per INSERT, samples p
 
 The run is that of ``bench_streams.py``: ``process_bag`` resamples an Odometry stream of
 ``--messages`` messages at ``--input-rate`` Hz to ``--rate`` Hz as Odometry, into a sqlite3
-bag. Three variants, each round running every one once in a rotated order (so that load from
+bag. Four variants, each round running every one once in a rotated order (so that load from
 other processes falls on all alike; every output is deleted after its run):
 
 - ``one row, 65536``: one INSERT per message (``rows_per_statement=1``), chunks of 65536
   samples;
-- ``one row, 4096``: one INSERT per message, chunks of ``streams.CHUNK_SAMPLES``;
-- ``current``: ``write_messages``' own ``ROWS_PER_STATEMENT`` rows per INSERT, chunks of
-  ``CHUNK_SAMPLES``.
+- ``one row, chunk``: one INSERT per message, chunks of ``streams.CHUNK_SAMPLES``;
+- ``rows, 65536``: ``write_messages``' own ``ROWS_PER_STATEMENT`` rows per INSERT, chunks of
+  65536 samples;
+- ``current``: ``ROWS_PER_STATEMENT`` rows per INSERT, chunks of ``CHUNK_SAMPLES``.
 
 The variants are set through ``streams.CHUNK_SAMPLES`` and the ``rows_per_statement``
 argument of ``write_messages``; every variant writes the same bag. Printed per round: wall
@@ -45,7 +46,8 @@ CURRENT = 'current'
 # Last: the variant the others are compared with.
 VARIANTS = {
     'one row, 65536': (1, 1 << 16),
-    'one row, 4096': (1, streams.CHUNK_SAMPLES),
+    'one row, chunk': (1, streams.CHUNK_SAMPLES),
+    'rows, 65536': (bulk_write.ROWS_PER_STATEMENT, 1 << 16),
     CURRENT: (bulk_write.ROWS_PER_STATEMENT, streams.CHUNK_SAMPLES),
 }
 

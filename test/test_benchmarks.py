@@ -41,9 +41,9 @@ RATIO_LINES = {
         (rf'^\| 0 \| {NUMBER} \| {NUMBER} \| {NUMBER} \|$', 1),
         (rf'^median loop {NUMBER} s, bulk {NUMBER} s; median loop / bulk = {NUMBER}$', 1)],
     'bench_stream_write.py': [
-        (rf'^\| 0 \| {NUMBER} \| {NUMBER} \| {NUMBER} \|$', 1),
-        (rf'^(one row, 65536|one row, 4096|current): median {NUMBER} s$', 3),
-        (rf'^median (one row, 65536|one row, 4096) / current = {NUMBER}$', 2)],
+        (rf'^\| 0 \| {NUMBER} \| {NUMBER} \| {NUMBER} \| {NUMBER} \|$', 1),
+        (rf'^(one row, 65536|one row, chunk|rows, 65536|current): median {NUMBER} s$', 4),
+        (rf'^median (one row, 65536|one row, chunk|rows, 65536) / current = {NUMBER}$', 3)],
     'bench_bag_machinery.py': [
         (rf'^\| 1 \| without \| {NUMBER} \| {NUMBER} \| {NUMBER} \|$', 3),
         (rf'^(allocator|writeback|worker): median without / with = {NUMBER} ', 3)],
