@@ -40,7 +40,8 @@ from .tf_chain import ChainMotion
 from ..core import interpolate_motions
 from ..core import MotionInputError
 
-# Samples evaluated and encoded at a time: bounded memory whatever the output's length.
+# Samples evaluated and encoded at a time: bounded memory whatever the output's length, and a
+# chunk's records (3 MB of Odometry) small enough to be reused from the cache chunk after chunk.
 CHUNK_SAMPLES = 1 << 12
 DEFAULT_MAX_GAP_S = 0.5
 DEFAULT_CHILD_FRAME = 'base_link'
