@@ -269,9 +269,9 @@ def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accele
     jac = np.empty((n_all, 3, 3))
     inv = np.empty((n_all, 3, 3))
     coefficients = np.empty((n_all, 3))
-    # Factored rows of the block-tridiagonal system: inverse pivots and elimination factors.
-    pivot_inv = np.empty((n_all, 3, 3))
-    factor = np.empty((n_all, 3, 3))
+    # Factored rows of the block-tridiagonal system: its pivots are multiples of the identity
+    # (``_factor_rows``), kept as their inverses.
+    pivot_inv = np.empty(n_all)
     rhs = np.empty((n_all, 3))
     tmp, work, second = np.empty((3, 3))
     for b in range(bounds.shape[0] - 1):
@@ -292,7 +292,7 @@ def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accele
                 rates[lo, k] = rates[lo + 1, k] = delta[lo, k] / h
                 accelerations[lo, k] = accelerations[lo + 1, k] = 0.0
             continue
-        _factor_rows(knots, lo, hi, jac, inv, pivot_inv, factor)
+        _factor_rows(knots, lo, hi, pivot_inv)
         for k in range(3):
             rates[lo, k] = ends[b, 0, k]
             rates[hi - 1, k] = ends[b, 1, k]
@@ -300,8 +300,8 @@ def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accele
                 rates[i, k] = 0.0
         converged[b] = False
         for _ in range(RATE_ITERATIONS):
-            change = _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, factor,
-                                 rates, rhs, tmp, work)
+            change = _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, rates,
+                                 rhs, tmp, work)
             if change <= RATE_TOLERANCE:
                 converged[b] = True
                 break
@@ -329,43 +329,31 @@ def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accele
 
 
 @inline
-def _factor_rows(knots, lo, hi, jac, inv, pivot_inv, factor):
+def _factor_rows(knots, lo, hi, pivot_inv):
     """
     Block elimination of the interior rows ``lo + 1 .. hi - 2``, independent of the rates.
 
     Row of knot ``i``: ``2 J_{i-1} w_{i-1} / h_{i-1} + 4 (1 / h_{i-1} + 1 / h_i) w_i
     + 2 J_i^{-1} w_{i+1} / h_i = 6 (d_{i-1} / h_{i-1}^2 + d_i / h_i^2) - n_{i-1}``: the
     acceleration continuity at knot ``i``, with ``n`` the nonlinear term at the end of segment
-    ``i - 1``. Block diagonally dominant for steps below 180 degrees, so the elimination
-    needs no pivoting.
+    ``i - 1``. Row ``i - 1``'s super-diagonal block ``2 J_{i-1}^{-1} / h_{i-1}`` is the inverse
+    of row ``i``'s sub-diagonal block up to the factor ``4 / h_{i-1}^2``, so a pivot ``p I``
+    gives the next pivot ``(4 (1 / h_{i-1} + 1 / h_i) - 4 / (h_{i-1}^2 p)) I``: the
+    elimination is the scalar one of the cubic spline through the rotation vectors, with
+    pivots above ``4 / h_i``, and its elimination factors are ``2 J_{i-1} / (h_{i-1} p)``.
+    ``pivot_inv[i]`` receives ``1 / p``.
     """
-    pivot = np.empty((3, 3))
     for i in range(lo + 1, hi - 1):
         hl, hr = knots[i] - knots[i - 1], knots[i + 1] - knots[i]
-        for r in range(3):
-            for c in range(3):
-                pivot[r, c] = 4.0 * (1.0 / hl + 1.0 / hr) if r == c else 0.0
+        pivot = 4.0 * (1.0 / hl + 1.0 / hr)
         if i > lo + 1:
-            # factor_i = (2 J_{i-1} / hl) pivot_{i-1}^-1, against the previous row's
-            # super-diagonal 2 J_{i-1}^-1 / hl.
-            for r in range(3):
-                for c in range(3):
-                    acc = 0.0
-                    for j in range(3):
-                        acc += 2.0 * jac[i - 1, r, j] / hl * pivot_inv[i - 1, j, c]
-                    factor[i, r, c] = acc
-            for r in range(3):
-                for c in range(3):
-                    acc = 0.0
-                    for j in range(3):
-                        acc += factor[i, r, j] * 2.0 * inv[i - 1, j, c] / hl
-                    pivot[r, c] -= acc
-        _inverse3(pivot, pivot_inv[i])
+            pivot -= 4.0 * pivot_inv[i - 1] / (hl * hl)
+        pivot_inv[i] = 1.0 / pivot
 
 
 @inline
-def _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, factor, rates, rhs,
-                tmp, work):
+def _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, rates, rhs, tmp,
+                work):
     """Solve the factored rows once with the nonlinear terms of ``rates``; the largest change."""
     for i in range(lo + 1, hi - 1):
         hl, hr = knots[i] - knots[i - 1], knots[i + 1] - knots[i]
@@ -378,9 +366,11 @@ def _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, factor,
             for k in range(3):
                 rhs[i, k] -= 2.0 * tmp[k] / hl
         else:
-            _matvec(factor[i], rhs[i - 1], tmp)
+            # The elimination factor 2 J_{i-1} / (h_{i-1} p_{i-1}) on the previous row.
+            _matvec(jac[i - 1], rhs[i - 1], tmp)
+            scale = 2.0 * pivot_inv[i - 1] / hl
             for k in range(3):
-                rhs[i, k] -= tmp[k]
+                rhs[i, k] -= scale * tmp[k]
         if i == hi - 2:
             _matvec(inv[i], rates[i + 1], tmp)
             for k in range(3):
@@ -394,12 +384,12 @@ def _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, factor,
             hr = knots[i + 1] - knots[i]
             for k in range(3):
                 work[k] -= 2.0 * tmp[k] / hr
-        _matvec(pivot_inv[i], work, tmp)
         for k in range(3):
-            step = abs(tmp[k] - rates[i, k]) / (1.0 + abs(tmp[k]))
+            value = pivot_inv[i] * work[k]
+            step = abs(value - rates[i, k]) / (1.0 + abs(value))
             if not step <= change:
                 change = step
-            rates[i, k] = tmp[k]
+            rates[i, k] = value
     return change
 
 
@@ -486,21 +476,3 @@ def _matvec(m, v, out):
     """``out = m v`` for a 3x3 matrix."""
     for r in range(3):
         out[r] = m[r, 0] * v[0] + m[r, 1] * v[1] + m[r, 2] * v[2]
-
-
-@inline
-def _inverse3(m, out):
-    """Inverse of a 3x3 matrix by its adjugate."""
-    c00 = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
-    c01 = m[1, 2] * m[2, 0] - m[1, 0] * m[2, 2]
-    c02 = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
-    det = m[0, 0] * c00 + m[0, 1] * c01 + m[0, 2] * c02
-    out[0, 0] = c00 / det
-    out[1, 0] = c01 / det
-    out[2, 0] = c02 / det
-    out[0, 1] = (m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]) / det
-    out[1, 1] = (m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]) / det
-    out[2, 1] = (m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]) / det
-    out[0, 2] = (m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]) / det
-    out[1, 2] = (m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]) / det
-    out[2, 2] = (m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]) / det
