@@ -266,19 +266,22 @@ def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accele
     """
     n_all = knots.shape[0]
     delta = np.empty((n_all, 3))
-    jac = np.empty((n_all, 3, 3))
-    inv = np.empty((n_all, 3, 3))
-    coefficients = np.empty((n_all, 3))
+    # Per step: b, a'/x, b'/x, a, c, |d|^2 (``_jacobians``): the Jacobians as products.
+    coefficients = np.empty((n_all, 6))
     # Factored rows of the block-tridiagonal system: its pivots are multiples of the identity
     # (``_factor_rows``), kept as their inverses.
     pivot_inv = np.empty(n_all)
+    two_h = np.empty(n_all)
+    fixed = np.empty((n_all, 3))
     rhs = np.empty((n_all, 3))
+    # theta' at the end of each step, J(d_s)^-1 w_{s+1}: the nonlinear terms need them.
+    slopes = np.empty((n_all, 3))
     tmp, work, second = np.empty((3, 3))
     for b in range(bounds.shape[0] - 1):
         lo, hi = bounds[b], bounds[b + 1]
         for s in range(lo, hi - 1):
             _log_of_step(quat[s], quat[s + 1], delta[s])
-            _jacobians(delta[s], jac[s], inv[s], coefficients[s])
+            _jacobians(delta[s], coefficients[s])
         if chord:
             for k in range(3):
                 if not at_rest[b, 0]:
@@ -292,33 +295,32 @@ def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accele
                 rates[lo, k] = rates[lo + 1, k] = delta[lo, k] / h
                 accelerations[lo, k] = accelerations[lo + 1, k] = 0.0
             continue
-        _factor_rows(knots, lo, hi, pivot_inv)
         for k in range(3):
             rates[lo, k] = ends[b, 0, k]
             rates[hi - 1, k] = ends[b, 1, k]
             for i in range(lo + 1, hi - 1):
                 rates[i, k] = 0.0
+        _factor_rows(knots, lo, hi, delta, coefficients, rates, pivot_inv, two_h, fixed,
+                     slopes, tmp)
         converged[b] = False
         for _ in range(RATE_ITERATIONS):
-            change = _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, rates,
-                                 rhs, tmp, work)
-            if change <= RATE_TOLERANCE:
+            if _rate_sweep(lo, hi, delta, coefficients, pivot_inv, two_h, fixed, rates, rhs,
+                           slopes, tmp, work):
                 converged[b] = True
                 break
         for s in range(lo, hi - 1):
             h = knots[s + 1] - knots[s]
-            _matvec(inv[s], rates[s + 1], tmp)
             for k in range(3):
                 accelerations[s, k] = (6.0 * delta[s, k] / h ** 2 - 4.0 * rates[s, k] / h
-                                       - 2.0 * tmp[k] / h)
+                                       - 2.0 * slopes[s, k] / h)
         # The last knot from the end of the last segment: J theta''(h) + nonlinear term.
         s = hi - 2
         h = knots[s + 1] - knots[s]
-        _matvec(inv[s], rates[s + 1], tmp)
         for k in range(3):
-            second[k] = -6.0 * delta[s, k] / h ** 2 + 2.0 * rates[s, k] / h + 4.0 * tmp[k] / h
-        _nonlinear_term(delta[s], coefficients[s], tmp, work)
-        _matvec(jac[s], second, tmp)
+            second[k] = (-6.0 * delta[s, k] / h ** 2 + 2.0 * rates[s, k] / h
+                         + 4.0 * slopes[s, k] / h)
+        _nonlinear_term(delta[s], coefficients[s], slopes[s], work)
+        _jacobian_times(delta[s], coefficients[s], second, tmp)
         for k in range(3):
             accelerations[hi - 1, k] = tmp[k] + work[k]
         if not converged[b]:
@@ -329,9 +331,10 @@ def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accele
 
 
 @inline
-def _factor_rows(knots, lo, hi, pivot_inv):
+def _factor_rows(knots, lo, hi, delta, coefficients, rates, pivot_inv, two_h, fixed, slopes,
+                 tmp):
     """
-    Block elimination of the interior rows ``lo + 1 .. hi - 2``, independent of the rates.
+    Block elimination of the interior rows ``lo + 1 .. hi - 2``: what no sweep changes.
 
     Row of knot ``i``: ``2 J_{i-1} w_{i-1} / h_{i-1} + 4 (1 / h_{i-1} + 1 / h_i) w_i
     + 2 J_i^{-1} w_{i+1} / h_i = 6 (d_{i-1} / h_{i-1}^2 + d_i / h_i^2) - n_{i-1}``: the
@@ -341,56 +344,67 @@ def _factor_rows(knots, lo, hi, pivot_inv):
     gives the next pivot ``(4 (1 / h_{i-1} + 1 / h_i) - 4 / (h_{i-1}^2 p)) I``: the
     elimination is the scalar one of the cubic spline through the rotation vectors, with
     pivots above ``4 / h_i``, and its elimination factors are ``2 J_{i-1} / (h_{i-1} p)``.
-    ``pivot_inv[i]`` receives ``1 / p``.
+
+    Into ``pivot_inv[i]``: ``1 / p``; ``two_h[s]``: ``2 / h_s`` of the segments;
+    ``fixed[i]``: the right-hand side without the nonlinear term, with the given end rates
+    ``rates[lo]``, ``rates[hi - 1]`` moved to it; ``slopes[s]``: ``J(d_s)^-1 w_{s+1}`` of
+    the rates before the first sweep (zero but at the last knot).
     """
+    for s in range(lo, hi - 1):
+        two_h[s] = 2.0 / (knots[s + 1] - knots[s])
     for i in range(lo + 1, hi - 1):
         hl, hr = knots[i] - knots[i - 1], knots[i + 1] - knots[i]
         pivot = 4.0 * (1.0 / hl + 1.0 / hr)
         if i > lo + 1:
-            pivot -= 4.0 * pivot_inv[i - 1] / (hl * hl)
+            pivot -= two_h[i - 1] * two_h[i - 1] * pivot_inv[i - 1]
         pivot_inv[i] = 1.0 / pivot
+        for k in range(3):
+            fixed[i, k] = 6.0 * (delta[i - 1, k] / hl ** 2 + delta[i, k] / hr ** 2)
+    for s in range(lo, hi - 2):
+        for k in range(3):
+            slopes[s, k] = 0.0
+    _inverse_times(delta[hi - 2], coefficients[hi - 2], rates[hi - 1], slopes[hi - 2])
+    for k in range(3):
+        fixed[hi - 2, k] -= two_h[hi - 2] * slopes[hi - 2, k]
+    _jacobian_times(delta[lo], coefficients[lo], rates[lo], tmp)
+    for k in range(3):
+        fixed[lo + 1, k] -= two_h[lo] * tmp[k]
 
 
 @inline
-def _rate_sweep(knots, lo, hi, delta, coefficients, jac, inv, pivot_inv, rates, rhs, tmp,
-                work):
-    """Solve the factored rows once with the nonlinear terms of ``rates``; the largest change."""
+def _rate_sweep(lo, hi, delta, coefficients, pivot_inv, two_h, fixed, rates, rhs, slopes,
+                tmp, work):
+    """
+    Solve the factored rows once with the nonlinear terms of ``rates``, ``slopes`` to match.
+
+    Return whether no rate changed by more than ``RATE_TOLERANCE`` relative (False for NaN).
+    """
     for i in range(lo + 1, hi - 1):
-        hl, hr = knots[i] - knots[i - 1], knots[i + 1] - knots[i]
-        _matvec(inv[i - 1], rates[i], tmp)
-        _nonlinear_term(delta[i - 1], coefficients[i - 1], tmp, work)
+        _nonlinear_term(delta[i - 1], coefficients[i - 1], slopes[i - 1], work)
         for k in range(3):
-            rhs[i, k] = 6.0 * (delta[i - 1, k] / hl ** 2 + delta[i, k] / hr ** 2) - work[k]
-        if i == lo + 1:
-            _matvec(jac[i - 1], rates[i - 1], tmp)
-            for k in range(3):
-                rhs[i, k] -= 2.0 * tmp[k] / hl
-        else:
+            rhs[i, k] = fixed[i, k] - work[k]
+        if i > lo + 1:
             # The elimination factor 2 J_{i-1} / (h_{i-1} p_{i-1}) on the previous row.
-            _matvec(jac[i - 1], rhs[i - 1], tmp)
-            scale = 2.0 * pivot_inv[i - 1] / hl
+            _jacobian_times(delta[i - 1], coefficients[i - 1], rhs[i - 1], tmp)
+            factor = two_h[i - 1] * pivot_inv[i - 1]
             for k in range(3):
-                rhs[i, k] -= scale * tmp[k]
-        if i == hi - 2:
-            _matvec(inv[i], rates[i + 1], tmp)
-            for k in range(3):
-                rhs[i, k] -= 2.0 * tmp[k] / hr
-    change = 0.0
+                rhs[i, k] -= factor * tmp[k]
+    small = True
     for i in range(hi - 2, lo, -1):
         for k in range(3):
             work[k] = rhs[i, k]
         if i < hi - 2:
-            _matvec(inv[i], rates[i + 1], tmp)
-            hr = knots[i + 1] - knots[i]
+            _inverse_times(delta[i], coefficients[i], rates[i + 1], slopes[i])
             for k in range(3):
-                work[k] -= 2.0 * tmp[k] / hr
+                work[k] -= two_h[i] * slopes[i, k]
         for k in range(3):
             value = pivot_inv[i] * work[k]
-            step = abs(value - rates[i, k]) / (1.0 + abs(value))
-            if not step <= change:
-                change = step
+            # Written so that NaN counts as a change.
+            if not abs(value - rates[i, k]) <= RATE_TOLERANCE * (1.0 + abs(value)):
+                small = False
             rates[i, k] = value
-    return change
+    _inverse_times(delta[lo], coefficients[lo], rates[lo + 1], slopes[lo])
+    return small
 
 
 @inline
@@ -434,23 +448,40 @@ def _coefficients(x):
 
 
 @inline
-def _jacobians(d, jac, inv, coefficients):
+def _jacobians(d, coefficients):
     """
-    Right Jacobian ``J(d)`` of ``exp`` (body rate = ``J theta'``) and its inverse.
+    Coefficients of the right Jacobian ``J(d)`` of ``exp`` (body rate = ``J theta'``).
 
-    ``coefficients (3,)`` receives ``b, a'/x, b'/x`` of the step for ``_nonlinear_term``.
+    Into ``coefficients (6,)``: ``b, a'/x, b'/x`` for ``_nonlinear_term``, then ``a, c,
+    |d|^2`` for ``_jacobian_times`` and ``_inverse_times``.
     """
     norm2 = d[0] ** 2 + d[1] ** 2 + d[2] ** 2
     a, b, c, da, db = _coefficients(np.sqrt(norm2))
     coefficients[0], coefficients[1], coefficients[2] = b, da, db
-    for r in range(3):
-        for k in range(3):
-            eye = 1.0 if r == k else 0.0
-            # [d] of the cross product, and [d]^2 = d d^T - |d|^2 I.
-            cross = 0.0 if r == k else (-d[3 - r - k] if (k - r) % 3 == 1 else d[3 - r - k])
-            square = d[r] * d[k] - norm2 * eye
-            jac[r, k] = eye - a * cross + b * square
-            inv[r, k] = eye + 0.5 * cross + c * square
+    coefficients[3], coefficients[4], coefficients[5] = a, c, norm2
+
+
+@inline
+def _jacobian_times(d, coefficients, v, out):
+    """``out = J(d) v = v - a [d] v + b [d]^2 v``, with ``[d]^2 v = d (d . v) - |d|^2 v``."""
+    _polynomial_times(d, v, -coefficients[3], coefficients[0], coefficients[5], out)
+
+
+@inline
+def _inverse_times(d, coefficients, v, out):
+    """``out = J(d)^-1 v = v + [d] v / 2 + c [d]^2 v``."""
+    _polynomial_times(d, v, 0.5, coefficients[4], coefficients[5], out)
+
+
+@inline
+def _polynomial_times(d, v, first, second, norm2, out):
+    """``out = (I + first [d] + second [d]^2) v`` for the cross product matrix ``[d]``."""
+    dv = d[0] * v[0] + d[1] * v[1] + d[2] * v[2]
+    keep = 1.0 - second * norm2
+    c0, c1, c2 = d[1] * v[2] - d[2] * v[1], d[2] * v[0] - d[0] * v[2], d[0] * v[1] - d[1] * v[0]
+    out[0] = keep * v[0] + first * c0 + second * dv * d[0]
+    out[1] = keep * v[1] + first * c1 + second * dv * d[1]
+    out[2] = keep * v[2] + first * c2 + second * dv * d[2]
 
 
 @inline
@@ -469,10 +500,3 @@ def _nonlinear_term(d, coefficients, v, out):
     out[0] = -da * dv * c0 + db * dv * e0 + b * f0
     out[1] = -da * dv * c1 + db * dv * e1 + b * f1
     out[2] = -da * dv * c2 + db * dv * e2 + b * f2
-
-
-@inline
-def _matvec(m, v, out):
-    """``out = m v`` for a 3x3 matrix."""
-    for r in range(3):
-        out[r] = m[r, 0] * v[0] + m[r, 1] * v[1] + m[r, 2] * v[2]
