@@ -109,7 +109,7 @@ def _segment_kernel(index, active, q0, q1, u0, u1, v0, v1, c, t, f, shape_basis,
             phi[s, e], phi[s, 2 + e] = p[0, e], p[2, e]
             lam[s, e], lam[s, 2 + e] = p[1, e], p[3, e]
         cubic_into(q0[s], q1[s], u0[s], u1[s], p[0, 0], p[0, 1], p[1, 0], p[1, 1], ctrl)
-        shape_into(ctrl, shape_basis, result)
+        arc = shape_into(ctrl, shape_basis, result)
         for r in range(4):
             shape[r, s] = result[r]
         solvable = not degenerate[s] and d[s, 0, 3] < 0.0 and d[s, 1, 3] > 0.0
@@ -122,7 +122,7 @@ def _segment_kernel(index, active, q0, q1, u0, u1, v0, v1, c, t, f, shape_basis,
             law_into(p[0, 0], p[0, 1], p[2, 0], p[2, 1], law[0])
             if not monotone(law[0], max_bisections, law_scratch):
                 code[s] = 4
-            elif strays(s, phi, lam, law, 0, q0, q1, u0, u1, v0, v1, c, t, f, samples,
+            elif strays(s, phi, lam, law, 0, q0, q1, u0, u1, v0, v1, c, t, f, arc, samples,
                         quintic_basis, bounds, guard):
                 code[s] = 3
             else:

@@ -15,9 +15,9 @@ import functools
 
 import numpy as np
 
-from .bezier import bernstein_at, bernstein_basis, quintic_into
+from .bezier import bernstein_basis, quintic_into
 from .g2_cubic import cubic_into
-from .kernels import dot4, inline
+from .kernels import inline
 from .time_law import law_at
 from .translation import translation_end_into, weight_into
 
@@ -55,16 +55,17 @@ def stray_scratch():
 
 
 @inline
-def strays(seg, phi, lam, laws, law_row, q0, q1, u0, u1, v0, v1, c, t, f, s, basis, bounds,
-           scratch):
+def strays(seg, phi, lam, laws, law_row, q0, q1, u0, u1, v0, v1, c, t, f, arc, s, basis,
+           bounds, scratch):
     """
     Whether segment ``seg``'s G2 curve strays from its quintic: both curves at the samples.
 
     ``phi, lam (S, 4)``: every segment's ``(phi_0', phi_1', phi_0'', phi_1'')`` and the same
     of ``lambda``; ``laws[law_row]``: the segment's time law; the other arrays: segment-local
-    data (``LocalData``); ``s, basis, bounds``: ``guard_arrays()``. The curves are built in
-    the loop from the local data, as ``g2_cubic_ctrl``, ``numerator_planes`` and
-    ``quintic_group`` build them.
+    data (``LocalData``); ``arc``: the rotation angle between the segment's unit end
+    quaternions (``shape_guard.shape_into``); ``s, basis, bounds``: ``guard_arrays()``. The
+    curves are built in the loop from the local data, as ``g2_cubic_ctrl``,
+    ``numerator_planes`` and ``quintic_group`` build them.
     """
     cubic_q, quintic_q, cubic_w, quintic_w, rd, offset, b_cubic, b_quintic = scratch
     _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q, cubic_w,
@@ -78,13 +79,13 @@ def strays(seg, phi, lam, laws, law_row, q0, q1, u0, u1, v0, v1, c, t, f, s, bas
     length = max(length, chord)
     # The rotation bound as a bound on the chord between the unit quaternions: the angle
     # between them is 4 arcsin(chord / 2).
-    turn = bounds[1] * max(_rotation_angle(q0[seg], q1[seg]), bounds[2])
+    turn = bounds[1] * max(arc, bounds[2])
     chord2 = (2.0 * np.sin(min(turn, 2.0 * np.pi) / 4.0)) ** 2
     bound2 = (bounds[0] * length) ** 2
     for j in range(s.shape[0]):
         at = law_at(laws, law_row, s[j])
-        bernstein_at(at, b_cubic)
-        bernstein_at(at, b_quintic)
+        _cubic_basis(at, b_cubic)
+        _quintic_basis(at, b_quintic)
         a0, a1, a2, a3 = _point4(cubic_q, b_cubic, 4)
         w0, w1, w2 = _point3(cubic_w, b_quintic, 6)
         b0, b1, b2, b3 = _point4(quintic_q, basis[j], 6)
@@ -129,6 +130,31 @@ def _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q,
 
 
 @inline
+def _cubic_basis(t, out):
+    """Cubic Bernstein basis at ``t`` into ``out (4,)``, from the powers of ``t`` and ``1 - t``."""
+    m = 1.0 - t
+    t2, m2 = t * t, m * m
+    out[0] = m2 * m
+    out[1] = 3.0 * t * m2
+    out[2] = 3.0 * t2 * m
+    out[3] = t2 * t
+
+
+@inline
+def _quintic_basis(t, out):
+    """Quintic Bernstein basis at ``t`` into ``out (6,)``, as ``_cubic_basis``."""
+    m = 1.0 - t
+    t2, m2 = t * t, m * m
+    t3, m3 = t2 * t, m2 * m
+    out[0] = m3 * m2
+    out[1] = 5.0 * t * (m2 * m2)
+    out[2] = 10.0 * t2 * m3
+    out[3] = 10.0 * t3 * m2
+    out[4] = 5.0 * (t2 * t2) * m
+    out[5] = t3 * t2
+
+
+@inline
 def _point4(ctrl, weights, size):
     """
     Return ``sum_j weights[j] ctrl[j]`` of quaternion control points ``ctrl (size, 4)``.
@@ -154,14 +180,3 @@ def _point3(ctrl, weights, size):
         a1 += weights[j] * ctrl[j, 1]
         a2 += weights[j] * ctrl[j, 2]
     return a0, a1, a2
-
-
-@inline
-def _rotation_angle(a, b):
-    """Rotation angle (rad) between two quaternions of any norm on one hemisphere."""
-    na, nb = np.sqrt(dot4(a, a)), np.sqrt(dot4(b, b))
-    minus = plus = 0.0
-    for d in range(4):
-        minus += (a[d] / na - b[d] / nb) ** 2
-        plus += (a[d] / na + b[d] / nb) ** 2
-    return 4.0 * np.arctan2(np.sqrt(minus), np.sqrt(plus))

@@ -99,12 +99,14 @@ def shape_into(ctrl, basis, out):
     """
     One segment's ``min_norm, max_norm, excursion, bound`` into ``out (4,)``.
 
-    ``ctrl (n + 1, 4)``: its control points; ``basis``: ``sample_basis(n)``.
+    ``ctrl (n + 1, 4)``: its control points; ``basis``: ``sample_basis(n)``. Return the
+    rotation angle between the end rotations (NaN for NaN control points).
     """
     last = ctrl.shape[0] - 1
     start, end = ctrl[0], ctrl[last]
     cos_arc = nan_min(nan_max(dot4(start, end), -1.0), 1.0)
-    out[3] = nan_max(MIN_EXCURSION_BOUND, 2.0 * np.arccos(cos_arc))
+    arc = 2.0 * np.arccos(cos_arc)
+    out[3] = nan_max(MIN_EXCURSION_BOUND, arc)
     # Every point of the curve lies within ``dev`` of the chord Q0 Q1, whose points have
     # norms in [cos(arc / 2), 1] and directions on the arc.
     # Distances of the inner control points B to the chord, from dot products only:
@@ -125,6 +127,7 @@ def shape_into(ctrl, basis, out):
     out[2] = 2.0 * np.arcsin(nan_min(1.0, dev / nearest))
     if not passes(out):
         _sample_segment(ctrl, cos_arc, basis, out)
+    return arc
 
 
 @inline
