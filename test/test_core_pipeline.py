@@ -83,3 +83,21 @@ def test_motions_sampled_together_equal_each_alone_to_the_bit(scheme):
         assert np.array_equal(sampled.u, u)
         assert np.array_equal(sampled.positions, positions)
         assert np.array_equal(sampled.quat_xyzw, quat_xyzw)
+
+
+def test_auto_screens_each_motion_of_a_batch_on_the_quartic_fits_to_the_bit():
+    # The screen fits the rotations itself, a chunk of knots at a time and each motion on its
+    # own; motions that pass keep fits equal to those of estimation='quartic'.
+    rng = np.random.default_rng(2)
+    quat, pos = rotation_walk(rng, 90)
+    keyframes = [paper_example.keyframes(h) for h in (1 / 32, 1.0, 1 / 8)]
+    entries = [(c, q, times) for times, c, q, _ in keyframes]
+    entries.insert(2, (pos, quat, None))
+    chosen = [{'quartic'}, {'spline'}, {'spline'}, {'quartic'}]
+    together = sample_motions(entries, 3)
+    for (c, q, times), sampled, estimation in zip(entries, together, chosen):
+        assert set(sampled.report.estimation) == estimation
+        alone = interpolate_motion(c, q, times=times, estimation=estimation.pop())
+        u, positions, quat_xyzw = alone.sample(3)
+        assert np.array_equal(sampled.positions, positions)
+        assert np.array_equal(sampled.quat_xyzw, quat_xyzw)

@@ -136,33 +136,45 @@ def local_polynomial_derivatives(knots, values, starts=None):
 @kernel
 def _derivatives_kernel(knots, values, bounds, first, second):
     """``local_polynomial_derivatives`` into ``first`` and ``second``, one knot at a time."""
-    x, w1, w2, last_x = np.empty((4, WINDOW))
-    last_size = last_centre = -1
+    scratch = np.empty((4, WINDOW))
     for b in range(bounds.shape[0] - 1):
-        lo, hi = bounds[b], bounds[b + 1]
-        size = min(WINDOW, hi - lo)
-        for i in range(lo, hi):
-            start = min(max(i - WINDOW // 2, lo), hi - size)
-            # Offsets scaled by the window width keep the weights well scaled whatever the
-            # units.
-            scale = knots[start + size - 1] - knots[start]
-            same = size == last_size and i - start == last_centre
+        fit_rows(knots, values, bounds[b], bounds[b + 1], bounds[b], bounds[b + 1], scratch,
+                 first, second)
+
+
+@inline
+def fit_rows(knots, values, lo, hi, a, b, scratch, first, second):
+    """
+    ``local_polynomial_derivatives`` of knots ``a .. b - 1`` of the sequence ``lo .. hi - 1``.
+
+    Into the same rows of ``first`` and ``second``; ``scratch``: ``(4, WINDOW)``. A knot's
+    derivatives depend only on the keyframes of its window, so rows fitted in parts are
+    those of the whole sequence, bit for bit.
+    """
+    x, w1, w2, last_x = scratch
+    last_size = last_centre = -1
+    size = min(WINDOW, hi - lo)
+    for i in range(a, b):
+        start = min(max(i - WINDOW // 2, lo), hi - size)
+        # Offsets scaled by the window width keep the weights well scaled whatever the units.
+        scale = knots[start + size - 1] - knots[start]
+        same = size == last_size and i - start == last_centre
+        for m in range(size):
+            x[m] = (knots[start + m] - knots[i]) / scale
+            same = same and x[m] == last_x[m]
+        # Evenly spaced knots (PoseArray keyframes) repeat the window: same weights.
+        if not same:
+            _lagrange_derivative_weights(x, size, i - start, w1, w2)
             for m in range(size):
-                x[m] = (knots[start + m] - knots[i]) / scale
-                same = same and x[m] == last_x[m]
-            # Evenly spaced knots (PoseArray keyframes) repeat the window: same weights.
-            if not same:
-                _lagrange_derivative_weights(x, size, i - start, w1, w2)
-                for m in range(size):
-                    last_x[m] = x[m]
-                last_size, last_centre = size, i - start
-            for k in range(values.shape[1]):
-                d1 = d2 = 0.0
-                for m in range(size):
-                    d1 += w1[m] * values[start + m, k]
-                    d2 += w2[m] * values[start + m, k]
-                first[i, k] = d1 / scale
-                second[i, k] = d2 / scale ** 2
+                last_x[m] = x[m]
+            last_size, last_centre = size, i - start
+        for k in range(values.shape[1]):
+            d1 = d2 = 0.0
+            for m in range(size):
+                d1 += w1[m] * values[start + m, k]
+                d2 += w2[m] * values[start + m, k]
+            first[i, k] = d1 / scale
+            second[i, k] = d2 / scale ** 2
 
 
 @inline

@@ -16,9 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .constants import DEGENERATE_FALLBACK
-from .estimation import estimate_knot_data
+from .estimation import estimate_knot_data, fit_rows, WINDOW
 from .g2_cubic import cramer_into, cramer_scratch, parameters_into
 from .g2_scheme import build_g2
+from .hermite_data import GivenDerivatives
 from .kernels import kernel
 from .knot_data import KnotData
 from .perturbation import condition_met
@@ -75,10 +76,11 @@ def estimated_build(keyframes, given, estimation, options):
         return EstimatedBuild(
             build=build_scheme(estimate_knot_data(keyframes, given, estimation), options),
             estimation=np.full(n_knots, estimation))
-    quartic = estimate_knot_data(keyframes, given, 'quartic')
+    screen = _screened(keyframes, given)
     sizes = np.diff(np.append(keyframes.starts, n_knots))
-    keep = np.repeat(_screened(quartic, keyframes.starts), sizes)
+    keep = np.repeat(screen.passed, sizes)
     if keep.any():
+        quartic = screen.quartic(keyframes, given)
         trial = build_g2(quartic)
         keep &= np.repeat(consistent_motions(trial, keyframes.starts), sizes)
     if keep.all():
@@ -120,26 +122,76 @@ def consistent_motions(build, starts):
             & np.logical_or.reduceat(any_solved, starts))
 
 
-def _screened(knot_data, starts):
+@dataclass(frozen=True)
+class _Screen:
     """
-    Motions ``(E,)`` that pass the tests of ``consistent_motions`` that need no G2 build.
+    What ``_screened`` found, and the quartic data it screened.
+
+    Attributes
+    ----------
+    passed : ndarray of bool, shape (E,)
+    knot_data : KnotData or None
+        The quartic data, or None where the screen fitted the rotations itself: ``u`` and
+        ``v`` then hold their rows up to each motion's first failure, all of them for a
+        motion that passed.
+    u, v : ndarray, shape (N + 1, 4)
+        The quaternion derivatives screened.
+
+    """
+
+    passed: np.ndarray
+    knot_data: KnotData
+    u: np.ndarray
+    v: np.ndarray
+
+    def quartic(self, keyframes, given):
+        """Return the quartic knot data, with the screen's rotation fits if it has them all."""
+        if self.knot_data is not None:
+            return self.knot_data
+        if self.passed.all():
+            given = GivenDerivatives(t=given.t, f=given.f, u=self.u, v=self.v)
+        return estimate_knot_data(keyframes, given, 'quartic')
+
+
+def _screened(keyframes, given):
+    """
+    Motions that pass the tests of ``consistent_motions`` that need no G2 build, ``_Screen``.
 
     No knot to perturb, and every solvable segment's reparameterization near the identity: a
     motion that fails these fails ``consistent_motions`` too, and its quartic data need no
     build. Each motion is screened segment by segment up to its first failure (noisy
-    motions fail within a few segments), with the build's own per-segment steps.
+    motions fail within a few segments), with the build's own per-segment steps, on the
+    quartic data of its rotations. Without pauses and given rotation derivatives the kernel
+    fits them itself as it goes (``estimation.fit_rows``, the same bits), so that a motion
+    that fails early is fitted only that far.
     """
-    out = np.empty(len(starts), dtype=bool)
-    bounds = np.append(starts, len(knot_data.knots)).astype(np.int64)
-    _screen_kernel(knot_data.h, knot_data.q, knot_data.u, knot_data.v, bounds,
-                   np.array([MAX_PHI1_OFFSET, MAX_PHI2]), out)
-    return out
+    fit = given.u is None and given.v is None and not keyframes.pause.any()
+    if fit:
+        knot_data = None
+        u, v = np.empty((2,) + keyframes.q.shape)
+    else:
+        knot_data = estimate_knot_data(keyframes, given, 'quartic')
+        u, v = knot_data.u, knot_data.v
+    passed = np.empty(len(keyframes.starts), dtype=bool)
+    bounds = np.append(keyframes.starts, len(keyframes.knots)).astype(np.int64)
+    _screen_kernel(keyframes.knots, keyframes.q, u, v, fit, bounds,
+                   np.array([MAX_PHI1_OFFSET, MAX_PHI2]), passed)
+    return _Screen(passed=passed, knot_data=knot_data, u=u, v=v)
+
+
+# Knots fitted at a time by the screen.
+_FIT_CHUNK = 64
 
 
 @kernel
-def _screen_kernel(h, q, u, v, bounds, limits, out):
-    """``_screened`` into ``out``: motion ``e`` spans knots ``bounds[e] .. bounds[e + 1] - 1``."""
+def _screen_kernel(knots, q, u, v, fit, bounds, limits, out):
+    """
+    ``_screened`` into ``out``: motion ``e`` spans knots ``bounds[e] .. bounds[e + 1] - 1``.
+
+    With ``fit``, the rows of ``u`` and ``v`` are fitted from ``q`` as the screen reaches them.
+    """
     scratch = cramer_scratch()
+    fit_scratch = np.empty((4, WINDOW))
     local = np.empty((4, 4))
     d = np.empty((2, 2, 4))
     normal = np.empty((2, 2, 4))
@@ -147,13 +199,19 @@ def _screen_kernel(h, q, u, v, bounds, limits, out):
     zero = np.zeros(4)
     for e in range(bounds.shape[0] - 1):
         lo, hi = bounds[e], bounds[e + 1]
+        fitted = lo
         good = True
         # Segment s's ratios go to slot s % 2; the left neighbour's are in the other slot.
         left_used = False
         for s in range(lo, hi - 1):
+            if fit and s + 1 >= fitted:
+                end = min(hi, fitted + _FIT_CHUNK)
+                fit_rows(knots, q, lo, hi, fitted, end, fit_scratch, u, v)
+                fitted = end
             now, before = s % 2, 1 - s % 2
-            # As KnotData.local: h U and h^2 V at both ends.
-            h1, h2 = h[s], h[s] ** 2
+            # As KnotData.local: h U and h^2 V at both ends (h as KnotData.h in a motion).
+            h1 = knots[s + 1] - knots[s]
+            h2 = h1 ** 2
             for k in range(4):
                 local[0, k] = h1 * u[s, k]
                 local[1, k] = h1 * u[s + 1, k]
