@@ -101,14 +101,18 @@ def _perturb_kernel(q, u, v, h, normal, ignored, knots, v_new, rule):
         k = knots[i]
         need_left = k > 0 and not ignored[k - 1]
         need_right = k < n_seg and not ignored[k]
+        # A side a knot does not have is not read: any row serves (no choice of views here,
+        # which would cost every knot).
+        left, right = max(k - 1, 0), min(k, n_seg - 1)
+        if (condition_met(need_left, normal[left, 1], u[left], v[k], True)
+                and condition_met(need_right, normal[right, 0], u[right + 1], v[k], False)):
+            continue
         n_left = normal[k - 1, 1] if k > 0 else zero
         n_right = normal[k, 0] if k < n_seg else zero
         # Knots without a side pass a row they do not read.
         u_left, u_right = u[k - 1] if k > 0 else zero, u[k + 1] if k < n_seg else zero
         ok_l = condition_met(need_left, n_left, u_left, v[k], True)
         ok_r = condition_met(need_right, n_right, u_right, v[k], False)
-        if ok_l and ok_r:
-            continue
         if not ok_l and not ok_r and need_left and need_right:
             for c in range(4):
                 v_new[k, c] = -v[k, c]

@@ -73,14 +73,19 @@ def _numerator_kernel(index, phi, lam, q0, u0, v0, q1, u1, v1, c, t, f, w_planes
     for k in range(index.shape[0]):
         s = index[k]
         row = 0 if shared else s
-        for e in range(2):
-            q, u, v = (q0[s], u0[s], v0[s]) if e == 0 else (q1[s], u1[s], v1[s])
-            weight_into(q, u, v, phi[row, e], lam[row, e], phi[row, 2 + e], lam[row, 2 + e],
-                        rd)
-            for d in range(3):
-                offset[d] = c[s, e, d] - c[s, 0, d]
-            translation_end_into(rd[0], rd[1], rd[2], phi[row, e], phi[row, 2 + e], offset,
-                                 t[s, e], f[s, e], e, w_ctrl)
+        # The two ends by their own calls: a view chosen per end would cost every segment.
+        _end_into(q0[s], u0[s], v0[s], 0, s, phi[row], lam[row], c, t, f, rd, offset, w_ctrl)
+        _end_into(q1[s], u1[s], v1[s], 1, s, phi[row], lam[row], c, t, f, rd, offset, w_ctrl)
         for j in range(6):
             for d in range(3):
                 w_planes[d, j, k] = w_ctrl[j, d]
+
+
+@inline
+def _end_into(q, u, v, e, s, phi, lam, c, t, f, rd, offset, w_ctrl):
+    """Write the control points of ``w_ctrl`` that end ``e`` of segment ``s`` fixes."""
+    weight_into(q, u, v, phi[e], lam[e], phi[2 + e], lam[2 + e], rd)
+    for d in range(3):
+        offset[d] = c[s, e, d] - c[s, 0, d]
+    translation_end_into(rd[0], rd[1], rd[2], phi[e], phi[2 + e], offset, t[s, e], f[s, e], e,
+                         w_ctrl)
