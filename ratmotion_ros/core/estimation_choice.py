@@ -196,7 +196,6 @@ def _screen_kernel(knots, q, u, v, fit, bounds, limits, out):
     d = np.empty((2, 2, 4))
     normal = np.empty((2, 2, 4))
     p = np.empty((4, 2))
-    zero = np.zeros(4)
     for e in range(bounds.shape[0] - 1):
         lo, hi = bounds[e], bounds[e + 1]
         fitted = lo
@@ -219,9 +218,9 @@ def _screen_kernel(knots, q, u, v, fit, bounds, limits, out):
                 local[3, k] = h2 * v[s + 1, k]
             degenerate = cramer_into(q[s], q[s + 1], local[0], local[1], local[2], local[3],
                                      scratch, d[now], normal[now])
-            # Knot s, between segments s - 1 and s (Remark 6's conditions).
-            if not (condition_met(left_used, normal[before, 1],
-                                  u[s - 1] if s > lo else zero, v[s], True)
+            # Knot s, between segments s - 1 and s (Remark 6's conditions); the first knot
+            # has no left one, and reads no row for it.
+            if not (condition_met(left_used, normal[before, 1], u[max(s - 1, lo)], v[s], True)
                     and condition_met(not degenerate, normal[now, 0], u[s + 1], v[s], False)):
                 good = False
                 break
