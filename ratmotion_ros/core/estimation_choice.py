@@ -76,11 +76,10 @@ def estimated_build(keyframes, given, estimation, options):
         return EstimatedBuild(
             build=build_scheme(estimate_knot_data(keyframes, given, estimation), options),
             estimation=np.full(n_knots, estimation))
-    screen = _screened(keyframes, given)
+    passed, quartic = _screened_quartic(keyframes, given)
     sizes = np.diff(np.append(keyframes.starts, n_knots))
-    keep = np.repeat(screen.passed, sizes)
+    keep = np.repeat(passed, sizes)
     if keep.any():
-        quartic = screen.quartic(keyframes, given)
         trial = build_g2(quartic)
         keep &= np.repeat(consistent_motions(trial, keyframes.starts), sizes)
     if keep.all():
@@ -151,6 +150,14 @@ class _Screen:
         if self.passed.all():
             given = GivenDerivatives(t=given.t, f=given.f, u=self.u, v=self.v)
         return estimate_knot_data(keyframes, given, 'quartic')
+
+
+def _screened_quartic(keyframes, given):
+    """Motions ``(E,)`` that pass the screen, and the quartic data (None if none passes)."""
+    # The screened derivatives are not kept: a motion that fails left them incomplete.
+    screen = _screened(keyframes, given)
+    passed = screen.passed
+    return passed, screen.quartic(keyframes, given) if passed.any() else None
 
 
 def _screened(keyframes, given):

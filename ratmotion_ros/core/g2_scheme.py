@@ -185,11 +185,13 @@ def build_g2(knot_data):
         group = quintic_group(local, fallback)
         groups.append(group)
         solved.set_shape(fallback, check_shape(group.q_ctrl))
-    min_norm, max_norm, excursion, bound = solved.shape
+    phi, lam, (min_norm, max_norm, excursion, bound) = solved.phi, solved.lam, solved.shape
+    # The local data and the Cramer ratios go before the table's columns are made: a lower
+    # peak of memory, which a fit of many keyframes pays for in fresh pages.
+    del local, solved
     table = SegmentTable(scheme=_SCHEMES[ok.view(np.int8)], degree=np.where(ok, 6, 10),
-                         phi=solved.phi, lam=solved.lam, fallback_reason=_REASONS[code],
-                         min_norm=min_norm, max_norm=max_norm, excursion=excursion,
-                         excursion_bound=bound)
+                         phi=phi, lam=lam, fallback_reason=_REASONS[code], min_norm=min_norm,
+                         max_norm=max_norm, excursion=excursion, excursion_bound=bound)
     return SchemeBuild(knot_data=knot_data, groups=tuple(g for g in groups if len(g.index)),
                        table=table, perturbations=perturbations, warnings=(), pieces=1)
 
