@@ -76,11 +76,6 @@ class _Solved:
         return ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion,
                           bound=bound)
 
-    def set_shape(self, seg, shape):
-        """Record the ShapeCheck of the segments ``seg`` (their fallback's)."""
-        self.shape[0, seg], self.shape[1, seg] = shape.min_norm, shape.max_norm
-        self.shape[2, seg], self.shape[3, seg] = shape.excursion, shape.bound
-
 
 @kernel
 def _segment_kernel(index, active, q0, q1, u0, u1, v0, v1, c, t, f, shape_basis, samples,
@@ -174,21 +169,25 @@ def build_g2(knot_data):
         knot_data, again = _perturb(knot_data, local, solved, knots)
         steps.append(again)
     perturbations = _merge(steps, original_v, knot_data.v)
-    code = solved.code
+    code, phi, lam, shape = solved.code, solved.phi, solved.lam, solved.shape
+    # The Cramer ratios go before the control points are made and the local data before the
+    # table's columns: a lower peak of memory, which a fit of many keyframes pays for in
+    # fresh pages.
+    del solved
     ok = code == 0
-    solved.phi[~ok], solved.lam[~ok] = UNIT_PHI, 0.0
-    groups = [_cubic_group(solved, np.flatnonzero(ok), local)]
+    phi[~ok], lam[~ok] = UNIT_PHI, 0.0
+    groups = [_cubic_group(phi, lam, np.flatnonzero(ok), local)]
     # The C2 quintic on the same data serves the others. Inactive segments get no curve:
     # nothing reads them.
     fallback = np.flatnonzero(active & ~ok)
     if len(fallback):
         group = quintic_group(local, fallback)
         groups.append(group)
-        solved.set_shape(fallback, check_shape(group.q_ctrl))
-    phi, lam, (min_norm, max_norm, excursion, bound) = solved.phi, solved.lam, solved.shape
-    # The local data and the Cramer ratios go before the table's columns are made: a lower
-    # peak of memory, which a fit of many keyframes pays for in fresh pages.
-    del local, solved
+        fallback_shape = check_shape(group.q_ctrl)
+        shape[:, fallback] = (fallback_shape.min_norm, fallback_shape.max_norm,
+                              fallback_shape.excursion, fallback_shape.bound)
+    del local
+    min_norm, max_norm, excursion, bound = shape
     table = SegmentTable(scheme=_SCHEMES[ok.view(np.int8)], degree=np.where(ok, 6, 10),
                          phi=phi, lam=lam, fallback_reason=_REASONS[code], min_norm=min_norm,
                          max_norm=max_norm, excursion=excursion, excursion_bound=bound)
@@ -196,13 +195,12 @@ def build_g2(knot_data):
                        table=table, perturbations=perturbations, warnings=(), pieces=1)
 
 
-def _cubic_group(solved, index, local):
-    """Return the G2 cubics of the segments ``index`` as a group."""
-    w_planes = numerator_planes(index, solved.phi, solved.lam, local)
+def _cubic_group(phi, lam, index, local):
+    """Return the G2 cubics of the segments ``index`` as a group (``phi, lam``: ``_Solved``'s)."""
+    w_planes = numerator_planes(index, phi, lam, local)
     # The whole rows: the kernel reads phi' and lambda' from columns 0 and 1, and a strided
     # view would be copied to the one layout.
-    q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.u0, local.u1, solved.phi, solved.lam,
-                           index)
+    q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.u0, local.u1, phi, lam, index)
     return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_planes.transpose(2, 1, 0))
 
 
