@@ -96,10 +96,16 @@ def _code(cell):
     return cell.split(' (')[0].strip('`')
 
 
+def _exact(parser):
+    """Return ``parser`` refusing abbreviated options: the README spells every option out."""
+    parser.allow_abbrev = False
+    return parser
+
+
 def _bag_parser():
-    return bag_cli._parser(SCHEMES, ESTIMATIONS, tuple(processing.STORAGES),
-                           processing.OUTPUT_TYPES, STAMPS, DEFAULT_MAX_GAP_S,
-                           DEFAULT_CHILD_FRAME)
+    return _exact(bag_cli._parser(SCHEMES, ESTIMATIONS, tuple(processing.STORAGES),
+                                  processing.OUTPUT_TYPES, STAMPS, DEFAULT_MAX_GAP_S,
+                                  DEFAULT_CHILD_FRAME))
 
 
 def _options(parser):
@@ -140,7 +146,7 @@ def test_report_commands_parse():
               if text != 'ratmotion_report DIR']
     assert len(calls) >= 2
     for argv in calls:
-        report._parser().parse_args(argv)
+        _exact(report._parser()).parse_args(argv)
 
 
 def test_bag_tool_synopsis_and_table_name_every_option_with_its_default():
