@@ -252,3 +252,14 @@ def test_table_1_is_the_measured_report():
                    'decay exponent (measured) |')
     measured = [float(row[2]) for row in table]
     assert quoted == [float('%.2e' % value) for value in measured]
+
+
+def test_layout_names_every_module():
+    bullets = re.findall(r'^- `([\w/]+/)`: (.*?)(?=^- |\Z)',
+                         _section(README, 'Layout'), re.S | re.M)
+    folders = {folder: set(re.findall(r'`(\w+\.py)`', text)) for folder, text in bullets}
+    for folder in ('ratmotion_ros/', 'ratmotion_ros/core/', 'ratmotion_ros/node/',
+                   'ratmotion_ros/bag_tool/', 'ratmotion_ros/tools/', 'msg_adapters/'):
+        modules = {path.name for path in (ROOT / folder).glob('*.py')} - {
+            '__init__.py', '__main__.py'}
+        assert folders[folder] == modules, folder
