@@ -10,7 +10,8 @@
     # Derivatives of the keyframes ('auto'): 'quartic' (local quartic fits, best on exact
     # smooth keyframes), 'spline' (C2 splines, best on recorded noisy keyframes) or 'auto'.
     estimation: auto
-    # Samples per segment (>= 1): N + 1 keyframes give N * samples_per_segment + 1 poses.
+    # Samples per segment (>= 1): N + 1 keyframes give N * samples_per_segment + 1 poses
+    # (scheme g1: twice N * samples_per_segment + 1, two segments per keyframe interval).
     samples_per_segment: 20
     # Also publish trajectory_path (nav_msgs/Path) for RViz.
     publish_path: true

@@ -280,6 +280,20 @@ def test_runs_of_messages_are_solved_within_the_cap(tmp_path, monkeypatch):
     assert batches == [3, 3, 1]
 
 
+@pytest.mark.parametrize('scheme, written', [('g2', 3), ('g1', 0)])
+def test_the_cap_counts_two_g1_segments_per_interval(tmp_path, capsys, scheme, written):
+    source = _keyframe_bag(tmp_path / 'in')
+    # 9 keyframes: 161 poses with g2, 321 with g1 (two segments per keyframe interval).
+    cap = cdr.pose_array_size(161, 'world')
+    status, out, err = _run(capsys, source, tmp_path / 'out', '--scheme', scheme,
+                            '--max-output-bytes', cap)
+    assert status == (0 if written else 2)
+    assert f'written: {written}, skipped: {3 - written}' in out
+    if not written:
+        assert (f'its trajectory of 321 poses would take {cdr.pose_array_size(321, "world")} '
+                f'bytes; the output cap is {cap} bytes') in out
+
+
 @pytest.mark.parametrize('samples, cap', [(10 ** 30, MAX_OUTPUT_BYTES), (10, 600)])
 def test_samples_per_segment_over_the_cap_is_an_argument_error(tmp_path, capsys, samples, cap):
     source = _keyframe_bag(tmp_path / 'in')

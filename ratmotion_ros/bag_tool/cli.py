@@ -99,8 +99,8 @@ def _parser(schemes, estimations, storages, output_types, stamps, max_gap_s, chi
     resampling = parser.add_mutually_exclusive_group()
     resampling.add_argument('--samples-per-segment', type=_positive_int, default=20,
                             metavar='S',
-                            help='samples per segment: K + 1 keyframes give K * S + 1 poses '
-                                 '(%(default)s)')
+                            help='samples per segment: K + 1 keyframes give K * S + 1 poses, '
+                                 '2K * S + 1 with g1 (%(default)s)')
     resampling.add_argument('--rate', type=_positive_float, metavar='HZ',
                             help='stream: resample uniformly at HZ, on one grid from the '
                                  "stream's first stamp")

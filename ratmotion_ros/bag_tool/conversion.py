@@ -26,6 +26,7 @@ from msg_adapters.stamps import relative_seconds
 from msg_adapters.stamps import stamps_after
 
 from ..core import MotionInputError
+from ..core import sample_count
 from ..core import sample_motions
 from ..limits import MAX_OUTPUT_BYTES
 
@@ -135,7 +136,7 @@ def smallest_output_bytes(samples_per_segment):
     -------
     int
         The encoded size of a PoseArray of ``samples_per_segment + 1`` poses (a Path of as
-        many poses is larger).
+        many poses is larger; the G1 scheme gives more).
 
     """
     return cdr.pose_array_size(samples_per_segment + 1, '')
@@ -150,13 +151,14 @@ class _Decoded:
     output_bytes: int
 
 
-def _decoded(codec, data, samples_per_segment, max_output_bytes):
+def _decoded(codec, data, samples_per_segment, scheme, max_output_bytes):
     """Return the message as ``_Decoded``, or the reason (str) to skip it without computing."""
     try:
         keyframes, times = codec.decode(data)
     except CdrError as error:
         return str(error)
-    poses = max(len(keyframes.positions) - 1, 0) * samples_per_segment + 1
+    # Fewer than 2 keyframes give no trajectory; the core says why.
+    poses = sample_count(max(len(keyframes.positions), 1), samples_per_segment, scheme)
     output_bytes = codec.size(keyframes, poses)
     if output_bytes > max_output_bytes:
         return (f'its trajectory of {poses} poses would take {output_bytes} bytes; the output '
@@ -201,7 +203,7 @@ def convert_messages(msgtype, messages, scheme, samples_per_segment,
 
     """
     codec = CODECS[msgtype]
-    decoded = [_decoded(codec, data, samples_per_segment, max_output_bytes)
+    decoded = [_decoded(codec, data, samples_per_segment, scheme, max_output_bytes)
                for data in messages]
     return _converted(codec, decoded, scheme, samples_per_segment, max_output_bytes,
                       estimation)

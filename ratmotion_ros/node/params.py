@@ -83,8 +83,8 @@ DESCRIPTORS = {
                     ' C2 splines (recorded, noisy keyframes), or auto (chosen per input).',
         additional_constraints='One of: ' + ', '.join(ESTIMATIONS) + '.'),
     'samples_per_segment': _integer(
-        'Samples per segment; the trajectory has N * S + 1 poses for N + 1 keyframes and '
-        'passes through every keyframe.', 1, 1_000_000),
+        'Samples per segment; the trajectory has N * S + 1 poses (g1: 2N * S + 1) for N + 1 '
+        'keyframes and passes through every keyframe.', 1, 1_000_000),
     'publish_path': ParameterDescriptor(
         type=ParameterType.PARAMETER_BOOL,
         description='Also publish trajectory_path (nav_msgs/Path) for RViz.'),
