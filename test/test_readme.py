@@ -132,7 +132,8 @@ def test_bag_tool_commands_parse():
 
 
 @pytest.mark.parametrize('argv', [
-    argv for argv in _tool_calls(README, 'ratmotion_bag') if argv[0].startswith('bags/')])
+    argv for argv in _tool_calls(README, 'ratmotion_bag') if argv[0].startswith('bags/')],
+    ids=lambda argv: argv[1])
 def test_bag_tool_commands_on_the_sample_bags_run(argv, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     (tmp_path / 'bags').symlink_to(ROOT / 'bags')
