@@ -29,6 +29,7 @@ from ratmotion_ros.core import SCHEMES
 from ratmotion_ros.node import params
 from ratmotion_ros.node.diagnostics import InputCounters
 from ratmotion_ros.node.diagnostics import InputReport
+from ratmotion_ros.tools import demo
 from ratmotion_ros.tools import report
 import yaml
 
@@ -264,3 +265,13 @@ def test_layout_names_every_module():
         modules = {path.name for path in (ROOT / folder).glob('*.py')} - {
             '__init__.py', '__main__.py'}
         assert folders[folder] == modules, folder
+
+
+def test_the_demo_does_what_the_readme_says():
+    ran, figure = re.search(r'Runs `([^`]+)`\s+and draws `([^`]+)`',
+                            _section(README, 'The demo: `make demo`')).groups()
+    words = shlex.split(ran)
+    assert words[0] == '.venv/bin/ratmotion_bag'
+    assert words[1:] == [str(demo.INPUT_BAG.relative_to(ROOT)),
+                         str(demo.OUTPUT_BAG.relative_to(ROOT)), '--copy-other-topics']
+    assert figure == str(demo.FIGURE.relative_to(ROOT))
