@@ -31,7 +31,8 @@ from ratmotion_ros.node.diagnostics import InputCounters
 from ratmotion_ros.node.diagnostics import InputReport
 from ratmotion_ros.tools import demo
 from ratmotion_ros.tools import report
-import yaml
+from rclpy.parameter import parameter_dict_from_yaml_file
+from rclpy.parameter import parameter_value_to_python
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / 'README.md').read_text()
@@ -171,8 +172,14 @@ def test_bag_tool_synopsis_and_table_name_every_option_with_its_default():
 
 
 def _parameter_value(text):
-    """Return a README or YAML default as the Python value of the parameter."""
-    return {'true': True, 'false': False}.get(text, yaml.safe_load(text))
+    """Return a default of the README's table as the Python value of the parameter."""
+    if text in ('true', 'false'):
+        return text == 'true'
+    if re.fullmatch(r'-?\d+', text):
+        return int(text)
+    if re.fullmatch(r'-?[\d.]+(e-?\d+)?', text):
+        return float(text)
+    return text
 
 
 def _integer(text):
@@ -186,8 +193,10 @@ def test_node_parameters_match_the_node_and_the_parameter_file():
     documented = {_code(name): (_code(default), limits) for name, default, limits, _ in rows}
     assert list(documented) == list(params.DESCRIPTORS)
     defaults = params.NodeSettings()
-    with open(ROOT / 'config' / 'ratmotion.yaml') as config:
-        file_values = yaml.safe_load(config)['/**']['ros__parameters']
+    # The parameter file as rclpy reads it for the node (its key is `/**`).
+    file_values = {name: parameter_value_to_python(parameter.value) for name, parameter in
+                   parameter_dict_from_yaml_file(str(ROOT / 'config' / 'ratmotion.yaml'),
+                                                 use_wildcard=True).items()}
     assert set(file_values) == set(params.DESCRIPTORS)
     for name, (default, limits) in documented.items():
         value = _parameter_value(default)
