@@ -242,14 +242,16 @@ def _on_signal(signum, frame):
     raise KeyboardInterrupt if signum == signal.SIGINT else Terminated()
 
 
-def _install_handlers():
-    """Route SIGINT and SIGTERM to ``_on_signal``; return the handlers to restore."""
+def _install_handlers(previous):
+    """Route SIGINT and SIGTERM to ``_on_signal``; each handler replaced goes to ``previous``."""
     if threading.current_thread() is not threading.main_thread():
-        return {}
-    # A signal the parent made this process ignore (nohup, a background job) stays ignored.
-    return {signum: signal.signal(signum, _on_signal)
-            for signum in (signal.SIGINT, signal.SIGTERM)
-            if signal.getsignal(signum) is not signal.SIG_IGN}
+        return
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        # A signal the parent made this process ignore (nohup, a background job) stays
+        # ignored.
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            previous[signum] = signal.getsignal(signum)
+            signal.signal(signum, _on_signal)
 
 
 class _Run:
@@ -328,9 +330,12 @@ def main(argv=None):
         on SIGTERM.
 
     """
-    previous = _install_handlers()
     run = _Run()
+    previous = {}
+    # Inside the try from the start: a signal that comes while the handlers are installed
+    # is stopped like one later on.
     try:
+        _install_handlers(previous)
         return run(argv)
     except KeyboardInterrupt:
         return run.stopped('interrupted (SIGINT)', EXIT_SIGINT)
