@@ -26,7 +26,8 @@ RATIO_LINES = {
         (r'^ratios: RotationSpline time / ours', 1)],
     'bench_fit_phases.py': [
         (rf'^N = 200: RotationSpline {NUMBER} ms, fit {NUMBER} ms \(ratio {NUMBER}x;', 1),
-        (rf'^\| [A-Za-z].* \| {NUMBER} \| {NUMBER} \|$', 5)],
+        # The rest of build_g2 is a difference of timings: below zero in a noisy smoke run.
+        (rf'^\| [A-Za-z].* \| -?{NUMBER} \| -?{NUMBER} \|$', 5)],
     'bench_node.py': [
         (rf'^\| naive \(message objects\) \| (false|true) \| 1 \| .* \| {NUMBER}x \|$', 2)],
     'bench_bag_tool.py': [
