@@ -23,7 +23,6 @@ seconds of each; then the medians, and the median ratios of the others to ``curr
 ``--smoke`` runs 2,000 messages, one round, to check that the script runs.
 """
 
-import argparse
 from functools import partial
 from pathlib import Path
 import shutil
@@ -36,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_streams import make_input  # noqa: E402
+from bench_streams import stream_parser  # noqa: E402
 from bench_streams import TOPIC  # noqa: E402
 from ratmotion_ros.bag_tool import bulk_write  # noqa: E402
 from ratmotion_ros.bag_tool import processing  # noqa: E402
@@ -70,10 +70,7 @@ def _run(input_bag, output_bag, rate, rows_per_statement, chunk_samples):
 
 def main(argv=None):
     """Time every variant round by round; print each round, the medians and the ratios."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
-    parser.add_argument('--messages', type=int, default=100_000)
-    parser.add_argument('--input-rate', type=float, default=50.0)
-    parser.add_argument('--rate', type=int, default=200)
+    parser = stream_parser(__doc__)
     parser.add_argument('--pairs', type=int, default=5, help='rounds of every variant')
     parser.add_argument('--smoke', action='store_true',
                         help='2,000 messages, one round: checks that the script runs')

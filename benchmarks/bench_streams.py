@@ -152,12 +152,18 @@ def _best_interleaved(variants, repeat, workdir):
     return best
 
 
-def main(argv=None):
-    """Build the input, time every variant, print the table."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0].strip())
+def stream_parser(doc):
+    """Return a parser of the stream workload's ``--messages``, ``--input-rate``, ``--rate``."""
+    parser = argparse.ArgumentParser(description=doc.split('\n\n')[0].strip())
     parser.add_argument('--messages', type=int, default=100_000)
     parser.add_argument('--input-rate', type=float, default=50.0)
     parser.add_argument('--rate', type=int, default=200)
+    return parser
+
+
+def main(argv=None):
+    """Build the input, time every variant, print the table."""
+    parser = stream_parser(__doc__)
     parser.add_argument('--storage', default='sqlite3', choices=tuple(STORAGES))
     parser.add_argument('--repeat', type=int, default=3)
     parser.add_argument('--smoke', action='store_true',
