@@ -19,6 +19,7 @@ from msg_adapters.errors import AdapterError
 from msg_adapters.errors import CdrError
 from msg_adapters.header import Header
 from msg_adapters.pose_data import joined_stamps
+from msg_adapters.stamps import NS_PER_S
 import numpy as np
 
 ENCAPSULATION_LE = b'\x00\x01\x00\x00'
@@ -166,10 +167,24 @@ class Reader:
         self.pos += length
         return text
 
+    def stamp(self, what):
+        """
+        Read a ``builtin_interfaces/msg/Time`` as ``(sec, nanosec)``.
+
+        Its nanoseconds must lie below 10**9, as the type defines them: a stored ``nanosec``
+        past that is not summed into the seconds silently.
+        """
+        sec = self.scalar('i', what + '.sec')
+        start = self.pos
+        nanosec = self.scalar('I', what + '.nanosec')
+        if nanosec >= NS_PER_S:
+            raise CdrError(f'{self.typename}: {what}.nanosec at byte {start} is {nanosec}; a '
+                           'builtin_interfaces/msg/Time holds fewer than 10^9 nanoseconds')
+        return sec, nanosec
+
     def header(self, what='header'):
         """Read a ``std_msgs/msg/Header``."""
-        sec = self.scalar('i', what + '.stamp.sec')
-        nanosec = self.scalar('I', what + '.stamp.nanosec')
+        sec, nanosec = self.stamp(what + '.stamp')
         return Header(sec, nanosec, self.string(what + '.frame_id'))
 
     def values(self, count, width, what):
@@ -392,8 +407,7 @@ def read_stamped_records(reader, count, first, item, width):
     values = np.empty((count, width))
     for index in range(count):
         name = f'{item.sequence}[{first + index}].'
-        sec[index] = reader.scalar('i', name + 'header.stamp.sec')
-        nanosec[index] = reader.scalar('I', name + 'header.stamp.nanosec')
+        sec[index], nanosec[index] = reader.stamp(name + 'header.stamp')
         for column, string in zip(texts, item.strings):
             column.append(reader.string(name + string))
         values[index] = reader.values(1, width, name + item.values)[0]
@@ -426,6 +440,9 @@ def read_stamped_block(reader, count, string_count, width):
     if start + count * record.itemsize > len(reader.buffer):
         return None
     records = np.frombuffer(reader.buffer, record, count, start)
+    # A stamp past its nanoseconds is a fault the record-by-record reader names.
+    if np.any(records['nanosec'] >= NS_PER_S):
+        return None
     texts = []
     for index, length in enumerate(lengths):
         rows = records[f'text{index}']

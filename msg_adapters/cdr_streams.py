@@ -46,6 +46,7 @@ from msg_adapters.pose_data import checked_stamps
 from msg_adapters.pose_data import joined_stamps
 from msg_adapters.pose_data import PoseStampedData
 from msg_adapters.pose_data import split_stamps
+from msg_adapters.stamps import NS_PER_S
 from msg_adapters.stream_data import MalformedMessage
 from msg_adapters.stream_data import OdometryData
 from msg_adapters.stream_data import OdometryStream
@@ -295,6 +296,8 @@ def _block(messages, template, fields, lengths, counts, kept=None):
     groups = [records['first'][:, None]] + (
         [records['rest']] if 'rest' in records.dtype.names else [])
     for group, group_lengths in zip(groups, lengths):
+        # A stamp past its nanoseconds: the message is decoded alone, which names the fault.
+        ok &= np.all(group['nanosec'] < NS_PER_S, axis=1)
         for index, length in enumerate(group_lengths):
             ok &= np.all(group[f'length{index}'] == length, axis=1)
             ok &= np.all(group[f'text{index}'][..., -1] == 0, axis=1)
@@ -596,7 +599,7 @@ def header_stamps_batch_to_numpy(messages, typename, skip_malformed=False):
     Only the stamp is read: ``sensor_msgs/msg/Image``, ``CameraInfo``, ``PointCloud2`` and
     every other type that starts with a ``std_msgs/msg/Header`` give their stamps without
     being decoded. The checks are those of the fields read: the encapsulation and the length
-    of a header; ``nanosec`` is kept as stored, as by the other decoders.
+    of a header, and its ``nanosec`` (below 10**9, as in the other decoders).
 
     Parameters
     ----------
@@ -640,10 +643,10 @@ def header_stamps_batch_to_numpy(messages, typename, skip_malformed=False):
     fields[~little] = fields[~little].reshape(-1, 3, 4)[:, :, ::-1].reshape(-1, 12)
     values = fields.view('<u4')
     sec, nanosec = values[:, 0].view('<i4'), values[:, 1]
-    ok = long_enough & encapsulation
+    ok = long_enough & encapsulation & (nanosec < NS_PER_S)
     skipped = []
     for index in np.flatnonzero(~ok).tolist():
-        reason = _header_fault(typename, sizes[index], heads[index])
+        reason = _header_fault(typename, sizes[index], heads[index], nanosec[index])
         if not skip_malformed:
             raise CdrError(f'messages[{index}]: {reason}')
         skipped.append(MalformedMessage(index, reason))
@@ -651,10 +654,13 @@ def header_stamps_batch_to_numpy(messages, typename, skip_malformed=False):
     return joined_stamps(sec[ok], nanosec[ok]), indices, tuple(skipped)
 
 
-def _header_fault(typename, size, head):
+def _header_fault(typename, size, head, nanosec):
     if size < _HEADER_LEAST:
         return (f'{typename}: {size} bytes is shorter than the {_HEADER_LEAST} bytes of a CDR '
                 'encapsulation and a header')
+    if head[0] == 0 and head[1] <= 1:
+        return (f'{typename}: header.stamp.nanosec at byte 8 is {nanosec}; a '
+                'builtin_interfaces/msg/Time holds fewer than 10^9 nanoseconds')
     return (f'{typename}: unsupported CDR encapsulation 0x{bytes(head[:2]).hex()} (expected '
             '0x0000 big-endian or 0x0001 little-endian plain CDR)')
 

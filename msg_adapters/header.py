@@ -32,8 +32,9 @@ class Header:
     sec : int
         Seconds of the stamp, int32 as in ``builtin_interfaces/msg/Time``.
     nanosec : int
-        Nanoseconds of the stamp, uint32. Kept as stored (not normalised), so that a header read
-        from a message is written back unchanged.
+        Nanoseconds of the stamp, uint32 as the field is stored. A decoded header's lie below
+        10**9, as ``builtin_interfaces/msg/Time`` defines them (the decoders reject others);
+        one built here is written as it is.
     frame_id : str
         Coordinate frame of the message.
 

@@ -163,7 +163,7 @@ def checked_stamps(stamps_ns, count, copy=False, int32_seconds=True, name='stamp
         Return a read-only array of its own; otherwise ``stamps_ns`` itself if it is int64.
     int32_seconds : bool
         Require stamps that a message's int32 ``sec`` field can hold, as encoding does;
-        decoded stamps (``nanosec`` not normalised) may lie beyond.
+        stream containers built from stamps of any origin may hold others.
     name : str
         Argument name for the error texts.
 
@@ -253,7 +253,7 @@ def joined_stamps(sec, nanosec):
     sec : ndarray of int, shape (N,)
         Seconds of the stamps.
     nanosec : ndarray of int, shape (N,)
-        Nanoseconds of the stamps, as stored (not normalised).
+        Nanoseconds of the stamps, as decoded (below 10**9).
 
     Returns
     -------

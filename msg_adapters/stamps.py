@@ -6,6 +6,10 @@ NS_PER_S = 1_000_000_000
 INT32_MIN = -2 ** 31
 INT32_MAX = 2 ** 31 - 1
 UINT32_MAX = 2 ** 32 - 1
+# The span of ROS times (``builtin_interfaces/msg/Time``, seconds from 0 to the int32 maximum):
+# no duration between two of them is longer, and a period or gap past it does not fit the
+# nanosecond arithmetic of stamps.
+MAX_DURATION_NS = (INT32_MAX + 1) * NS_PER_S
 
 
 def relative_seconds(stamps_ns):
@@ -65,3 +69,20 @@ def stamps_after(first_ns, seconds):
 
     """
     return first_ns + np.rint(seconds * NS_PER_S).astype(np.int64)
+
+
+def duration_ns(seconds):
+    """
+    Return a duration in seconds as integer nanoseconds, rounded.
+
+    Parameters
+    ----------
+    seconds : float
+        At most ``MAX_DURATION_NS`` in nanoseconds (the callers check it).
+
+    Returns
+    -------
+    int
+
+    """
+    return int(round(seconds * NS_PER_S))

@@ -14,11 +14,13 @@ import json
 import sys
 
 from msg_adapters import cdr
+from msg_adapters import cdr_streams
 from msg_adapters.stamps import relative_seconds
 import numpy as np
 from ratmotion_ros.core import ESTIMATIONS, HermiteData, interpolate_motion
 from ratmotion_ros.core import interpolate_motions, MotionInputError, sample_motions, SCHEMES
 from ratmotion_ros.core.paper_example import keyframes
+from ratmotion_ros.core.validation import pose_faults
 from ratmotion_ros.core.warm_up import kernel_dispatchers
 from scipy.spatial.transform import Rotation
 
@@ -123,6 +125,10 @@ def _front_end_paths(rng):
             knots = relative_seconds(path.stamps_ns)
             interpolate_motion(path.positions, path.quat_xyzw, times=knots).sample(5)
             sample_motions([(path.positions, path.quat_xyzw, knots)] * 2, 5)
+        # A stream's rows, as the bag tool decodes them: read-only.
+        stream = cdr_streams.pose_stamped_batch_to_numpy(cdr_streams.numpy_to_pose_stamped_batch(
+            np.arange(len(positions)), positions, quat))
+        pose_faults(stream.positions, stream.quat_xyzw)
 
 
 def main():

@@ -472,14 +472,17 @@ def test_malformed_and_invalid_messages_are_skipped_and_listed(tmp_path, capsys)
 
 
 def test_a_motion_the_core_rejects_is_skipped_and_listed(tmp_path, capsys):
-    stamps = np.concatenate([_stamps(5), _stamps(5, start=T0 + 2 * NS_PER_S)])
+    # Stamps a few ns apart: the conflict of 30..71 ns leaves 0 and 4 ns, separable among
+    # their first neighbours but not among the ones left, so that the core rejects the motion.
+    burst = T0 + 2 * NS_PER_S + np.array([0, 4, 30, 33, 58, 71, 4670995, 8588206, 13831342])
+    stamps = np.concatenate([_stamps(5), burst])
     positions, quat_xyzw = screw(_seconds(stamps))
-    positions[7] = 1e300
+    positions[5:] += np.arange(9)[:, None]
     source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, positions, quat_xyzw)
     status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream')
     assert status == 0
-    assert (f'skipped motion 1 (5 keyframes, t = {stamps[5]} .. {stamps[-1]} ns): positions '
-            'must be at most') in out
+    assert (f'skipped motion 1 (5 keyframes, t = {burst[0]} .. {burst[-1]} ns): consecutive '
+            'times must be at least') in out
     assert 'written: 81' in out
 
 
@@ -636,6 +639,12 @@ def test_bad_stream_arguments(tmp_path, capsys, arguments, message):
     assert f'ERROR: {message}' in err
 
 
+MAX_GAP = ('max gap must be a finite number of seconds in [1e-09, 2147483648] (1 ns to the '
+           'span of ROS times)')
+RATE = ('rate must be a finite number of Hz in [4.65661e-10, 1e+09] (a period of 1 ns to '
+        '2147483648 s, the span of ROS times)')
+
+
 @pytest.mark.parametrize('kwargs, message', [
     ({'output_type': 'image'}, "output type 'image' is not one of pose_array, path, "
                                'pose_stamped, odometry, multi_dof, tf'),
@@ -643,15 +652,22 @@ def test_bad_stream_arguments(tmp_path, capsys, arguments, message):
     ({'frames': 'ab'}, "frames must be two non-empty frame ids (PARENT CHILD), got 'ab'"),
     ({'frames': ('a', '')}, 'frames must be two non-empty frame ids'),
     ({'frames': ('a', 'b', 'c')}, 'frames must be two non-empty frame ids'),
-    ({'max_gap': 0}, 'max gap must be a finite number of seconds > 0, got 0'),
-    ({'max_gap': True}, 'max gap must be a finite number of seconds > 0, got True'),
-    ({'rate': float('inf')}, 'rate must be a finite number of Hz in (0, 1e+09], got inf'),
-    ({'rate': 2e9}, 'rate must be a finite number of Hz in (0, 1e+09], got 2000000000.0'),
+    ({'max_gap': 0}, f'{MAX_GAP}, got 0'),
+    ({'max_gap': True}, f'{MAX_GAP}, got True'),
+    # Durations become nanoseconds: none past the span of ROS times, none shorter than 1 ns.
+    ({'max_gap': 1e300}, f'{MAX_GAP}, got 1e+300'),
+    ({'max_gap': 2.0 ** 31 + 1.0}, f'{MAX_GAP}, got 2147483649.0'),
+    ({'max_gap': 1e-12}, f'{MAX_GAP}, got 1e-12'),
+    ({'rate': float('inf')}, f'{RATE}, got inf'),
+    ({'rate': 2e9}, f'{RATE}, got 2000000000.0'),
+    ({'rate': 1e-12}, f'{RATE}, got 1e-12'),
+    ({'rate': 1e-300}, f'{RATE}, got 1e-300'),
     ({'at_stamps': 'camera'}, "at stamps topic 'camera' is not a fully qualified ROS 2 topic"),
     ({'rate': 10, 'at_stamps': '/c'}, 'rate and at stamps exclude each other'),
     ({'child_frame': ''}, "child frame must be a non-empty frame id, got ''"),
 ])
 def test_process_bag_checks_the_stream_arguments(tmp_path, kwargs, message):
+    # At argument time: the input bag does not even exist.
     with pytest.raises(BagToolError) as caught:
         process_bag(tmp_path / 'in', tmp_path / 'out', **kwargs)
     assert str(caught.value).startswith(message)

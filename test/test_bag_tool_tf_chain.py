@@ -268,6 +268,25 @@ def test_a_malformed_static_message_is_skipped_with_a_warning(tmp_path, capsys):
 
 
 def test_an_edge_motion_the_core_rejects_skips_its_chain_motions(tmp_path, capsys):
+    # Transforms a few ns after the start of a -> b's second motion (1.8 s): the conflicts
+    # of 30..71 ns leave 0 and 4 ns, too close among the neighbours left.
+    offsets = np.array([4, 30, 33, 58, 71, 4670995, 8588206, 13831342])
+    stamps = START + 1_800_000_000 + offsets
+    burst = cdr_streams.numpy_to_tf_message_batch(
+        stamps, np.arange(len(offsets))[:, None] * [1.0, 0.0, 0.0],
+        np.tile([0.0, 0.0, 0.0, 1.0], (len(offsets), 1)), 'a', 'b')
+    source = _chain_bag(tmp_path / 'in', [START], extra_tf=list(zip(stamps.tolist(), burst)))
+    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/tf', '--frames', 'a',
+                          'd', '--rate', '10')
+    assert status == 0, out
+    # Chain motion 0 (0.5 .. 1.0 s) is served; motion 1 (1.8 .. 3.0 s) is a -> b's second.
+    assert (f'skipped motion 1 (38 keyframes, t = {START + 1_800_000_000} .. '
+            f"{START + 3_000_000_000} ns): edge 'a' -> 'b': consecutive times must be at "
+            'least') in out
+    assert 'written: 6,' in out
+
+
+def test_a_bad_edge_pose_costs_that_pose(tmp_path, capsys):
     huge = cdr_streams.numpy_to_tf_message_batch([START + 2_550_000_000], [[1e300, 0.0, 0.0]],
                                                  [[0, 0, 0, 1]], 'a', 'b')
     source = _chain_bag(tmp_path / 'in', [START],
@@ -275,10 +294,10 @@ def test_an_edge_motion_the_core_rejects_skips_its_chain_motions(tmp_path, capsy
     status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/tf', '--frames', 'a',
                           'd', '--rate', '10')
     assert status == 0, out
-    # Chain motion 0 (0.5 .. 1.0 s) is served; motion 1 (1.8 .. 3.0 s) has the huge pose.
-    assert (f'skipped motion 1 (38 keyframes, t = {START + 1_800_000_000} .. '
-            f"{START + 3_000_000_000} ns): edge 'a' -> 'b': positions must be at most") in out
-    assert 'written: 6,' in out
+    assert 'its position exceeds 1e+150 in absolute value' in out
+    assert 'poses dropped: 1 (position too large 1)' in out
+    # Both chain motions are served: 0.5 .. 1.0 s and 1.8 .. 3.0 s at 10 Hz.
+    assert 'written: 19,' in out
 
 
 def test_edges_whose_motions_do_not_overlap_write_nothing(tmp_path, capsys):

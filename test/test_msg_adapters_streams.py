@@ -4,7 +4,10 @@
 
 """CDR of the stream types (cdr_streams) against rosbags' own serializer, value for value."""
 
+import re
+
 from msg_adapters import AdapterError
+from msg_adapters import cdr
 from msg_adapters import cdr_streams
 from msg_adapters import CdrError
 from msg_adapters import Header
@@ -477,10 +480,57 @@ def test_stream_values_reject(build, message):
         build()
 
 
-def test_decoded_stamps_keep_unnormalised_nanoseconds():
-    # A stored nanosec of 2**32 - 1 past the last int32 second is decoded as stored.
-    data = bytearray(cdr_streams.numpy_to_pose_stamped_batch(
-        [(2 ** 31 - 1) * 10 ** 9], np.zeros((1, 3)), np.ones((1, 4)), 'm')[0])
-    data[8:12] = (2 ** 32 - 1).to_bytes(4, 'little')
-    stream = cdr_streams.pose_stamped_batch_to_numpy([bytes(data)] * 2)
-    np.testing.assert_array_equal(stream.stamps_ns, [(2 ** 31 - 1) * 10 ** 9 + 2 ** 32 - 1] * 2)
+def _nanosec_at(data, offset, nanosec):
+    data = bytearray(data)
+    data[offset:offset + 4] = nanosec.to_bytes(4, 'little')
+    return bytes(data)
+
+
+NANOSEC_FAULT = r'nanosec at byte \d+ is {}; a builtin_interfaces/msg/Time holds fewer than 10\^9'
+
+
+@pytest.mark.parametrize('nanosec', [10 ** 9, 2 ** 32 - 1])
+def test_a_stamp_past_its_nanoseconds_is_malformed(nanosec):
+    # Not summed into the seconds: the message is malformed, in every decoder.
+    good = cdr_streams.numpy_to_pose_stamped_batch([5 * 10 ** 9 + 7] * 3, np.zeros((3, 3)),
+                                                   np.ones((3, 4)), 'm')
+    bad = _nanosec_at(good[1], 8, nanosec)
+    fault = NANOSEC_FAULT.format(nanosec)
+    with pytest.raises(CdrError, match=fault):
+        cdr.pose_stamped_to_numpy(bad)
+    stream = cdr_streams.pose_stamped_batch_to_numpy([good[0], bad, good[2]],
+                                                     skip_malformed=True)
+    assert stream.message_indices.tolist() == [0, 2]
+    assert [m.index for m in stream.skipped] == [1]
+    assert re.search(fault, stream.skipped[0].reason)
+    with pytest.raises(CdrError, match=r'^messages\[1\]: .*' + fault):
+        cdr_streams.pose_stamped_batch_to_numpy([good[0], bad])
+    stamps, indices, skipped = cdr_streams.header_stamps_batch_to_numpy(
+        [good[0], bad], POSE_STAMPED, skip_malformed=True)
+    assert indices.tolist() == [0] and re.search(fault, skipped[0].reason)
+    # A TFMessage of two transforms, the second's stamp spoilt: in a block and alone.
+    pair = _tf_pair()
+    spoilt = _nanosec_at(pair, pair.rindex(_TF_SEC.to_bytes(4, 'little')) + 4, nanosec)
+    with pytest.raises(CdrError, match=fault):
+        cdr_streams.tf_message_to_numpy(spoilt)
+    stream = cdr_streams.tf_message_batch_to_numpy([pair, spoilt, pair], skip_malformed=True)
+    assert stream.message_indices.tolist() == [0, 0, 2, 2]
+    assert re.search(fault, stream.skipped[0].reason)
+    # A Path: its last pose's stamp.
+    path = cdr.numpy_to_path(np.zeros((3, 3)), np.ones((3, 4)), [1, 2, 3], Header(0, 0, 'm'))
+    spoilt = _nanosec_at(path, len(path) - 56 - 8 - 8 + 4, nanosec)
+    with pytest.raises(CdrError, match=fault):
+        cdr.path_to_numpy(spoilt)
+
+
+_TF_SEC = 1_234_567
+
+
+def _tf_pair():
+    """CDR of one TFMessage of two transforms, stamped ``_TF_SEC`` seconds."""
+    message = TYPES[TF_MESSAGE](transforms=[
+        TYPES[TRANSFORM_STAMPED](header=_header(_TF_SEC * 10 ** 9 + i, 'map'),
+                                 child_frame_id='odom',
+                                 transform=_transform([i, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]))
+        for i in range(2)])
+    return bytes(TYPESTORE.serialize_cdr(message, TF_MESSAGE))

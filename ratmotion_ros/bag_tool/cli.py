@@ -215,6 +215,11 @@ def _stream_lines(stream):
         f'  duplicates dropped: {stream.duplicates}, conflicting stamps skipped: '
         f'{stream.conflict_stamps} ({stream.conflict_poses} poses)',
     ]
+    if stream.dropped:
+        lines.append(f'  poses dropped: {sum(count for _, count in stream.dropped)} ('
+                     + ', '.join(f'{cause} {count}' for cause, count in stream.dropped) + ')')
+    if stream.burst_hint:
+        lines.append(f'  note: {stream.burst_hint}')
     lines += [_edge_line(edge) for edge in stream.edges]
     if stream.requested_stamps is not None:
         lines.append(f'  requested stamps: {stream.requested_stamps}, skipped (outside the '

@@ -21,7 +21,6 @@ from typing import NamedTuple
 
 from msg_adapters import AdapterError
 from msg_adapters import cdr
-from msg_adapters import CdrError
 from msg_adapters.stamps import relative_seconds
 from msg_adapters.stamps import stamps_after
 
@@ -77,7 +76,8 @@ class Codec(NamedTuple):
     ----------
     decode : callable
         ``decode(data) -> (message, times)``: the decoded message (``PoseArrayData`` or
-        ``PathData``) and its knot times (None for knots ``0..N``); raises ``CdrError``.
+        ``PathData``) and its knot times (None for knots ``0..N``); raises ``AdapterError``
+        (``CdrError`` for malformed data).
     encode : callable
         ``encode(message, u, positions, quat_xyzw) -> bytes``: the trajectory message of the
         samples at knot parameters ``u``, keeping the input message's header; raises
@@ -155,7 +155,7 @@ def _decoded(codec, data, samples_per_segment, scheme, max_output_bytes):
     """Return the message as ``_Decoded``, or the reason (str) to skip it without computing."""
     try:
         keyframes, times = codec.decode(data)
-    except CdrError as error:
+    except AdapterError as error:
         return str(error)
     # Fewer than 2 keyframes give no trajectory; the core says why.
     poses = sample_count(max(len(keyframes.positions), 1), samples_per_segment, scheme)

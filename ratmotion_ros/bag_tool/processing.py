@@ -33,6 +33,8 @@ import tempfile
 import time
 
 from msg_adapters.rosbags_msgs import TYPESTORE
+from msg_adapters.stamps import MAX_DURATION_NS
+from msg_adapters.stamps import NS_PER_S
 import numpy as np
 from rosbags.interfaces import MessageDefinitionFormat
 from rosbags.interfaces import Nodetype
@@ -44,6 +46,7 @@ from rosbags.rosbag2 import WriterError
 
 from .bulk_write import write_messages
 from .conversion import CODECS
+from .conversion import Conversion
 from .conversion import convert_messages
 from .conversion import OWN_OUTPUT_TYPES
 from .conversion import smallest_output_bytes
@@ -55,11 +58,13 @@ from .stream_input import STATIC_TOPIC
 from .stream_input import STREAM_TYPES
 from .stream_input import StreamInputError
 from .stream_input import TF_MESSAGE
+from .stream_outputs import Frames
 from .stream_outputs import OUTPUTS
 from .streams import DEFAULT_CHILD_FRAME
 from .streams import DEFAULT_MAX_GAP_S
 from .streams import encoded_messages
-from .streams import prepare_stream
+from .streams import fit_stream
+from .streams import plan_stream
 from .streams import StreamOptions
 from ..core import ESTIMATIONS
 from ..core import SCHEMES
@@ -84,8 +89,16 @@ _STAGING = re.compile(r'\.ratmotion_bag\.(?P<pid>[0-9]+)\.[a-z0-9_]{8}\.partial'
 _LONGEST_SUFFIX = {'sqlite3': '.db3-journal', 'mcap': '.mcap'}
 # SQLite's unix VFS opens no longer path (MAX_PATHNAME in sqlite3.c).
 SQLITE_MAX_PATH = 512
-# The finest --rate: one sample a nanosecond, the resolution of a stamp.
+# The finest --rate: one sample a nanosecond, the resolution of a stamp. The coarsest: one a
+# span of ROS times, the longest period that stamps' nanosecond arithmetic holds. --max-gap
+# lies in the same range of durations.
 MAX_RATE_HZ = 1e9
+MAX_GAP_S = MAX_DURATION_NS / NS_PER_S
+MIN_RATE_HZ = 1.0 / MAX_GAP_S
+MIN_GAP_S = 1.0 / NS_PER_S
+# A receive time before 1970: rosbag2's sqlite3 storage can hold it, its mcap storage cannot
+# (log times are unsigned). Such a message is written to neither.
+NEGATIVE_RECEIVE = 'its receive time is negative, which no bag log time can hold'
 # Every --output-type: the keyframe types' own, then the streams'.
 OUTPUT_TYPES = tuple(OWN_OUTPUT_TYPES.values()) + tuple(
     name for name in OUTPUTS if name not in OWN_OUTPUT_TYPES.values())
@@ -107,8 +120,10 @@ class NothingWrittenError(BagToolError):
     """
 
     def __init__(self, summary):
+        hint = summary.stream.burst_hint if summary.stream is not None else ''
         super().__init__(f'no output message could be written to {summary.output_topic}; no '
-                         f'output bag was left at {summary.output_bag}')
+                         f'output bag was left at {summary.output_bag}'
+                         + (f' ({hint})' if hint else ''))
         self.summary = summary
 
 
@@ -296,13 +311,16 @@ def _check_stream_arguments(stream):
                                not all(isinstance(f, str) and f for f in frames)):
         raise BagToolError(f'frames must be two non-empty frame ids (PARENT CHILD), got '
                            f'{frames!r}')
-    if stream.max_gap is not None and not (_is_real(stream.max_gap) and stream.max_gap > 0):
-        raise BagToolError(f'max gap must be a finite number of seconds > 0, got '
+    if stream.max_gap is not None and not (_is_real(stream.max_gap) and
+                                           MIN_GAP_S <= stream.max_gap <= MAX_GAP_S):
+        raise BagToolError(f'max gap must be a finite number of seconds in [{MIN_GAP_S:g}, '
+                           f'{MAX_GAP_S:.0f}] (1 ns to the span of ROS times), got '
                            f'{stream.max_gap!r}')
     if stream.rate is not None and not (_is_real(stream.rate) and
-                                        0 < stream.rate <= MAX_RATE_HZ):
-        raise BagToolError(f'rate must be a finite number of Hz in (0, {MAX_RATE_HZ:g}], got '
-                           f'{stream.rate!r}')
+                                        MIN_RATE_HZ <= stream.rate <= MAX_RATE_HZ):
+        raise BagToolError(f'rate must be a finite number of Hz in [{MIN_RATE_HZ:g}, '
+                           f'{MAX_RATE_HZ:g}] (a period of 1 ns to {MAX_GAP_S:.0f} s, the '
+                           f'span of ROS times), got {stream.rate!r}')
     if stream.at_stamps is not None and (not isinstance(stream.at_stamps, str) or
                                          not _TOPIC_NAME.fullmatch(stream.at_stamps)):
         raise BagToolError(f'at stamps topic {stream.at_stamps!r} is not a fully qualified ROS 2 '
@@ -325,6 +343,13 @@ def _stream_options(msgtype, topic, stream, options):
         if stream.given():
             raise BagToolError(f'{", ".join(stream.given())} apply to stream topics '
                                f'({", ".join(STREAM_TYPES)}); topic {topic} has type {msgtype}')
+        smallest = smallest_output_bytes(options.samples_per_segment)
+        if smallest > options.max_output_bytes:
+            raise BagToolError(
+                f'samples per segment {options.samples_per_segment} is too large: a message of '
+                f'just 2 keyframes would give {options.samples_per_segment + 1} poses, '
+                f'{smallest} bytes, and the output cap is {options.max_output_bytes} bytes '
+                '(max output bytes)')
         return None
     keyframes_only = {name: keyframe_type for keyframe_type, name in OWN_OUTPUT_TYPES.items()
                       if name not in OUTPUTS}
@@ -338,8 +363,14 @@ def _stream_options(msgtype, topic, stream, options):
     if stream.child_frame is not None and msgtype not in CHILDLESS_TYPES:
         raise BagToolError(f'child frame names the moving frame of {" or ".join(CHILDLESS_TYPES)}'
                            f' topics; topic {topic} has type {msgtype}, which names its own')
+    output_type = stream.output_type or 'pose_stamped'
+    smallest = OUTPUTS[output_type].message_bytes(1, Frames('', ''))
+    if smallest > options.max_output_bytes:
+        raise BagToolError(f'max output bytes {options.max_output_bytes} is too small: a '
+                           f'{OUTPUTS[output_type].msgtype} message of one sample takes '
+                           f'{smallest} bytes or more')
     return StreamOptions(
-        output_type=stream.output_type or 'pose_stamped', stamps=stream.stamps or 'header',
+        output_type=output_type, stamps=stream.stamps or 'header',
         frames=None if stream.frames is None else tuple(stream.frames),
         max_gap_s=DEFAULT_MAX_GAP_S if stream.max_gap is None else float(stream.max_gap),
         rate_hz=None if stream.rate is None else float(stream.rate),
@@ -364,13 +395,6 @@ def _check_arguments(topic, output_topic, options, storage):
     if not _is_count(options.max_output_bytes):
         raise BagToolError('max output bytes must be an integer >= 1, got '
                            f'{options.max_output_bytes!r}')
-    smallest = smallest_output_bytes(options.samples_per_segment)
-    if smallest > options.max_output_bytes:
-        raise BagToolError(
-            f'samples per segment {options.samples_per_segment} is too large: a message of '
-            f'just 2 keyframes would give {options.samples_per_segment + 1} poses, '
-            f'{smallest} bytes, and the output cap is {options.max_output_bytes} bytes (max '
-            'output bytes)')
     if storage not in STORAGES:
         raise BagToolError(f'storage {storage!r} is not one of {", ".join(STORAGES)}')
 
@@ -600,6 +624,8 @@ class _Tally:
         self.stream = None
         self.fallback_reasons = {}
         self.degenerate_segments = self.pause_segments = 0
+        # Messages of other topics not copied: their receive times are negative.
+        self.uncopied = 0
 
     def add(self, conversion, timestamp):
         index = self.processed
@@ -681,9 +707,13 @@ class _BatchWriter:
         for item in held:
             if item.is_input:
                 conversion = next(conversions)
+                if item.timestamp < 0 and conversion.data is not None:
+                    conversion = Conversion(skip_reason=NEGATIVE_RECEIVE)
                 self.tally.add(conversion, item.timestamp)
                 if conversion.data is not None:
                     self.writer.write(self.output, item.timestamp, conversion.data)
+            elif item.timestamp < 0:
+                self.tally.uncopied += 1
             else:
                 self.writer.write(self.copies[item.connection_id], item.timestamp, item.data)
                 self.tally.copied += 1
@@ -785,11 +815,15 @@ def _stream_tally(prepared, receive_ns, processed, requested_skipped, at_topic):
     return tally
 
 
-def _copied_items(reader, copies, input_bag):
+def _copied_items(reader, copies, input_bag, tally):
+    """Yield the messages to copy; count in ``tally`` those no bag can hold."""
     selected = [c for c in reader.connections if c.id in copies]
     if not selected:
         return
     for connection, timestamp, data in _read_messages(reader, selected, input_bag):
+        if timestamp < 0:
+            tally.uncopied += 1
+            continue
         yield timestamp, copies[connection.id], data
 
 
@@ -844,6 +878,21 @@ class _MergedWriter:
             self._write_copy()
 
 
+def _check_space(planned, output_bag):
+    """Refuse an output larger than the free space of the output's file system, unwritten."""
+    directory = output_bag.parent
+    try:
+        free = shutil.disk_usage(directory).free
+    except OSError as error:
+        raise BagToolError(f'cannot write into {directory}: {_os_reason(error)}') from None
+    if planned.output_bytes > free:
+        raise BagToolError(
+            f'the output would take at least {planned.output_bytes} bytes '
+            f'({int(planned.plan.counts[planned.reasons == ""].sum())} samples of '
+            f'{planned.output.msgtype}), more than the {free} bytes free in {directory}; '
+            'nothing was computed')
+
+
 def _write_stream(reader, writer, run):
     """Read the whole stream, resample it, and write it merged in time with the copies."""
     messages, receive_ns, at_messages, at_receive, static = _read_stream(reader, run)
@@ -852,10 +901,12 @@ def _write_stream(reader, writer, run):
         requested, requested_skipped = requested_stamps(
             run.at_stamps[0].msgtype, at_messages, at_receive, run.stream.stamps)
     try:
-        prepared = prepare_stream(run.inputs[0].msgtype, messages, receive_ns, run.stream,
-                                  requested, static)
+        planned = plan_stream(run.inputs[0].msgtype, messages, receive_ns, run.stream,
+                              requested, static)
     except StreamInputError as error:
         raise BagToolError(f'topic {run.topic}: {error}') from None
+    _check_space(planned, run.output_bag)
+    prepared = fit_stream(planned, run.stream)
     tally = _stream_tally(prepared, receive_ns, len(messages), requested_skipped,
                           run.stream_arguments.at_stamps)
     output = writer.add_connection(run.output_topic, prepared.output.msgtype,
@@ -864,7 +915,7 @@ def _write_stream(reader, writer, run):
     copies = _copies(reader, writer, {c.id for c in run.inputs}, run.copy_other_topics,
                      run.output_topic)
     total = prepared.messages + sum(c.msgcount for c in reader.connections if c.id in copies)
-    merged = _MergedWriter(writer, output, _copied_items(reader, copies, run.input_bag),
+    merged = _MergedWriter(writer, output, _copied_items(reader, copies, run.input_bag, tally),
                            run.progress, total)
     for chunk_ns, chunk in encoded_messages(prepared):
         merged.chunk(chunk_ns.tolist(), chunk)
@@ -878,6 +929,7 @@ class _RunInputs:
     """Everything one write of the output bag needs from process_bag."""
 
     input_bag: Path
+    output_bag: Path
     topic: str
     inputs: list
     at_stamps: list
@@ -1004,8 +1056,9 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
         at_connections = [] if at_stamps is None else _at_stamps_connections(
             reader, input_bag, at_stamps, stream.stamps)
         static = _static_connections(reader, inputs[0].msgtype, topic)
-        run = _RunInputs(input_bag, topic, inputs, at_connections, static, output_topic,
-                         copy_other_topics, options, stream, stream_arguments, progress)
+        run = _RunInputs(input_bag, output_bag, topic, inputs, at_connections, static,
+                         output_topic, copy_other_topics, options, stream, stream_arguments,
+                         progress)
         staging = _staging_dir(output_bag, storage)
         try:
             tally = _write_staged(reader, staging / output_bag.name, storage, run)
@@ -1029,12 +1082,14 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
 
 
 def _summary(tally, output_bag, topic, msgtype, output_topic, start):
+    uncopied = (f'{tally.uncopied} messages of other topics were not copied: their receive '
+                'times are negative, which no bag log time can hold',) if tally.uncopied else ()
     return BagSummary(
         output_bag=str(output_bag), topic=topic, msgtype=msgtype,
         output_topic=output_topic, processed=tally.processed, written=tally.written,
         skipped=tuple(tally.skipped), output_poses=tally.output_poses,
         perturbed_knots=tally.perturbed_knots, fallback_segments=tally.fallback_segments,
-        adjusted_messages=tally.adjusted_messages, warnings=tuple(tally.warnings),
+        adjusted_messages=tally.adjusted_messages, warnings=tuple(tally.warnings) + uncopied,
         copied=tally.copied, elapsed_s=time.perf_counter() - start,
         output_msgtype=tally.output_msgtype, stream=tally.stream,
         fallback_reasons=tuple(sorted(tally.fallback_reasons.items())),

@@ -24,6 +24,9 @@ import numpy as np
 from .tf_tree import find_chain
 from .tf_tree import tf_edges
 from .tf_tree import TfTreeError
+from ..core.validation import POSE_FAULT_REASONS
+from ..core.validation import POSE_FAULTS
+from ..core.validation import pose_faults
 
 POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
 POSE_WITH_COVARIANCE = 'geometry_msgs/msg/PoseWithCovarianceStamped'
@@ -43,6 +46,15 @@ _DECODERS = {
     TF_MESSAGE: cdr_streams.tf_message_batch_to_numpy,
 }
 STAMPS = ('header', 'receive')
+# A negative stamp: a builtin_interfaces/msg/Time holds it, but it is no ROS time (rclpy's Time
+# refuses it) and no bag's log time (mcap's is unsigned): such a pose is dropped, in either
+# storage.
+NEGATIVE_STAMP = 'its stamp is negative (before 1970): not a ROS time, nor a bag log time'
+NEGATIVE_STAMP_CAUSE = 'negative stamp'
+# The causes of the other rows left out: a message the decoder could not read, a row of
+# another frame pair.
+MALFORMED = 'malformed'
+OTHER_FRAMES = 'other frames'
 # The topic of the static transforms that complete a chain of a TFMessage topic.
 STATIC_TOPIC = '/tf_static'
 
@@ -62,11 +74,15 @@ class SkippedRow:
         Position of the message among the topic's messages, from 0.
     reason : str
         Why it was left out.
+    cause : str
+        The rule it broke, for counts: ``'malformed'``, ``'other frames'``, ``'negative
+        stamp'`` or one of the core's ``POSE_FAULTS``.
 
     """
 
     index: int
     reason: str
+    cause: str = MALFORMED
 
 
 @dataclass(frozen=True, eq=False)
@@ -157,20 +173,20 @@ def _present(parents, children):
     return ', '.join(f'{parent!r} -> {child!r}' for parent, child in pairs) or 'none'
 
 
-def _invalid(positions, quat_xyzw):
-    """Why each row cannot be a keyframe: '' for the valid ones."""
-    finite = np.isfinite(positions).all(axis=1) & np.isfinite(quat_xyzw).all(axis=1)
-    zero = finite & ~np.any(quat_xyzw, axis=1)
-    return np.where(~finite, 'its pose is not finite (NaN or inf)',
-                    np.where(zero, 'its quaternion is zero', ''))
+def _valid_rows(stamps_ns, positions, quat_xyzw, indices, selected):
+    """
+    Drop the selected rows that cannot be keyframes: ``(keep mask, their SkippedRows)``.
 
-
-def _valid_rows(positions, quat_xyzw, indices, selected):
-    """Drop the selected rows that cannot be keyframes: ``(keep mask, their SkippedRows)``."""
-    invalid = _invalid(positions, quat_xyzw)
-    bad = selected & (invalid != '')
-    return selected & ~bad, [SkippedRow(i, reason) for i, reason in
-                             zip(indices[bad].tolist(), invalid[bad].tolist())]
+    The pose rules are the core's for a single pose (``validation.pose_faults``), and a stamp
+    must not be negative: one bad pose costs that pose, not its motion.
+    """
+    reasons = POSE_FAULT_REASONS + (NEGATIVE_STAMP,)
+    causes = POSE_FAULTS + (NEGATIVE_STAMP_CAUSE,)
+    faults = pose_faults(positions, quat_xyzw)
+    faults[(faults == 0) & (stamps_ns < 0)] = len(POSE_FAULTS)
+    bad = selected & (faults != 0)
+    return selected & ~bad, [SkippedRow(i, reasons[fault], causes[fault]) for i, fault in
+                             zip(indices[bad].tolist(), faults[bad].tolist())]
 
 
 def _chain_poses(stream, receive_ns, stamps, frames, static_messages, skipped):
@@ -187,10 +203,10 @@ def _chain_poses(stream, receive_ns, stamps, frames, static_messages, skipped):
     edges = []
     for edge in chain.dynamic_edges:
         indices = edge.message_indices
-        keep, bad = _valid_rows(edge.translations, edge.quat_xyzw, indices,
+        own = edge.stamps_ns if stamps == 'header' else receive_ns[indices]
+        keep, bad = _valid_rows(own, edge.translations, edge.quat_xyzw, indices,
                                 np.ones(len(indices), bool))
         skipped += bad
-        own = edge.stamps_ns if stamps == 'header' else receive_ns[indices]
         edges.append(StreamPoses(
             stamps_ns=own[keep], positions=edge.translations[keep],
             quat_xyzw=edge.quat_xyzw[keep], message_indices=indices[keep],
@@ -242,12 +258,13 @@ def stream_poses(msgtype, messages, receive_ns, stamps='header', frames=None,
     indices = stream.message_indices
     if frames is None:
         skipped += [SkippedRow(i, f"its frames differ from the stream's {frame_id!r} -> "
-                                  f'{child_frame_id!r}') for i in indices[~selected].tolist()]
+                                  f'{child_frame_id!r}', OTHER_FRAMES)
+                    for i in indices[~selected].tolist()]
     positions = stream.translations if isinstance(stream, TransformStream) else \
         stream.positions
-    keep, bad = _valid_rows(positions, stream.quat_xyzw, indices, selected)
-    skipped += bad
     own = stream.stamps_ns if stamps == 'header' else receive_ns[indices]
+    keep, bad = _valid_rows(own, positions, stream.quat_xyzw, indices, selected)
+    skipped += bad
     return StreamPoses(stamps_ns=own[keep], positions=positions[keep],
                        quat_xyzw=stream.quat_xyzw[keep], message_indices=indices[keep],
                        frame_id=frame_id, child_frame_id=child_frame_id,
@@ -274,10 +291,19 @@ def requested_stamps(msgtype, messages, receive_ns, stamps='header'):
     stamps_ns : ndarray of int64, shape (R,)
         One stamp per message read, sorted.
     skipped : tuple of SkippedRow
-        Messages whose header could not be read.
+        Messages whose header could not be read, or whose stamp is negative.
 
     """
     if stamps == 'receive':
-        return np.sort(receive_ns), ()
-    found, _, malformed = cdr_streams.header_stamps_batch_to_numpy(messages, msgtype, True)
-    return np.sort(found), tuple(SkippedRow(m.index, m.reason) for m in malformed)
+        found, indices, skipped = receive_ns, np.arange(len(receive_ns)), ()
+    else:
+        found, indices, malformed = cdr_streams.header_stamps_batch_to_numpy(messages, msgtype,
+                                                                             True)
+        skipped = tuple(SkippedRow(m.index, m.reason) for m in malformed)
+    negative = found < 0
+    if negative.any():
+        skipped = tuple(sorted(skipped + tuple(SkippedRow(i, NEGATIVE_STAMP,
+                                                          NEGATIVE_STAMP_CAUSE)
+                                               for i in indices[negative].tolist()),
+                               key=lambda row: row.index))
+    return np.sort(found[~negative]), skipped

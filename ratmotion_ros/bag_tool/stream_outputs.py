@@ -23,6 +23,7 @@ from msg_adapters import Header
 import numpy as np
 
 from .tf_tree import inverse_rotated
+from ..core.kinematics import Kinematics
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,6 +89,30 @@ class StreamOutput:
     kinematics: bool
     encode: Callable
     size: Callable = None
+
+    def message_bytes(self, count, frames):
+        """
+        Return the bytes of one message of ``count`` samples (per sample: of any one).
+
+        Parameters
+        ----------
+        count : int
+            Samples of the message, at least 1; a per-sample message holds one.
+        frames : Frames
+            The frames the message names.
+
+        Returns
+        -------
+        int
+
+        """
+        if not self.per_sample:
+            return self.size(count, frames)
+        # Every message of a per-sample type has the size of this one.
+        zero = np.zeros((1, 3))
+        one = Samples(np.zeros(1, np.int64), zero, np.array([[0.0, 0.0, 0.0, 1.0]]),
+                      Kinematics(zero, zero, zero, zero) if self.kinematics else None)
+        return len(self.encode(one, frames)[0])
 
 
 def _pose_stamped(samples, frames):

@@ -1,13 +1,14 @@
 """
 A stream topic resampled in time: decoded, split into motions, fitted, sampled, encoded.
 
-:func:`prepare_stream` decides everything before anything is sampled: the stream's poses
+:func:`plan_stream` decides what can be known before anything is fitted: the stream's poses
 (:mod:`.stream_input`), its motions (:mod:`.stream_timeline`), the output stamps
-(:mod:`.resampling`), the fit of every motion in one batched core call
-(``interpolate_motions``: one joint solve however many motions the gaps make) and which
-motions cannot be served. :func:`encoded_messages` then evaluates each served motion chunk by
-chunk (``SplineMotion.evaluate`` and, for the outputs with velocities, ``kinematics``, one
-call each per chunk) and encodes every chunk with one batch encoder.
+(:mod:`.resampling`), the size of the output, and which motions cannot be served.
+:func:`fit_stream` then fits every motion in one batched core call (``interpolate_motions``:
+one joint solve however many motions the gaps make). :func:`encoded_messages` evaluates each
+served motion chunk by chunk (``SplineMotion.evaluate`` and, for the outputs with
+velocities, ``kinematics``, one call each per chunk) and encodes every chunk with one batch
+encoder.
 
 A TFMessage topic without the frame pair itself is a TF chain (:mod:`.tf_chain`): every
 dynamic edge's motions are fitted in the same one batched call, and each chain motion is
@@ -18,11 +19,12 @@ start) (``seconds_after``), so that stamps of 1.7e18 ns keep their nanoseconds; 
 are integer nanoseconds, and the motions are evaluated at exactly those.
 """
 
+from collections import Counter
 from dataclasses import dataclass
 
 from msg_adapters import AdapterError
 from msg_adapters.pose_data import checked_stamps
-from msg_adapters.stamps import NS_PER_S
+from msg_adapters.stamps import duration_ns
 from msg_adapters.stamps import seconds_after
 import numpy as np
 
@@ -140,6 +142,11 @@ class StreamReport:
     edges : tuple of EdgeReport
         For a TF chain, its steps in order; empty otherwise. The counts above are then the
         sums over the dynamic edges, and ``motions`` the chain motions.
+    stamps : str
+        ``'header'`` or ``'receive'``: the stamps the poses were taken at.
+    dropped : tuple of (str, int)
+        Messages or transforms left out before the timeline, by cause (``SkippedRow.cause``),
+        sorted by cause.
 
     """
 
@@ -156,6 +163,17 @@ class StreamReport:
     skipped_motions: tuple
     frames: Frames
     edges: tuple = ()
+    stamps: str = 'header'
+    dropped: tuple = ()
+
+    @property
+    def burst_hint(self):
+        """Return advice when receive stamps made conflicts, '' otherwise."""
+        if self.stamps != 'receive' or not self.conflict_stamps:
+            return ''
+        return ('messages received at the same time with different poses are conflicts: a '
+                'recording whose messages arrive in bursts needs its header stamps '
+                '(--stamps header)')
 
 
 @dataclass(frozen=True)
@@ -246,7 +264,11 @@ def _encodable(stamps_ns):
 
 
 def _unservable(timeline, plan, output, frames, options):
-    """Why each motion cannot be served before it is fitted: '' for those that can."""
+    """
+    Why each motion cannot be served before it is fitted, and the bytes of its messages.
+
+    Returns ``(reasons, sizes)``, ``(P,)`` each: '' for the motions that can be served.
+    """
     first = timeline.stamps_ns[timeline.starts]
     last = timeline.stamps_ns[timeline.stops - 1]
     reasons = np.full(len(first), '', dtype=object)
@@ -258,14 +280,21 @@ def _unservable(timeline, plan, output, frames, options):
                               'builtin_interfaces/Time')
     outside = reasons != ''
     reasons[~outside & (plan.counts == 0)] = 'none of the output stamps lies within it'
-    if not output.per_sample:
+    cap = options.max_output_bytes
+    if output.per_sample:
+        size = output.message_bytes(1, frames)
+        sizes = plan.counts * size
+        if size > cap:
+            reasons[reasons == ''] = (f'its messages would take {size} bytes each; the output '
+                                      f'cap is {cap} bytes (max output bytes)')
+    else:
+        sizes = np.zeros(len(first), np.int64)
         for p in np.flatnonzero(~outside & (plan.counts > 0)).tolist():
-            size = output.size(int(plan.counts[p]), frames)
-            if size > options.max_output_bytes:
+            sizes[p] = size = output.message_bytes(int(plan.counts[p]), frames)
+            if size > cap:
                 reasons[p] = (f'its message of {plan.counts[p]} samples would take {size} '
-                              f'bytes; the output cap is {options.max_output_bytes} bytes '
-                              '(max output bytes)')
-    return reasons
+                              f'bytes; the output cap is {cap} bytes (max output bytes)')
+    return reasons, sizes
 
 
 def _knots(timeline, anchor, a, b):
@@ -328,10 +357,44 @@ def _edge_reports(chain, timelines):
     return tuple(reports)
 
 
-def prepare_stream(msgtype, messages, receive_ns, options, requested=None,
-                   static_messages=None):
+@dataclass(frozen=True, eq=False)
+class PlannedStream:
     """
-    Decode, split and fit a stream topic (or a TF chain), and decide its output.
+    A stream split into motions, its output stamps counted, nothing fitted yet.
+
+    Attributes
+    ----------
+    poses : StreamPoses or ChainPoses
+    timelines : list of Timeline
+        The stream's, or one per dynamic edge of a chain.
+    times : Timeline or ChainTimes
+        The motions to serve.
+    output : StreamOutput
+    frames : Frames
+    plan : KeyframePlan, RatePlan or RequestedPlan
+    reasons : ndarray of object, shape (P,)
+        Why each motion cannot be served ('' if it can, as far as is known before the fit).
+    requested : ndarray of int64 or None
+    output_bytes : int
+        The bytes of every message the motions that can be served would give: a lower bound
+        of the output's size.
+
+    """
+
+    poses: object
+    timelines: list
+    times: object
+    output: object
+    frames: Frames
+    plan: object
+    reasons: np.ndarray
+    requested: object
+    output_bytes: int
+
+
+def plan_stream(msgtype, messages, receive_ns, options, requested=None, static_messages=None):
+    """
+    Decode and split a stream topic (or a TF chain), and count its output.
 
     Parameters
     ----------
@@ -350,7 +413,7 @@ def prepare_stream(msgtype, messages, receive_ns, options, requested=None,
 
     Returns
     -------
-    PreparedStream
+    PlannedStream
 
     Raises
     ------
@@ -360,7 +423,7 @@ def prepare_stream(msgtype, messages, receive_ns, options, requested=None,
     """
     poses = stream_poses(msgtype, messages, receive_ns, options.stamps, options.frames,
                          static_messages)
-    max_gap_ns = int(round(options.max_gap_s * NS_PER_S))
+    max_gap_ns = duration_ns(options.max_gap_s)
     chained = isinstance(poses, ChainPoses)
     timelines = [stream_timeline(edge.stamps_ns, edge.positions, edge.quat_xyzw,
                                  edge.message_indices, max_gap_ns)
@@ -369,7 +432,32 @@ def prepare_stream(msgtype, messages, receive_ns, options, requested=None,
     output = OUTPUTS[options.output_type]
     frames = Frames(poses.frame_id, poses.child_frame_id or options.child_frame)
     plan = _plan(times, options, requested)
-    reasons = _unservable(times, plan, output, frames, options)
+    reasons, sizes = _unservable(times, plan, output, frames, options)
+    return PlannedStream(poses=poses, timelines=timelines, times=times, output=output,
+                         frames=frames, plan=plan, reasons=reasons, requested=requested,
+                         output_bytes=int(sizes[reasons == ''].sum()))
+
+
+def fit_stream(planned, options):
+    """
+    Fit the motions of a planned stream, and decide its output.
+
+    Parameters
+    ----------
+    planned : PlannedStream
+        As ``plan_stream`` returns it.
+    options : StreamOptions
+        As given to ``plan_stream``.
+
+    Returns
+    -------
+    PreparedStream
+
+    """
+    poses, timelines, times, plan = planned.poses, planned.timelines, planned.times, planned.plan
+    output, requested = planned.output, planned.requested
+    chained = isinstance(poses, ChainPoses)
+    reasons = planned.reasons.copy()
     fit = [p for p in range(len(reasons)) if not reasons[p]]
     motions, fits, failures = (
         _fit_chain(poses, timelines, times, fit, options) if chained else
@@ -395,9 +483,13 @@ def prepare_stream(msgtype, messages, receive_ns, options, requested=None,
                           int(times.stamps_ns[times.stops[p] - 1]),
                           int(times.stops[p] - times.starts[p]), reasons[p])
             for p in np.flatnonzero(reasons != '').tolist()),
-        frames=frames, edges=_edge_reports(poses.chain, timelines) if chained else ())
-    return PreparedStream(output=output, frames=frames, plan=plan, anchor_ns=times.anchor_ns,
-                          motions=motions, fits=fits, skipped_rows=poses.skipped,
+        frames=planned.frames,
+        edges=_edge_reports(poses.chain, timelines) if chained else (),
+        stamps=options.stamps,
+        dropped=tuple(sorted(Counter(row.cause for row in poses.skipped).items())))
+    return PreparedStream(output=output, frames=planned.frames, plan=plan,
+                          anchor_ns=times.anchor_ns, motions=motions, fits=fits,
+                          skipped_rows=poses.skipped,
                           static_skipped=poses.static_skipped if chained else (),
                           report=report,
                           messages=samples if output.per_sample else len(motions),
@@ -419,7 +511,7 @@ def encoded_messages(prepared):
     Parameters
     ----------
     prepared : PreparedStream
-        As ``prepare_stream`` returns it.
+        As ``fit_stream`` returns it.
 
     Yields
     ------

@@ -167,8 +167,10 @@ def _pairs(stream):
         The pair of every row.
 
     """
-    parents = np.array(stream.frame_ids, dtype=str)
-    children = np.array(stream.child_frame_ids, dtype=str)
+    # References to the frame ids, not fixed-width copies: a width of the longest id would
+    # make every row cost as much as it.
+    parents = np.array(stream.frame_ids, dtype=object)
+    children = np.array(stream.child_frame_ids, dtype=object)
     names, codes = np.unique(np.concatenate([parents, children]), return_inverse=True)
     count = len(parents)
     keys, group = np.unique(codes[:count] * len(names) + codes[count:], return_inverse=True)

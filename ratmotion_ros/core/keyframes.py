@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from .kernels import kernel
+from .kernels import inline, kernel
 
 # Sums of four squares safely inside the float range: no square overflowed, and none that
 # underflowed mattered. Quaternions outside are scaled first.
@@ -105,6 +105,53 @@ def aligned_quaternions(quat_xyzw, starts):
     return AlignedQuaternions(q=q, signs=signs, norms=norms, dots=dots)
 
 
+def quaternion_norms(quat_xyzw):
+    """
+    Return ``|quat_xyzw|`` of every row, without overflow or underflow.
+
+    Parameters
+    ----------
+    quat_xyzw : ndarray, shape (M, 4)
+        Finite quaternions, any length.
+
+    Returns
+    -------
+    ndarray, shape (M,)
+        The norms, as ``aligned_quaternions`` gives them (inf where one exceeds the float
+        range).
+
+    """
+    norms = np.empty(len(quat_xyzw))
+    _norms_kernel(np.ascontiguousarray(quat_xyzw, dtype=float), norms)
+    return norms
+
+
+@inline
+def _scaled(x, y, z, w):
+    """
+    Scale the components so that their squares neither overflow nor underflow.
+
+    Returns the scaled components and the exponent of the power of two they were divided by
+    (0: not scaled, the usual case). The scaling is exact.
+    """
+    squares = x * x + y * y + z * z + w * w
+    if _SQUARES[0] < squares < _SQUARES[1]:
+        return x, y, z, w, 0
+    _, exponent = math.frexp(max(abs(x), abs(y), abs(z), abs(w)))
+    return (math.ldexp(x, -exponent), math.ldexp(y, -exponent), math.ldexp(z, -exponent),
+            math.ldexp(w, -exponent), exponent)
+
+
+@kernel
+def _norms_kernel(quat_xyzw, norms):
+    """``quaternion_norms`` into ``norms``."""
+    for m in range(quat_xyzw.shape[0]):
+        x, y, z, w, exponent = _scaled(quat_xyzw[m, 0], quat_xyzw[m, 1], quat_xyzw[m, 2],
+                                       quat_xyzw[m, 3])
+        # The summation order of np.linalg.norm, so the norms are the same to the bit.
+        norms[m] = math.ldexp(np.sqrt(x * x + y * y + z * z + w * w), exponent)
+
+
 @kernel
 def _aligned_kernel(quat_xyzw, bounds, q, signs, norms, dots):
     """``aligned_quaternions`` into its output arrays, one motion at a time."""
@@ -114,21 +161,10 @@ def _aligned_kernel(quat_xyzw, bounds, q, signs, norms, dots):
         # the cumulative product of the signs of the raw dot products.
         pw = px = py = pz = 0.0
         for m in range(bounds[e], bounds[e + 1]):
-            x, y, z, w = quat_xyzw[m, 0], quat_xyzw[m, 1], quat_xyzw[m, 2], quat_xyzw[m, 3]
-            # The summation order of np.linalg.norm, so the norms are the same to the bit.
-            squares = x * x + y * y + z * z + w * w
-            if _SQUARES[0] < squares < _SQUARES[1]:
-                norm = np.sqrt(squares)
-                norms[m] = norm
-            else:
-                # Scaled by the power of two of the largest component, the squares neither
-                # overflow nor underflow. The scaling is exact: the same bits as above
-                # wherever those do not overflow.
-                _, exponent = math.frexp(max(abs(x), abs(y), abs(z), abs(w)))
-                x, y, z, w = math.ldexp(x, -exponent), math.ldexp(y, -exponent), \
-                    math.ldexp(z, -exponent), math.ldexp(w, -exponent)
-                norm = np.sqrt(x * x + y * y + z * z + w * w)
-                norms[m] = math.ldexp(norm, exponent)
+            x, y, z, w, exponent = _scaled(quat_xyzw[m, 0], quat_xyzw[m, 1], quat_xyzw[m, 2],
+                                           quat_xyzw[m, 3])
+            norm = np.sqrt(x * x + y * y + z * z + w * w)
+            norms[m] = math.ldexp(norm, exponent)
             w, x, y, z = w / norm, x / norm, y / norm, z / norm
             if m > bounds[e]:
                 raw = pw * w + px * x + py * y + pz * z

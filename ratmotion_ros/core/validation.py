@@ -17,7 +17,7 @@ from .constants import MAX_G1_PHI, MAX_POSITION, MAX_QUAT_RATE, MAX_SAMPLES, MAX
 from .constants import MIN_GAP_RATIO, MIN_QUAT_NORM, MIN_TIME_GAP, SCHEMES
 from .errors import MotionInputError
 from .hermite_data import given_derivatives, GivenDerivatives, HermiteData
-from .keyframes import aligned_quaternions, Keyframes
+from .keyframes import aligned_quaternions, Keyframes, quaternion_norms
 from .pauses import same_poses
 from .schemes import SchemeOptions
 
@@ -49,23 +49,20 @@ class ValidMotion:
 def validate_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=None,
                     g1_inserted=None):
     """Validate one motion's input (every ``MotionInputError`` of ``interpolate_motion``)."""
-    positions, peak = _finite_peak('positions', positions, 3)
+    positions, position_peak = _real_array('positions', positions, 3)
     n_knots = len(positions)
     if n_knots < 2:
         raise MotionInputError(f'positions must hold at least 2 keyframes, got {n_knots}')
-    large = np.flatnonzero(_large_rows(positions, MAX_POSITION)) if peak > MAX_POSITION else ()
-    if len(large):
-        raise MotionInputError(
-            f'positions must be at most {MAX_POSITION:g} in absolute value (larger ones '
-            f'overflow), got positions[{large[0]}] = {positions[large[0]].tolist()}')
-    quat_xyzw = _finite_array('quat_xyzw', quat_xyzw, 4, n_knots)
+    quat_xyzw, quat_peak = _real_array('quat_xyzw', quat_xyzw, 4, n_knots)
     options = scheme_options(scheme, g1_phi, g1_inserted, n_knots)
     knots = _knots(times, n_knots)
     hermite, peaks = _hermite(hermite, n_knots)
+    # The gate of the row rules: the peaks are finite only if every value is.
+    if not (position_peak <= MAX_POSITION and quat_peak < np.inf and _times_pass(times, knots)):
+        raise MotionInputError(first_violation(positions, quat_xyzw, knots))
     aligned = aligned_quaternions(quat_xyzw, _ONE_MOTION)
-    zero = np.flatnonzero(_zero_rows(aligned.norms))
-    if len(zero):
-        raise MotionInputError(f'quat_xyzw[{zero[0]}] is a zero quaternion')
+    if np.min(aligned.norms) < MIN_QUAT_NORM:
+        raise MotionInputError(first_violation(positions, quat_xyzw, knots))
     _hermite_bounded(hermite, peaks, knots[-1] - knots[0], aligned.norms)
     keyframes = Keyframes(knots=knots, positions=positions, q=aligned.q, signs=aligned.signs,
                           norms=aligned.norms, starts=_ONE_MOTION,
@@ -141,9 +138,10 @@ def _plain(entry):
 
 def _plain_entries(entries):
     """
-    Per plain entry its ``Keyframes``, or None where it breaks a rule.
+    Per plain entry its ``Keyframes``, or the ``MotionInputError`` of the first rule it breaks.
 
-    The rules of ``validate_motion`` are applied to all entries as one array.
+    The row rules are applied to all entries as one array; ``first_violation`` words the
+    error of an entry that breaks one.
     """
     if not entries:
         return []
@@ -158,24 +156,20 @@ def _plain_entries(entries):
         knots = np.concatenate([np.arange(n, dtype=float) if times is None else times
                                 for (_, _, times), n in zip(entries, sizes)])
     aligned = aligned_quaternions(quat_xyzw, starts)
-    within = np.ones(len(knots) - 1, dtype=bool)
-    within[starts[1:] - 1] = False
     lasts = starts + sizes - 1
-    broken = (_nonfinite_rows(positions) | _nonfinite_rows(quat_xyzw) | ~np.isfinite(knots)
-              | _large_rows(positions, MAX_POSITION) | _zero_rows(aligned.norms))
-    # A pair of rows breaks a rule of its first row's motion.
-    short = short_gaps(knots, np.repeat(starts, sizes), np.repeat(lasts, sizes))
-    broken[:-1] |= within & (_falling_pairs(knots) | short)
+    first, last = np.repeat(starts, sizes), np.repeat(lasts, sizes)
+    broken = _broken_rows(positions, quat_xyzw, knots, aligned.norms, first, last)
+    bad = np.logical_or.reduceat(broken, starts) | long_spans(_span(knots, starts, lasts))
     pause = same_poses(positions, aligned.dots)
-    bad = np.logical_or.reduceat(broken, starts) | _long_spans(_span(knots, starts, lasts))
     ambiguous = np.logical_or.reduceat(np.append(aligned.dots <= AMBIGUOUS_DOT, False), starts)
     out = []
     for start, size, is_bad, is_ambiguous in zip(starts.tolist(), sizes.tolist(), bad.tolist(),
                                                  ambiguous.tolist()):
-        if is_bad:
-            out.append(None)
-            continue
         rows = slice(start, start + size)
+        if is_bad:
+            out.append(MotionInputError(first_violation(positions[rows], quat_xyzw[rows],
+                                                        knots[rows])))
+            continue
         warnings = ambiguity_warnings(aligned.dots[start:start + size - 1]) if is_ambiguous \
             else ()
         out.append(Keyframes(knots=knots[rows], positions=positions[rows], q=aligned.q[rows],
@@ -185,8 +179,36 @@ def _plain_entries(entries):
     return out
 
 
-def _nonfinite_rows(array):
-    """Rows ``(M,)`` of a 2-D array holding NaN or inf."""
+def _broken_rows(positions, quat_xyzw, knots, norms, first, last):
+    """
+    Rows ``(M,)`` that break a row rule of their motion; a pair of rows counts for its first.
+
+    ``first`` and ``last`` ``(M,)`` are the first and last row of each row's motion.
+    """
+    broken = (nonfinite_rows(positions) | nonfinite_rows(quat_xyzw) | ~np.isfinite(knots)
+              | large_rows(positions) | zero_quaternions(norms))
+    within = first[:-1] == first[1:]
+    broken[:-1] |= within & (falling_pairs(knots) | short_gaps(knots, first, last))
+    return broken
+
+
+# The rules of keyframe rows, one mask function each: True where a row (or pair of rows)
+# breaks the rule. ``first_violation`` words the first one broken.
+
+def nonfinite_rows(array):
+    """
+    Rows holding NaN or inf.
+
+    Parameters
+    ----------
+    array : ndarray, shape (M, k)
+        Rows of values.
+
+    Returns
+    -------
+    ndarray of bool, shape (M,)
+
+    """
     finite = np.isfinite(array)
     # The common case in one reduction: a reduction along the short rows is much slower.
     if finite.all():
@@ -194,21 +216,59 @@ def _nonfinite_rows(array):
     return ~finite.all(axis=1)
 
 
-def _large_rows(array, limit):
-    """Rows ``(M,)`` of a 2-D array holding a value larger than ``limit`` in absolute value."""
+def large_rows(array, limit=MAX_POSITION):
+    """
+    Rows holding a value larger than ``limit`` in absolute value (NaN is not larger).
+
+    Parameters
+    ----------
+    array : ndarray, shape (M, k)
+        Rows of values.
+    limit : float
+        The largest absolute value allowed.
+
+    Returns
+    -------
+    ndarray of bool, shape (M,)
+
+    """
     large = np.abs(array) > limit
     if not large.any():
         return np.zeros(len(array), dtype=bool)
     return large.any(axis=1)
 
 
-def _zero_rows(norms):
-    """Quaternions ``(M,)`` too short to give a rotation."""
+def zero_quaternions(norms):
+    """
+    Quaternions too short to give a rotation: ``|q| < MIN_QUAT_NORM``.
+
+    Parameters
+    ----------
+    norms : ndarray, shape (M,)
+        ``|quat_xyzw|`` of every row, as ``keyframes.quaternion_norms`` gives them.
+
+    Returns
+    -------
+    ndarray of bool, shape (M,)
+
+    """
     return norms < MIN_QUAT_NORM
 
 
-def _falling_pairs(knots):
-    """Knot pairs ``(M - 1,)`` that do not increase."""
+def falling_pairs(knots):
+    """
+    Knot pairs that do not increase.
+
+    Parameters
+    ----------
+    knots : ndarray, shape (M,)
+        Knots of one or more motions stored one after the other.
+
+    Returns
+    -------
+    ndarray of bool, shape (M - 1,)
+
+    """
     return ~(_gaps(knots) > 0.0)
 
 
@@ -259,9 +319,141 @@ def _span(knots, first, last):
         return knots[last] - knots[first]
 
 
-def _long_spans(spans):
-    """Motions ``(E,)`` whose knots span more than ``MAX_TIME_SPAN``."""
+def long_spans(spans):
+    """
+    Motions whose knots span more than ``MAX_TIME_SPAN``.
+
+    Parameters
+    ----------
+    spans : ndarray, shape (E,)
+        ``knots[-1] - knots[0]`` of every motion.
+
+    Returns
+    -------
+    ndarray of bool, shape (E,)
+
+    """
     return ~(spans <= MAX_TIME_SPAN)
+
+
+def _times_pass(times, knots):
+    """Whether the knots pass their rules: given times finite, increasing, long enough."""
+    if times is None:
+        return True
+    n_knots = len(knots)
+    first, last = np.zeros(n_knots, dtype=int), np.full(n_knots, n_knots - 1)
+    return bool(np.isfinite(knots[0]) and np.isfinite(knots[-1])
+                and not long_spans(_span(knots, 0, -1))
+                and not (falling_pairs(knots) | short_gaps(knots, first, last)).any())
+
+
+def first_violation(positions, quat_xyzw, knots):
+    """
+    Word the first row rule that the keyframes of one motion break.
+
+    The rules in the order ``validate_motion`` reports them: positions not finite, positions
+    too large, quaternions not finite, times not finite, not increasing, spanning too long,
+    too close, quaternions zero.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (N + 1, 3)
+        Keyframe positions.
+    quat_xyzw : ndarray, shape (N + 1, 4)
+        Keyframe rotations.
+    knots : ndarray, shape (N + 1,)
+        Knots: the times, or ``0 .. N``.
+
+    Returns
+    -------
+    str or None
+        The text of the ``MotionInputError``; None if no rule is broken.
+
+    """
+    for name, array in (('positions', positions), ('quat_xyzw', quat_xyzw)):
+        bad = np.flatnonzero(nonfinite_rows(array))
+        if len(bad):
+            return f'{name}[{bad[0]}] contains NaN or inf'
+        if name == 'positions':
+            large = np.flatnonzero(large_rows(positions))
+            if len(large):
+                return (f'positions must be at most {MAX_POSITION:g} in absolute value '
+                        f'(larger ones overflow), got positions[{large[0]}] = '
+                        f'{positions[large[0]].tolist()}')
+    times = _times_violation(knots)
+    if times is not None:
+        return times
+    # Every value is finite here.
+    zero = np.flatnonzero(zero_quaternions(quaternion_norms(quat_xyzw)))
+    if len(zero):
+        return f'quat_xyzw[{zero[0]}] is a zero quaternion'
+    return None
+
+
+def _times_violation(knots):
+    """Word the first rule the knots of one motion break, or None."""
+    bad = np.flatnonzero(~np.isfinite(knots))
+    if len(bad):
+        return f'times contains NaN or inf: times[{bad[0]}] = {knots[bad[0]]}'
+    step = np.flatnonzero(falling_pairs(knots))
+    if len(step):
+        return (f'times must be strictly increasing: times[{step[0]}] = {knots[step[0]]} and '
+                f'times[{step[0] + 1}] = {knots[step[0] + 1]}')
+    span = _span(knots, 0, -1)
+    if long_spans(span):
+        return (f'times must span at most {MAX_TIME_SPAN:g} (times[-1] - times[0]), got '
+                f'{span:g}')
+    n_knots = len(knots)
+    first, last = np.zeros(n_knots, dtype=int), np.full(n_knots, n_knots - 1)
+    close = np.flatnonzero(short_gaps(knots, first, last))
+    if len(close):
+        i = close[0]
+        _, lo, hi = _required_gaps(knots, first, last)
+        return (f'consecutive times must be at least {MIN_TIME_GAP:g} apart, and at least '
+                f'{MIN_GAP_RATIO:g} of the time the keyframes around them span; got '
+                f'times[{i}] = {float(knots[i])!r} and times[{i + 1}] = '
+                f'{float(knots[i + 1])!r}, while times[{lo[i]}] to times[{hi[i]}] span '
+                f'{float(knots[hi[i]] - knots[lo[i]]):g}')
+    return None
+
+
+# What a stream drops pose by pose (``pose_faults``): the row rules of a single pose, by
+# name, and why a pose breaking each is left out.
+POSE_FAULTS = ('', 'not finite', 'position too large', 'zero quaternion')
+POSE_FAULT_REASONS = (
+    '', 'its pose is not finite (NaN or inf)',
+    f'its position exceeds {MAX_POSITION:g} in absolute value (larger ones overflow)',
+    f'its quaternion is zero (shorter than {MIN_QUAT_NORM:g})')
+
+
+def pose_faults(positions, quat_xyzw):
+    """
+    Find the first rule of a single pose each row breaks, as ``validate_motion`` has them.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (M, 3)
+        Positions of the poses.
+    quat_xyzw : ndarray, shape (M, 4)
+        Their rotations, any length.
+
+    Returns
+    -------
+    ndarray of int8, shape (M,)
+        Index into ``POSE_FAULTS`` and ``POSE_FAULT_REASONS``: 0 where the pose can be a
+        keyframe.
+
+    """
+    positions = np.ascontiguousarray(positions, dtype=float)
+    quat_xyzw = np.ascontiguousarray(quat_xyzw, dtype=float)
+    nonfinite = nonfinite_rows(positions) | nonfinite_rows(quat_xyzw)
+    norms = np.zeros(len(quat_xyzw))
+    norms[~nonfinite] = quaternion_norms(quat_xyzw[~nonfinite])
+    faults = np.zeros(len(positions), dtype=np.int8)
+    faults[zero_quaternions(norms)] = 3
+    faults[large_rows(positions)] = 2
+    faults[nonfinite] = 1
+    return faults
 
 
 def ambiguity_warnings(dots):
@@ -287,27 +479,31 @@ def ambiguity_warnings(dots):
                  'the direction of turn is ambiguous' for i, a in zip(idx, angles))
 
 
-def _finite_array(name, value, width, length=None):
-    """``value`` as a finite float array ``(length, width)``, or MotionInputError."""
-    return _finite_peak(name, value, width, length)[0]
+def _real_array(name, value, width, length=None):
+    """
+    ``value`` as a float array ``(length, width)``, and its largest absolute value.
 
-
-def _finite_peak(name, value, width, length=None):
-    """``_finite_array`` and the largest absolute value of the array (0 if it is empty)."""
+    The peak (0 for an empty array) is finite only if every value is: one pass serves the
+    row rules' gate.
+    """
     array = _numeric(name, value)
     expected = f'({"N + 1" if length is None else length}, {width})'
     wrong_length = length is not None and array.shape[:1] != (length,)
     if array.ndim != 2 or array.shape[1] != width or wrong_length:
         raise MotionInputError(f'{name} must have shape {expected}, got {array.shape}')
-    # One pass for the finite check and the magnitude checks that follow: the largest
-    # absolute value is finite (not NaN, not inf) only if every value is.
     peak = float(np.abs(array).max()) if array.size else 0.0
-    if not peak < np.inf:
-        bad = np.flatnonzero(_nonfinite_rows(array))
-        raise MotionInputError(f'{name}[{bad[0]}] contains NaN or inf')
     # One memory layout for every caller: each new layout would make numba compile the
     # kernels again.
     return np.ascontiguousarray(array), peak
+
+
+def _finite_peak(name, value, width, length):
+    """``_real_array`` of values that must all be finite, or MotionInputError."""
+    array, peak = _real_array(name, value, width, length)
+    if not peak < np.inf:
+        bad = np.flatnonzero(nonfinite_rows(array))
+        raise MotionInputError(f'{name}[{bad[0]}] contains NaN or inf')
+    return array, peak
 
 
 def _numeric(name, value):
@@ -323,35 +519,12 @@ def _numeric(name, value):
 
 
 def _knots(times, n_knots):
-    """Return the validated knots ``(n_knots,)``: ``times`` or ``0 .. N``."""
+    """Return the knots ``(n_knots,)``: ``times`` (real, of the shape) or ``0 .. N``."""
     if times is None:
         return np.arange(n_knots, dtype=float)
     knots = _numeric('times', times)
     if knots.shape != (n_knots,):
         raise MotionInputError(f'times must have shape ({n_knots},), got {knots.shape}')
-    bad = np.flatnonzero(~np.isfinite(knots))
-    if len(bad):
-        raise MotionInputError(f'times contains NaN or inf: times[{bad[0]}] = {knots[bad[0]]}')
-    step = np.flatnonzero(_falling_pairs(knots))
-    if len(step):
-        raise MotionInputError(
-            f'times must be strictly increasing: times[{step[0]}] = {knots[step[0]]} and '
-            f'times[{step[0] + 1}] = {knots[step[0] + 1]}')
-    span = _span(knots, 0, -1)
-    if _long_spans(span):
-        raise MotionInputError(f'times must span at most {MAX_TIME_SPAN:g} (times[-1] - '
-                               f'times[0]), got {span:g}')
-    first, last = np.zeros(n_knots, dtype=int), np.full(n_knots, n_knots - 1)
-    close = np.flatnonzero(short_gaps(knots, first, last))
-    if len(close):
-        i = close[0]
-        _, lo, hi = _required_gaps(knots, first, last)
-        raise MotionInputError(
-            f'consecutive times must be at least {MIN_TIME_GAP:g} apart, and at least '
-            f'{MIN_GAP_RATIO:g} of the time the keyframes around them span; got '
-            f'times[{i}] = {float(knots[i])!r} and times[{i + 1}] = {float(knots[i + 1])!r}, '
-            f'while times[{lo[i]}] to times[{hi[i]}] span '
-            f'{float(knots[hi[i]] - knots[lo[i]]):g}')
     return np.ascontiguousarray(knots)
 
 

@@ -20,6 +20,7 @@ from .hermite_data import HermiteData
 from .interpolate import interpolate_motion
 from .kernels import Kernel
 from .paper_example import keyframes
+from .validation import pose_faults
 
 # Logged once, before a process compiles the kernels.
 COMPILE_NOTICE = 'compiling numerical kernels (once per install, 20 to 60 s)'
@@ -104,7 +105,8 @@ def compile_kernels():
     none; keyframes whose segments are all solved by the scheme, some replaced by the C2
     fallback (planar, rough) or all of them (rotation about one axis); with and without the
     time law; ``sample``, ``evaluate``, ``point``, ``point_on_segment``, ``point_bezier``,
-    ``velocity`` and ``acceleration``; ``interpolate_motions`` and ``sample_motions``. Where
+    ``velocity`` and ``acceleration``; ``interpolate_motions`` and ``sample_motions``;
+    ``validation.pose_faults``. Where
     the kernels are cached, this loads them in a fraction of a second.
     """
     entries = _keyframe_sets()
@@ -128,6 +130,8 @@ def compile_kernels():
                 sample_motions(batch, 2, **options)
                 sample_motions(batch[:1], 2, **options)
     _use(interpolate_motion(positions, quat_xyzw, scheme='g1', g1_inserted='keyframes'))
+    # The streams' rules of a single pose.
+    pose_faults(positions, quat_xyzw)
 
 
 def _keyframe_sets():
