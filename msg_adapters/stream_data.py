@@ -8,7 +8,9 @@ decoders of :mod:`msg_adapters.cdr_streams` return one of these containers for a
 Arrays are validated and read-only, as in :mod:`msg_adapters.pose_data`.
 """
 
+import dataclasses
 from dataclasses import dataclass
+from itertools import chain
 
 from msg_adapters.errors import AdapterError
 from msg_adapters.header import check_header
@@ -261,3 +263,52 @@ class TransformStampedData:
         _check_str(self.child_frame_id, 'child_frame_id')
         _set(self, 'translation', float_array(self.translation, 'translation', (3,), True))
         _set(self, 'quat_xyzw', float_array(self.quat_xyzw, 'quat_xyzw', (4,), True))
+
+
+def join_streams(streams, message_counts):
+    """
+    Join streams decoded from consecutive batches of one topic's messages into one.
+
+    Parameters
+    ----------
+    streams : sequence of PoseStream, OdometryStream or TransformStream
+        One type, at least one; each decoded from a batch of messages.
+    message_counts : sequence of int
+        The messages of each batch: the message indices and skipped messages of each stream
+        are counted on from the batches before it.
+
+    Returns
+    -------
+    PoseStream, OdometryStream or TransformStream
+        The rows of every stream in order, indices among all the messages.
+
+    Raises
+    ------
+    AdapterError
+        No stream, streams of different types, or not one message count per stream.
+
+    """
+    streams = tuple(streams)
+    counts = [int(count) for count in message_counts]
+    kinds = {type(stream) for stream in streams}
+    if len(kinds) != 1 or not kinds <= {PoseStream, OdometryStream, TransformStream} \
+            or len(counts) != len(streams):
+        raise AdapterError(f'join_streams needs streams of one type and one message count '
+                           f'each, got {[type(s).__name__ for s in streams]} and {counts}')
+    if len(streams) == 1:
+        return streams[0]
+    offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
+    values = {}
+    for field in dataclasses.fields(streams[0]):
+        name = field.name
+        parts = [getattr(stream, name) for stream in streams]
+        if name == 'message_indices':
+            values[name] = np.concatenate([part + offset for part, offset in zip(parts, offsets)])
+        elif name == 'skipped':
+            values[name] = tuple(MalformedMessage(m.index + int(offset), m.reason)
+                                 for part, offset in zip(parts, offsets) for m in part)
+        elif isinstance(parts[0], tuple):
+            values[name] = tuple(chain.from_iterable(parts))
+        else:
+            values[name] = np.concatenate(parts)
+    return type(streams[0])(**values)

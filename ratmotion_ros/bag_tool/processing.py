@@ -33,6 +33,7 @@ import tempfile
 import time
 
 from msg_adapters.rosbags_msgs import TYPESTORE
+from msg_adapters.stream_data import join_streams
 from msg_adapters.stamps import MAX_DURATION_NS
 from msg_adapters.stamps import NS_PER_S
 import numpy as np
@@ -52,6 +53,9 @@ from .conversion import OWN_OUTPUT_TYPES
 from .conversion import smallest_output_bytes
 from .stream_input import CHILDLESS_TYPES
 from .stream_input import FRAME_PAIR_TYPES
+from .stream_input import decode_stream
+from .stream_input import header_stamps
+from .stream_input import join_header_stamps
 from .stream_input import requested_stamps
 from .stream_input import STAMPS
 from .stream_input import STATIC_TOPIC
@@ -77,6 +81,9 @@ STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
 # (doc/design-notes.md, Bag tool).
 BATCH_MESSAGES = 128
 BATCH_BYTES = 4 << 20
+# A stream topic's messages are decoded in batches of at most this many (or BATCH_BYTES) as
+# they are read: its rows are kept, its bytes are not.
+STREAM_BATCH_MESSAGES = 1 << 16
 # rosbag2 metadata version 9 is the one ROS 2 Jazzy writes.
 BAG_VERSION = 9
 # A fully qualified ROS 2 topic name: '/'-separated tokens that do not start with a digit.
@@ -756,36 +763,103 @@ def _write(reader, writer, run):
     return batches.tally
 
 
+class _TopicBatches:
+    """
+    One topic's messages, decoded a batch at a time as they are read.
+
+    Only the decoded rows are kept (a pose stream's poses, a camera topic's header stamps),
+    never all of the messages' bytes at once.
+    """
+
+    def __init__(self, decode):
+        self.decode = decode
+        self.parts, self.counts, self.receive = [], [], []
+        self.pending, self.pending_bytes = [], 0
+
+    def add(self, timestamp, data):
+        """Take one message; decode the batch once it is full."""
+        self.receive.append(timestamp)
+        if self.decode is None:
+            return
+        self.pending.append(data)
+        self.pending_bytes += len(data)
+        if len(self.pending) >= STREAM_BATCH_MESSAGES or self.pending_bytes >= BATCH_BYTES:
+            self.flush()
+
+    def flush(self):
+        """Decode the messages held (at least one batch, empty if the topic is)."""
+        if self.decode is not None and (self.pending or not self.parts):
+            self.parts.append(self.decode(self.pending))
+            self.counts.append(len(self.pending))
+        self.pending, self.pending_bytes = [], 0
+
+    @property
+    def receive_ns(self):
+        """Return the receive stamps of every message, ``(M,)`` int64."""
+        return np.array(self.receive, np.int64)
+
+
 def _read_stream(reader, run):
     """
-    Read the stream topic's, the at stamps topic's and the static topic's messages.
+    Read the stream topic, the at stamps topic and the static topic, decoding as they come.
 
     Returns
     -------
-    messages, receive_ns, at_messages, at_receive_ns
-        The stream's and the at stamps topic's messages with their receive stamps.
-    static_messages : list of bytes or None
-        For a TFMessage stream, the static topic's TFMessages; None without the topic.
+    _StreamRead
 
     """
-    input_ids = {c.id for c in run.inputs}
-    at_ids = {c.id for c in run.at_stamps}
-    static_ids = {c.id for c in run.static}
-    messages, receive, at_messages, at_receive, static = [], [], [], [], []
-    selected = [c for c in reader.connections
-                if c.id in input_ids or c.id in at_ids or c.id in static_ids]
+    msgtype = run.inputs[0].msgtype
+    stream = _TopicBatches(lambda batch: decode_stream(msgtype, batch))
+    at_header = run.at_stamps and run.stream.stamps == 'header'
+    at = _TopicBatches(
+        (lambda batch: header_stamps(run.at_stamps[0].msgtype, batch)) if at_header else None)
+    static = _TopicBatches(lambda batch: decode_stream(TF_MESSAGE, batch))
+    topics = ((stream, {c.id for c in run.inputs}), (at, {c.id for c in run.at_stamps}),
+              (static, {c.id for c in run.static}))
+    selected = [c for c in reader.connections if any(c.id in ids for _, ids in topics)]
     for connection, timestamp, data in _read_messages(reader, selected, run.input_bag):
         # The at stamps topic may be the stream topic itself.
-        if connection.id in input_ids:
-            messages.append(data)
-            receive.append(timestamp)
-        if connection.id in at_ids:
-            at_messages.append(data)
-            at_receive.append(timestamp)
-        if connection.id in static_ids:
-            static.append(data)
-    return (messages, np.array(receive, np.int64), at_messages,
-            np.array(at_receive, np.int64), static if run.static else None)
+        for batches, ids in topics:
+            if connection.id in ids:
+                batches.add(timestamp, data)
+    for batches, _ in topics:
+        batches.flush()
+    requested, requested_skipped = None, ()
+    if run.at_stamps:
+        header = join_header_stamps(at.parts, at.counts) if at_header else None
+        requested, requested_skipped = requested_stamps(header, at.receive_ns,
+                                                        run.stream.stamps)
+    return _StreamRead(
+        stream=join_streams(stream.parts, stream.counts), receive_ns=stream.receive_ns,
+        requested=requested, requested_skipped=requested_skipped,
+        static=join_streams(static.parts, static.counts) if run.static else None)
+
+
+@dataclass(frozen=True, eq=False)
+class _StreamRead:
+    """
+    What a stream run reads of its bag.
+
+    Attributes
+    ----------
+    stream : PoseStream, OdometryStream or TransformStream
+        The stream topic, decoded.
+    receive_ns : ndarray of int64, shape (messages,)
+        Its receive stamps.
+    requested : ndarray of int64 or None
+        The sorted stamps of the at stamps topic, if any.
+    requested_skipped : tuple of SkippedRow
+        Its messages left out.
+    static : TransformStream or None
+        The static topic's transforms, for a TFMessage stream of a bag that has the topic.
+
+    """
+
+    stream: object
+    receive_ns: np.ndarray
+    requested: object
+    requested_skipped: tuple
+    static: object
 
 
 def _static_connections(reader, msgtype, topic):
@@ -895,20 +969,17 @@ def _check_space(planned, output_bag):
 
 def _write_stream(reader, writer, run):
     """Read the whole stream, resample it, and write it merged in time with the copies."""
-    messages, receive_ns, at_messages, at_receive, static = _read_stream(reader, run)
-    requested, requested_skipped = None, ()
-    if run.at_stamps:
-        requested, requested_skipped = requested_stamps(
-            run.at_stamps[0].msgtype, at_messages, at_receive, run.stream.stamps)
+    read = _read_stream(reader, run)
     try:
-        planned = plan_stream(run.inputs[0].msgtype, messages, receive_ns, run.stream,
-                              requested, static)
+        planned = plan_stream(run.inputs[0].msgtype, read.stream, read.receive_ns, run.stream,
+                              read.requested, read.static)
     except StreamInputError as error:
         raise BagToolError(f'topic {run.topic}: {error}') from None
     _check_space(planned, run.output_bag)
     prepared = fit_stream(planned, run.stream)
-    tally = _stream_tally(prepared, receive_ns, len(messages), requested_skipped,
-                          run.stream_arguments.at_stamps)
+    tally = _stream_tally(prepared, read.receive_ns, len(read.receive_ns),
+                          read.requested_skipped, run.stream_arguments.at_stamps)
+    del read, planned
     output = writer.add_connection(run.output_topic, prepared.output.msgtype,
                                    typestore=TYPESTORE,
                                    offered_qos_profiles=run.inputs[0].ext.offered_qos_profiles)

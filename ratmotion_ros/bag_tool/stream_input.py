@@ -189,11 +189,9 @@ def _valid_rows(stamps_ns, positions, quat_xyzw, indices, selected):
                              zip(indices[bad].tolist(), faults[bad].tolist())]
 
 
-def _chain_poses(stream, receive_ns, stamps, frames, static_messages, skipped):
-    static, static_skipped = None, ()
-    if static_messages is not None:
-        static = cdr_streams.tf_message_batch_to_numpy(static_messages, skip_malformed=True)
-        static_skipped = tuple(SkippedRow(m.index, m.reason) for m in static.skipped)
+def _chain_poses(stream, receive_ns, stamps, frames, static, skipped):
+    static_skipped = () if static is None else tuple(SkippedRow(m.index, m.reason)
+                                                     for m in static.skipped)
     if static is not None and not len(static.frame_ids):
         static = None
     try:
@@ -217,25 +215,46 @@ def _chain_poses(stream, receive_ns, stamps, frames, static_messages, skipped):
                       static_skipped=static_skipped)
 
 
-def stream_poses(msgtype, messages, receive_ns, stamps='header', frames=None,
-                 static_messages=None):
+def decode_stream(msgtype, messages):
     """
-    Decode the messages of a stream topic and select its frame pair, or its TF chain.
+    Decode messages of a stream topic, malformed ones skipped.
 
     Parameters
     ----------
     msgtype : str
         One of ``STREAM_TYPES``.
     messages : list of bytes
-        The topic's messages, in the bag's order.
-    receive_ns : ndarray of int64, shape (len(messages),)
-        Their receive stamps.
+        Messages of the topic, in the bag's order: all of them, or a batch (see
+        ``msg_adapters.stream_data.join_streams``).
+
+    Returns
+    -------
+    PoseStream, OdometryStream or TransformStream
+        The rows, with the malformed messages in ``skipped``.
+
+    """
+    return _DECODERS[msgtype](messages, skip_malformed=True)
+
+
+def stream_poses(msgtype, stream, receive_ns, stamps='header', frames=None, static=None):
+    """
+    Select the frame pair of a decoded stream topic, or its TF chain, and its valid poses.
+
+    Parameters
+    ----------
+    msgtype : str
+        One of ``STREAM_TYPES``.
+    stream : PoseStream, OdometryStream or TransformStream
+        The topic's messages, as ``decode_stream`` gives them.
+    receive_ns : ndarray of int64, shape (messages,)
+        The receive stamps of the topic's messages.
     stamps : str
         ``'header'`` or ``'receive'``: the stamps of the poses.
     frames : tuple of str, optional
         ``(parent, child)``: the pair of a TFMessage topic (required) or TransformStamped one.
-    static_messages : list of bytes, optional
-        The static topic's TFMessages, for a chain of a TFMessage topic.
+    static : TransformStream, optional
+        The static topic's transforms (``decode_stream`` of its TFMessages), for a chain of a
+        TFMessage topic.
 
     Returns
     -------
@@ -249,12 +268,10 @@ def stream_poses(msgtype, messages, receive_ns, stamps='header', frames=None,
         TransformStamped topic, or no chain of a TFMessage one (as ``tf_tree.find_chain``).
 
     """
-    stream = _DECODERS[msgtype](messages, skip_malformed=True)
     skipped = [SkippedRow(m.index, m.reason) for m in stream.skipped]
     selected, (frame_id, child_frame_id) = _pair_rows(stream, msgtype, frames)
     if msgtype == TF_MESSAGE and len(selected) and not selected.any():
-        return _chain_poses(stream, receive_ns, stamps, tuple(frames), static_messages,
-                            skipped)
+        return _chain_poses(stream, receive_ns, stamps, tuple(frames), static, skipped)
     indices = stream.message_indices
     if frames is None:
         skipped += [SkippedRow(i, f"its frames differ from the stream's {frame_id!r} -> "
@@ -271,18 +288,81 @@ def stream_poses(msgtype, messages, receive_ns, stamps='header', frames=None,
                        skipped=tuple(sorted(skipped, key=lambda row: row.index)))
 
 
-def requested_stamps(msgtype, messages, receive_ns, stamps='header'):
+@dataclass(frozen=True, eq=False)
+class HeaderStamps:
     """
-    Read the stamps of another topic's messages, at which a stream is resampled.
+    The header stamps of a topic's messages, read without decoding the rest.
+
+    Attributes
+    ----------
+    stamps_ns : ndarray of int64, shape (M,)
+        The stamp of every message read, in message order.
+    message_indices : ndarray of int64, shape (M,)
+        Their messages, among the topic's.
+    skipped : tuple of SkippedRow
+        Messages whose header could not be read.
+
+    """
+
+    stamps_ns: np.ndarray
+    message_indices: np.ndarray
+    skipped: tuple
+
+
+def header_stamps(msgtype, messages):
+    """
+    Read the header stamps of messages of a type whose first field is a header.
 
     Parameters
     ----------
     msgtype : str
-        The topic's type; with header stamps, one whose first field is a header.
+        Their type.
     messages : list of bytes
-        The topic's messages.
-    receive_ns : ndarray of int64, shape (len(messages),)
-        Their receive stamps.
+        The topic's messages, or a batch of them (``join_header_stamps``).
+
+    Returns
+    -------
+    HeaderStamps
+
+    """
+    found, indices, malformed = cdr_streams.header_stamps_batch_to_numpy(messages, msgtype, True)
+    return HeaderStamps(found, indices, tuple(SkippedRow(m.index, m.reason) for m in malformed))
+
+
+def join_header_stamps(parts, message_counts):
+    """
+    Join the header stamps of consecutive batches of one topic's messages.
+
+    Parameters
+    ----------
+    parts : sequence of HeaderStamps
+        One per batch, at least one.
+    message_counts : sequence of int
+        The messages of each batch.
+
+    Returns
+    -------
+    HeaderStamps
+
+    """
+    offsets = np.concatenate([[0], np.cumsum(message_counts)[:-1]]).astype(np.int64)
+    return HeaderStamps(
+        np.concatenate([part.stamps_ns for part in parts]),
+        np.concatenate([part.message_indices + offset for part, offset in zip(parts, offsets)]),
+        tuple(SkippedRow(row.index + int(offset), row.reason, row.cause)
+              for part, offset in zip(parts, offsets) for row in part.skipped))
+
+
+def requested_stamps(header, receive_ns, stamps='header'):
+    """
+    Choose the stamps of another topic's messages, at which a stream is resampled.
+
+    Parameters
+    ----------
+    header : HeaderStamps or None
+        The topic's header stamps; None with receive stamps.
+    receive_ns : ndarray of int64, shape (messages,)
+        The receive stamps of the topic's messages.
     stamps : str
         ``'header'`` or ``'receive'``.
 
@@ -297,9 +377,7 @@ def requested_stamps(msgtype, messages, receive_ns, stamps='header'):
     if stamps == 'receive':
         found, indices, skipped = receive_ns, np.arange(len(receive_ns)), ()
     else:
-        found, indices, malformed = cdr_streams.header_stamps_batch_to_numpy(messages, msgtype,
-                                                                             True)
-        skipped = tuple(SkippedRow(m.index, m.reason) for m in malformed)
+        found, indices, skipped = header.stamps_ns, header.message_indices, header.skipped
     negative = found < 0
     if negative.any():
         skipped = tuple(sorted(skipped + tuple(SkippedRow(i, NEGATIVE_STAMP,

@@ -392,24 +392,24 @@ class PlannedStream:
     output_bytes: int
 
 
-def plan_stream(msgtype, messages, receive_ns, options, requested=None, static_messages=None):
+def plan_stream(msgtype, stream, receive_ns, options, requested=None, static=None):
     """
-    Decode and split a stream topic (or a TF chain), and count its output.
+    Split a decoded stream topic (or a TF chain) into motions, and count its output.
 
     Parameters
     ----------
     msgtype : str
         One of ``stream_input.STREAM_TYPES``.
-    messages : list of bytes
-        The topic's messages.
-    receive_ns : ndarray of int64, shape (len(messages),)
-        Their receive stamps.
+    stream : PoseStream, OdometryStream or TransformStream
+        The topic's messages, as ``stream_input.decode_stream`` gives them.
+    receive_ns : ndarray of int64, shape (messages,)
+        The receive stamps of the topic's messages.
     options : StreamOptions
         What to output, and how.
     requested : ndarray of int64, optional
         Sorted stamps to sample at, instead of the rate or the keyframe stamps.
-    static_messages : list of bytes, optional
-        The static topic's messages, for a TF chain.
+    static : TransformStream, optional
+        The static topic's transforms, for a TF chain.
 
     Returns
     -------
@@ -421,8 +421,7 @@ def plan_stream(msgtype, messages, receive_ns, options, requested=None, static_m
         As ``stream_input.stream_poses``.
 
     """
-    poses = stream_poses(msgtype, messages, receive_ns, options.stamps, options.frames,
-                         static_messages)
+    poses = stream_poses(msgtype, stream, receive_ns, options.stamps, options.frames, static)
     max_gap_ns = duration_ns(options.max_gap_s)
     chained = isinstance(poses, ChainPoses)
     timelines = [stream_timeline(edge.stamps_ns, edge.positions, edge.quat_xyzw,
