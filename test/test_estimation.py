@@ -1,7 +1,8 @@
 """
 Keyframes alone: derivative estimation by local quartic fits, timed keyframes, input sanity.
 
-Accuracy is measured as in SPEC section 8 on the paper's example sampled from keyframes only.
+Accuracy is measured as in the paper's Section 8 (doc/theory.md, section 14) on the paper's
+example sampled from keyframes only.
 """
 
 from core_checks import assert_g2, assert_interpolates, rotation_walk

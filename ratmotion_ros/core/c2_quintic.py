@@ -1,9 +1,9 @@
 """
-The standard C2 Hermite motion of degree 10 (SPEC section 9; the paper's Fig. 6 baseline).
+The standard C2 Hermite motion of degree 10: the paper's Fig. 6 baseline (doc/theory.md, 11).
 
 Each segment's quaternion is the quintic with ``q = Q, q' = U, q'' = V`` at both ends. With
 ``lambda' = lambda'' = 0, phi' = 1, phi'' = 0`` it also meets the G2 conditions (9)-(10), which
-makes it the fallback of G2 segments that the cubic cannot serve (SPEC section 5).
+makes it the fallback of G2 segments that the cubic cannot serve (doc/theory.md, section 6).
 """
 
 import numpy as np

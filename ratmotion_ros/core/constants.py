@@ -40,10 +40,10 @@ AMBIGUOUS_ANGLE = np.deg2rad(175.0)
 # The angle is 2 arccos(dot): the dot products at most this are the ambiguous ones.
 AMBIGUOUS_DOT = np.cos(AMBIGUOUS_ANGLE / 2.0)
 
-# Conditioning of the linear systems of Theorems 2 and 5 (SPEC section 5, ``gram_schmidt``):
-# below this, a column's part orthogonal to the columns before it, relative to its length,
-# marks the system degenerate. It lies between what consistent data on short segments and
-# nearly planar rotations give (design notes).
+# Conditioning of the linear systems of Theorems 2 and 5 (doc/theory.md, section 5), as
+# ``gram_schmidt`` measures it: below this, a column's part orthogonal to the columns before
+# it, relative to its length, marks the system degenerate. It lies between what consistent
+# data on short segments and nearly planar rotations give (design notes).
 DEGENERATE_RATIO = 1e-6
 # Why a segment fell back from its scheme's own construction (``SegmentTable.fallback_reason``).
 # Degenerate data (a rotation about one fixed axis, as every planar motion has) and a pause are

@@ -1,9 +1,9 @@
 """
 The estimation stage: derivatives not given, from the keyframes.
 
-``'quartic'``: local quartic fits through five keyframes (SPEC section 6, the paper's
-method). ``'spline'``: the not-a-knot C2 cubic spline through the positions and the C2
-angular-rate rotation spline through the rotations (``spline_estimation``, SPEC section 10).
+``'quartic'``: local quartic fits through five keyframes (the paper's method, Section 8).
+``'spline'``: the not-a-knot C2 cubic spline through the positions and the C2 angular-rate
+rotation spline through the rotations (``spline_estimation``). Both: doc/theory.md, section 7.
 ``'auto'`` chooses between the two per motion from a G2 solve (``estimation_choice``).
 Knots bounding a pause get zero derivatives, and the splines end there with zero slope or
 rate (``pauses``).

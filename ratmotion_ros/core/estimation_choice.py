@@ -2,13 +2,13 @@
 Estimation and scheme build together: ``'auto'`` decides per motion from a G2 solve.
 
 Local quartic fits are the more accurate data on exact smooth keyframes, but on noisy ones
-neighbouring fits disagree, and the G2 solve absorbs the disagreement in ``phi`` (SPEC
-section 10). The solve itself tells the two apart: ``'auto'`` keeps the quartic data of a
-motion whose G2 solve on them perturbed no knot, fell back nowhere except on degenerate
-segments, solved at least one segment, and kept every solved segment's reparameterization
-near the identity (``|phi' - 1| <= MAX_PHI1_OFFSET``, ``|phi''| <= MAX_PHI2`` at both ends;
-its time law monotone). Every other motion gets the spline data (``'spline'``) for all of
-its knots (design notes: Recorded data).
+neighbouring fits disagree, and the G2 solve absorbs the disagreement in ``phi``
+(doc/theory.md, section 7). The solve itself tells the two apart: ``'auto'`` keeps the quartic
+data of a motion whose G2 solve on them perturbed no knot, fell back nowhere except on
+degenerate segments, solved at least one segment, and kept every solved segment's
+reparameterization near the identity (``|phi' - 1| <= MAX_PHI1_OFFSET``, ``|phi''| <=
+MAX_PHI2`` at both ends; its time law monotone). Every other motion gets the spline data
+(``'spline'``) for all of its knots (design notes: Recorded data).
 """
 
 from dataclasses import dataclass

@@ -29,10 +29,10 @@ direction is nearest the inserted rotation (left unnormalised, on the segment);
 data (one fixed axis) that point has the inserted rotation itself. Intervals whose Theorem 2
 pair fails the shape guard take the same construction (how often: design notes).
 
-Translation (SPEC section 9): a cubic ``w`` per piece with ``c' = phi' T`` at the interval
-ends and, at the inserted point, ``c_0'(1) = phi_A' c_1'(0)`` along the tangent ``T_A``. The
-split ``c_1'(0) = sqrt(h_0 h_1 / phi_A') T_A`` treats both pieces alike and equals the data's
-speed ``h_1 T_A`` when ``phi_A' = h_0 / h_1``.
+Translation (doc/theory.md, section 10): a cubic ``w`` per piece with ``c' = phi' T`` at the
+interval ends and, at the inserted point, ``c_0'(1) = phi_A' c_1'(0)`` along the tangent
+``T_A``. The split ``c_1'(0) = sqrt(h_0 h_1 / phi_A') T_A`` treats both pieces alike and equals
+the data's speed ``h_1 T_A`` when ``phi_A' = h_0 / h_1``.
 """
 
 from dataclasses import dataclass
@@ -279,7 +279,7 @@ def _w_ctrl(q_ctrl, c, vel):
     Cubic ``w (S, 4, 3)`` of ``c = c0 + w / r`` with end positions and velocities ``(S, 2, 3)``.
 
     ``c0`` is each piece's start position: relative to it, the motion is
-    translation-equivariant (SPEC 10).
+    translation-equivariant (doc/theory.md, section 8).
     """
     rd = weight_end_derivatives(q_ctrl)
     r, dr = rd[..., 0:1], rd[..., 1:2]
@@ -290,7 +290,7 @@ def _w_ctrl(q_ctrl, c, vel):
 
 def build_g1(knot_data, phi, inserted):
     """
-    Build the G1 rational motion of degree 4 through the keyframes (Theorem 2, SPEC 9).
+    Build the G1 rational motion of degree 4 through the keyframes (paper, Theorem 2).
 
     Parameters
     ----------

@@ -1,5 +1,5 @@
 """
-G2 cubic quaternion segments: the closed form of Theorem 5 (paper Section 6, SPEC section 3).
+G2 cubic quaternion segments: the closed form of Theorem 5 (paper, Section 6).
 
 All functions take segment-local data (derivatives with respect to ``t in [0, 1]``) as
 ``(S, 4)`` stacks of ``quat_wxyz`` and work on all S segments at once.
@@ -16,7 +16,7 @@ from .kernels import dot4, inline, kernel
 @dataclass
 class CramerRatios:
     """
-    The ratios ``D_{i,j}`` of SPEC section 3 and the conditioning of ``A_0, A_1``.
+    Theorem 5's ratios ``D_{i,j}`` (doc/theory.md, section 3), conditioning of ``A_0, A_1``.
 
     Build-local: ``g2_scheme.solve_segments`` makes new arrays for its caller, which solves
     again the rows where the data change (``cramer_into``, one segment at a time).
@@ -122,7 +122,7 @@ def solvable(ratios):
 @inline
 def parameters_into(d, p):
     """
-    Reparameterization and scaling derivatives of one segment's G2 cubic (SPEC section 3).
+    Reparameterization and scaling derivatives of one segment's G2 cubic (Theorem 5, eq. (26)).
 
     From ``D_{i,j}`` of a solvable segment, ``d (2, 4)``, into ``p (4, 2)``: rows ``phi_i'``,
     ``lambda_i'``, ``phi_i''``, ``lambda_i''``, columns ``t = i``.

@@ -133,7 +133,7 @@ def solve_segments(local, active):
 
 def build_g2(knot_data):
     """
-    G2 rational motion of degree 6 through all knots (Theorem 5, SPEC sections 3-5, 7).
+    G2 rational motion of degree 6 through all knots (Theorem 5; doc/theory.md).
 
     Parameters
     ----------
@@ -156,9 +156,9 @@ def build_g2(knot_data):
     rejected = solvable(solved.ratios) & active & ~solved.shape_check.passed
     steps = [first]
     if rejected.any():
-        # Shape remedy (SPEC section 4): curvature data estimated from rough keyframes make
-        # many cubics balloon; the C1 cubic spline's curvature at their knots (the mean of
-        # both sides) makes far fewer of them fail the guard (design notes).
+        # Shape remedy (doc/theory.md, section 6): curvature data estimated from rough
+        # keyframes make many cubics balloon; the C1 cubic spline's curvature at their knots
+        # (the mean of both sides) makes far fewer of them fail the guard (design notes).
         seg = np.flatnonzero(rejected)
         knots = np.unique(np.concatenate([seg, seg + 1]))
         v = knot_data.v.copy()

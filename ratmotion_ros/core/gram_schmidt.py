@@ -3,9 +3,9 @@ Modified Gram-Schmidt on 4-vectors, and the conditioning test of the schemes' li
 
 Theorems 2 and 5 solve 4 x 4 systems whose columns are quaternion data; nearly dependent
 columns (constant orientation, rotation about one axis) make the solution amplify rounding and
-noise (SPEC section 5). Each column's part orthogonal to the columns before it, relative to
-the column's length, measures this whatever the scale of the data; a system is degenerate
-where the smallest such ratio is below ``DEGENERATE_RATIO``.
+noise (doc/theory.md, section 5). Each column's part orthogonal to the columns before it,
+relative to the column's length, measures this whatever the scale of the data; a system is
+degenerate where the smallest such ratio is below ``DEGENERATE_RATIO``.
 """
 
 import numpy as np

@@ -10,7 +10,7 @@ from .quaternion import unit_curve_derivatives, xyzw_to_wxyz
 @dataclass(frozen=True)
 class HermiteData:
     """
-    First and second derivatives at every keyframe, in one parameter (SPEC section 2).
+    First and second derivatives at every keyframe, in one parameter (doc/theory.md, 2).
 
     Any field may be None: missing derivatives are estimated from the keyframes.
 

@@ -1,5 +1,5 @@
 """
-Validated keyframes: knots, positions and unit quaternions on one hemisphere (SPEC section 1).
+Validated keyframes: knots, positions and unit quaternions on one hemisphere (paper, Section 4).
 
 One motion, or several stored one after the other.
 """

@@ -1,4 +1,4 @@
-"""Hermite data at the knots, in one parameter, and its segment-local form (SPEC section 2)."""
+"""Hermite data at the knots in one parameter, and its segment-local form (doc/theory.md, 2)."""
 
 import dataclasses
 from dataclasses import dataclass, fields

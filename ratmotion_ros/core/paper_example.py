@@ -1,5 +1,5 @@
 """
-The paper's example motion (Section 8, SPEC section 8), with exact derivatives.
+The paper's example motion (paper, Section 8), with exact derivatives.
 
 ``q(t) = (t, t + cos(pi t / 4), sin(pi t / 4), cos(pi t / 10))`` (scalar first, not unit) and
 ``c(t) = (3 log(t + 1) cos t, 3 log(t + 1) sin t, 3 (t + 1))`` for ``t in [0, 8]``.
@@ -59,7 +59,7 @@ def keyframes(h, t_end=T_END):
     quat_xyzw : ndarray, shape (N + 1, 4)
         Not normalised: the core normalises and scales ``U, V`` alike.
     hermite : HermiteData
-        Raw derivatives with respect to ``t`` (consistent data, SPEC section 2).
+        Raw derivatives with respect to ``t`` (consistent data: doc/theory.md, section 2).
 
     """
     times = np.arange(0.0, t_end + h / 2.0, h)

@@ -1,5 +1,5 @@
 """
-Curvature-data perturbation that makes every G2 segment solvable (Remark 6, SPEC section 4).
+Curvature-data perturbation that makes every G2 segment solvable (Remark 6; doc/theory.md, 4).
 
 Knot ``k`` sees two conditions on its curvature quaternion ``V_k``: the left one
 ``D^L_{1,4}(V_k) > 0`` from segment ``k - 1`` and the right one ``D^R_{0,4}(V_k) < 0`` from

@@ -1,5 +1,5 @@
 """
-Shape guard of G2 segments against the C2 quintic on the same knot data (SPEC section 10).
+Shape guard of G2 segments against the C2 quintic on the same knot data (doc/theory.md, section 6).
 
 The rotation guard (``shape_guard``) does not see the translation: a reparameterization far
 from the identity enters ``w''`` and can swing the origin far off while the rotation stays near

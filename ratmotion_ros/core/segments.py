@@ -16,7 +16,7 @@ class Segment:
         Segment ``i`` spans knots ``i`` and ``i + 1``.
     scheme : str
         ``'g2'``, ``'c2'``, ``'g1'`` or ``'c2_fallback'`` (a G2 segment replaced by the C2
-        quintic of SPEC section 5).
+        quintic of doc/theory.md, section 6).
     degree : int
         Degree of every point trajectory on this segment (twice the quaternion degree).
     phi : tuple of float

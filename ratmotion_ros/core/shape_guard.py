@@ -1,5 +1,5 @@
 """
-Shape guard: no segment may spin the body (SPEC section 4, last point).
+Shape guard: no segment may spin the body (doc/theory.md, section 6).
 
 A quaternion segment from ``Q0`` to ``Q1`` is acceptable while its normalised curve stays
 near the shortest great-circle arc between them on S^3, and while ``|q(t)|`` stays within a

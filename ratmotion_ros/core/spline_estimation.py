@@ -1,5 +1,5 @@
 """
-Derivatives at the keyframes from C2 splines through them (SPEC section 10).
+Derivatives at the keyframes from C2 splines through them (doc/theory.md, section 7).
 
 Every column of the keyframe values gets the C2 cubic spline in the knot parameter with
 not-a-knot end conditions (the third derivative is continuous at the second and the

@@ -25,7 +25,7 @@ class MotionReport:
     Attributes
     ----------
     perturbed_knots : ndarray of int
-        Knots whose curvature data were changed (SPEC section 4).
+        Knots whose curvature data were changed (Remark 6; doc/theory.md, section 4).
     fallback_segments : ndarray of int
         Segments that do not use the requested scheme's own construction.
     fallback_reasons : ndarray of str

@@ -1,5 +1,5 @@
 """
-Time law of G2 segments: the monotone quintic that undoes ``phi`` to second order (SPEC 10).
+Time law of G2 segments: the monotone quintic that undoes ``phi`` to 2nd order (doc/theory.md, 9).
 
 A G2 segment ``q(t)``, ``t in [0, 1]``, meets its knot data through a reparameterization
 ``phi`` (conditions (9)-(10)): near ``t = i`` it is ``lambda(t) q~(phi(t))`` with ``q~`` the

@@ -1,5 +1,5 @@
 """
-Translational part of a rational motion (paper Section 7, SPEC section 7).
+Translational part of a rational motion (paper, Section 7; doc/theory.md, section 8).
 
 The origin moves on ``c = w / r`` with ``r = |q|^2``; ``w`` is the quintic that carries the
 position data through the reparameterization ``phi`` found in the rotational part.
@@ -55,7 +55,8 @@ def numerator_planes(index, phi, lam, local):
 
     ``phi, lam (S, 4)``: every segment's ``(phi_0', phi_1', phi_0'', phi_1'')`` and the same
     of ``lambda``, or one row ``(1, 4)`` for all segments alike (the quintic's identity).
-    Each segment is built relative to its first keyframe: translation-equivariant (SPEC 10).
+    Each segment is built relative to its first keyframe: translation-equivariant
+    (doc/theory.md, section 8).
     """
     w_planes = np.empty((3, 6, len(index)))
     _numerator_kernel(np.asarray(index, dtype=np.int64), phi, lam, local.q0, local.u0,

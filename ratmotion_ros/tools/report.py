@@ -8,7 +8,7 @@ that already exists is never overwritten unless ``--force`` is given; this is ch
 anything is written. ``--quick`` measures Table 1 for ``h = 1, 1/2, 1/4`` only, with fewer
 samples, and draws small figures (for tests).
 
-The data are the paper's example (SPEC section 8), exact and consistent: the raw ``q, q',
+The data are the paper's example (paper, Section 8), exact and consistent: the raw ``q, q',
 q''`` and ``c, c', c''``. The core turns the quaternion derivatives into those of the unit
 curve ``q / |q|``, which the C2 scheme needs (its segments have no scaling freedom: raw data
 measured order 2 instead of 6 on this example) and the G2 scheme does not mind.
@@ -30,7 +30,7 @@ from ..core.analysis import body_point, continuity_report, curvature_torsion
 from ..core.analysis import parametric_distance
 
 # Table 1's body point: near the body origin, where the paper's values are reproduced
-# (SPEC section 8).
+# (doc/theory.md, section 14).
 P_HAT = np.array([0.05, -0.05, 0.05])
 # The cuboid of Figs. 2, 5 and 6 (half extents) and the corner whose trajectory Figs. 3
 # and 4 follow; the example's origin travels about 30 units, so the cuboid stays visible.

@@ -7,8 +7,8 @@ writes whichever of these bags do not exist yet (existing ones are kept, never r
 
 - ``sample_keyframes/`` (sqlite3) and ``sample_keyframes_mcap/`` (mcap), the same messages:
   ``/keyframes`` (``geometry_msgs/msg/PoseArray``, reliable and transient-local): the paper's
-  example motion (SPEC section 8) at ``h = 1/2``, a pick-and-place waypoint sequence of a robot
-  arm's tool, a yaw-only turntable sweep (degenerate: fallback segments), a wrist
+  example motion (paper, Section 8) at ``h = 1/2``, a pick-and-place waypoint sequence of a
+  robot arm's tool, a yaw-only turntable sweep (degenerate: fallback segments), a wrist
   reorientation with large turns, and one single-pose message that the tool must skip;
   ``/keyframes_path`` (``nav_msgs/msg/Path``): the paper's example at uneven times and the
   pick-and-place sequence with waypoint times; ``/annotations`` (``std_msgs/msg/String``), for
