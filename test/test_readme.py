@@ -3,12 +3,14 @@
 # Licensed under the Apache License, Version 2.0 (the "License").
 
 """
-The README against the code: its snippets run, its commands parse, its tables hold.
+The README and the reference pages under doc/ against the code.
 
-Every fenced Python block runs (in order, in one namespace, in a temporary directory); every
-``ratmotion_bag`` and ``ratmotion_report`` command of an indented code block parses with the
-tool's own argument parser, and those on the shipped sample bags run; the option, parameter,
-launch argument, executable and diagnostic names and defaults the README gives are the code's.
+The README is short and links the reference pages, where the detailed text lives. In every
+page, the fenced Python blocks run (in order, in one namespace per page, in a temporary
+directory); every ``ratmotion_bag`` and ``ratmotion_report`` command of an indented code block
+parses with the tool's own argument parser, and those on the shipped sample bags run; the
+option, parameter, launch argument, executable, diagnostic and module names and defaults the
+pages give are the code's; every relative link leads to a file and heading that exist.
 """
 
 import os
@@ -36,6 +38,16 @@ from rclpy.parameter import parameter_value_to_python
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / 'README.md').read_text()
+# The reference pages: where the README's detail lives.
+PAGES = ('doc/python-api.md', 'doc/bag-tool.md', 'doc/node.md', 'doc/layout.md')
+DOCS = {'README.md': README, **{page: (ROOT / page).read_text() for page in PAGES}}
+BAG_TOOL, NODE, LAYOUT = DOCS['doc/bag-tool.md'], DOCS['doc/node.md'], DOCS['doc/layout.md']
+# Fewest Python blocks each page must have: every one of them runs.
+PYTHON_BLOCKS = {'README.md': 1, 'doc/python-api.md': 2}
+# Every Markdown file whose relative links are checked.
+MARKDOWN = ('README.md', 'bags/README.md', 'benchmarks/README.md', 'doc/design-notes.md',
+            'doc/report.md', 'doc/theory.md') + PAGES
+README_MAX_LINES = 300
 # Options whose parser default is None, resolved later to these values.
 RESOLVED_DEFAULTS = {'--max-gap': DEFAULT_MAX_GAP_S, '--child-frame': DEFAULT_CHILD_FRAME,
                      '--stamps': STAMPS[0]}
@@ -90,7 +102,18 @@ def _table(text, header):
         if not line.startswith('|'):
             break
         rows.append([cell.strip() for cell in line.strip('|').split('|')])
+    assert rows, header
     return rows
+
+
+def _all_tool_calls(tool):
+    """Return ``{page: argument lists}`` of the commands running ``tool`` in every page."""
+    return {name: _tool_calls(text, tool) for name, text in DOCS.items()}
+
+
+def _anchor(heading):
+    """Return the anchor of a Markdown heading, as GitHub makes it."""
+    return re.sub(r'[^\w\- ]', '', heading.strip().lower()).replace(' ', '-')
 
 
 def _code(cell):
@@ -115,28 +138,64 @@ def _options(parser):
             if option.startswith('--') and option != '--help'}
 
 
-def test_python_blocks_run(tmp_path, monkeypatch):
-    blocks = _python_blocks(README)
-    assert len(blocks) >= 2
+def test_readme_is_short_and_links_every_reference_page():
+    assert len(README.splitlines()) <= README_MAX_LINES
+    assert 'make demo' in README and 'make test' in README
+    for page in PAGES + ('doc/theory.md', 'doc/design-notes.md', 'benchmarks/README.md'):
+        assert f']({page})' in README, page
+
+
+@pytest.mark.parametrize('name', MARKDOWN)
+def test_relative_links_lead_to_files_and_headings(name):
+    path = ROOT / name
+    links = re.findall(r'\]\(([^)#\s]*)(?:#([^)\s]*))?\)', path.read_text())
+    relative = [(target, anchor) for target, anchor in links
+                if not re.match(r'[a-z]+:', target)]
+    for target, anchor in relative:
+        linked = (path.parent / target).resolve() if target else path
+        assert linked.exists(), (name, target)
+        if anchor:
+            headings = re.findall(r'^#+ (.*)$', linked.read_text(), re.M)
+            assert anchor in {_anchor(heading) for heading in headings}, (name, target, anchor)
+    if name == 'README.md':
+        # The pattern finds links: the README has a dozen.
+        assert len(relative) >= len(PAGES), name
+
+
+@pytest.mark.parametrize('name', DOCS)
+def test_python_blocks_run(name, tmp_path, monkeypatch):
+    blocks = _python_blocks(DOCS[name])
+    assert len(blocks) >= PYTHON_BLOCKS.get(name, 0)
     monkeypatch.chdir(tmp_path)
     (tmp_path / 'bags').symlink_to(ROOT / 'bags')
     namespace = {}
     for index, block in enumerate(blocks):
-        exec(compile(block, f'README.md, python block {index}', 'exec'), namespace)
+        exec(compile(block, f'{name}, python block {index}', 'exec'), namespace)
 
 
 def test_bag_tool_commands_parse():
-    calls = [argv for argv in _tool_calls(README, 'ratmotion_bag')
-             if not any(word.startswith('[') for word in argv)]
-    assert len(calls) >= 5
-    for argv in calls:
+    calls = {name: [argv for argv in argvs if not any(word.startswith('[') for word in argv)]
+             for name, argvs in _all_tool_calls('ratmotion_bag').items()}
+    # The README gives a few examples; the tool's page, the details.
+    assert len(calls['README.md']) >= 3 and len(calls['doc/bag-tool.md']) >= 4
+    for argv in sum(calls.values(), []):
         _bag_parser().parse_args(argv)
 
 
-@pytest.mark.parametrize('argv', [
-    argv for argv in _tool_calls(README, 'ratmotion_bag') if argv[0].startswith('bags/')],
-    ids=lambda argv: argv[1])
-def test_bag_tool_commands_on_the_sample_bags_run(argv, tmp_path, monkeypatch, capsys):
+def _sample_bag_calls():
+    """Return ``(page, argv)`` of every ``ratmotion_bag`` command on the shipped sample bags."""
+    return [(name, argv) for name, argvs in _all_tool_calls('ratmotion_bag').items()
+            for argv in argvs if argv[0].startswith('bags/')]
+
+
+def test_the_pages_run_the_tool_on_the_sample_bags():
+    pages = {name for name, _ in _sample_bag_calls()}
+    assert {'README.md', 'doc/bag-tool.md'} <= pages
+
+
+@pytest.mark.parametrize('page, argv', _sample_bag_calls(),
+                         ids=lambda value: value if isinstance(value, str) else value[1])
+def test_bag_tool_commands_on_the_sample_bags_run(page, argv, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     (tmp_path / 'bags').symlink_to(ROOT / 'bags')
     assert bag_cli.main(argv) == 0, capsys.readouterr().err
@@ -144,9 +203,9 @@ def test_bag_tool_commands_on_the_sample_bags_run(argv, tmp_path, monkeypatch, c
 
 
 def test_report_commands_parse():
-    calls = _tool_calls(README, 'ratmotion_report')
-    calls += [shlex.split(text)[1:] for text in re.findall(r'`(ratmotion_report [^`]*)`', README)
-              if text != 'ratmotion_report DIR']
+    calls = sum(_all_tool_calls('ratmotion_report').values(), [])
+    quoted = re.findall(r'`(ratmotion_report [^`]*)`', '\n'.join(DOCS.values()))
+    calls += [shlex.split(text)[1:] for text in quoted if text != 'ratmotion_report DIR']
     assert len(calls) >= 2
     for argv in calls:
         _exact(report._parser()).parse_args(argv)
@@ -154,12 +213,14 @@ def test_report_commands_parse():
 
 def test_bag_tool_synopsis_and_table_name_every_option_with_its_default():
     options = _options(_bag_parser())
-    synopsis = [argv for argv in _tool_calls(README, 'ratmotion_bag')
-                if any(word.startswith('[') for word in argv)]
-    assert len(synopsis) == 1
-    assert {word.strip('[]') for word in synopsis[0] if word.strip('[]').startswith('--')} == set(
+    synopsis = {name: [argv for argv in argvs if any(word.startswith('[') for word in argv)]
+                for name, argvs in _all_tool_calls('ratmotion_bag').items()}
+    # One synopsis, on the tool's page.
+    assert [name for name, found in synopsis.items() if found] == ['doc/bag-tool.md']
+    (synopsis,) = synopsis['doc/bag-tool.md']
+    assert {word.strip('[]') for word in synopsis if word.strip('[]').startswith('--')} == set(
         options)
-    rows = _table(README, '| argument | default | meaning |')
+    rows = _table(BAG_TOOL, '| argument | default | meaning |')
     documented = {_code(name): _code(default) for name, default, _ in rows}
     assert documented.pop('INPUT_BAG') == documented.pop('OUTPUT_BAG') == ''
     assert set(documented) == set(options)
@@ -189,7 +250,7 @@ def _integer(text):
 
 
 def test_node_parameters_match_the_node_and_the_parameter_file():
-    rows = _table(_section(README, 'The ROS 2 node'), '| parameter | default | range | meaning |')
+    rows = _table(NODE, '| parameter | default | range | meaning |')
     documented = {_code(name): (_code(default), limits) for name, default, limits, _ in rows}
     assert list(documented) == list(params.DESCRIPTORS)
     defaults = params.NodeSettings()
@@ -210,7 +271,7 @@ def test_node_parameters_match_the_node_and_the_parameter_file():
 
 
 def test_node_topics_are_the_nodes():
-    rows = _table(_section(README, 'The ROS 2 node'), '| topic | type | direction |')
+    rows = _table(NODE, '| topic | type | direction |')
     source = (ROOT / 'ratmotion_ros' / 'node' / 'node.py').read_text()
     found = set(re.findall(r"'(/?[a-z_]+)'", source))
     assert len(rows) == 6
@@ -219,7 +280,7 @@ def test_node_topics_are_the_nodes():
 
 
 def test_diagnostic_values_are_the_nodes():
-    paragraph = README[README.index('Its values:'):README.index('Index lists show')]
+    paragraph = NODE[NODE.index('Its values:'):NODE.index('Index lists show')]
     documented = set(re.findall(r'`([^`]+)`', paragraph))
     counters = InputCounters('keyframes')
     counters.record(InputReport(4, segments=3), 0.0)
@@ -244,15 +305,15 @@ def test_launch_arguments_are_the_launch_files():
 def test_executables_are_the_packages():
     setup = (ROOT / 'setup.py').read_text()
     installed = set(re.findall(r"'(\w+) = ratmotion_ros", setup))
-    named = set()
-    for words in _commands(README):
-        for word in words:
-            name = os.path.basename(word)
-            if name.startswith('ratmotion_') and name not in ('ratmotion_ros',):
-                named.add(name)
-    named |= set(re.findall(r'ros2 run ratmotion_ros (\w+)', README))
-    assert named and named <= installed
-    assert {'ratmotion_bag', 'ratmotion_node', 'ratmotion_report'} <= named
+
+    def named(text):
+        names = {os.path.basename(word) for words in _commands(text) for word in words}
+        names = {name for name in names if name.startswith('ratmotion_')} - {'ratmotion_ros'}
+        return names | set(re.findall(r'ros2 run ratmotion_ros (\w+)', text))
+
+    assert {'ratmotion_bag', 'ratmotion_node', 'ratmotion_report'} <= named(README)
+    for name, text in DOCS.items():
+        assert named(text) <= installed, name
 
 
 def test_table_1_is_the_measured_report():
@@ -266,8 +327,7 @@ def test_table_1_is_the_measured_report():
 
 
 def test_layout_names_every_module():
-    bullets = re.findall(r'^- `([\w/]+/)`: (.*?)(?=^- |\Z)',
-                         _section(README, 'Layout'), re.S | re.M)
+    bullets = re.findall(r'^- `([\w/]+/)`: (.*?)(?=^- |\Z)', LAYOUT, re.S | re.M)
     folders = {folder: set(re.findall(r'`(\w+\.py)`', text)) for folder, text in bullets}
     for folder in ('ratmotion_ros/', 'ratmotion_ros/core/', 'ratmotion_ros/node/',
                    'ratmotion_ros/bag_tool/', 'ratmotion_ros/tools/', 'msg_adapters/'):

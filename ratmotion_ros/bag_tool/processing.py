@@ -917,7 +917,7 @@ def process_bag(input_bag, output_bag, *, topic='/keyframes', output_topic='/tra
     A PoseArray or Path topic gives one trajectory message of its type per valid message. A
     stream topic (PoseStamped, PoseWithCovarianceStamped, Odometry, TransformStamped,
     TFMessage) forms timed motions, split at gaps, resampled and written as ``output_type``
-    (see README, the batch tool). The stream options (``output_type`` aside) apply to stream
+    (see doc/bag-tool.md). The stream options (``output_type`` aside) apply to stream
     topics only; None leaves each at its default.
 
     Parameters
