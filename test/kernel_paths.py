@@ -20,6 +20,7 @@ import numpy as np
 from ratmotion_ros.core import ESTIMATIONS, HermiteData, interpolate_motion
 from ratmotion_ros.core import interpolate_motions, MotionInputError, sample_motions, SCHEMES
 from ratmotion_ros.core.paper_example import keyframes
+from ratmotion_ros.core.pieces import fit_pieces
 from ratmotion_ros.core.validation import pose_faults
 from ratmotion_ros.core.warm_up import kernel_dispatchers
 from scipy.spatial.transform import Rotation
@@ -107,6 +108,15 @@ def _core_paths(rng):
                         _use(result)
                 sample_motions(entries, 3, **options)
                 sample_motions(entries[:1], 1, **options)
+                # Long motions a piece at a time: the same kernels on parts of the data.
+                timed = [entry for entry in entries if entry[2] is not None]
+                pieces = fit_pieces([(p, q, t + 100.0 * i) for i, (p, q, t) in
+                                     enumerate(timed)], piece_intervals=3, **options).motion
+                u = np.concatenate([np.linspace(t[0], t[-1], 9) + 100.0 * i
+                                    for i, (_, _, t) in enumerate(timed)])
+                pieces.evaluate(u)
+                pieces.kinematics(u)
+                pieces.reports()
     positions, quat, _ = data[0]
     _use(interpolate_motion(positions, quat, scheme='g1', g1_inserted='keyframes'))
     _use(interpolate_motion(positions, quat, scheme='g1',

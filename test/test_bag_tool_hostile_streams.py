@@ -11,11 +11,16 @@ import bag_tool_bags as bags
 from msg_adapters import cdr
 from msg_adapters import cdr_streams
 from msg_adapters import Header
+from msg_adapters.rosbags_msgs import TYPESTORE
 from msg_adapters.stamps import NS_PER_S
 import numpy as np
 import pytest
+from ratmotion_ros.bag_tool import processing
 from ratmotion_ros.bag_tool import tf_tree
+from ratmotion_ros.bag_tool.bulk_write import write_messages
 from ratmotion_ros.bag_tool.processing import process_bag
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer
 from test_bag_tool_streams import _run
 from test_bag_tool_streams import _seconds
 from test_bag_tool_streams import _stamps
@@ -258,3 +263,56 @@ def test_process_bag_drops_the_bad_poses_of_a_tf_stream(tmp_path):
     summary = process_bag(source, tmp_path / 'out', topic='/stream', frames=('odom', 'base'))
     assert summary.stream.dropped == (('zero quaternion', 1),)
     assert summary.stream.keyframes == 20 and summary.stream.motions == 1
+
+
+def _long_stream(path, count):
+    """Write ``count`` noisy PoseStamped at 1 kHz in chunks: a long motion-capture recording."""
+    rng = np.random.default_rng(7)
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin.SQLITE3)
+    writer.open()
+    connection = writer.add_connection('/stream', POSE_STAMPED, typestore=TYPESTORE)
+    for lo in range(0, count, 1 << 15):
+        index = np.arange(lo, min(lo + (1 << 15), count))
+        positions, quat_xyzw = screw(index * 1e-3)
+        positions += rng.normal(0.0, 5e-4, positions.shape)
+        stamps = T0 + index * 1_000_000
+        write_messages(writer, connection, stamps.tolist(),
+                       cdr_streams.numpy_to_pose_stamped_batch(stamps, positions, quat_xyzw,
+                                                               'world'))
+    writer.close()
+    return path
+
+
+def test_a_long_stream_costs_a_few_hundred_bytes_a_pose(tmp_path):
+    # 100,000 poses: a whole SplineMotion of them would take some 0.1 GB, the message bytes
+    # 8 MB; decoded in batches and built in pieces, the tool holds far less than either.
+    count = 100_000
+    source = _long_stream(tmp_path / 'in', count)
+    tracemalloc.start()
+    try:
+        summary = process_bag(source, tmp_path / 'out', topic='/stream', rate=50.0)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert summary.written == 5000 and summary.stream.keyframes == count
+    assert peak / count < 1000, peak / count
+
+
+def test_a_stream_read_in_many_batches_is_the_stream_read_in_one(tmp_path, monkeypatch):
+    stamps = _stamps(81)
+    positions, quat_xyzw = screw(_seconds(stamps))
+    quat_xyzw[40] = 0.0
+    messages = stream_messages(POSE_STAMPED, stamps, positions, quat_xyzw)
+    messages[7] = b'\x00\x01\x00\x00\x07'
+    camera = stream_messages(POSE_STAMPED, stamps[::3] + 7, positions[::3], quat_xyzw[::3])
+    source = bags.write_bag(tmp_path / 'in', [
+        ('/stream', POSE_STAMPED, list(zip(stamps.tolist(), messages)), []),
+        ('/camera', POSE_STAMPED, list(zip(stamps[::3].tolist(), camera)), [])])
+    one = process_bag(source, tmp_path / 'one', topic='/stream', at_stamps='/camera')
+    monkeypatch.setattr(processing, 'STREAM_BATCH_MESSAGES', 4)
+    many = process_bag(source, tmp_path / 'many', topic='/stream', at_stamps='/camera')
+    assert [(s.index, s.reason) for s in many.skipped] == [(s.index, s.reason)
+                                                           for s in one.skipped]
+    assert many.stream == one.stream
+    assert bags.read_bag(tmp_path / 'many')['/trajectory'][1] == \
+        bags.read_bag(tmp_path / 'one')['/trajectory'][1]

@@ -38,6 +38,9 @@ RATIO_LINES = {
         (rf'^rosbags objects / ratmotion_bag = {NUMBER} \(floor: >= 5\)$', 1),
         (rf'^\| (io baseline|ratmotion_bag|rosbags objects) \| {NUMBER} \| {NUMBER} \| '
          rf'{NUMBER} \|$', 3)],
+    'bench_stream_memory.py': [
+        (rf'^\| 2000 \| {NUMBER} \| {NUMBER} \| -?{NUMBER} \| {NUMBER} \|$', 1),
+        (rf'^ratmotion_bag peak / program = {NUMBER}$', 1)],
     'bench_bulk_write.py': [
         (rf'^\| 0 \| {NUMBER} \| {NUMBER} \| {NUMBER} \|$', 1),
         (rf'^median loop {NUMBER} s, bulk {NUMBER} s; median loop / bulk = {NUMBER}$', 1)],

@@ -12,6 +12,7 @@ from msg_adapters import cdr_streams
 from msg_adapters import CdrError
 from msg_adapters import Header
 from msg_adapters.rosbags_msgs import TYPESTORE
+from msg_adapters.stream_data import join_streams
 from msg_adapters.stream_data import MalformedMessage
 from msg_adapters.stream_data import OdometryData
 from msg_adapters.stream_data import OdometryStream
@@ -534,3 +535,34 @@ def _tf_pair():
                                  transform=_transform([i, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]))
         for i in range(2)])
     return bytes(TYPESTORE.serialize_cdr(message, TF_MESSAGE))
+
+
+def test_streams_decoded_in_batches_join_into_the_stream_decoded_at_once():
+    stamps = 10 ** 9 * np.arange(7) + 3
+    messages = cdr_streams.numpy_to_tf_message_batch(stamps, RNG.normal(size=(7, 3)),
+                                                     RNG.normal(size=(7, 4)), 'map', 'odom')
+    messages[2] = b'\x00\x01\x00\x00\x07'
+    whole = cdr_streams.tf_message_batch_to_numpy(messages, skip_malformed=True)
+    parts = [cdr_streams.tf_message_batch_to_numpy(messages[a:b], skip_malformed=True)
+             for a, b in ((0, 3), (3, 3), (3, 7))]
+    joined = join_streams(parts, [3, 0, 4])
+    for name in ('stamps_ns', 'translations', 'quat_xyzw', 'message_indices'):
+        np.testing.assert_array_equal(getattr(joined, name), getattr(whole, name))
+    assert joined.frame_ids == whole.frame_ids and joined.skipped == whole.skipped
+    assert join_streams(parts[:1], [3]) is parts[0]
+
+
+@pytest.mark.parametrize('streams, counts', [
+    ([], []),
+    (['not a stream'], [1]),
+    ('two types', [1, 1]),
+    ('one count', [1]),
+])
+def test_join_streams_rejects(streams, counts):
+    pose = cdr_streams.pose_stamped_batch_to_numpy([])
+    tf = cdr_streams.tf_message_batch_to_numpy([])
+    if isinstance(streams, str):
+        streams = {'two types': [pose, tf], 'one count': [pose, pose]}[streams]
+    with pytest.raises(AdapterError, match='join_streams needs streams of one type and one '
+                                           'message count each'):
+        join_streams(streams, counts)

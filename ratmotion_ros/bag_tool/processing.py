@@ -33,9 +33,9 @@ import tempfile
 import time
 
 from msg_adapters.rosbags_msgs import TYPESTORE
-from msg_adapters.stream_data import join_streams
 from msg_adapters.stamps import MAX_DURATION_NS
 from msg_adapters.stamps import NS_PER_S
+from msg_adapters.stream_data import join_streams
 import numpy as np
 from rosbags.interfaces import MessageDefinitionFormat
 from rosbags.interfaces import Nodetype
@@ -52,8 +52,8 @@ from .conversion import convert_messages
 from .conversion import OWN_OUTPUT_TYPES
 from .conversion import smallest_output_bytes
 from .stream_input import CHILDLESS_TYPES
-from .stream_input import FRAME_PAIR_TYPES
 from .stream_input import decode_stream
+from .stream_input import FRAME_PAIR_TYPES
 from .stream_input import header_stamps
 from .stream_input import join_header_stamps
 from .stream_input import requested_stamps
@@ -69,10 +69,11 @@ from .streams import DEFAULT_MAX_GAP_S
 from .streams import encoded_messages
 from .streams import fit_stream
 from .streams import plan_stream
+from .streams import stream_reports
 from .streams import StreamOptions
 from ..core import ESTIMATIONS
 from ..core import SCHEMES
-from ..core.constants import DEGENERATE_FALLBACK, PAUSE_FALLBACK
+from ..core.constants import DEGENERATE_FALLBACK, FALLBACK_REASONS, PAUSE_FALLBACK
 from ..limits import MAX_OUTPUT_BYTES
 
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
@@ -647,9 +648,14 @@ class _Tally:
 
     def add_report(self, label, perturbed_knots, fallback_reasons, warnings):
         """Count what the core changed in one motion; degenerate and pause segments apart."""
-        reasons, counts = np.unique(np.asarray(fallback_reasons, dtype=str), return_counts=True)
+        # One comparison per reason, not a sort: a motion of a million segments may fall back
+        # on every one (a planar robot's are all degenerate).
+        fallback_reasons = np.asarray(fallback_reasons)
         unexpected = 0
-        for reason, count in zip(reasons.tolist(), counts.tolist()):
+        for reason in FALLBACK_REASONS:
+            count = int(np.count_nonzero(fallback_reasons == reason))
+            if not count:
+                continue
             if reason == DEGENERATE_FALLBACK:
                 self.degenerate_segments += count
             elif reason == PAUSE_FALLBACK:
@@ -870,23 +876,26 @@ def _static_connections(reader, msgtype, topic):
             if c.topic == STATIC_TOPIC and c.msgtype == TF_MESSAGE]
 
 
-def _stream_tally(prepared, receive_ns, processed, requested_skipped, at_topic):
+def _stream_tally(prepared, receive_ns, processed):
     tally = _Tally()
     tally.processed = processed
     tally.skipped = [SkippedMessage(row.index, int(receive_ns[row.index]), row.reason)
                      for row in prepared.skipped_rows]
     tally.output_poses = prepared.samples
-    for label, motion in prepared.fits:
-        report = motion.report
+    tally.output_msgtype = prepared.output.msgtype
+    tally.stream = prepared.report
+    return tally
+
+
+def _tally_reports(tally, prepared, requested_skipped, at_topic):
+    """Count what the core changed, once the output is written; then the topics' notes."""
+    for label, report in stream_reports(prepared):
         tally.add_report(label, report.perturbed_knots, report.fallback_reasons,
                          report.warnings)
     tally.warnings.extend(f'{at_topic} message {row.index}: skipped, {row.reason}'
                           for row in requested_skipped)
     tally.warnings.extend(f'{STATIC_TOPIC} message {row.index}: skipped, {row.reason}'
                           for row in prepared.static_skipped)
-    tally.output_msgtype = prepared.output.msgtype
-    tally.stream = prepared.report
-    return tally
 
 
 def _copied_items(reader, copies, input_bag, tally):
@@ -976,10 +985,13 @@ def _write_stream(reader, writer, run):
     except StreamInputError as error:
         raise BagToolError(f'topic {run.topic}: {error}') from None
     _check_space(planned, run.output_bag)
+    requested_skipped = read.requested_skipped
+    receive_ns = read.receive_ns
+    # The decoded messages, and the poses of the timeline, go before the motions are fitted.
+    del read
     prepared = fit_stream(planned, run.stream)
-    tally = _stream_tally(prepared, read.receive_ns, len(read.receive_ns),
-                          read.requested_skipped, run.stream_arguments.at_stamps)
-    del read, planned
+    del planned
+    tally = _stream_tally(prepared, receive_ns, len(receive_ns))
     output = writer.add_connection(run.output_topic, prepared.output.msgtype,
                                    typestore=TYPESTORE,
                                    offered_qos_profiles=run.inputs[0].ext.offered_qos_profiles)
@@ -992,6 +1004,7 @@ def _write_stream(reader, writer, run):
         merged.chunk(chunk_ns.tolist(), chunk)
     merged.finish()
     tally.written, tally.copied = merged.written, merged.copies
+    _tally_reports(tally, prepared, requested_skipped, run.stream_arguments.at_stamps)
     return tally
 
 

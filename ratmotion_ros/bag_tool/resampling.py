@@ -33,7 +33,8 @@ class KeyframePlan:
 
     Attributes
     ----------
-    timeline : Timeline
+    stamps_ns, starts, stops : ndarray of int64
+        The timeline's keyframe stamps and motions (``Timeline``); not its poses.
     samples_per_segment : int
     counts : ndarray of int64, shape (P,)
         Samples of every motion: ``(keyframes - 1) * samples_per_segment + 1``.
@@ -42,7 +43,9 @@ class KeyframePlan:
 
     """
 
-    timeline: object
+    stamps_ns: np.ndarray
+    starts: np.ndarray
+    stops: np.ndarray
     samples_per_segment: int
     counts: np.ndarray
 
@@ -52,17 +55,18 @@ class KeyframePlan:
     def of(cls, timeline, samples_per_segment):
         """Return the plan of ``timeline`` with ``samples_per_segment`` steps per interval."""
         segments = timeline.stops - timeline.starts - 1
-        return cls(timeline, samples_per_segment, segments * samples_per_segment + 1)
+        return cls(timeline.stamps_ns, timeline.starts, timeline.stops, samples_per_segment,
+                   segments * samples_per_segment + 1)
 
     def stamps(self, motion, lo, hi):
         """Return the stamps of samples ``lo:hi`` of ``motion``, int64 nanoseconds."""
         steps = self.samples_per_segment
-        start = self.timeline.starts[motion]
+        start = self.starts[motion]
         j = np.arange(lo, hi)
         # The last sample is the end of the last interval.
-        segment = np.minimum(j // steps, self.timeline.stops[motion] - start - 2)
+        segment = np.minimum(j // steps, self.stops[motion] - start - 2)
         step = j - segment * steps
-        stamps = self.timeline.stamps_ns
+        stamps = self.stamps_ns
         first = stamps[start + segment]
         length = stamps[start + segment + 1] - first
         return first + np.rint(step * length / steps).astype(np.int64)
@@ -75,7 +79,8 @@ class RatePlan:
 
     Attributes
     ----------
-    timeline : Timeline
+    anchor_ns : int
+        The stream's first stamp: index 0 of the grid.
     rate_hz : float
     first_k : ndarray of int64, shape (P,)
         The first grid index within each motion.
@@ -86,7 +91,7 @@ class RatePlan:
 
     """
 
-    timeline: object
+    anchor_ns: int
     rate_hz: float
     first_k: np.ndarray
     counts: np.ndarray
@@ -109,12 +114,12 @@ class RatePlan:
         hi = np.floor(last / period).astype(np.int64)
         hi = np.where(grid(hi + 1) <= last, hi + 1, hi)
         hi = np.where(grid(hi) > last, hi - 1, hi)
-        return cls(timeline, rate_hz, lo, np.maximum(hi - lo + 1, 0))
+        return cls(timeline.anchor_ns, rate_hz, lo, np.maximum(hi - lo + 1, 0))
 
     def stamps(self, motion, lo, hi):
         """Return the stamps of samples ``lo:hi`` of ``motion``, int64 nanoseconds."""
         k = self.first_k[motion] + np.arange(lo, hi)
-        return self.timeline.anchor_ns + np.rint(k * (NS_PER_S / self.rate_hz)).astype(np.int64)
+        return self.anchor_ns + np.rint(k * (NS_PER_S / self.rate_hz)).astype(np.int64)
 
 
 @dataclass(frozen=True, eq=False)

@@ -4,11 +4,12 @@ A stream topic resampled in time: decoded, split into motions, fitted, sampled, 
 :func:`plan_stream` decides what can be known before anything is fitted: the stream's poses
 (:mod:`.stream_input`), its motions (:mod:`.stream_timeline`), the output stamps
 (:mod:`.resampling`), the size of the output, and which motions cannot be served.
-:func:`fit_stream` then fits every motion in one batched core call (``interpolate_motions``:
-one joint solve however many motions the gaps make). :func:`encoded_messages` evaluates each
-served motion chunk by chunk (``SplineMotion.evaluate`` and, for the outputs with
-velocities, ``kinematics``, one call each per chunk) and encodes every chunk with one batch
-encoder.
+:func:`fit_stream` then fits every motion in one batched core call (``fit_pieces``: one
+joint estimation however many motions the gaps make, whose segments are built a piece at a
+time as they are evaluated, in bounded memory). :func:`encoded_messages` evaluates each
+served motion chunk by chunk (``evaluate`` and, for the outputs with velocities,
+``kinematics``, one call each per chunk) and encodes every chunk with one batch encoder;
+:func:`stream_reports` then gives the core's reports.
 
 A TFMessage topic without the frame pair itself is a TF chain (:mod:`.tf_chain`): every
 dynamic edge's motions are fitted in the same one batched call, and each chain motion is
@@ -39,8 +40,7 @@ from .stream_outputs import Samples
 from .stream_timeline import timeline as stream_timeline
 from .tf_chain import chain_times
 from .tf_chain import ChainMotion
-from ..core import interpolate_motions
-from ..core import MotionInputError
+from ..core.pieces import fit_pieces
 
 # Samples evaluated and encoded at a time: bounded memory whatever the output's length, and a
 # chunk's records (3 MB of Odometry) small enough to be reused from the cache chunk after chunk.
@@ -217,10 +217,11 @@ class PreparedStream:
     anchor_ns : int
         Second 0 of the knots.
     motions : list
-        ``(motion index, SplineMotion or ChainMotion)`` of every motion served, in time order.
-    fits : list
-        ``(label, SplineMotion)`` of every motion fitted by the core (for a chain: of every
-        edge motion), for their reports.
+        ``(motion index, PiecewiseMotion or ChainMotion)`` of every motion served, in time
+        order; a PiecewiseMotion holds every motion of its fit.
+    fits : list of FittedMotions
+        Every motion fitted by the core (for a chain: every edge motion), for their reports
+        (``stream_reports``).
     skipped_rows : tuple of SkippedRow
         Input messages left out.
     static_skipped : tuple of SkippedRow
@@ -302,42 +303,84 @@ def _knots(timeline, anchor, a, b):
             seconds_after(anchor, timeline.stamps_ns[a:b]))
 
 
+@dataclass(frozen=True, eq=False)
+class FittedMotions:
+    """
+    Motions fitted by one core call, and the labels of their reports.
+
+    Attributes
+    ----------
+    labels : tuple of str
+        One per motion of ``motion``, in its order: ``'motion p'``, or for a TF chain
+        ``"edge 'a' -> 'b' motion m"``.
+    motion : PiecewiseMotion
+
+    """
+
+    labels: tuple
+    motion: object
+
+
 def _fit_stream(timeline, fit, options):
     """Fit the motions ``fit`` of one stream: ``(motions, fits, failures)``."""
     anchor = timeline.anchor_ns
-    fitted = interpolate_motions(
+    fitted = fit_pieces(
         [_knots(timeline, anchor, a, b)
          for a, b in zip(timeline.starts[fit].tolist(), timeline.stops[fit].tolist())],
         scheme=options.scheme, estimation=options.estimation)
-    motions, failures = [], {}
-    for p, motion in zip(fit, fitted):
-        if isinstance(motion, MotionInputError):
-            failures[p] = str(motion)
-        else:
-            motions.append((p, motion))
-    return motions, [(f'motion {p}', motion) for p, motion in motions], failures
+    failures = {p: str(error) for p, error in zip(fit, fitted.results) if error is not None}
+    served = [p for p, error in zip(fit, fitted.results) if error is None]
+    if not served:
+        return [], [], failures
+    return ([(p, fitted.motion) for p in served],
+            [FittedMotions(tuple(f'motion {p}' for p in served), fitted.motion)], failures)
 
 
-def _fit_chain(poses, timelines, times, fit, options):
-    """Fit the edge motions the chain motions ``fit`` use, all at once; compose them."""
+def _fit_chain(chain, timelines, times, fit, options):
+    """Fit the edge motions the chain motions ``fit`` use, edge by edge; compose them."""
     anchor = times.anchor_ns
-    edges = poses.chain.dynamic_edges
-    needed = sorted({(e, int(m)) for p in fit for e, m in enumerate(times.members[p])})
-    fitted = dict(zip(needed, interpolate_motions(
-        [_knots(timelines[e], anchor, int(timelines[e].starts[m]), int(timelines[e].stops[m]))
-         for e, m in needed], scheme=options.scheme, estimation=options.estimation)))
-    motions, failures = [], {}
+    edges = chain.dynamic_edges
+    fits, parts, failures = [], {}, {}
+    for e, timeline in enumerate(timelines):
+        needed = sorted({int(times.members[p][e]) for p in fit})
+        fitted = fit_pieces(
+            [_knots(timeline, anchor, int(timeline.starts[m]), int(timeline.stops[m]))
+             for m in needed], scheme=options.scheme, estimation=options.estimation)
+        label = f'edge {edges[e].parent!r} -> {edges[e].child!r}'
+        for m, error in zip(needed, fitted.results):
+            parts[e, m] = fitted.motion if error is None else f'{label}: {error}'
+        served = tuple(f'{label} motion {m}' for m, error in zip(needed, fitted.results)
+                       if error is None)
+        if served:
+            fits.append(FittedMotions(served, fitted.motion))
+    motions = []
     for p in fit:
-        parts = [(e, fitted[e, int(m)]) for e, m in enumerate(times.members[p])]
-        failed = [(e, part) for e, part in parts if isinstance(part, MotionInputError)]
+        chain_parts = [parts[e, int(m)] for e, m in enumerate(times.members[p])]
+        failed = [part for part in chain_parts if isinstance(part, str)]
         if failed:
-            e, error = failed[0]
-            failures[p] = f'edge {edges[e].parent!r} -> {edges[e].child!r}: {error}'
+            failures[p] = failed[0]
         else:
-            motions.append((p, ChainMotion(poses.chain, tuple(part for _, part in parts))))
-    fits = [(f'edge {edges[e].parent!r} -> {edges[e].child!r} motion {m}', motion)
-            for (e, m), motion in fitted.items() if not isinstance(motion, MotionInputError)]
+            motions.append((p, ChainMotion(chain, tuple(chain_parts))))
     return motions, fits, failures
+
+
+def stream_reports(prepared):
+    """
+    Yield the report of every motion fitted, once the stream has been written.
+
+    Parameters
+    ----------
+    prepared : PreparedStream
+        As ``fit_stream`` returns it. The segments its output did not need are built now.
+
+    Yields
+    ------
+    label : str
+    report : MotionReport
+
+    """
+    for fitted in prepared.fits:
+        yield from zip(fitted.labels, fitted.motion.reports())
 
 
 def _edge_reports(chain, timelines):
@@ -364,7 +407,12 @@ class PlannedStream:
 
     Attributes
     ----------
-    poses : StreamPoses or ChainPoses
+    chain : TfChain or None
+        The chain of a TF chain stream; None for a stream of one pair.
+    skipped_rows : tuple of SkippedRow
+        Input messages left out.
+    static_skipped : tuple of SkippedRow
+        Malformed messages of the static topic (a TF chain's).
     timelines : list of Timeline
         The stream's, or one per dynamic edge of a chain.
     times : Timeline or ChainTimes
@@ -381,7 +429,9 @@ class PlannedStream:
 
     """
 
-    poses: object
+    chain: object
+    skipped_rows: tuple
+    static_skipped: tuple
     timelines: list
     times: object
     output: object
@@ -432,8 +482,11 @@ def plan_stream(msgtype, stream, receive_ns, options, requested=None, static=Non
     frames = Frames(poses.frame_id, poses.child_frame_id or options.child_frame)
     plan = _plan(times, options, requested)
     reasons, sizes = _unservable(times, plan, output, frames, options)
-    return PlannedStream(poses=poses, timelines=timelines, times=times, output=output,
-                         frames=frames, plan=plan, reasons=reasons, requested=requested,
+    # The poses are the timelines' now: the stream's arrays are not kept.
+    return PlannedStream(chain=poses.chain if chained else None, skipped_rows=poses.skipped,
+                         static_skipped=poses.static_skipped if chained else (),
+                         timelines=timelines, times=times, output=output, frames=frames,
+                         plan=plan, reasons=reasons, requested=requested,
                          output_bytes=int(sizes[reasons == ''].sum()))
 
 
@@ -453,13 +506,12 @@ def fit_stream(planned, options):
     PreparedStream
 
     """
-    poses, timelines, times, plan = planned.poses, planned.timelines, planned.times, planned.plan
-    output, requested = planned.output, planned.requested
-    chained = isinstance(poses, ChainPoses)
+    timelines, times, plan = planned.timelines, planned.times, planned.plan
+    output, requested, chain = planned.output, planned.requested, planned.chain
     reasons = planned.reasons.copy()
     fit = [p for p in range(len(reasons)) if not reasons[p]]
     motions, fits, failures = (
-        _fit_chain(poses, timelines, times, fit, options) if chained else
+        _fit_chain(chain, timelines, times, fit, options) if chain is not None else
         _fit_stream(times, fit, options))
     for p, reason in failures.items():
         reasons[p] = reason
@@ -483,14 +535,13 @@ def fit_stream(planned, options):
                           int(times.stops[p] - times.starts[p]), reasons[p])
             for p in np.flatnonzero(reasons != '').tolist()),
         frames=planned.frames,
-        edges=_edge_reports(poses.chain, timelines) if chained else (),
+        edges=_edge_reports(chain, timelines) if chain is not None else (),
         stamps=options.stamps,
-        dropped=tuple(sorted(Counter(row.cause for row in poses.skipped).items())))
+        dropped=tuple(sorted(Counter(row.cause for row in planned.skipped_rows).items())))
     return PreparedStream(output=output, frames=planned.frames, plan=plan,
                           anchor_ns=times.anchor_ns, motions=motions, fits=fits,
-                          skipped_rows=poses.skipped,
-                          static_skipped=poses.static_skipped if chained else (),
-                          report=report,
+                          skipped_rows=planned.skipped_rows,
+                          static_skipped=planned.static_skipped, report=report,
                           messages=samples if output.per_sample else len(motions),
                           samples=samples)
 

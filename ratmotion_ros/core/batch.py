@@ -9,16 +9,13 @@ motions. For the short keyframe sequences of bag messages this is many times fas
 ``interpolate_motion`` call each, and the motions are the same.
 """
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import MotionInputError
-from .estimation_choice import estimated_build, EstimatedBuild
 from .hermite_data import GivenDerivatives
-from .keyframes import Keyframes
-from .pauses import with_pause_reasons
+from .pipeline import Fit, fit, joined_keyframes
 from .spline_motion import MotionReport, sample_parameters, sample_poses, SplineMotion
 from .validation import estimation_checked, samples_allocated, samples_per_segment_checked
 from .validation import scheme_options
@@ -155,7 +152,7 @@ class _JointBuild:
         First keyframe and number of keyframes of each in the joint sequence.
     warnings : list of tuple of str
         Each entry's validation notes.
-    estimated : EstimatedBuild
+    fitted : Fit
         The joint build and the estimation of every keyframe.
 
     """
@@ -164,12 +161,12 @@ class _JointBuild:
     firsts: list
     sizes: list
     warnings: list
-    estimated: EstimatedBuild
+    fitted: Fit
 
     @property
     def build(self):
         """Return the joint ``SchemeBuild``."""
-        return self.estimated.build
+        return self.fitted.build
 
     def knot_range(self):
         """Return the first and last knot ``(E,)`` of every entry in the joint build."""
@@ -179,7 +176,7 @@ class _JointBuild:
     def reports(self):
         """Return the ``MotionReport`` of every entry."""
         first, last = self.knot_range()
-        return MotionReport.of(self.build, self.estimated.estimation).split(
+        return MotionReport.of(self.build, self.fitted.estimation).split(
             first, last, self.warnings, self.build.pieces)
 
 
@@ -189,19 +186,9 @@ def _joint_build(results, scheme, estimation):
     if not index:
         return None
     motions = [results[i] for i in index]
-    sizes = [len(m.knots) for m in motions]
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-    joined = Keyframes(knots=np.concatenate([m.knots for m in motions]),
-                       positions=np.concatenate([m.positions for m in motions]),
-                       q=np.concatenate([m.q for m in motions]),
-                       signs=np.concatenate([m.signs for m in motions]),
-                       norms=np.concatenate([m.norms for m in motions]),
-                       starts=starts, warnings=(),
-                       # The segments joining two motions are no pauses.
-                       pause=np.concatenate([np.append(m.pause, False) for m in motions])[:-1])
+    joined = joined_keyframes(motions)
     options = scheme_options(scheme, None, None, len(joined.knots))
-    estimated = estimated_build(joined, GivenDerivatives(), estimation, options)
-    return _JointBuild(index=index, firsts=starts.tolist(), sizes=sizes,
+    return _JointBuild(index=index, firsts=joined.starts.tolist(),
+                       sizes=[len(m.knots) for m in motions],
                        warnings=[m.warnings for m in motions],
-                       estimated=dataclasses.replace(
-                           estimated, build=with_pause_reasons(estimated.build, joined)))
+                       fitted=fit(joined, GivenDerivatives(), estimation, options))

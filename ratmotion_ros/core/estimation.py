@@ -79,10 +79,12 @@ def _estimated(knots, positions, q, starts, clamped, estimation, with_positions,
     if not len(knots):
         return (np.zeros((0, 3)),) * 2 + (np.zeros((0, 4)),) * 2
     if estimation == 'spline':
-        if with_positions:
-            t, f = spline_derivatives(knots, positions, starts, clamped)
+        # Rotations first: the rate spline's scratch is the largest of the fits, and it is
+        # gone before the positions' derivatives are made.
         if with_rotations:
             u, v = rotation_spline_derivatives(knots, q, starts, clamped=clamped)
+        if with_positions:
+            t, f = spline_derivatives(knots, positions, starts, clamped)
     else:
         # One fit each, as the splines: contiguous derivatives, which the kernels that read
         # them take as they are (columns of one fit would be copied at every call).

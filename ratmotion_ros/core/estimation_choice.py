@@ -24,33 +24,36 @@ from .kernels import kernel
 from .knot_data import KnotData
 from .perturbation import condition_met
 from .scheme_build import SchemeBuild
-from .schemes import build_scheme
 
 MAX_PHI1_OFFSET = 0.25
 MAX_PHI2 = 1.0
 
 
 @dataclass(frozen=True)
-class EstimatedBuild:
+class EstimatedData:
     """
-    A scheme build and the estimation behind its data.
+    The Hermite data of every knot, and where they came from.
 
     Attributes
     ----------
-    build : SchemeBuild
+    knot_data : KnotData
     estimation : ndarray of str, shape (N + 1,)
         Per keyframe: ``'given'`` (all four derivatives given), else the estimation of the
         derivatives not given, ``'quartic'`` or ``'spline'``.
+    g2_build : SchemeBuild or None
+        The G2 build of ``knot_data``, where ``'auto'`` made one to decide (its trial served
+        every motion); None otherwise.
 
     """
 
-    build: SchemeBuild
+    knot_data: KnotData
     estimation: np.ndarray
+    g2_build: SchemeBuild = None
 
 
-def estimated_build(keyframes, given, estimation, options):
+def estimated_data(keyframes, given, estimation, trial=None):
     """
-    Estimate the derivatives not given and build the scheme on the data.
+    Estimate the derivatives not given.
 
     Parameters
     ----------
@@ -60,35 +63,63 @@ def estimated_build(keyframes, given, estimation, options):
         Derivatives the caller supplied.
     estimation : str
         One of ``ESTIMATIONS``.
-    options : SchemeOptions
-        The scheme to build.
+    trial : callable, optional
+        ``trial(knot_data, starts) -> (consistent, build)``: for ``'auto'``, whether the G2
+        build of quartic data says each motion's data are consistent, ``(E,)`` bool, and that
+        build (or None where it is not kept). Default: the whole G2 build, ``g2_trial``.
 
     Returns
     -------
-    EstimatedBuild
+    EstimatedData
 
     """
     n_knots = len(keyframes.knots)
     if all(x is not None for x in (given.t, given.f, given.u, given.v)):
-        return EstimatedBuild(build=build_scheme(estimate_knot_data(keyframes, given), options),
-                              estimation=np.full(n_knots, 'given'))
+        return EstimatedData(estimate_knot_data(keyframes, given), np.full(n_knots, 'given'))
     if estimation != 'auto':
-        return EstimatedBuild(
-            build=build_scheme(estimate_knot_data(keyframes, given, estimation), options),
-            estimation=np.full(n_knots, estimation))
+        return EstimatedData(estimate_knot_data(keyframes, given, estimation),
+                             np.full(n_knots, estimation))
     passed, quartic = _screened_quartic(keyframes, given)
     sizes = np.diff(np.append(keyframes.starts, n_knots))
     keep = np.repeat(passed, sizes)
+    build = None
     if keep.any():
-        trial = build_g2(quartic)
-        keep &= np.repeat(consistent_motions(trial, keyframes.starts), sizes)
+        consistent, build = (trial or g2_trial)(quartic, keyframes.starts)
+        keep &= np.repeat(consistent, sizes)
     if keep.all():
-        build = trial if options.scheme == 'g2' else build_scheme(quartic, options)
-    else:
-        spline = estimate_knot_data(keyframes, given, 'spline')
-        build = build_scheme(spline if not keep.any() else _mixed(quartic, spline, keep),
-                             options)
-    return EstimatedBuild(build=build, estimation=np.where(keep, 'quartic', 'spline'))
+        return EstimatedData(quartic, np.full(n_knots, 'quartic'), build)
+    # The trial is not the motion's, and the quartic data serve no motion unless some keep
+    # them: their memory goes before the spline data are estimated.
+    del build
+    if not keep.any():
+        del quartic
+        return EstimatedData(estimate_knot_data(keyframes, given, 'spline'),
+                             np.full(n_knots, 'spline'))
+    mixed = _mixed(quartic, estimate_knot_data(keyframes, given, 'spline'), keep)
+    return EstimatedData(mixed, np.where(keep, 'quartic', 'spline'))
+
+
+def g2_trial(knot_data, starts):
+    """
+    Build the G2 scheme on ``knot_data`` and tell which motions it finds consistent.
+
+    Parameters
+    ----------
+    knot_data : KnotData
+        Quartic data of motions stored one after the other.
+    starts : ndarray of int, shape (E,)
+        First knot of every motion.
+
+    Returns
+    -------
+    consistent : ndarray of bool, shape (E,)
+        As ``consistent_motions``.
+    build : SchemeBuild
+        The build.
+
+    """
+    build = build_g2(knot_data)
+    return consistent_motions(build, starts), build
 
 
 def consistent_motions(build, starts):
@@ -103,22 +134,61 @@ def consistent_motions(build, starts):
         First knot of every motion.
 
     """
+    return motions_consistent(*inconsistent_knots(build), starts)
+
+
+def inconsistent_knots(build):
+    """
+    Tell what a G2 build says of each knot's data: inconsistent there, and solved there.
+
+    Parameters
+    ----------
+    build : SchemeBuild
+        A G2 build of one or more motions stored one after the other.
+
+    Returns
+    -------
+    bad : ndarray of bool, shape (N + 1,)
+        Knots perturbed, or starting a segment of the motion that fell back for a reason
+        other than degenerate data, or whose reparameterization is far from the identity.
+    solved : ndarray of bool, shape (N + 1,)
+        Knots starting a segment of the motion that the G2 cubic serves.
+
+    """
     n_knots = len(build.knot_data.knots)
     table, active = build.table, build.knot_data.active
     reason = table.fallback_reason
-    solved = active & (reason == '')
+    g2 = active & (reason == '')
     phi = table.phi
     far = ((np.abs(phi[:, :2] - 1.0) > MAX_PHI1_OFFSET)
            | (np.abs(phi[:, 2:]) > MAX_PHI2)).any(axis=1)
     # Per knot, so that one reduction over every motion's knots covers its segments too:
     # segment s starts at knot s, and the inactive segment after a motion marks nothing.
     bad = np.zeros(n_knots, dtype=bool)
-    bad[:-1] = active & ((reason != '') & (reason != DEGENERATE_FALLBACK) | solved & far)
+    bad[:-1] = active & ((reason != '') & (reason != DEGENERATE_FALLBACK) | g2 & far)
     bad[build.perturbations.knots] = True
-    any_solved = np.zeros(n_knots, dtype=bool)
-    any_solved[:-1] = solved
-    return (~np.logical_or.reduceat(bad, starts)
-            & np.logical_or.reduceat(any_solved, starts))
+    solved = np.zeros(n_knots, dtype=bool)
+    solved[:-1] = g2
+    return bad, solved
+
+
+def motions_consistent(bad, solved, starts):
+    """
+    Reduce ``inconsistent_knots`` to motions: no knot bad, at least one solved.
+
+    Parameters
+    ----------
+    bad, solved : ndarray of bool, shape (N + 1,)
+        As ``inconsistent_knots`` gives them.
+    starts : ndarray of int, shape (E,)
+        First knot of every motion.
+
+    Returns
+    -------
+    ndarray of bool, shape (E,)
+
+    """
+    return ~np.logical_or.reduceat(bad, starts) & np.logical_or.reduceat(solved, starts)
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,8 @@
 """``interpolate_motion``: the pipeline for one motion, and ``sample_count``."""
 
 from .constants import G1_INSERTED
-from .estimation_choice import estimated_build
 from .g1_quartic import pieces_per_interval
-from .pauses import with_pause_reasons
+from .pipeline import fit
 from .spline_motion import MotionReport, SplineMotion
 from .validation import estimation_checked, validate_motion
 
@@ -62,10 +61,9 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
     """
     valid = validate_motion(positions, quat_xyzw, times, scheme, hermite, g1_phi, g1_inserted)
     estimation = estimation_checked(estimation, time_law)
-    done = estimated_build(valid.keyframes, valid.given, estimation, valid.options)
-    build = with_pause_reasons(done.build, valid.keyframes)
-    return SplineMotion(build, MotionReport.of(build, done.estimation, valid.keyframes.warnings),
-                        time_law)
+    done = fit(valid.keyframes, valid.given, estimation, valid.options)
+    return SplineMotion(done.build, MotionReport.of(done.build, done.estimation,
+                                                    valid.keyframes.warnings), time_law)
 
 
 def sample_count(n_keyframes, samples_per_segment, scheme='g2'):

@@ -115,7 +115,23 @@ def _sides(segments):
     return before, after
 
 
-def with_pause_reasons(build, keyframes):
+def paused_keyframes(keyframes):
+    """
+    Keyframes of the motions that pause somewhere, ``(M,)`` bool.
+
+    Parameters
+    ----------
+    keyframes : Keyframes
+        One or more motions stored one after the other.
+
+    """
+    if not keyframes.pause.any():
+        return np.zeros(len(keyframes.knots), dtype=bool)
+    paused = np.logical_or.reduceat(np.append(keyframes.pause, False), keyframes.starts)
+    return np.repeat(paused, np.diff(np.append(keyframes.starts, len(keyframes.knots))))
+
+
+def with_pause_reasons(build, paused):
     """
     Report the degenerate segments of motions with pauses that touch a knot at rest.
 
@@ -127,8 +143,8 @@ def with_pause_reasons(build, keyframes):
     ----------
     build : SchemeBuild
         Any scheme's build; a keyframe interval of ``build.pieces`` segments counts as one.
-    keyframes : Keyframes
-        The keyframes it was built on.
+    paused : ndarray of bool, shape (M,)
+        Per keyframe of the build, whether its motion pauses (``paused_keyframes``).
 
     Returns
     -------
@@ -136,16 +152,14 @@ def with_pause_reasons(build, keyframes):
         ``build`` itself where no segment changes.
 
     """
-    pause = keyframes.pause
-    if not pause.any():
+    if not paused.any():
         return build
     # The keyframes' knots (keyframe i is knot pieces * i) at rest, in motions with a pause.
     data = build.knot_data
     keys = slice(None, None, build.pieces)
     rest = ~(np.any(data.t[keys] != 0.0, axis=1) | np.any(data.f[keys] != 0.0, axis=1)
              | np.any(data.u[keys] != 0.0, axis=1) | np.any(data.v[keys] != 0.0, axis=1))
-    paused = np.logical_or.reduceat(np.append(pause, False), keyframes.starts)
-    rest &= np.repeat(paused, np.diff(np.append(keyframes.starts, len(rest))))
+    rest &= paused
     reason = build.table.fallback_reason
     interval = np.arange(len(reason)) // build.pieces
     relabel = (rest[interval] | rest[interval + 1]) & (reason == DEGENERATE_FALLBACK)

@@ -273,7 +273,8 @@ def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accele
     pivot_inv = np.empty(n_all)
     two_h = np.empty(n_all)
     fixed = np.empty((n_all, 3))
-    rhs = np.empty((n_all, 3))
+    # The sweeps' right-hand sides, in the rows the accelerations are written to after them.
+    rhs = accelerations
     # theta' at the end of each step, J(d_s)^-1 w_{s+1}: the nonlinear terms need them.
     slopes = np.empty((n_all, 3))
     tmp, work, second = np.empty((3, 3))

@@ -147,11 +147,16 @@ def _plain_entries(entries):
         return []
     sizes = np.array([len(positions) for positions, _, _ in entries])
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-    positions = np.concatenate([positions for positions, _, _ in entries])
-    quat_xyzw = np.concatenate([quat_xyzw for _, quat_xyzw, _ in entries])
+    # One entry's arrays as they are (C-contiguous, as the kernels take them): a long motion
+    # is not copied.
+    positions, quat_xyzw = (np.ascontiguousarray(array) for array in (
+        np.concatenate([entry[column] for entry in entries]) if len(entries) > 1
+        else entries[0][column] for column in (0, 1)))
     if all(times is None for _, _, times in entries):
         # Knots 0..N of every entry at once: the row number minus the entry's first row.
         knots = (np.arange(len(positions)) - np.repeat(starts, sizes)).astype(float)
+    elif len(entries) == 1:
+        knots = np.ascontiguousarray(entries[0][2])
     else:
         knots = np.concatenate([np.arange(n, dtype=float) if times is None else times
                                 for (_, _, times), n in zip(entries, sizes)])
