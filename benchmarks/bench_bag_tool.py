@@ -36,9 +36,10 @@ from msg_adapters import Header  # noqa: E402
 from msg_adapters import rosbags_msgs  # noqa: E402
 from msg_adapters.rosbags_msgs import TYPESTORE  # noqa: E402
 import numpy as np  # noqa: E402
-from ratmotion_ros.bag_tool.processing import BATCH_MESSAGES  # noqa: E402
+from ratmotion_ros.bag_tool.keyframe_topics import BATCH_MESSAGES  # noqa: E402
+from ratmotion_ros.bag_tool.options import BagOptions  # noqa: E402
+from ratmotion_ros.bag_tool.options import STORAGES  # noqa: E402
 from ratmotion_ros.bag_tool.processing import process_bag  # noqa: E402
-from ratmotion_ros.bag_tool.processing import STORAGES  # noqa: E402
 from ratmotion_ros.core import interpolate_motion  # noqa: E402
 from ratmotion_ros.core import paper_example  # noqa: E402
 from ratmotion_ros.core import sample_motions  # noqa: E402
@@ -165,9 +166,8 @@ def main(argv=None):
         rows = {
             'io baseline': _best(lambda out: io_baseline(input_bag, out, args.storage,
                                                          output_size), args.repeat, workdir),
-            'ratmotion_bag': _best(lambda out: process_bag(
-                input_bag, out, samples_per_segment=samples, storage=args.storage),
-                args.repeat, workdir),
+            'ratmotion_bag': _best(lambda out: process_bag(input_bag, out, BagOptions.of(
+                samples_per_segment=samples, storage=args.storage)), args.repeat, workdir),
             'rosbags objects': _best(lambda out: rosbags_objects(input_bag, out, args.storage,
                                                                  samples),
                                      args.repeat, workdir),

@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from msg_adapters.rosbags_msgs import TYPESTORE  # noqa: E402
 import numpy as np  # noqa: E402
 from ratmotion_ros.bag_tool.bulk_write import write_messages  # noqa: E402
-from ratmotion_ros.bag_tool.processing import STORAGES  # noqa: E402
+from ratmotion_ros.bag_tool.options import STORAGES  # noqa: E402
 from rosbags.rosbag2 import Writer  # noqa: E402
 
 ODOMETRY = 'nav_msgs/msg/Odometry'

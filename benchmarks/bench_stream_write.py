@@ -39,8 +39,9 @@ from bench_streams import stream_parser  # noqa: E402
 from bench_streams import TOPIC  # noqa: E402
 from ratmotion_ros.bag_tool import bulk_write  # noqa: E402
 from ratmotion_ros.bag_tool import processing  # noqa: E402
-from ratmotion_ros.bag_tool import streams  # noqa: E402
+from ratmotion_ros.bag_tool.options import BagOptions  # noqa: E402
 from ratmotion_ros.core.warm_up import warm_up  # noqa: E402
+from ratmotion_ros.streams import resample as streams  # noqa: E402
 
 CURRENT = 'current'
 # Last: the variant the others are compared with.
@@ -59,8 +60,8 @@ def _run(input_bag, output_bag, rate, rows_per_statement, chunk_samples):
                                         rows_per_statement=rows_per_statement)
     try:
         start = time.perf_counter()
-        processing.process_bag(input_bag, output_bag, topic=TOPIC, rate=float(rate),
-                               output_type='odometry', storage='sqlite3')
+        processing.process_bag(input_bag, output_bag, BagOptions.of(
+            topic=TOPIC, rate=float(rate), output_type='odometry', storage='sqlite3'))
         return time.perf_counter() - start
     finally:
         streams.CHUNK_SAMPLES = VARIANTS[CURRENT][1]

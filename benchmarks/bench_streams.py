@@ -37,11 +37,12 @@ from msg_adapters.rosbags_msgs import TYPESTORE  # noqa: E402
 from msg_adapters.stamps import NS_PER_S  # noqa: E402
 from msg_adapters.stamps import seconds_after  # noqa: E402
 import numpy as np  # noqa: E402
+from ratmotion_ros.bag_tool.options import BagOptions  # noqa: E402
+from ratmotion_ros.bag_tool.options import STORAGES  # noqa: E402
 from ratmotion_ros.bag_tool.processing import process_bag  # noqa: E402
-from ratmotion_ros.bag_tool.processing import STORAGES  # noqa: E402
-from ratmotion_ros.bag_tool.stream_outputs import body_twist  # noqa: E402
 from ratmotion_ros.core import interpolate_motion  # noqa: E402
 from ratmotion_ros.core.warm_up import warm_up  # noqa: E402
+from ratmotion_ros.streams.outputs import body_twist  # noqa: E402
 from rosbags.rosbag2 import Reader  # noqa: E402
 from rosbags.rosbag2 import Writer  # noqa: E402
 from scipy.spatial.transform import Rotation  # noqa: E402
@@ -183,9 +184,9 @@ def main(argv=None):
         rows = _best_interleaved({
             'io baseline': lambda out: io_baseline(input_bag, out, args.storage, out_stamps,
                                                    output_size),
-            'ratmotion_bag': lambda out: process_bag(
-                input_bag, out, topic=TOPIC, rate=float(args.rate), output_type='odometry',
-                storage=args.storage),
+            'ratmotion_bag': lambda out: process_bag(input_bag, out, BagOptions.of(
+                topic=TOPIC, rate=float(args.rate), output_type='odometry',
+                storage=args.storage)),
             'rosbags objects': lambda out: rosbags_objects(input_bag, out, args.storage,
                                                            args.rate),
         }, args.repeat, workdir)

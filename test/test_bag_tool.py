@@ -12,11 +12,16 @@ import bag_tool_bags as bags
 from msg_adapters import cdr
 import numpy as np
 import pytest
+from ratmotion_ros import keyframe_messages
 from ratmotion_ros.bag_tool import cli as bag_tool
-from ratmotion_ros.bag_tool import conversion as bag_tool_conversion
+from ratmotion_ros.bag_tool import keyframe_topics
 from ratmotion_ros.bag_tool import processing as bag_tool_processing
-from ratmotion_ros.bag_tool.processing import BagToolError
+from ratmotion_ros.bag_tool import staging
+from ratmotion_ros.bag_tool.errors import BagToolError
+from ratmotion_ros.bag_tool.errors import NothingWrittenError
+from ratmotion_ros.bag_tool.options import BagOptions
 from ratmotion_ros.bag_tool.processing import process_bag
+from ratmotion_ros.bag_tool.summary import SkippedMessage
 from ratmotion_ros.core import interpolate_motion
 from scipy.spatial.transform import Rotation
 
@@ -345,7 +350,7 @@ def test_missing_positional_argument(capsys):
 ])
 def test_process_bag_checks_its_arguments(tmp_path, kwargs, message):
     with pytest.raises(BagToolError, match=message.replace('(', r'\(')):
-        process_bag(tmp_path / 'in', tmp_path / 'out', **kwargs)
+        process_bag(tmp_path / 'in', tmp_path / 'out', BagOptions.of(**kwargs))
 
 
 def test_unknown_topic(tmp_path, capsys):
@@ -397,7 +402,7 @@ def test_every_message_skipped_writes_nothing_and_exits_2(tmp_path, capsys):
     assert 'skipped message 0 (t = 1 ns): positions must hold at least 2 keyframes' in out
     assert err.startswith('ERROR: no output message could be written')
     assert _listing(tmp_path) == ['in']
-    with pytest.raises(bag_tool_processing.NothingWrittenError) as caught:
+    with pytest.raises(NothingWrittenError) as caught:
         process_bag(source, tmp_path / 'again')
     assert caught.value.summary.skipped[1].index == 1
     assert _listing(tmp_path) == ['in']
@@ -419,24 +424,23 @@ def _interrupt_after(count, error):
 def test_interrupted_run_leaves_no_bag(tmp_path, storage, error):
     source = _keyframe_bag(tmp_path / 'in', messages=4)
     with pytest.raises(error):
-        process_bag(source, tmp_path / 'out', storage=storage,
+        process_bag(source, tmp_path / 'out', BagOptions.of(storage=storage),
                     progress=_interrupt_after(2, error))
     assert _listing(tmp_path) == ['in']
 
 
 def test_failing_conversion_leaves_no_bag(tmp_path, monkeypatch):
     source = _keyframe_bag(tmp_path / 'in', messages=3)
-    codec = bag_tool_conversion.CODECS[bags.POSE_ARRAY]
+    encode = keyframe_messages.KeyframeMessage.trajectory
     calls = []
 
     def failing(*args):
         calls.append(args)
         if len(calls) == 2:
             raise MemoryError('out of memory in the middle')
-        return codec.encode(*args)
+        return encode(*args)
 
-    monkeypatch.setitem(bag_tool_conversion.CODECS, bags.POSE_ARRAY,
-                        codec._replace(encode=failing))
+    monkeypatch.setattr(keyframe_messages.KeyframeMessage, 'trajectory', failing)
     with pytest.raises(MemoryError):
         process_bag(source, tmp_path / 'out')
     assert len(calls) == 2
@@ -445,8 +449,8 @@ def test_failing_conversion_leaves_no_bag(tmp_path, monkeypatch):
 
 def test_a_failure_in_the_core_mid_run_leaves_no_bag(tmp_path, monkeypatch):
     source = _keyframe_bag(tmp_path / 'in', messages=5)
-    monkeypatch.setattr(bag_tool_processing, 'BATCH_MESSAGES', 2)
-    solve = bag_tool_conversion.sample_motions
+    monkeypatch.setattr(keyframe_topics, 'BATCH_MESSAGES', 2)
+    solve = keyframe_topics.sample_motions
     calls = []
 
     def failing(*args, **kwargs):
@@ -455,7 +459,7 @@ def test_a_failure_in_the_core_mid_run_leaves_no_bag(tmp_path, monkeypatch):
             raise MemoryError('out of memory in the second batch')
         return solve(*args, **kwargs)
 
-    monkeypatch.setattr(bag_tool_conversion, 'sample_motions', failing)
+    monkeypatch.setattr(keyframe_topics, 'sample_motions', failing)
     with pytest.raises(MemoryError, match='in the second batch'):
         process_bag(source, tmp_path / 'out')
     # The first batch was converted and written, the second failed, the third never started.
@@ -489,17 +493,17 @@ def test_batches_give_the_bag_of_one_batch(tmp_path, monkeypatch, limit):
     source = _mixed_bag(tmp_path / 'in')
     (tmp_path / 'whole').mkdir()
     (tmp_path / 'batched').mkdir()
-    whole = process_bag(source, tmp_path / 'whole' / 'out', copy_other_topics=True)
+    whole = process_bag(source, tmp_path / 'whole' / 'out', BagOptions.of(copy_other_topics=True))
     assert _outcome(whole)[:3] == (9, 6, (
-        bag_tool_processing.SkippedMessage(2, STAMP + 20, whole.skipped[0].reason),
-        bag_tool_processing.SkippedMessage(3, STAMP + 30,
-                                           'positions must hold at least 2 keyframes, got 1'),
-        bag_tool_processing.SkippedMessage(7, STAMP + 70, whole.skipped[2].reason)))
+        SkippedMessage(2, STAMP + 20, whole.skipped[0].reason),
+        SkippedMessage(3, STAMP + 30, 'positions must hold at least 2 keyframes, got 1'),
+        SkippedMessage(7, STAMP + 70, whole.skipped[2].reason)))
     assert whole.skipped[0].reason.startswith('geometry_msgs/msg/PoseArray: truncated')
     assert whole.skipped[2].reason.startswith('geometry_msgs/msg/PoseArray: 2 bytes')
-    monkeypatch.setattr(bag_tool_processing, *limit)
+    monkeypatch.setattr(keyframe_topics, *limit)
     progress = []
-    batched = process_bag(source, tmp_path / 'batched' / 'out', copy_other_topics=True,
+    batched = process_bag(source, tmp_path / 'batched' / 'out',
+                          BagOptions.of(copy_other_topics=True),
                           progress=lambda done, total: progress.append((done, total)))
     assert _outcome(batched) == _outcome(whole)
     assert progress == [(done, 16) for done in range(1, 17)]
@@ -557,7 +561,7 @@ def test_unwritable_output_directory(tmp_path, monkeypatch):
     def refuse(**kwargs):
         raise PermissionError(13, 'Permission denied')
 
-    monkeypatch.setattr(bag_tool_processing.tempfile, 'mkdtemp', refuse)
+    monkeypatch.setattr(staging.tempfile, 'mkdtemp', refuse)
     with pytest.raises(BagToolError, match=f'cannot write into {tmp_path}: .*Permission denied'):
         process_bag(source, tmp_path / 'out')
 

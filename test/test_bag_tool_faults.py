@@ -23,8 +23,11 @@ from msg_adapters.stamps import NS_PER_S
 import numpy as np
 import pytest
 from ratmotion_ros.bag_tool import cli as bag_tool
-from ratmotion_ros.bag_tool import conversion as bag_tool_conversion
+from ratmotion_ros.bag_tool import keyframe_topics
 from ratmotion_ros.bag_tool import processing as bag_tool_processing
+from ratmotion_ros.bag_tool import staging
+from ratmotion_ros.bag_tool.errors import BagToolError
+from ratmotion_ros.bag_tool.options import BagOptions
 from ratmotion_ros.bag_tool.processing import process_bag
 from ratmotion_ros.limits import MAX_OUTPUT_BYTES
 from rosbags.rosbag2 import Reader
@@ -239,13 +242,13 @@ def test_a_trajectory_over_the_cap_is_skipped_before_it_is_computed(tmp_path, ca
     source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.PATH, [
         (1, bags.path(9)), (2, long_frame), (3, bags.path(3))], [])])
     solved = []
-    solve = bag_tool_conversion.sample_motions
+    solve = keyframe_topics.sample_motions
 
     def counting(keyframes, *args, **kwargs):
         solved.extend(len(entry[0]) for entry in keyframes)
         return solve(keyframes, *args, **kwargs)
 
-    monkeypatch.setattr(bag_tool_conversion, 'sample_motions', counting)
+    monkeypatch.setattr(keyframe_topics, 'sample_motions', counting)
     # 161 poses with a 10 kB frame id in every pose: the real encoded size, over 1 MB.
     size = cdr.path_size(161, 'f' * 10_000)
     assert size > 10 ** 6 > cdr.path_size(161, 'map')
@@ -266,15 +269,15 @@ def test_the_default_cap_is_the_shared_limit(capsys):
 def test_runs_of_messages_are_solved_within_the_cap(tmp_path, monkeypatch):
     source = _keyframe_bag(tmp_path / 'in', messages=7)
     batches = []
-    solve = bag_tool_conversion.sample_motions
+    solve = keyframe_topics.sample_motions
 
     def counting(keyframes, *args, **kwargs):
         batches.append(len(keyframes))
         return solve(keyframes, *args, **kwargs)
 
-    monkeypatch.setattr(bag_tool_conversion, 'sample_motions', counting)
+    monkeypatch.setattr(keyframe_topics, 'sample_motions', counting)
     one = cdr.pose_array_size(161, 'world')
-    summary = process_bag(source, tmp_path / 'out', max_output_bytes=3 * one)
+    summary = process_bag(source, tmp_path / 'out', BagOptions.of(max_output_bytes=3 * one))
     assert summary.written == 7
     # At most 3 trajectories' bytes per core call.
     assert batches == [3, 3, 1]
@@ -316,9 +319,9 @@ def test_max_output_bytes_must_be_a_positive_integer(tmp_path, capsys, value):
 
 @pytest.mark.parametrize('value', [0, 2.0, True, None])
 def test_process_bag_checks_max_output_bytes(tmp_path, value):
-    with pytest.raises(bag_tool_processing.BagToolError,
+    with pytest.raises(BagToolError,
                        match=f'max output bytes must be an integer >= 1, got {value!r}'):
-        process_bag(tmp_path / 'in', tmp_path / 'out', max_output_bytes=value)
+        process_bag(tmp_path / 'in', tmp_path / 'out', BagOptions.of(max_output_bytes=value))
 
 
 def test_stamps_past_int32_seconds_are_a_skipped_message(tmp_path, capsys):
@@ -380,7 +383,7 @@ def test_stale_staging_of_dead_processes_is_removed_and_reported(tmp_path, capsy
 
 
 def test_no_stale_staging_when_the_output_directory_is_missing(tmp_path):
-    assert bag_tool_processing.remove_stale_staging(tmp_path / 'missing' / 'out') == ()
+    assert staging.remove_stale_staging(tmp_path / 'missing' / 'out') == ()
 
 
 def test_an_entry_that_cannot_be_examined_is_left_alone(tmp_path, monkeypatch):
@@ -390,8 +393,8 @@ def test_an_entry_that_cannot_be_examined_is_left_alone(tmp_path, monkeypatch):
     def refuse(entry):
         raise PermissionError(13, 'Permission denied', str(entry))
 
-    monkeypatch.setattr(bag_tool_processing, '_stale_staging_pid', refuse)
-    assert bag_tool_processing.remove_stale_staging(tmp_path / 'out') == ()
+    monkeypatch.setattr(staging, '_stale_staging_pid', refuse)
+    assert staging.remove_stale_staging(tmp_path / 'out') == ()
     assert stale.is_dir()
 
 
@@ -404,7 +407,7 @@ def test_staging_directories_carry_the_pid(tmp_path):
 
     process_bag(source, tmp_path / 'out', progress=look)
     assert seen and all(name.startswith(f'.ratmotion_bag.{os.getpid()}.') for name in seen)
-    assert bag_tool_processing._STAGING.fullmatch(seen[0])
+    assert staging._STAGING.fullmatch(seen[0])
 
 
 # --- A reader that closes stdout early ------------------------------------------------------
@@ -550,7 +553,7 @@ def test_the_handlers_are_restored_and_an_ignored_signal_stays_ignored(tmp_path,
 
     def look(*args, **kwargs):
         seen.append((signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)))
-        raise bag_tool_processing.BagToolError('stop here')
+        raise BagToolError('stop here')
 
     monkeypatch.setattr(bag_tool_processing, 'process_bag', look)
     try:

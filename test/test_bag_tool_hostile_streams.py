@@ -15,10 +15,11 @@ from msg_adapters.rosbags_msgs import TYPESTORE
 from msg_adapters.stamps import NS_PER_S
 import numpy as np
 import pytest
-from ratmotion_ros.bag_tool import processing
-from ratmotion_ros.bag_tool import tf_tree
+from ratmotion_ros.bag_tool import stream_topics
 from ratmotion_ros.bag_tool.bulk_write import write_messages
+from ratmotion_ros.bag_tool.options import BagOptions
 from ratmotion_ros.bag_tool.processing import process_bag
+from ratmotion_ros.streams import tf_tree
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer
 from test_bag_tool_streams import _run
@@ -260,7 +261,8 @@ def test_process_bag_drops_the_bad_poses_of_a_tf_stream(tmp_path):
     positions, quat_xyzw = screw(_seconds(stamps))
     quat_xyzw[10] = 0.0
     source = stream_bag(tmp_path / 'in', 'tf2_msgs/msg/TFMessage', stamps, positions, quat_xyzw)
-    summary = process_bag(source, tmp_path / 'out', topic='/stream', frames=('odom', 'base'))
+    summary = process_bag(source, tmp_path / 'out',
+                          BagOptions.of(topic='/stream', frames=('odom', 'base')))
     assert summary.stream.dropped == (('zero quaternion', 1),)
     assert summary.stream.keyframes == 20 and summary.stream.motions == 1
 
@@ -290,7 +292,7 @@ def test_a_long_stream_costs_a_few_hundred_bytes_a_pose(tmp_path):
     source = _long_stream(tmp_path / 'in', count)
     tracemalloc.start()
     try:
-        summary = process_bag(source, tmp_path / 'out', topic='/stream', rate=50.0)
+        summary = process_bag(source, tmp_path / 'out', BagOptions.of(topic='/stream', rate=50.0))
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
@@ -308,9 +310,10 @@ def test_a_stream_read_in_many_batches_is_the_stream_read_in_one(tmp_path, monke
     source = bags.write_bag(tmp_path / 'in', [
         ('/stream', POSE_STAMPED, list(zip(stamps.tolist(), messages)), []),
         ('/camera', POSE_STAMPED, list(zip(stamps[::3].tolist(), camera)), [])])
-    one = process_bag(source, tmp_path / 'one', topic='/stream', at_stamps='/camera')
-    monkeypatch.setattr(processing, 'STREAM_BATCH_MESSAGES', 4)
-    many = process_bag(source, tmp_path / 'many', topic='/stream', at_stamps='/camera')
+    options = BagOptions.of(topic='/stream', at_stamps='/camera')
+    one = process_bag(source, tmp_path / 'one', options)
+    monkeypatch.setattr(stream_topics, 'STREAM_BATCH_MESSAGES', 4)
+    many = process_bag(source, tmp_path / 'many', options)
     assert [(s.index, s.reason) for s in many.skipped] == [(s.index, s.reason)
                                                            for s in one.skipped]
     assert many.stream == one.stream

@@ -12,6 +12,7 @@ from msg_adapters import cdr_streams
 from msg_adapters.rosbags_msgs import TYPESTORE
 import numpy as np
 import pytest
+from ratmotion_ros.bag_tool.options import BagOptions
 from ratmotion_ros.bag_tool.processing import process_bag
 from ratmotion_ros.tools import demo
 from ratmotion_ros.tools import sample_bags as bag_tool_samples
@@ -48,8 +49,8 @@ def _assert_same_bag(got, want):
 @pytest.mark.parametrize('expected', sorted(bag_tool_samples.EXPECTED))
 def test_tool_output_equals_the_committed_expected_output(tmp_path, source, expected):
     topic, output_topic = bag_tool_samples.EXPECTED[expected]
-    summary = process_bag(SAMPLES / source, tmp_path / 'out', topic=topic,
-                          output_topic=output_topic)
+    summary = process_bag(SAMPLES / source, tmp_path / 'out',
+                          BagOptions.of(topic=topic, output_topic=output_topic))
     assert summary.written > 0
     _assert_same_bag(tmp_path / 'out', SAMPLES / 'expected' / expected)
 
@@ -104,7 +105,8 @@ STREAM_DECODERS = {
 def test_stream_output_equals_the_committed_expected_output(tmp_path, expected):
     """Stamps, receive times and frames exact, values within 1e-12."""
     source, arguments = bag_tool_samples.STREAM_EXPECTED[expected]
-    summary = process_bag(SAMPLES / source, tmp_path / 'out', storage='mcap', **arguments)
+    summary = process_bag(SAMPLES / source, tmp_path / 'out',
+                          BagOptions.of(storage='mcap', **arguments))
     assert summary.written > 0
     got, want = bags.read_bag(tmp_path / 'out'), bags.read_bag(SAMPLES / 'expected' / expected)
     assert sorted(got) == sorted(want)

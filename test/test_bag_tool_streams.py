@@ -21,15 +21,16 @@ from msg_adapters.stamps import seconds_after
 import numpy as np
 import pytest
 from ratmotion_ros.bag_tool import cli as bag_tool
-from ratmotion_ros.bag_tool import streams as bag_tool_streams
-from ratmotion_ros.bag_tool.processing import BagToolError
-from ratmotion_ros.bag_tool.processing import NothingWrittenError
+from ratmotion_ros.bag_tool.errors import BagToolError
+from ratmotion_ros.bag_tool.errors import NothingWrittenError
+from ratmotion_ros.bag_tool.options import BagOptions
 from ratmotion_ros.bag_tool.processing import process_bag
-from ratmotion_ros.bag_tool.resampling import KeyframePlan
-from ratmotion_ros.bag_tool.resampling import RatePlan
-from ratmotion_ros.bag_tool.stream_outputs import body_twist
-from ratmotion_ros.bag_tool.stream_timeline import timeline as stream_timeline
 from ratmotion_ros.core import interpolate_motion
+from ratmotion_ros.streams import resample as bag_tool_streams
+from ratmotion_ros.streams.outputs import body_twist
+from ratmotion_ros.streams.plans import KeyframePlan
+from ratmotion_ros.streams.plans import RatePlan
+from ratmotion_ros.streams.timeline import timeline as stream_timeline
 from ratmotion_ros.tools import sample_bags
 from rosbags.rosbag2 import Reader
 from scipy.linalg import expm
@@ -364,7 +365,7 @@ def test_a_gap_splits_the_stream_and_a_single_pose_is_not_served(tmp_path, capsy
 def test_the_default_max_gap_is_half_a_second(tmp_path, capsys):
     stamps = np.concatenate([_stamps(3, step=500_000_000), [T0 + 1_500_000_001]])
     source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)))
-    summary = process_bag(source, tmp_path / 'out', topic='/stream')
+    summary = process_bag(source, tmp_path / 'out', BagOptions.of(topic='/stream'))
     assert (summary.stream.motions, summary.stream.gaps, summary.stream.single_poses) == (1, 1, 1)
     assert summary.stream.max_gap_s == bag_tool_streams.DEFAULT_MAX_GAP_S == 0.5
 
@@ -372,7 +373,7 @@ def test_the_default_max_gap_is_half_a_second(tmp_path, capsys):
 def test_the_rate_grid_is_anchored_at_the_first_stamp_with_fractional_periods(tmp_path):
     stamps = np.concatenate([_stamps(21), _stamps(21, start=T0 + 3 * NS_PER_S + 7)])
     source = stream_bag(tmp_path / 'in', POSE_STAMPED, stamps, *screw(_seconds(stamps)))
-    process_bag(source, tmp_path / 'out', topic='/stream', rate=300.0)
+    process_bag(source, tmp_path / 'out', BagOptions.of(topic='/stream', rate=300.0))
     poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
     k = np.concatenate([np.arange(301), np.arange(901, 1201)])
     np.testing.assert_array_equal(poses.stamps_ns,
@@ -524,7 +525,7 @@ def test_a_stream_of_single_poses_writes_nothing(tmp_path, capsys):
     stamps = _stamps(4, step=NS_PER_S)
     source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)))
     with pytest.raises(NothingWrittenError) as caught:
-        process_bag(source, tmp_path / 'out', topic='/stream')
+        process_bag(source, tmp_path / 'out', BagOptions.of(topic='/stream'))
     assert caught.value.summary.stream.single_poses == 4
     assert os.listdir(tmp_path) == ['in']
     status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream')
@@ -547,8 +548,8 @@ def test_copied_topics_are_merged_in_time(tmp_path, capsys):
     source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)),
                         extra=[('/notes', bags.STRING, notes, [])])
     progress = []
-    summary = process_bag(source, tmp_path / 'out', topic='/stream', rate=50.0,
-                          copy_other_topics=True,
+    summary = process_bag(source, tmp_path / 'out',
+                          BagOptions.of(topic='/stream', rate=50.0, copy_other_topics=True),
                           progress=lambda done, total: progress.append((done, total)))
     assert (summary.written, summary.copied) == (11, 2)
     assert progress == [(done, 13) for done in range(1, 14)]
@@ -669,7 +670,7 @@ RATE = ('rate must be a finite number of Hz in [4.65661e-10, 1e+09] (a period of
 def test_process_bag_checks_the_stream_arguments(tmp_path, kwargs, message):
     # At argument time: the input bag does not even exist.
     with pytest.raises(BagToolError) as caught:
-        process_bag(tmp_path / 'in', tmp_path / 'out', **kwargs)
+        process_bag(tmp_path / 'in', tmp_path / 'out', BagOptions.of(**kwargs))
     assert str(caught.value).startswith(message)
 
 
@@ -812,7 +813,7 @@ def test_the_stop_of_sample_pose_stamped_is_held_without_overshoot(tmp_path, cap
 def test_the_summary_counts_degenerate_and_pause_segments_apart(tmp_path):
     """A planar stop-and-go circle falls back on degenerate data and at its pause, as expected."""
     source = Path(__file__).resolve().parents[1] / 'bags' / 'sample_pose_stamped'
-    summary = process_bag(source, tmp_path / 'out', topic='/pose', rate=100.0)
+    summary = process_bag(source, tmp_path / 'out', BagOptions.of(topic='/pose', rate=100.0))
     assert (summary.stream.motions, summary.stream.gaps, summary.stream.duplicates) == (2, 1, 0)
     assert not summary.skipped
     # The same motions, split at the gap, fitted by the core alone: their segments' reasons.
@@ -843,7 +844,8 @@ def test_the_summary_lists_the_other_fallbacks_by_reason(tmp_path):
 
 
 def _screw_summary(tmp_path):
-    return process_bag(_screw_bag(tmp_path / 'in')[0], tmp_path / 'out', topic='/stream')
+    return process_bag(_screw_bag(tmp_path / 'in')[0], tmp_path / 'out',
+                       BagOptions.of(topic='/stream'))
 
 
 @pytest.mark.parametrize('storage', ['sqlite3', 'mcap'])
@@ -856,8 +858,8 @@ def test_copies_merge_with_the_output_chunks_as_heapq_merge(tmp_path, monkeypatc
              for ms in (-1, 10, 40, 60, 61, 140, 150, 200, 300)]
     source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)),
                         extra=[('/notes', bags.STRING, notes, [])], storage=storage)
-    summary = process_bag(source, tmp_path / 'out', topic='/stream', rate=50.0,
-                          copy_other_topics=True, storage=storage)
+    summary = process_bag(source, tmp_path / 'out', BagOptions.of(
+        topic='/stream', rate=50.0, copy_other_topics=True, storage=storage))
     assert (summary.written, summary.copied) == (11, len(notes))
     with Reader(tmp_path / 'out') as reader:
         written = [(c.topic, t) for c, t, _ in reader.messages()]

@@ -8,10 +8,10 @@ from msg_adapters import cdr_streams
 from msg_adapters.stream_data import TransformStream
 import numpy as np
 import pytest
-from ratmotion_ros.bag_tool import tf_tree
-from ratmotion_ros.bag_tool.tf_tree import TfTreeError
-from ratmotion_ros.bag_tool.tf_tree import Transforms
 from ratmotion_ros.core import interpolate_motion
+from ratmotion_ros.streams import tf_tree
+from ratmotion_ros.streams.tf_tree import TfTreeError
+from ratmotion_ros.streams.tf_tree import Transforms
 from scipy.spatial.transform import Rotation
 
 STAMP = 1_700_000_000 * 10 ** 9

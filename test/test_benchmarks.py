@@ -48,9 +48,6 @@ RATIO_LINES = {
         (rf'^\| 0 \| {NUMBER} \| {NUMBER} \| {NUMBER} \| {NUMBER} \|$', 1),
         (rf'^(one row, 65536|one row, chunk|rows, 65536|current): median {NUMBER} s$', 4),
         (rf'^median (one row, 65536|one row, chunk|rows, 65536) / current = {NUMBER}$', 3)],
-    'bench_bag_machinery.py': [
-        (rf'^\| 1 \| without \| {NUMBER} \| {NUMBER} \| {NUMBER} \|$', 3),
-        (rf'^(allocator|writeback|worker): median without / with = {NUMBER} ', 3)],
 }
 
 

@@ -22,15 +22,15 @@ import xml.etree.ElementTree as ElementTree
 from diagnostic_msgs.msg import DiagnosticStatus
 import pytest
 from ratmotion_ros.bag_tool import cli as bag_cli
-from ratmotion_ros.bag_tool import processing
-from ratmotion_ros.bag_tool.stream_input import STAMPS
-from ratmotion_ros.bag_tool.streams import DEFAULT_CHILD_FRAME
-from ratmotion_ros.bag_tool.streams import DEFAULT_MAX_GAP_S
+from ratmotion_ros.bag_tool import options
 from ratmotion_ros.core import ESTIMATIONS
 from ratmotion_ros.core import SCHEMES
 from ratmotion_ros.node import params
 from ratmotion_ros.node.diagnostics import InputCounters
 from ratmotion_ros.node.diagnostics import InputReport
+from ratmotion_ros.streams.poses import STAMPS
+from ratmotion_ros.streams.resample import DEFAULT_CHILD_FRAME
+from ratmotion_ros.streams.resample import DEFAULT_MAX_GAP_S
 from ratmotion_ros.tools import demo
 from ratmotion_ros.tools import report
 from rclpy.parameter import parameter_dict_from_yaml_file
@@ -43,7 +43,7 @@ PAGES = ('doc/python-api.md', 'doc/bag-tool.md', 'doc/node.md', 'doc/layout.md')
 DOCS = {'README.md': README, **{page: (ROOT / page).read_text() for page in PAGES}}
 BAG_TOOL, NODE, LAYOUT = DOCS['doc/bag-tool.md'], DOCS['doc/node.md'], DOCS['doc/layout.md']
 # Fewest Python blocks each page must have: every one of them runs.
-PYTHON_BLOCKS = {'README.md': 1, 'doc/python-api.md': 2}
+PYTHON_BLOCKS = {'README.md': 1, 'doc/python-api.md': 2, 'doc/bag-tool.md': 1}
 # Every Markdown file whose relative links are checked.
 MARKDOWN = ('README.md', 'bags/README.md', 'benchmarks/README.md', 'doc/design-notes.md',
             'doc/report.md', 'doc/theory.md') + PAGES
@@ -128,8 +128,8 @@ def _exact(parser):
 
 
 def _bag_parser():
-    return _exact(bag_cli._parser(SCHEMES, ESTIMATIONS, tuple(processing.STORAGES),
-                                  processing.OUTPUT_TYPES, STAMPS, DEFAULT_MAX_GAP_S,
+    return _exact(bag_cli._parser(SCHEMES, ESTIMATIONS, tuple(options.STORAGES),
+                                  options.OUTPUT_TYPES, STAMPS, DEFAULT_MAX_GAP_S,
                                   DEFAULT_CHILD_FRAME))
 
 
@@ -330,7 +330,8 @@ def test_layout_names_every_module():
     bullets = re.findall(r'^- `([\w/]+/)`: (.*?)(?=^- |\Z)', LAYOUT, re.S | re.M)
     folders = {folder: set(re.findall(r'`(\w+\.py)`', text)) for folder, text in bullets}
     for folder in ('ratmotion_ros/', 'ratmotion_ros/core/', 'ratmotion_ros/node/',
-                   'ratmotion_ros/bag_tool/', 'ratmotion_ros/tools/', 'msg_adapters/'):
+                   'ratmotion_ros/bag_tool/', 'ratmotion_ros/streams/', 'ratmotion_ros/tools/',
+                   'msg_adapters/'):
         modules = {path.name for path in (ROOT / folder).glob('*.py')} - {
             '__init__.py', '__main__.py'}
         assert folders[folder] == modules, folder

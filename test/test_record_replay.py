@@ -21,6 +21,7 @@ from msg_adapters.rosbags_msgs import TYPESTORE
 from nav_msgs.msg import Path
 import numpy as np
 import pytest
+from ratmotion_ros.bag_tool.options import BagOptions
 from ratmotion_ros.bag_tool.processing import process_bag
 from ratmotion_ros.tools import sample_bags as bag_tool_samples
 from rclpy.qos import DurabilityPolicy
@@ -174,8 +175,8 @@ def test_recorded_node_output_equals_the_batch_tool_output(recorder, tmp_path):
     _replay_and_record(recorder, tmp_path / 'recorded')
     for topic, (_, _, msgtype, output_topic) in ROUTES.items():
         batch = tmp_path / f'batch{output_topic.replace("/", "_")}'
-        process_bag(SOURCE, batch, topic=topic, output_topic=output_topic,
-                    samples_per_segment=SAMPLES)
+        process_bag(SOURCE, batch, BagOptions.of(topic=topic, output_topic=output_topic,
+                                                 samples_per_segment=SAMPLES))
         recorded, expected = _messages(tmp_path / 'recorded', output_topic), \
             _messages(batch, output_topic)
         assert [t for t, _ in recorded] == [t for t, _ in expected]

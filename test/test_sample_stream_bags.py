@@ -10,7 +10,7 @@ from msg_adapters.rosbags_msgs import TYPESTORE
 from msg_adapters.stamps import NS_PER_S
 import numpy as np
 import pytest
-from ratmotion_ros.bag_tool import tf_tree
+from ratmotion_ros.streams import tf_tree
 from ratmotion_ros.tools import sample_bags
 from scipy.spatial.transform import Rotation
 

@@ -9,7 +9,8 @@
         [--child-frame base_link] [--storage sqlite3|mcap]
         [--max-output-bytes 268435456] [--copy-other-topics]
 
-The command-line half; the work is :func:`ratmotion_ros.bag_tool.processing.process_bag`.
+The command-line half; the work is :func:`ratmotion_ros.bag_tool.processing.process_bag`, with
+the options of :class:`ratmotion_ros.bag_tool.options.BagOptions` by their flat names.
 Exit status 0 on success; 1 with ``ERROR: ...`` on stderr for anything that stops the run; 2
 (``EXIT_NOTHING_WRITTEN``) when the input was read but no output message could be written
 (every message or motion skipped, an empty topic: the summary says why); 130 on SIGINT
@@ -269,39 +270,39 @@ class _Run:
         # Imported here, after the signal handlers are in place: the core and rosbags take
         # most of the start-up.
         from . import processing
+        from .errors import BagToolError
+        from .errors import NothingWrittenError
+        from .options import BagOptions
+        from .options import OUTPUT_TYPES
+        from .options import STORAGES
+        from .staging import remove_stale_staging
         from ..core import ESTIMATIONS
-        from .stream_input import STAMPS
-        from .streams import DEFAULT_CHILD_FRAME
-        from .streams import DEFAULT_MAX_GAP_S
         from ..core import SCHEMES
         from ..core.warm_up import warm_up
+        from ..streams.poses import STAMPS
+        from ..streams.resample import DEFAULT_CHILD_FRAME
+        from ..streams.resample import DEFAULT_MAX_GAP_S
 
-        args = parse_or_report(_parser(SCHEMES, ESTIMATIONS, tuple(processing.STORAGES),
-                                       processing.OUTPUT_TYPES, STAMPS, DEFAULT_MAX_GAP_S,
-                                       DEFAULT_CHILD_FRAME), argv)
+        args = parse_or_report(_parser(SCHEMES, ESTIMATIONS, tuple(STORAGES), OUTPUT_TYPES,
+                                       STAMPS, DEFAULT_MAX_GAP_S, DEFAULT_CHILD_FRAME), argv)
         if args is None:
             return 1
-        for removed in processing.remove_stale_staging(args.output_bag):
+        for removed in remove_stale_staging(args.output_bag):
             print(f'removed {removed.path}: staging directory of process {removed.pid}, which '
                   'no longer runs', file=sys.stderr)
         warm_up(lambda notice: print(notice, file=sys.stderr, flush=True), preload=False)
         self.progress = _ProgressLine(sys.stderr) if sys.stderr.isatty() else None
+        options = {name: value for name, value in vars(args).items()
+                   if name not in ('input_bag', 'output_bag')}
         try:
-            summary = processing.process_bag(
-                args.input_bag, args.output_bag, topic=args.topic,
-                output_topic=args.output_topic, scheme=args.scheme, estimation=args.estimation,
-                samples_per_segment=args.samples_per_segment, storage=args.storage,
-                copy_other_topics=args.copy_other_topics,
-                max_output_bytes=args.max_output_bytes, progress=self.progress,
-                output_type=args.output_type, stamps=args.stamps, frames=args.frames,
-                max_gap=args.max_gap, rate=args.rate, at_stamps=args.at_stamps,
-                child_frame=args.child_frame)
-        except processing.NothingWrittenError as error:
+            summary = processing.process_bag(args.input_bag, args.output_bag,
+                                             BagOptions.of(**options), self.progress)
+        except NothingWrittenError as error:
             self.end_progress()
             print_report(format_summary(error.summary))
             print(f'ERROR: {error}', file=sys.stderr)
             return EXIT_NOTHING_WRITTEN
-        except processing.BagToolError as error:
+        except BagToolError as error:
             self.end_progress()
             print(f'ERROR: {error}', file=sys.stderr)
             return 1

@@ -1,20 +1,12 @@
 """The ``ratmotion`` node: answers each keyframe message with the densely sampled G2 motion."""
 
 import functools
-import re
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseArray
-from msg_adapters import AdapterError
-from msg_adapters import cdr
-from msg_adapters import cdr_streams
-from msg_adapters.stamps import INT32_MAX
-from msg_adapters.stamps import relative_seconds
-from msg_adapters.stamps import stamps_after
 from nav_msgs.msg import Path
-import numpy as np
 import rclpy
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import ParameterException
@@ -27,6 +19,7 @@ from rclpy.qos import ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
+from .answer import answer
 from .diagnostics import diagnostic_array
 from .diagnostics import InputCounters
 from .diagnostics import InputReport
@@ -36,26 +29,22 @@ from .params import settings_of
 from .signals import ExecutorWaker
 from .signals import handle_stop_signals
 from .throttle import CauseThrottle
-from .timed import timed_points_bound
-from .timed import timed_trajectory
-from ..core import interpolate_motion
-from ..core import MotionInputError
-from ..core import sample_count
 from ..core.warm_up import warm_up
+from ..keyframe_messages import PATH
+from ..keyframe_messages import POSE_ARRAY
 
 # Reliable and volatile, the newest 10 kept: under a burst faster than the node serves, older
 # unread messages are replaced, and counted as dropped.
 INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                        reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
-# Input topic -> (message type, decoder, whether the poses' stamps are the knots).
+# Input topic -> (message class, its type name for the keyframe rules).
 INPUTS = {
-    'keyframes': (PoseArray, cdr.pose_array_to_numpy, False),
-    'keyframes_path': (Path, cdr.path_to_numpy, True),
+    'keyframes': (PoseArray, POSE_ARRAY),
+    'keyframes_path': (Path, PATH),
 }
 DIAGNOSTICS_PERIOD_S = 1.0
 LOG_PERIOD_S = 5.0
-NUMBER = re.compile(r'[-+]?\d[\d.]*(?:e[-+]?\d+)?')
 
 
 class RatMotionNode(Node):
@@ -89,7 +78,7 @@ class RatMotionNode(Node):
                 msg_type, topic, functools.partial(self._on_input, topic), INPUT_QOS, raw=True,
                 event_callbacks=SubscriptionEventCallbacks(
                     message_lost=functools.partial(self._on_lost, topic)))
-            for topic, (msg_type, _, _) in INPUTS.items()}
+            for topic, (msg_type, _) in INPUTS.items()}
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
         self._publish_diagnostics()
         self.get_logger().info('serving keyframes: %s' % (self._settings,))
@@ -166,106 +155,27 @@ class RatMotionNode(Node):
 
     def _serve(self, topic, raw, start):
         """Answer one input message; return its :class:`InputReport`."""
-        _, decode, timed = INPUTS[topic]
-        try:
-            keyframes = decode(raw)
-        except AdapterError as error:
-            # Offsets and lengths vary within one cause; masking them keys the throttle by it.
-            return self._reject(topic, 0, NUMBER.sub('#', str(error)), str(error), start)
-        count = len(keyframes.positions)
-        header = keyframes.header
-        self.get_logger().debug('serving %d keyframes from %s' % (count, topic))
-        settings = self._settings
-        stamps_ns = keyframes.stamps_ns if timed else None
-        times = None if stamps_ns is None else relative_seconds(stamps_ns)
-        timed_pub = self._timed_pub
-        if timed_pub is not None and times is None:
-            # PoseArray keyframes carry no stamps: they are keyframe_interval seconds apart.
-            times = np.arange(count) * settings.keyframe_interval
-        # Times that do not increase are the core's to reject: they have no timed output.
-        span = None if timed_pub is None or count < 2 or times[-1] <= 0 else float(times[-1])
-        limit = self._output_limit(count, header, span, settings)
-        if limit:
-            return self._reject(topic, count, limit[0], limit[1], start)
-        try:
-            motion = interpolate_motion(keyframes.positions, keyframes.quat_xyzw, times=times,
-                                        scheme=settings.scheme,
-                                        estimation=settings.estimation)
-        except MotionInputError as error:
-            return self._reject(topic, count, NUMBER.sub('#', str(error)), str(error), start)
-        u, samples, samples_quat = motion.sample(settings.samples_per_segment)
-        # Every output is encoded before any is published: an input whose output cannot be
-        # encoded publishes nothing.
-        try:
-            trajectory = cdr.numpy_to_pose_array(samples, samples_quat, header)
-            path = None
-            if self._path_pub is not None:
-                if stamps_ns is None:
-                    stamps = np.full(len(u), header.stamp_ns, dtype=np.int64)
-                else:
-                    stamps = stamps_after(stamps_ns[0], u)
-                path = cdr.numpy_to_path(samples, samples_quat, stamps, header)
-            timed_output = None
-            if timed_pub is not None:
-                timed_output = timed_trajectory(motion, header, settings)
-        except AdapterError as error:
-            return self._reject(topic, count, 'unencodable',
-                                'the trajectory of %d poses cannot be encoded: %s'
-                                % (len(u), error), start)
-        self.get_logger().debug('publishing %d poses' % len(u))
-        self._trajectory_pub.publish(trajectory)
-        if path is not None:
-            self._path_pub.publish(path)
-        if timed_output is not None:
-            timed_pub.publish(timed_output)
-        self._latched = (trajectory, path, timed_output)
-        report = InputReport.served(count, motion, len(u), (time.perf_counter() - start) * 1e3)
+        out = answer(INPUTS[topic][1], raw, self._settings, self._path_pub is not None,
+                     self._timed_pub is not None, functools.partial(self._serving, topic))
+        if out.cause:
+            return self._reject(topic, out.keyframes, out.cause, out.reason, start)
+        self.get_logger().debug('publishing %d poses' % out.output_poses)
+        self._trajectory_pub.publish(out.trajectory)
+        for publisher, data in ((self._path_pub, out.path), (self._timed_pub, out.timed)):
+            if data is not None:
+                publisher.publish(data)
+        self._latched = (out.trajectory, out.path, out.timed)
+        report = InputReport.served(out.keyframes, out.motion, out.output_poses,
+                                    (time.perf_counter() - start) * 1e3)
         if report.level == DiagnosticStatus.WARN:
             text = self._throttled('adjusted', 'served %d keyframes from %s with %s' % (
-                count, topic, '; '.join(report.adjustments())))
+                out.keyframes, topic, '; '.join(report.adjustments())))
             if text:
                 self.get_logger().warning(text)
         return report
 
-    def _output_limit(self, count, header, span, settings):
-        """
-        Return ``(cause, reason)`` if an output would pass a limit, else None.
-
-        ``span`` is the seconds the timed output covers, None if it is not published.
-        """
-        if count < 2:
-            return None
-        frame_id = header.frame_id
-        poses = sample_count(count, settings.samples_per_segment, settings.scheme)
-        if poses > settings.max_output_poses:
-            return 'too_many_poses', (
-                '%d keyframes at samples_per_segment=%d give %d poses, more than '
-                'max_output_poses=%d' % (count, settings.samples_per_segment, poses,
-                                         settings.max_output_poses))
-        sizes = {'trajectory': (poses, cdr.pose_array_size(poses, frame_id))}
-        if self._path_pub is not None:
-            sizes['trajectory_path'] = (poses, cdr.path_size(poses, frame_id))
-        if span is not None:
-            # time_from_start is a builtin_interfaces/Duration: int32 seconds.
-            if not span < INT32_MAX + 1:
-                return 'unencodable', (
-                    'the trajectory_timed message cannot be encoded: its time_from_start would '
-                    'reach %.9g s; a Duration holds less than %d s' % (span, INT32_MAX + 1))
-            points = timed_points_bound(span, settings.sample_period)
-            if points > settings.max_output_poses:
-                return 'too_many_poses', (
-                    '%.9g s at sample_period=%g give up to %d timed points, more than '
-                    'max_output_poses=%d' % (span, settings.sample_period, points,
-                                             settings.max_output_poses))
-            sizes['trajectory_timed'] = (points, cdr_streams.multi_dof_joint_trajectory_size(
-                points, [settings.child_frame], header))
-        for output, (poses, size) in sizes.items():
-            if size > settings.max_output_bytes:
-                return 'too_many_bytes', (
-                    'the %s message of %d poses (frame_id of %d bytes) would be %d bytes, more '
-                    'than max_output_bytes=%d' % (output, poses, len(frame_id.encode('utf-8')),
-                                                  size, settings.max_output_bytes))
-        return None
+    def _serving(self, topic, keyframes):
+        self.get_logger().debug('serving %d keyframes from %s' % (keyframes, topic))
 
     def _reject(self, topic, keyframes, cause, reason, start):
         # Keyed by topic too: two producers with the same fault are two problems to see.

@@ -55,13 +55,14 @@ from rosbags.rosbag2 import CompressionFormat
 from rosbags.rosbag2 import CompressionMode
 from rosbags.rosbag2 import Writer
 
+from ..bag_tool.options import BagOptions
 from ..bag_tool.processing import BAG_VERSION
 from ..bag_tool.processing import BagToolError
 from ..bag_tool.processing import process_bag
 from ..bag_tool.processing import STORAGES
-from ..bag_tool.tf_tree import quat_product
 from ..cli import print_report
 from ..core import paper_example
+from ..streams.tf_tree import quat_product
 
 SOURCE_BAGS = Path(__file__).resolve().parents[2] / 'bags'
 INPUTS = {'sample_keyframes': 'sqlite3', 'sample_keyframes_mcap': 'mcap'}
@@ -591,15 +592,15 @@ def write_sample_bags(dest):
         if target.exists():
             kept.append(target)
         else:
-            process_bag(dest / 'sample_keyframes', target, topic=topic,
-                        output_topic=output_topic)
+            process_bag(dest / 'sample_keyframes', target,
+                        BagOptions.of(topic=topic, output_topic=output_topic))
             written.append(target)
     for name, (source, arguments) in STREAM_EXPECTED.items():
         target = dest / 'expected' / name
         if target.exists():
             kept.append(target)
         else:
-            process_bag(dest / source, target, storage='mcap', **arguments)
+            process_bag(dest / source, target, BagOptions.of(storage='mcap', **arguments))
             written.append(target)
     return written, kept
 

@@ -1,13 +1,13 @@
 """
 A TF chain as motions in time: its dynamic edges' motions intersected, then composed.
 
-Every dynamic edge of the chain is a stream of its own (:mod:`.stream_timeline`: its
+Every dynamic edge of the chain is a stream of its own (:mod:`.timeline`: its
 duplicates, conflicts and gaps), split into motions. A chain motion is a stretch of time in
 which every dynamic edge lies within one of its motions: an intersection of one motion of each
 edge, longer than an instant. Outside them (before, after, or in any edge's gap) the chain
 has no pose.
 
-:class:`ChainTimes` gives the chain motions the stamps the plans of :mod:`.resampling` read:
+:class:`ChainTimes` gives the chain motions the stamps the plans of :mod:`.plans` read:
 each one's default stamps are the keyframe stamps of its fastest edge (the one with most
 keyframes within it) and its two ends, so that ``--samples-per-segment`` divides the
 intervals of the fastest edge; its first stamp anchors the ``--rate`` grid.

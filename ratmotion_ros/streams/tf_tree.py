@@ -16,9 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-
-class TfTreeError(ValueError):
-    """Transforms that give no chain between two frames, or arrays that do not fit a chain."""
+from .errors import TfTreeError
 
 
 def _set(instance, name, value):

@@ -21,9 +21,10 @@ from msg_adapters import cdr_streams
 from msg_adapters import TransformStream
 import numpy as np
 
+from .errors import StreamInputError
+from .errors import TfTreeError
 from .tf_tree import find_chain
 from .tf_tree import tf_edges
-from .tf_tree import TfTreeError
 from ..core.validation import POSE_FAULT_REASONS
 from ..core.validation import POSE_FAULTS
 from ..core.validation import pose_faults
@@ -57,10 +58,6 @@ MALFORMED = 'malformed'
 OTHER_FRAMES = 'other frames'
 # The topic of the static transforms that complete a chain of a TFMessage topic.
 STATIC_TOPIC = '/tf_static'
-
-
-class StreamInputError(Exception):
-    """A stream that cannot be read as asked: a frame pair missing, not named or unchained."""
 
 
 @dataclass(frozen=True)

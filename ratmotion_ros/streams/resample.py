@@ -2,8 +2,8 @@
 A stream topic resampled in time: decoded, split into motions, fitted, sampled, encoded.
 
 :func:`plan_stream` decides what can be known before anything is fitted: the stream's poses
-(:mod:`.stream_input`), its motions (:mod:`.stream_timeline`), the output stamps
-(:mod:`.resampling`), the size of the output, and which motions cannot be served.
+(:mod:`.poses`), its motions (:mod:`.timeline`), the output stamps
+(:mod:`.plans`), the size of the output, and which motions cannot be served.
 :func:`fit_stream` then fits every motion in one batched core call (``fit_pieces``: one
 joint estimation however many motions the gaps make, whose segments are built a piece at a
 time as they are evaluated, in bounded memory). :func:`encoded_messages` evaluates each
@@ -29,17 +29,17 @@ from msg_adapters.stamps import duration_ns
 from msg_adapters.stamps import seconds_after
 import numpy as np
 
-from .resampling import KeyframePlan
-from .resampling import RatePlan
-from .resampling import RequestedPlan
-from .stream_input import ChainPoses
-from .stream_input import stream_poses
-from .stream_outputs import Frames
-from .stream_outputs import OUTPUTS
-from .stream_outputs import Samples
-from .stream_timeline import timeline as stream_timeline
+from .outputs import Frames
+from .outputs import OUTPUTS
+from .outputs import Samples
+from .plans import KeyframePlan
+from .plans import RatePlan
+from .plans import RequestedPlan
+from .poses import ChainPoses
+from .poses import stream_poses
 from .tf_chain import chain_times
 from .tf_chain import ChainMotion
+from .timeline import timeline as stream_timeline
 from ..core.pieces import fit_pieces
 
 # Samples evaluated and encoded at a time: bounded memory whatever the output's length, and a
