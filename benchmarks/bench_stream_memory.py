@@ -23,7 +23,7 @@ import tempfile
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from msg_adapters import cdr_streams  # noqa: E402
+from msg_adapters import stream_encoders  # noqa: E402
 from msg_adapters.rosbags_msgs import TYPESTORE  # noqa: E402
 from msg_adapters.stamps import NS_PER_S  # noqa: E402
 import numpy as np  # noqa: E402
@@ -56,7 +56,7 @@ def make_input(path, messages):
         rotvec = np.stack([0.3 * np.sin(0.5 * t), 0.2 * np.cos(0.3 * t), 0.1 * t], axis=1)
         quat = Rotation.from_rotvec(rotvec + rng.normal(0.0, 1e-3, rotvec.shape)).as_quat()
         stamps = T0 + index * 1_000_000
-        batch = cdr_streams.numpy_to_pose_stamped_batch(stamps, positions, quat, 'world')
+        batch = stream_encoders.numpy_to_pose_stamped_batch(stamps, positions, quat, 'world')
         write_messages(writer, connection, stamps.tolist(), batch)
         total += sum(map(len, batch))
     writer.close()

@@ -32,7 +32,7 @@ import time
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from msg_adapters import cdr_streams  # noqa: E402
+from msg_adapters import stream_encoders  # noqa: E402
 from msg_adapters.rosbags_msgs import TYPESTORE  # noqa: E402
 from msg_adapters.stamps import NS_PER_S  # noqa: E402
 from msg_adapters.stamps import seconds_after  # noqa: E402
@@ -59,9 +59,9 @@ def make_input(path, messages, input_rate, storage):
     t = seconds_after(T0, stamps)
     positions = np.stack([10 * np.cos(0.05 * t), 10 * np.sin(0.05 * t), 0.01 * np.sin(t)], 1)
     quat_xyzw = Rotation.from_rotvec(np.outer(0.05 * t, [0.0, 0.0, 1.0])).as_quat()
-    data = cdr_streams.numpy_to_odometry_batch(stamps, positions, quat_xyzw,
-                                               np.zeros((messages, 3)), np.zeros((messages, 3)),
-                                               'odom', 'base_link')
+    zero = np.zeros((messages, 3))
+    data = stream_encoders.numpy_to_odometry_batch(stamps, positions, quat_xyzw, zero, zero,
+                                                   'odom', 'base_link')
     writer = Writer(path, version=9, storage_plugin=STORAGES[storage])
     writer.open()
     connection = writer.add_connection(TOPIC, ODOMETRY, typestore=TYPESTORE)
@@ -179,7 +179,7 @@ def main(argv=None):
         stamps = make_input(input_bag, args.messages, args.input_rate, args.storage)
         out_stamps = output_stamps(stamps, args.rate)
         zeros = np.zeros((1, 3))
-        output_size = len(cdr_streams.numpy_to_odometry_batch(
+        output_size = len(stream_encoders.numpy_to_odometry_batch(
             out_stamps[:1], zeros, [[0, 0, 0, 1.0]], zeros, zeros, 'odom', 'base_link')[0])
         rows = _best_interleaved({
             'io baseline': lambda out: io_baseline(input_bag, out, args.storage, out_stamps,

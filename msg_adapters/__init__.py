@@ -9,7 +9,8 @@ module offering the same function names (``pose_array_to_numpy``, ``numpy_to_pos
 - :mod:`msg_adapters.rclpy_msgs`: rclpy message objects; needs the ROS message packages.
 - :mod:`msg_adapters.rosbags_msgs`: rosbags dataclasses; needs rosbags.
 
-Pose streams and timed trajectories, in CDR (:mod:`msg_adapters.cdr_streams`), with the value
+Pose streams and timed trajectories, in CDR (:mod:`msg_adapters.stream_decoders`,
+:mod:`msg_adapters.stream_encoders`), with the value
 types of :mod:`msg_adapters.stream_data`:
 
 - single messages: ``pose_with_covariance_stamped_to_numpy``, ``odometry_to_numpy``,

@@ -1,5 +1,5 @@
 """
-CDR reading and writing primitives shared by :mod:`msg_adapters.cdr` and ``cdr_streams``.
+CDR reading and writing primitives shared by :mod:`msg_adapters.cdr` and the stream codecs.
 
 A serialized ROS 2 message starts with a 4-byte encapsulation header: ``00 01`` for little-endian
 CDR, ``00 00`` for big-endian, then two option bytes. Reading honours either byte order; writing

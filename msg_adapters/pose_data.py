@@ -68,8 +68,13 @@ def checked_rows(value, name, count, width, copy=False):
     return array
 
 
-def _set(instance, name, value):
-    # The dataclasses are frozen; their validated copies are stored through object.__setattr__.
+def set_checked(instance, name, value):
+    """
+    Store the validated copy of a field in a frozen dataclass, in its ``__post_init__``.
+
+    The containers are frozen: nothing changes them once they are made, so they store what
+    their checks return through ``object.__setattr__``, once.
+    """
     object.__setattr__(instance, name, value)
 
 
@@ -382,8 +387,8 @@ class PoseStampedData:
     def __post_init__(self):
         """Validate the header and copy the arrays read-only."""
         check_header(self.header)
-        _set(self, 'position', float_array(self.position, 'position', (3,), True))
-        _set(self, 'quat_xyzw', float_array(self.quat_xyzw, 'quat_xyzw', (4,), True))
+        set_checked(self, 'position', float_array(self.position, 'position', (3,), True))
+        set_checked(self, 'quat_xyzw', float_array(self.quat_xyzw, 'quat_xyzw', (4,), True))
 
 
 @dataclass(frozen=True, eq=False)
@@ -410,8 +415,8 @@ class PoseArrayData:
         """Validate the header and copy the arrays read-only."""
         check_header(self.header)
         positions, quat_xyzw = checked_poses(self.positions, self.quat_xyzw, copy=True)
-        _set(self, 'positions', positions)
-        _set(self, 'quat_xyzw', quat_xyzw)
+        set_checked(self, 'positions', positions)
+        set_checked(self, 'quat_xyzw', quat_xyzw)
 
     @classmethod
     def from_rows(cls, header, rows):
@@ -438,9 +443,9 @@ class PoseArrayData:
         copied.setflags(write=False)
         # The checks of __post_init__ hold by construction: one copy, not two.
         data = object.__new__(cls)
-        _set(data, 'header', header)
-        _set(data, 'positions', copied[:, :3])
-        _set(data, 'quat_xyzw', copied[:, 3:])
+        set_checked(data, 'header', header)
+        set_checked(data, 'positions', copied[:, :3])
+        set_checked(data, 'quat_xyzw', copied[:, 3:])
         return data
 
 
@@ -476,7 +481,7 @@ class PathData:
         fields = checked_path(self.positions, self.quat_xyzw, self.stamps_ns, self.frame_ids,
                               copy=True)
         for name, value in zip(('positions', 'quat_xyzw', 'stamps_ns', 'frame_ids'), fields):
-            _set(self, name, value)
+            set_checked(self, name, value)
 
     @property
     def stamps_sec_nanosec(self):

@@ -3,7 +3,7 @@ Numpy views of pose streams: many stamped messages of one type, stacked row by r
 
 Recorded robot motion comes as streams of stamped messages (``PoseStamped``,
 ``PoseWithCovarianceStamped``, ``Odometry``, ``TransformStamped``, ``TFMessage``). The batch
-decoders of :mod:`msg_adapters.cdr_streams` return one of these containers for a whole stream;
+decoders of :mod:`msg_adapters.stream_decoders` return one of these containers for a stream;
 :class:`OdometryData` and :class:`TransformStampedData` are the values of single messages.
 Arrays are validated and read-only, as in :mod:`msg_adapters.pose_data`.
 """
@@ -19,12 +19,8 @@ from msg_adapters.pose_data import checked_frame_ids
 from msg_adapters.pose_data import checked_rows
 from msg_adapters.pose_data import checked_stamps
 from msg_adapters.pose_data import float_array
+from msg_adapters.pose_data import set_checked
 import numpy as np
-
-
-def _set(instance, name, value):
-    # The dataclasses are frozen; their validated copies are stored through object.__setattr__.
-    object.__setattr__(instance, name, value)
 
 
 def _check_str(value, name):
@@ -52,12 +48,12 @@ def _skipped(value):
 def _check_stream(stream, fields):
     """Validate the fields common to the streams, then ``fields``: (name, width) row arrays."""
     count = len(np.asarray(stream.stamps_ns).reshape(-1))
-    _set(stream, 'stamps_ns', checked_stamps(stream.stamps_ns, count, True, False))
-    _set(stream, 'frame_ids', checked_frame_ids(stream.frame_ids, count))
+    set_checked(stream, 'stamps_ns', checked_stamps(stream.stamps_ns, count, True, False))
+    set_checked(stream, 'frame_ids', checked_frame_ids(stream.frame_ids, count))
     for name, width in fields:
-        _set(stream, name, checked_rows(getattr(stream, name), name, count, width, True))
-    _set(stream, 'message_indices', _message_indices(stream.message_indices, count))
-    _set(stream, 'skipped', _skipped(stream.skipped))
+        set_checked(stream, name, checked_rows(getattr(stream, name), name, count, width, True))
+    set_checked(stream, 'message_indices', _message_indices(stream.message_indices, count))
+    set_checked(stream, 'skipped', _skipped(stream.skipped))
 
 
 @dataclass(frozen=True)
@@ -153,7 +149,7 @@ class OdometryStream:
     def __post_init__(self):
         """Validate every field and copy the arrays read-only."""
         _check_stream(self, (('positions', 3), ('quat_xyzw', 4), ('linear', 3), ('angular', 3)))
-        _set(self, 'child_frame_ids', checked_frame_ids(
+        set_checked(self, 'child_frame_ids', checked_frame_ids(
             self.child_frame_ids, len(self.stamps_ns), 'child_frame_ids'))
 
 
@@ -193,7 +189,7 @@ class TransformStream:
     def __post_init__(self):
         """Validate every field and copy the arrays read-only."""
         _check_stream(self, (('translations', 3), ('quat_xyzw', 4)))
-        _set(self, 'child_frame_ids', checked_frame_ids(
+        set_checked(self, 'child_frame_ids', checked_frame_ids(
             self.child_frame_ids, len(self.stamps_ns), 'child_frame_ids'))
 
 
@@ -231,7 +227,7 @@ class OdometryData:
         check_header(self.header)
         _check_str(self.child_frame_id, 'child_frame_id')
         for name, width in (('position', 3), ('quat_xyzw', 4), ('linear', 3), ('angular', 3)):
-            _set(self, name, float_array(getattr(self, name), name, (width,), True))
+            set_checked(self, name, float_array(getattr(self, name), name, (width,), True))
 
 
 @dataclass(frozen=True, eq=False)
@@ -261,8 +257,8 @@ class TransformStampedData:
         """Validate every field and copy the arrays read-only."""
         check_header(self.header)
         _check_str(self.child_frame_id, 'child_frame_id')
-        _set(self, 'translation', float_array(self.translation, 'translation', (3,), True))
-        _set(self, 'quat_xyzw', float_array(self.quat_xyzw, 'quat_xyzw', (4,), True))
+        set_checked(self, 'translation', float_array(self.translation, 'translation', (3,), True))
+        set_checked(self, 'quat_xyzw', float_array(self.quat_xyzw, 'quat_xyzw', (4,), True))
 
 
 def join_streams(streams, message_counts):

@@ -14,7 +14,8 @@ import json
 import sys
 
 from msg_adapters import cdr
-from msg_adapters import cdr_streams
+from msg_adapters import stream_decoders
+from msg_adapters import stream_encoders
 from msg_adapters.stamps import relative_seconds
 import numpy as np
 from ratmotion_ros.core import ESTIMATIONS, HermiteData, interpolate_motion
@@ -136,8 +137,9 @@ def _front_end_paths(rng):
             interpolate_motion(path.positions, path.quat_xyzw, times=knots).sample(5)
             sample_motions([(path.positions, path.quat_xyzw, knots)] * 2, 5)
         # A stream's rows, as the bag tool decodes them: read-only.
-        stream = cdr_streams.pose_stamped_batch_to_numpy(cdr_streams.numpy_to_pose_stamped_batch(
-            np.arange(len(positions)), positions, quat))
+        encoded = stream_encoders.numpy_to_pose_stamped_batch(np.arange(len(positions)),
+                                                              positions, quat)
+        stream = stream_decoders.pose_stamped_batch_to_numpy(encoded)
         pose_faults(stream.positions, stream.quat_xyzw)
 
 

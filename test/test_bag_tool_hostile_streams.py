@@ -9,8 +9,9 @@ import tracemalloc
 
 import bag_tool_bags as bags
 from msg_adapters import cdr
-from msg_adapters import cdr_streams
 from msg_adapters import Header
+from msg_adapters import stream_decoders
+from msg_adapters import stream_encoders
 from msg_adapters.rosbags_msgs import TYPESTORE
 from msg_adapters.stamps import NS_PER_S
 import numpy as np
@@ -59,7 +60,7 @@ def test_one_bad_pose_among_good_ones_costs_that_pose(tmp_path, capsys, bad):
     assert f'poses dropped: 1 ({cause} 1)' in out
     assert 'stream: 80 keyframes in 1 motions, 0 gaps' in out
     # One motion over the 4 s of the others: the grid of 100 Hz throughout.
-    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
     np.testing.assert_array_equal(poses.stamps_ns, T0 + 10_000_000 * np.arange(401))
     expected, _ = screw(_seconds(poses.stamps_ns))
     assert np.abs(poses.positions - expected).max() < 1e-4
@@ -91,7 +92,7 @@ def test_negative_stamps_are_dropped_in_both_storages(tmp_path, capsys, storage)
     assert 'poses dropped: 40 (negative stamp 40)' in out
     assert 'skipped message 39 (t = ' in out and 'its stamp is negative (before 1970)' in out
     _, receive_ns, messages = _written(tmp_path / 'out')
-    poses = cdr_streams.pose_stamped_batch_to_numpy(messages)
+    poses = stream_decoders.pose_stamped_batch_to_numpy(messages)
     np.testing.assert_array_equal(poses.stamps_ns, 50_000_000 * np.arange(41))
     assert receive_ns == poses.stamps_ns.tolist()
 
@@ -203,8 +204,8 @@ def test_the_cap_is_checked_against_the_output_written(tmp_path, capsys):
                             frame_id='f' * 300)
     status, out, _ = _run(capsys, long_frame, tmp_path / 'long_out', '--topic', '/stream',
                           '--max-output-bytes', 200)
-    size = len(cdr_streams.numpy_to_pose_stamped_batch([0], np.zeros((1, 3)), [[0, 0, 0, 1.0]],
-                                                       'f' * 300)[0])
+    size = len(stream_encoders.numpy_to_pose_stamped_batch([0], np.zeros((1, 3)), [[0, 0, 0, 1.0]],
+                                                           'f' * 300)[0])
     assert status == 2
     assert f'its messages would take {size} bytes each; the output cap is 200 bytes' in out
 
@@ -243,7 +244,7 @@ def test_a_long_frame_id_costs_its_length_once():
     # 2,001 transforms naming a 100 kB frame: the edges refer to one string, not to 2,001
     # fixed-width copies (800 MB).
     count = 2001
-    stream = cdr_streams.tf_message_batch_to_numpy(cdr_streams.numpy_to_tf_message_batch(
+    stream = stream_decoders.tf_message_batch_to_numpy(stream_encoders.numpy_to_tf_message_batch(
         T0 + np.arange(count), np.zeros((count, 3)), np.tile([0.0, 0.0, 0.0, 1.0], (count, 1)),
         'x' * 100_000, 'y'))
     tracemalloc.start()
@@ -279,8 +280,8 @@ def _long_stream(path, count):
         positions += rng.normal(0.0, 5e-4, positions.shape)
         stamps = T0 + index * 1_000_000
         write_messages(writer, connection, stamps.tolist(),
-                       cdr_streams.numpy_to_pose_stamped_batch(stamps, positions, quat_xyzw,
-                                                               'world'))
+                       stream_encoders.numpy_to_pose_stamped_batch(stamps, positions, quat_xyzw,
+                                                                   'world'))
     writer.close()
     return path
 

@@ -8,7 +8,7 @@ from types import SimpleNamespace
 
 import bag_tool_bags as bags
 from msg_adapters import cdr
-from msg_adapters import cdr_streams
+from msg_adapters import stream_decoders
 from msg_adapters.rosbags_msgs import TYPESTORE
 import numpy as np
 import pytest
@@ -92,11 +92,11 @@ STREAM_DECODERS = {
     'nav_msgs/msg/Path': (_paths, ('positions', 'quat_xyzw')),
     MULTI_DOF: (_multi_dof, ('times', 'translations', 'quat_xyzw', 'velocities',
                              'accelerations')),
-    'geometry_msgs/msg/PoseStamped': (cdr_streams.pose_stamped_batch_to_numpy,
+    'geometry_msgs/msg/PoseStamped': (stream_decoders.pose_stamped_batch_to_numpy,
                                       ('positions', 'quat_xyzw')),
-    'nav_msgs/msg/Odometry': (cdr_streams.odometry_batch_to_numpy,
+    'nav_msgs/msg/Odometry': (stream_decoders.odometry_batch_to_numpy,
                               ('positions', 'quat_xyzw', 'linear', 'angular')),
-    'tf2_msgs/msg/TFMessage': (cdr_streams.tf_message_batch_to_numpy,
+    'tf2_msgs/msg/TFMessage': (stream_decoders.tf_message_batch_to_numpy,
                                ('translations', 'quat_xyzw')),
 }
 

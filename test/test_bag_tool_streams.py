@@ -11,9 +11,10 @@ from pathlib import Path
 
 import bag_tool_bags as bags
 from msg_adapters import cdr
-from msg_adapters import cdr_streams
 from msg_adapters import CdrError
 from msg_adapters import Header
+from msg_adapters import stream_decoders
+from msg_adapters import stream_encoders
 from msg_adapters.rosbags_msgs import TYPESTORE
 from msg_adapters.stamps import INT32_MAX
 from msg_adapters.stamps import NS_PER_S
@@ -116,14 +117,14 @@ def stream_messages(msgtype, stamps, positions, quat_xyzw, frame_id='odom', chil
     """CDR of one message of ``msgtype`` per pose."""
     count = len(stamps)
     if msgtype == POSE_STAMPED:
-        return cdr_streams.numpy_to_pose_stamped_batch(stamps, positions, quat_xyzw, frame_id)
+        return stream_encoders.numpy_to_pose_stamped_batch(stamps, positions, quat_xyzw, frame_id)
     if msgtype == ODOMETRY:
-        return cdr_streams.numpy_to_odometry_batch(stamps, positions, quat_xyzw,
-                                                   np.zeros((count, 3)), np.zeros((count, 3)),
-                                                   frame_id, child)
+        return stream_encoders.numpy_to_odometry_batch(stamps, positions, quat_xyzw,
+                                                       np.zeros((count, 3)), np.zeros((count, 3)),
+                                                       frame_id, child)
     if msgtype == TF_MESSAGE:
-        return cdr_streams.numpy_to_tf_message_batch(stamps, positions, quat_xyzw, frame_id,
-                                                     child)
+        return stream_encoders.numpy_to_tf_message_batch(stamps, positions, quat_xyzw, frame_id,
+                                                         child)
     if msgtype == TRANSFORM_STAMPED:
         return [_serialize(_transform(s, frame_id, child, p, q), TRANSFORM_STAMPED)
                 for s, p, q in zip(stamps, positions, quat_xyzw)]
@@ -178,7 +179,7 @@ def test_every_stream_type_resampled_at_its_keyframe_stamps(tmp_path, capsys, ms
     assert 'messages processed: 41, written: 161, skipped: 0, trajectory poses: 161' in out
     connection, receive, messages = _written(tmp_path / 'out')
     assert connection.msgtype == POSE_STAMPED
-    poses = cdr_streams.pose_stamped_batch_to_numpy(messages)
+    poses = stream_decoders.pose_stamped_batch_to_numpy(messages)
     # The keyframe stamps, to the nanosecond, and 3 equal steps between each two.
     np.testing.assert_array_equal(poses.stamps_ns[::4], stamps)
     np.testing.assert_array_equal(np.diff(poses.stamps_ns), STEP // 4)
@@ -197,7 +198,7 @@ def test_odometry_twist_of_a_screw_is_its_constant_body_twist(tmp_path, capsys, 
     assert status == 0
     connection, receive, messages = _written(tmp_path / 'out')
     assert connection.msgtype == ODOMETRY
-    odometry = cdr_streams.odometry_batch_to_numpy(messages)
+    odometry = stream_decoders.odometry_batch_to_numpy(messages)
     np.testing.assert_array_equal(odometry.stamps_ns, T0 + 5_000_000 * np.arange(401))
     assert receive == odometry.stamps_ns.tolist()
     assert set(odometry.frame_ids) == {'odom'} and set(odometry.child_frame_ids) == {'base'}
@@ -219,7 +220,7 @@ def test_odometry_of_a_circle_at_constant_speed(tmp_path, capsys, msgtype):
     status, _, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream', '--rate', 100,
                         '--output-type', 'odometry', '--child-frame', 'robot')
     assert status == 0
-    odometry = cdr_streams.odometry_batch_to_numpy(_written(tmp_path / 'out')[2])
+    odometry = stream_decoders.odometry_batch_to_numpy(_written(tmp_path / 'out')[2])
     assert set(odometry.child_frame_ids) == {'robot'}
     want_positions, want_quat, velocity = circle(_seconds(odometry.stamps_ns))
     np.testing.assert_allclose(odometry.positions, want_positions, rtol=0, atol=1e-6)
@@ -238,7 +239,7 @@ def test_the_default_child_frame_is_base_link(tmp_path, capsys):
     status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
                           '--output-type', 'tf')
     assert status == 0 and "frames 'odom' -> 'base_link'" in out
-    transforms = cdr_streams.tf_message_batch_to_numpy(_written(tmp_path / 'out')[2])
+    transforms = stream_decoders.tf_message_batch_to_numpy(_written(tmp_path / 'out')[2])
     assert set(zip(transforms.frame_ids, transforms.child_frame_ids)) == {('odom', 'base_link')}
 
 
@@ -318,7 +319,7 @@ def test_tf_frames_select_the_pair(tmp_path, capsys):
                           'odom', 'base', '--output-type', 'tf', '--output-topic', '/tf')
     assert status == 0 and 'skipped: 0' in out
     connection, _, messages = _written(tmp_path / 'out', '/tf')
-    transforms = cdr_streams.tf_message_batch_to_numpy(messages)
+    transforms = stream_decoders.tf_message_batch_to_numpy(messages)
     assert set(zip(transforms.frame_ids, transforms.child_frame_ids)) == {('odom', 'base')}
     positions, _ = screw(_seconds(transforms.stamps_ns))
     np.testing.assert_allclose(transforms.translations, positions, rtol=0, atol=1e-7)
@@ -356,7 +357,7 @@ def test_a_gap_splits_the_stream_and_a_single_pose_is_not_served(tmp_path, capsy
     assert status == 0
     assert ('stream: 23 keyframes in 2 motions, 2 gaps over 0.3 s, 1 single poses not '
             'interpolated') in out
-    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
     # The grid of the whole stream, only inside the motions.
     np.testing.assert_array_equal(
         poses.stamps_ns, T0 + 100_000_000 * np.array([0, 1, 2, 3, 4, 5, 25, 26, 27, 28, 29, 30]))
@@ -374,7 +375,7 @@ def test_the_rate_grid_is_anchored_at_the_first_stamp_with_fractional_periods(tm
     stamps = np.concatenate([_stamps(21), _stamps(21, start=T0 + 3 * NS_PER_S + 7)])
     source = stream_bag(tmp_path / 'in', POSE_STAMPED, stamps, *screw(_seconds(stamps)))
     process_bag(source, tmp_path / 'out', BagOptions.of(topic='/stream', rate=300.0))
-    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
     k = np.concatenate([np.arange(301), np.arange(901, 1201)])
     np.testing.assert_array_equal(poses.stamps_ns,
                                   T0 + np.rint(k * NS_PER_S / 300.0).astype(np.int64))
@@ -402,7 +403,7 @@ def test_at_stamps_gives_exactly_the_requested_stamps(tmp_path, capsys):
                           '--at-stamps', '/camera', '--output-type', 'odometry')
     assert status == 0
     assert 'requested stamps: 8, skipped (outside the motions or in a gap): 3' in out
-    odometry = cdr_streams.odometry_batch_to_numpy(_written(tmp_path / 'out')[2])
+    odometry = stream_decoders.odometry_batch_to_numpy(_written(tmp_path / 'out')[2])
     np.testing.assert_array_equal(odometry.stamps_ns, inside)
     positions, _ = screw(_seconds(inside))
     np.testing.assert_allclose(odometry.positions, positions, rtol=0, atol=1e-7)
@@ -421,7 +422,7 @@ def test_receive_stamps_for_the_stream_and_the_requested_topic(tmp_path, capsys)
                           '--at-stamps', '/camera', '--stamps', 'receive')
     assert status == 0 and 'requested stamps: 3, skipped (outside the motions or in a gap): 1' \
         in out
-    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
     np.testing.assert_array_equal(poses.stamps_ns, camera_receive[:2])
     positions, _ = screw(_seconds(camera_receive[:2]))
     np.testing.assert_allclose(poses.positions, positions, rtol=0, atol=1e-7)
@@ -446,7 +447,7 @@ def test_duplicates_are_dropped_and_conflicts_skipped(tmp_path, capsys, later_ns
                           '--samples-per-segment', 1)
     assert status == 0
     assert 'duplicates dropped: 1, conflicting stamps skipped: 1 (2 poses)' in out
-    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
     np.testing.assert_array_equal(poses.stamps_ns, np.delete(stamps, 6))
 
 
@@ -510,7 +511,7 @@ def test_stamps_past_the_int32_seconds_skip_the_motion(tmp_path, capsys):
     assert status == 0 and 'written: 9' in out
     assert (f'skipped motion 1 (5 keyframes, t = {late[0]} .. {late[-1]} ns): its stamps lie '
             'outside the int32 seconds of builtin_interfaces/Time') in out
-    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
     np.testing.assert_array_equal(poses.stamps_ns[::2], stamps[:5])
     (tmp_path / 'late').mkdir()
     source = stream_bag(tmp_path / 'late' / 'in', ODOMETRY, stamps[:5],
@@ -731,7 +732,7 @@ def test_header_stamps_of_any_header_first_type():
     big = bytes(TYPESTORE.serialize_cdr(point, POINT_STAMPED, little_endian=False))
     negative = cdr.numpy_to_pose_stamped([0, 0, 0], [0, 0, 0, 1],
                                          Header.from_stamp_ns(-3 * NS_PER_S + 9))
-    stamps, indices, skipped = cdr_streams.header_stamps_batch_to_numpy(
+    stamps, indices, skipped = stream_decoders.header_stamps_batch_to_numpy(
         [little, b'\x00\x01\x00\x00', bytearray(big), b'\x02\x01' + little[2:], negative],
         POINT_STAMPED, skip_malformed=True)
     np.testing.assert_array_equal(stamps, [T0 + 5, T0 + 5, -3 * NS_PER_S + 9])
@@ -742,11 +743,11 @@ def test_header_stamps_of_any_header_first_type():
     assert skipped[1].reason.startswith(f'{POINT_STAMPED}: unsupported CDR encapsulation '
                                         '0x0201')
     with pytest.raises(CdrError, match=r'^messages\[1\]: .* 4 bytes is shorter'):
-        cdr_streams.header_stamps_batch_to_numpy([little, b'\x00\x01\x00\x00'], POINT_STAMPED)
+        stream_decoders.header_stamps_batch_to_numpy([little, b'\x00\x01\x00\x00'], POINT_STAMPED)
     with pytest.raises(CdrError, match='messages must be a sequence of bytes-like CDR data, '
                                        'got int'):
-        cdr_streams.header_stamps_batch_to_numpy(3, POINT_STAMPED)
-    assert cdr_streams.header_stamps_batch_to_numpy([], POINT_STAMPED)[0].tolist() == []
+        stream_decoders.header_stamps_batch_to_numpy(3, POINT_STAMPED)
+    assert stream_decoders.header_stamps_batch_to_numpy([], POINT_STAMPED)[0].tolist() == []
 
 
 def test_a_malformed_requested_message_is_skipped_and_listed(tmp_path, capsys):
@@ -761,7 +762,7 @@ def test_a_malformed_requested_message_is_skipped_and_listed(tmp_path, capsys):
     assert status == 0 and 'written: 1' in out
     assert (f'warning: /camera message 1: skipped, {POINT_STAMPED}: 3 bytes is shorter than the '
             '17 bytes') in out
-    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
     assert poses.stamps_ns.tolist() == [T0 + 7]
 
 
@@ -792,7 +793,7 @@ def test_the_stop_of_sample_pose_stamped_is_held_without_overshoot(tmp_path, cap
     status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/pose', '--rate', 100,
                           '--output-type', 'odometry')
     assert status == 0 and 'skipped: 0' in out
-    odometry = cdr_streams.odometry_batch_to_numpy(_written(tmp_path / 'out')[2])
+    odometry = stream_decoders.odometry_batch_to_numpy(_written(tmp_path / 'out')[2])
     seconds = (odometry.stamps_ns - sample_bags.STREAM_START_NS) / NS_PER_S
     start, duration = sample_bags.PAUSE
     stop = (seconds >= start) & (seconds <= start + duration)
@@ -817,7 +818,7 @@ def test_the_summary_counts_degenerate_and_pause_segments_apart(tmp_path):
     assert (summary.stream.motions, summary.stream.gaps, summary.stream.duplicates) == (2, 1, 0)
     assert not summary.skipped
     # The same motions, split at the gap, fitted by the core alone: their segments' reasons.
-    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(source, '/pose')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(source, '/pose')[2])
     cut = np.flatnonzero(np.diff(poses.stamps_ns) > 0.5 * NS_PER_S) + 1
     reasons = np.concatenate([
         interpolate_motion(poses.positions[a:b], poses.quat_xyzw[a:b],

@@ -8,7 +8,8 @@ import os
 from pathlib import Path
 
 import bag_tool_bags as bags
-from msg_adapters import cdr_streams
+from msg_adapters import stream_decoders
+from msg_adapters import stream_encoders
 from msg_adapters.rosbags_msgs import TYPESTORE
 from msg_adapters.stamps import NS_PER_S
 import numpy as np
@@ -74,7 +75,7 @@ def test_sample_tf_chains_equal_the_composed_analytic_motions(tmp_path, capsys, 
                           parent, child, '--rate', '20', '--output-type', 'tf',
                           '--output-topic', '/tf')
     assert status == 0, out
-    transforms = cdr_streams.tf_message_batch_to_numpy(_written(tmp_path / 'out', '/tf'))
+    transforms = stream_decoders.tf_message_batch_to_numpy(_written(tmp_path / 'out', '/tf'))
     assert set(zip(transforms.frame_ids, transforms.child_frame_ids)) == {(parent, child)}
     # Both edges span 0 .. 6 s: the 20 Hz grid from the first stamp, ends included.
     np.testing.assert_array_equal(transforms.stamps_ns, START + 50_000_000 * np.arange(121))
@@ -100,7 +101,7 @@ def test_odometry_of_a_chain_has_the_twist_of_the_composed_motion(tmp_path, caps
     status, out, _ = _run(capsys, SAMPLE_TF, tmp_path / 'out', '--topic', '/tf', '--frames',
                           'map', 'base_link', '--rate', '50', '--output-type', 'odometry')
     assert status == 0, out
-    odometry = cdr_streams.odometry_batch_to_numpy(_written(tmp_path / 'out'))
+    odometry = stream_decoders.odometry_batch_to_numpy(_written(tmp_path / 'out'))
     assert (odometry.frame_ids[0], odometry.child_frame_ids[0]) == ('map', 'base_link')
     seconds = (odometry.stamps_ns - START) / NS_PER_S
     inside = (seconds > MARGIN_S) & (seconds < 6.0 - MARGIN_S)
@@ -148,7 +149,7 @@ def test_the_default_stamps_are_those_of_the_fastest_edge_subdivided(tmp_path, c
     status, out, _ = _run(capsys, SAMPLE_TF, tmp_path / 'out', '--topic', '/tf', '--frames',
                           'map', 'camera', '--samples-per-segment', '2')
     assert status == 0, out
-    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out'))
+    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out'))
     # odom -> base_link at 50 Hz: 301 stamps, every interval halved.
     np.testing.assert_array_equal(poses.stamps_ns, START + 10_000_000 * np.arange(601))
     assert set(poses.frame_ids) == {'map'}
@@ -177,13 +178,13 @@ def _chain_bag(path, camera_ns, static=None, extra_tf=()):
     """
     ab = _offsets(10, 3.0, (1.0, 1.8))
     bc = _offsets(30, 3.0) + 500_000_000
-    messages = cdr_streams.numpy_to_tf_message_batch(START + ab, *_screw(ab / NS_PER_S, *A_B),
-                                                     'a', 'b')
-    messages += cdr_streams.numpy_to_tf_message_batch(START + bc, *_screw(bc / NS_PER_S, *B_C),
-                                                      'b', 'c')
+    messages = stream_encoders.numpy_to_tf_message_batch(START + ab, *_screw(ab / NS_PER_S, *A_B),
+                                                         'a', 'b')
+    messages += stream_encoders.numpy_to_tf_message_batch(START + bc, *_screw(bc / NS_PER_S, *B_C),
+                                                          'b', 'c')
     stamps = np.concatenate([ab, bc]) + START
     tf = list(zip(stamps.tolist(), messages)) + list(extra_tf)
-    static = static if static is not None else cdr_streams.numpy_to_tf_message_batch(
+    static = static if static is not None else stream_encoders.numpy_to_tf_message_batch(
         [START], [C_D[0]], [C_D[1]], 'c', 'd')
     points = [bytes(TYPESTORE.serialize_cdr(TYPESTORE.types[POINT_STAMPED](
         header=TYPESTORE.types['std_msgs/msg/Header'](
@@ -213,7 +214,7 @@ def test_a_chain_of_two_edges_at_different_rates_skips_the_stamps_of_a_gap(tmp_p
                           'd', '--at-stamps', '/camera', '--output-type', 'tf',
                           '--output-topic', '/tf')
     assert status == 0, out
-    transforms = cdr_streams.tf_message_batch_to_numpy(_written(tmp_path / 'out', '/tf'))
+    transforms = stream_decoders.tf_message_batch_to_numpy(_written(tmp_path / 'out', '/tf'))
     seconds = (camera - START) / NS_PER_S
     inside = ((seconds >= 0.5) & (seconds <= 1.0)) | ((seconds >= 1.8) & (seconds <= 3.0))
     np.testing.assert_array_equal(transforms.stamps_ns, camera[inside])
@@ -236,8 +237,8 @@ def test_a_chain_of_two_edges_at_different_rates_skips_the_stamps_of_a_gap(tmp_p
                  "'y'"),
 ])
 def test_a_frame_pair_without_a_chain_is_an_error(tmp_path, capsys, frames, message):
-    extra = cdr_streams.numpy_to_tf_message_batch([START, START + NS_PER_S], np.zeros((2, 3)),
-                                                  [[0, 0, 0, 1]] * 2, 'x', 'y')
+    extra = stream_encoders.numpy_to_tf_message_batch([START, START + NS_PER_S], np.zeros((2, 3)),
+                                                      [[0, 0, 0, 1]] * 2, 'x', 'y')
     extra_tf = zip([START, START + NS_PER_S], extra)
     source = _chain_bag(tmp_path / 'in', [START], extra_tf=extra_tf)
     status, out, err = _run(capsys, source, tmp_path / 'out', '--topic', '/tf', '--frames',
@@ -247,8 +248,8 @@ def test_a_frame_pair_without_a_chain_is_an_error(tmp_path, capsys, frames, mess
 
 
 def test_a_static_transform_that_is_not_finite_is_an_error(tmp_path, capsys):
-    static = cdr_streams.numpy_to_tf_message_batch([START], [[np.nan, 0.0, 0.0]], [C_D[1]],
-                                                   'c', 'd')
+    static = stream_encoders.numpy_to_tf_message_batch([START], [[np.nan, 0.0, 0.0]], [C_D[1]],
+                                                       'c', 'd')
     source = _chain_bag(tmp_path / 'in', [START], static=static)
     status, out, err = _run(capsys, source, tmp_path / 'out', '--topic', '/tf', '--frames',
                             'a', 'd')
@@ -258,7 +259,7 @@ def test_a_static_transform_that_is_not_finite_is_an_error(tmp_path, capsys):
 
 
 def test_a_malformed_static_message_is_skipped_with_a_warning(tmp_path, capsys):
-    static = cdr_streams.numpy_to_tf_message_batch([START], [C_D[0]], [C_D[1]], 'c', 'd')
+    static = stream_encoders.numpy_to_tf_message_batch([START], [C_D[0]], [C_D[1]], 'c', 'd')
     source = _chain_bag(tmp_path / 'in', [START], static=[b'\x00\x01\x00\x00\x07'] + static)
     status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/tf', '--frames', 'a',
                           'd')
@@ -272,7 +273,7 @@ def test_an_edge_motion_the_core_rejects_skips_its_chain_motions(tmp_path, capsy
     # of 30..71 ns leave 0 and 4 ns, too close among the neighbours left.
     offsets = np.array([4, 30, 33, 58, 71, 4670995, 8588206, 13831342])
     stamps = START + 1_800_000_000 + offsets
-    burst = cdr_streams.numpy_to_tf_message_batch(
+    burst = stream_encoders.numpy_to_tf_message_batch(
         stamps, np.arange(len(offsets))[:, None] * [1.0, 0.0, 0.0],
         np.tile([0.0, 0.0, 0.0, 1.0], (len(offsets), 1)), 'a', 'b')
     source = _chain_bag(tmp_path / 'in', [START], extra_tf=list(zip(stamps.tolist(), burst)))
@@ -287,8 +288,8 @@ def test_an_edge_motion_the_core_rejects_skips_its_chain_motions(tmp_path, capsy
 
 
 def test_a_bad_edge_pose_costs_that_pose(tmp_path, capsys):
-    huge = cdr_streams.numpy_to_tf_message_batch([START + 2_550_000_000], [[1e300, 0.0, 0.0]],
-                                                 [[0, 0, 0, 1]], 'a', 'b')
+    huge = stream_encoders.numpy_to_tf_message_batch([START + 2_550_000_000], [[1e300, 0.0, 0.0]],
+                                                     [[0, 0, 0, 1]], 'a', 'b')
     source = _chain_bag(tmp_path / 'in', [START],
                         extra_tf=[(START + 2_550_000_000, huge[0])])
     status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/tf', '--frames', 'a',
@@ -302,10 +303,10 @@ def test_a_bad_edge_pose_costs_that_pose(tmp_path, capsys):
 
 def test_edges_whose_motions_do_not_overlap_write_nothing(tmp_path, capsys):
     ab, bc = _offsets(10, 1.0), _offsets(10, 1.0) + 2 * NS_PER_S
-    messages = cdr_streams.numpy_to_tf_message_batch(START + ab, *_screw(ab / NS_PER_S, *A_B),
-                                                     'a', 'b')
-    messages += cdr_streams.numpy_to_tf_message_batch(START + bc, *_screw(bc / NS_PER_S, *B_C),
-                                                      'b', 'c')
+    messages = stream_encoders.numpy_to_tf_message_batch(START + ab, *_screw(ab / NS_PER_S, *A_B),
+                                                         'a', 'b')
+    messages += stream_encoders.numpy_to_tf_message_batch(START + bc, *_screw(bc / NS_PER_S, *B_C),
+                                                          'b', 'c')
     stamps = (START + np.concatenate([ab, bc])).tolist()
     source = bags.write_bag(tmp_path / 'in', [('/tf', TF_MESSAGE, list(zip(stamps, messages)),
                                                [])])
@@ -320,7 +321,7 @@ def test_receive_stamps_of_a_chain_are_its_messages_receive_times(tmp_path, caps
     status, out, _ = _run(capsys, SAMPLE_TF, tmp_path / 'out', '--topic', '/tf', '--frames',
                           'map', 'camera', '--rate', '20', '--stamps', 'receive')
     assert status == 0, out
-    poses = cdr_streams.pose_stamped_batch_to_numpy(_written(tmp_path / 'out'))
+    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out'))
     latency = sample_bags.LATENCY_NS
     np.testing.assert_array_equal(poses.stamps_ns,
                                   START + latency + 50_000_000 * np.arange(121))
@@ -330,11 +331,11 @@ def test_receive_stamps_of_a_chain_are_its_messages_receive_times(tmp_path, caps
 
 
 def test_duplicates_and_conflicts_are_resolved_per_edge(tmp_path, capsys):
-    duplicate = cdr_streams.numpy_to_tf_message_batch(
+    duplicate = stream_encoders.numpy_to_tf_message_batch(
         [START + 500_000_000], *_screw(np.array([0.5]), *A_B), 'a', 'b')
     # A stamp of b -> c (30 Hz from 0.5 s), with another pose.
     conflict_ns = START + 500_000_000 + 15 * (NS_PER_S // 30)
-    conflict = cdr_streams.numpy_to_tf_message_batch(
+    conflict = stream_encoders.numpy_to_tf_message_batch(
         [conflict_ns], np.zeros((1, 3)), [[0.0, 0.0, 0.0, 1.0]], 'b', 'c')
     source = _chain_bag(tmp_path / 'in', [START], extra_tf=[
         (START + 500_000_000, duplicate[0]), (conflict_ns, conflict[0])])

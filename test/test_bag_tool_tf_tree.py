@@ -4,7 +4,8 @@
 
 """TF chains: edges per frame pair, the chain between two frames, and its composition."""
 
-from msg_adapters import cdr_streams
+from msg_adapters import stream_decoders
+from msg_adapters import stream_encoders
 from msg_adapters.stream_data import TransformStream
 import numpy as np
 import pytest
@@ -153,9 +154,9 @@ def test_edges_of_decoded_tf_messages():
     seconds = np.arange(0.0, 1.0, 0.1)
     positions, rotation = _odom_base(seconds)
     stamps = STAMP + np.round(seconds * NS).astype(np.int64)
-    messages = cdr_streams.numpy_to_tf_message_batch(stamps, positions, rotation.as_quat(),
-                                                     'odom', 'base_link')
-    (edge,) = tf_tree.tf_edges(cdr_streams.tf_message_batch_to_numpy(messages))
+    messages = stream_encoders.numpy_to_tf_message_batch(stamps, positions, rotation.as_quat(),
+                                                         'odom', 'base_link')
+    (edge,) = tf_tree.tf_edges(stream_decoders.tf_message_batch_to_numpy(messages))
     assert (edge.parent, edge.child, edge.static) == ('odom', 'base_link', False)
     np.testing.assert_array_equal(edge.stamps_ns, stamps)
     np.testing.assert_array_equal(edge.translations, positions)

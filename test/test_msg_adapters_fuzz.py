@@ -17,8 +17,9 @@ import tracemalloc
 from msg_adapters import AdapterError
 from msg_adapters import cdr
 from msg_adapters import cdr_io
-from msg_adapters import cdr_streams
 from msg_adapters import Header
+from msg_adapters import stream_decoders
+from msg_adapters import stream_encoders
 from msg_adapters.cdr_io import Reader
 from msg_adapters.rosbags_msgs import TYPESTORE
 import numpy as np
@@ -45,9 +46,9 @@ def _samples():
     header = Header(3, 4, 'map')
     single = {
         'pose': (cdr.pose_to_numpy, None, [cdr.numpy_to_pose(positions[0], quat_xyzw[0])]),
-        'pose_stamped': (cdr.pose_stamped_to_numpy, cdr_streams.pose_stamped_batch_to_numpy,
-                         cdr_streams.numpy_to_pose_stamped_batch(stamps[:2], positions[:2],
-                                                                 quat_xyzw[:2], 'odom')),
+        'pose_stamped': (cdr.pose_stamped_to_numpy, stream_decoders.pose_stamped_batch_to_numpy,
+                         stream_encoders.numpy_to_pose_stamped_batch(stamps[:2], positions[:2],
+                                                                     quat_xyzw[:2], 'odom')),
         'pose_array': (cdr.pose_array_to_numpy, None, [
             cdr.numpy_to_pose_array(positions, quat_xyzw, header),
             cdr.numpy_to_pose_array(positions[:0], quat_xyzw[:0])]),
@@ -55,24 +56,25 @@ def _samples():
             cdr.numpy_to_path(positions, quat_xyzw, stamps, header),
             cdr.numpy_to_path(positions, quat_xyzw, stamps, header, ['a', 'bb', 'a', '']),
             cdr.numpy_to_path(positions[:1], quat_xyzw[:1], stamps[:1], header)]),
-        'odometry': (cdr_streams.odometry_to_numpy, cdr_streams.odometry_batch_to_numpy,
-                     cdr_streams.numpy_to_odometry_batch(stamps[:2], positions[:2],
-                                                         quat_xyzw[:2], twist[:2], twist[:2],
-                                                         'odom', 'base_link')),
-        'tf_message': (cdr_streams.tf_message_to_numpy, cdr_streams.tf_message_batch_to_numpy,
-                       cdr_streams.numpy_to_tf_message_batch(stamps[:2], positions[:2],
-                                                             quat_xyzw[:2], 'odom', 'base')),
+        'odometry': (stream_decoders.odometry_to_numpy, stream_decoders.odometry_batch_to_numpy,
+                     stream_encoders.numpy_to_odometry_batch(stamps[:2], positions[:2],
+                                                             quat_xyzw[:2], twist[:2], twist[:2],
+                                                             'odom', 'base_link')),
+        'tf_message': (stream_decoders.tf_message_to_numpy,
+                       stream_decoders.tf_message_batch_to_numpy,
+                       stream_encoders.numpy_to_tf_message_batch(stamps[:2], positions[:2],
+                                                                 quat_xyzw[:2], 'odom', 'base')),
     }
     # Types without an encoder of ours, and TFMessages of several transforms, from rosbags.
     for name, typename, decode, batch in (
             ('pose_with_covariance', 'geometry_msgs/msg/PoseWithCovarianceStamped',
-             cdr_streams.pose_with_covariance_stamped_to_numpy,
-             cdr_streams.pose_with_covariance_stamped_batch_to_numpy),
+             stream_decoders.pose_with_covariance_stamped_to_numpy,
+             stream_decoders.pose_with_covariance_stamped_batch_to_numpy),
             ('transform_stamped', 'geometry_msgs/msg/TransformStamped',
-             cdr_streams.transform_stamped_to_numpy,
-             cdr_streams.transform_stamped_batch_to_numpy),
-            ('tf_message_chain', 'tf2_msgs/msg/TFMessage', cdr_streams.tf_message_to_numpy,
-             cdr_streams.tf_message_batch_to_numpy)):
+             stream_decoders.transform_stamped_to_numpy,
+             stream_decoders.transform_stamped_batch_to_numpy),
+            ('tf_message_chain', 'tf2_msgs/msg/TFMessage', stream_decoders.tf_message_to_numpy,
+             stream_decoders.tf_message_batch_to_numpy)):
         single[name] = (decode, batch, [_rosbags_message(TYPESTORE, typename)])
     for name, (decode, batch, messages) in single.items():
         # Both byte orders: rosbags re-serializes our messages big-endian.

@@ -2,15 +2,16 @@
 #
 # Licensed under the Apache License, Version 2.0 (the "License").
 
-"""CDR of the stream types (cdr_streams) against rosbags' own serializer, value for value."""
+"""CDR of the stream types (stream_decoders, stream_encoders) against rosbags, value for value."""
 
 import re
 
 from msg_adapters import AdapterError
 from msg_adapters import cdr
-from msg_adapters import cdr_streams
 from msg_adapters import CdrError
 from msg_adapters import Header
+from msg_adapters import stream_decoders
+from msg_adapters import stream_encoders
 from msg_adapters.rosbags_msgs import TYPESTORE
 from msg_adapters.stream_data import join_streams
 from msg_adapters.stream_data import MalformedMessage
@@ -101,11 +102,11 @@ def test_pose_with_covariance_stamped_decodes_the_pose_part(frame_id):
         for stamp, p, q in zip(stamps, positions, quat_xyzw)]
     for order in range(2):
         data = [_serialized(message, POSE_WITH_COVARIANCE)[order] for message in messages]
-        single = cdr_streams.pose_with_covariance_stamped_to_numpy(data[1])
+        single = stream_decoders.pose_with_covariance_stamped_to_numpy(data[1])
         assert single.header == Header.from_stamp_ns(int(stamps[1]), frame_id)
         np.testing.assert_array_equal(single.position, positions[1])
         np.testing.assert_array_equal(single.quat_xyzw, quat_xyzw[1])
-        stream = cdr_streams.pose_with_covariance_stamped_batch_to_numpy(data)
+        stream = stream_decoders.pose_with_covariance_stamped_batch_to_numpy(data)
         _assert_pose_stream(stream, stamps, (frame_id,) * 3, positions, quat_xyzw)
 
 
@@ -123,16 +124,16 @@ def _assert_pose_stream(stream, stamps, frame_ids, positions, quat_xyzw):
 @pytest.mark.parametrize('count', [0, 1, 4])
 def test_pose_stamped_batch_round_trip(frame_id, count):
     stamps, positions, quat_xyzw = _stamps(count), _rows(count, 3), _rows(count, 4)
-    ours = cdr_streams.numpy_to_pose_stamped_batch(stamps, positions, quat_xyzw, frame_id)
+    ours = stream_encoders.numpy_to_pose_stamped_batch(stamps, positions, quat_xyzw, frame_id)
     assert len(ours) == count
     assert ours == [_rosbags_bytes(data, POSE_STAMPED) for data in ours]
     for order in range(2):
         data = [_serialized(TYPES[POSE_STAMPED](header=_header(s, frame_id), pose=_pose(p, q)),
                             POSE_STAMPED)[order]
                 for s, p, q in zip(stamps, positions, quat_xyzw)]
-        stream = cdr_streams.pose_stamped_batch_to_numpy(data)
+        stream = stream_decoders.pose_stamped_batch_to_numpy(data)
         _assert_pose_stream(stream, stamps, (frame_id,) * count, positions, quat_xyzw)
-    _assert_pose_stream(cdr_streams.pose_stamped_batch_to_numpy(ours), stamps,
+    _assert_pose_stream(stream_decoders.pose_stamped_batch_to_numpy(ours), stamps,
                         (frame_id,) * count, positions, quat_xyzw)
 
 
@@ -160,20 +161,21 @@ def _assert_odometry(stream, stamps, frame_id, child, arrays):
 def test_odometry_round_trip(frame_id, child, count):
     stamps = _stamps(count)
     arrays = (_rows(count, 3), _rows(count, 4), _rows(count, 3), _rows(count, 3))
-    ours = cdr_streams.numpy_to_odometry_batch(stamps, *arrays, frame_id, child)
+    ours = stream_encoders.numpy_to_odometry_batch(stamps, *arrays, frame_id, child)
     assert ours == [_rosbags_bytes(data, ODOMETRY) for data in ours]
     for data in ours:
         message = TYPESTORE.deserialize_cdr(data, ODOMETRY)
         assert not message.pose.covariance.any() and not message.twist.covariance.any()
-    _assert_odometry(cdr_streams.odometry_batch_to_numpy(ours), stamps, frame_id, child, arrays)
+    _assert_odometry(stream_decoders.odometry_batch_to_numpy(ours), stamps, frame_id, child,
+                     arrays)
     messages = [_odometry(stamp, frame_id, child, *values)
                 for stamp, *values in zip(stamps, *arrays)]
     for order in range(2):
         data = [_serialized(message, ODOMETRY)[order] for message in messages]
-        _assert_odometry(cdr_streams.odometry_batch_to_numpy(data), stamps, frame_id, child,
+        _assert_odometry(stream_decoders.odometry_batch_to_numpy(data), stamps, frame_id, child,
                          arrays)
         for index, item in enumerate(data):
-            single = cdr_streams.odometry_to_numpy(item)
+            single = stream_decoders.odometry_to_numpy(item)
             assert isinstance(single, OdometryData)
             assert single.header == Header.from_stamp_ns(int(stamps[index]), frame_id)
             assert single.child_frame_id == child
@@ -200,13 +202,13 @@ def test_transform_stamped_decodes(frame_id, child):
                                         quat_xyzw)]
     for order in range(2):
         data = [_serialized(message, TRANSFORM_STAMPED)[order] for message in messages]
-        single = cdr_streams.transform_stamped_to_numpy(data[2])
+        single = stream_decoders.transform_stamped_to_numpy(data[2])
         assert isinstance(single, TransformStampedData)
         assert single.header == Header.from_stamp_ns(int(stamps[2]), frame_id)
         assert single.child_frame_id == child
         np.testing.assert_array_equal(single.translation, translations[2])
         np.testing.assert_array_equal(single.quat_xyzw, quat_xyzw[2])
-        _assert_transforms(cdr_streams.transform_stamped_batch_to_numpy(data), stamps,
+        _assert_transforms(stream_decoders.transform_stamped_batch_to_numpy(data), stamps,
                            (frame_id,) * 3, (child,) * 3, translations, quat_xyzw, np.arange(3))
 
 
@@ -214,11 +216,12 @@ def test_transform_stamped_decodes(frame_id, child):
 @pytest.mark.parametrize('count', [0, 1, 5])
 def test_tf_message_batch_round_trip(frame_id, count):
     stamps, translations, quat_xyzw = _stamps(count), _rows(count, 3), _rows(count, 4)
-    ours = cdr_streams.numpy_to_tf_message_batch(stamps, translations, quat_xyzw, frame_id,
-                                                 'base_footprint')
+    ours = stream_encoders.numpy_to_tf_message_batch(stamps, translations, quat_xyzw, frame_id,
+                                                     'base_footprint')
     assert ours == [_rosbags_bytes(data, TF_MESSAGE) for data in ours]
-    _assert_transforms(cdr_streams.tf_message_batch_to_numpy(ours), stamps, (frame_id,) * count,
-                       ('base_footprint',) * count, translations, quat_xyzw, np.arange(count))
+    _assert_transforms(stream_decoders.tf_message_batch_to_numpy(ours), stamps,
+                       (frame_id,) * count, ('base_footprint',) * count, translations, quat_xyzw,
+                       np.arange(count))
 
 
 # Transforms per message: none, one, equal layouts after the first, and all different.
@@ -246,9 +249,9 @@ def test_tf_messages_of_several_transforms(kind):
     indices = np.repeat(np.arange(messages_count), count)
     for order in range(2):
         data = [_serialized(message, TF_MESSAGE)[order] for message in messages]
-        _assert_transforms(cdr_streams.tf_message_batch_to_numpy(data), stamps, frames,
+        _assert_transforms(stream_decoders.tf_message_batch_to_numpy(data), stamps, frames,
                            children, translations, quat_xyzw, indices)
-        single = cdr_streams.tf_message_to_numpy(data[1])
+        single = stream_decoders.tf_message_to_numpy(data[1])
         rows = slice(count, 2 * count)
         _assert_transforms(single, stamps[rows], frames[rows], children[rows],
                            translations[rows], quat_xyzw[rows], np.zeros(count))
@@ -260,20 +263,20 @@ def test_batches_mixing_layouts_byte_orders_and_buffer_types():
     data = [_serialized(TYPES[POSE_STAMPED](header=_header(s, f), pose=_pose(p, q)),
                         POSE_STAMPED)[index % 3 == 0]
             for index, (s, f, p, q) in enumerate(zip(stamps, frames, positions, quat_xyzw))]
-    _assert_pose_stream(cdr_streams.pose_stamped_batch_to_numpy(data), stamps, tuple(frames),
+    _assert_pose_stream(stream_decoders.pose_stamped_batch_to_numpy(data), stamps, tuple(frames),
                         positions, quat_xyzw)
     # Buffers other than bytes are decoded one by one, to the same values.
     buffers = [memoryview(item) if index % 2 else bytearray(item)
                for index, item in enumerate(data)]
-    _assert_pose_stream(cdr_streams.pose_stamped_batch_to_numpy(buffers), stamps,
+    _assert_pose_stream(stream_decoders.pose_stamped_batch_to_numpy(buffers), stamps,
                         tuple(frames), positions, quat_xyzw)
-    _assert_pose_stream(cdr_streams.pose_stamped_batch_to_numpy(iter(data)), stamps,
+    _assert_pose_stream(stream_decoders.pose_stamped_batch_to_numpy(iter(data)), stamps,
                         tuple(frames), positions, quat_xyzw)
 
 
 def test_malformed_messages_raise_with_their_index_or_are_skipped():
     stamps, positions, quat_xyzw = _stamps(6), _rows(6, 3), _rows(6, 4)
-    data = cdr_streams.numpy_to_pose_stamped_batch(stamps, positions, quat_xyzw, 'map')
+    data = stream_encoders.numpy_to_pose_stamped_batch(stamps, positions, quat_xyzw, 'map')
     bad = list(data)
     bad[0] = data[0][:-1]
     bad[3] = b'\x00\x01'
@@ -285,8 +288,8 @@ def test_malformed_messages_raise_with_their_index_or_are_skipped():
     bad[4] = bytes(bad[4])
     with pytest.raises(CdrError, match=r'^messages\[0\]: geometry_msgs/msg/PoseStamped: '
                        'truncated at byte 20: expected 56 bytes of pose, found 55'):
-        cdr_streams.pose_stamped_batch_to_numpy(bad)
-    stream = cdr_streams.pose_stamped_batch_to_numpy(bad, skip_malformed=True)
+        stream_decoders.pose_stamped_batch_to_numpy(bad)
+    stream = stream_decoders.pose_stamped_batch_to_numpy(bad, skip_malformed=True)
     np.testing.assert_array_equal(stream.message_indices, [1, 2, 4, 5])
     assert stream.frame_ids == ('map', 'map', 'm', 'map')
     np.testing.assert_array_equal(stream.stamps_ns, stamps[[1, 2, 4, 5]])
@@ -295,21 +298,21 @@ def test_malformed_messages_raise_with_their_index_or_are_skipped():
     assert stream.skipped[1] == MalformedMessage(
         3, 'geometry_msgs/msg/PoseStamped: 2 bytes is shorter than the 4-byte CDR '
            'encapsulation header')
-    nothing = cdr_streams.odometry_batch_to_numpy([b'', b'\x00'], skip_malformed=True)
+    nothing = stream_decoders.odometry_batch_to_numpy([b'', b'\x00'], skip_malformed=True)
     assert len(nothing.stamps_ns) == 0 and [s.index for s in nothing.skipped] == [0, 1]
     assert nothing.positions.shape == (0, 3)
 
 
 def test_a_block_message_with_bad_fields_is_left_to_the_message_reader():
-    data = cdr_streams.numpy_to_tf_message_batch(_stamps(4), _rows(4, 3), _rows(4, 4),
-                                                 'odom', 'base')
+    data = stream_encoders.numpy_to_tf_message_batch(_stamps(4), _rows(4, 3), _rows(4, 4),
+                                                     'odom', 'base')
     broken = [bytearray(item) for item in data]
     broken[1][1] = 0  # big-endian claim: the lengths no longer read as the template's
     # The frame id 'odom' is bytes 20 to 23, its NUL byte 24.
     broken[2][20] = 0xff  # b'\xffdom': not UTF-8
     broken[3][24] = ord('x')
     messages = [bytes(item) for item in broken]
-    stream = cdr_streams.tf_message_batch_to_numpy(messages, skip_malformed=True)
+    stream = stream_decoders.tf_message_batch_to_numpy(messages, skip_malformed=True)
     np.testing.assert_array_equal(stream.message_indices, [0])
     reasons = [s.reason for s in stream.skipped]
     assert reasons[0] == ('tf2_msgs/msg/TFMessage: truncated or corrupt transforms length at '
@@ -322,10 +325,10 @@ def test_a_block_message_with_bad_fields_is_left_to_the_message_reader():
 def test_not_a_sequence_of_messages():
     with pytest.raises(CdrError, match='messages must be a sequence of bytes-like CDR data, '
                        'got int'):
-        cdr_streams.odometry_batch_to_numpy(5)
+        stream_decoders.odometry_batch_to_numpy(5)
     with pytest.raises(CdrError, match=r'messages\[1\]: .*expected bytes-like CDR data, got '
                        'str'):
-        cdr_streams.odometry_batch_to_numpy([cdr_streams.numpy_to_odometry_batch(
+        stream_decoders.odometry_batch_to_numpy([stream_encoders.numpy_to_odometry_batch(
             [0], np.zeros((1, 3)), np.ones((1, 4)), np.zeros((1, 3)), np.zeros((1, 3)))[0],
             'text'])
 
@@ -342,7 +345,7 @@ def _multi_dof_arrays(count, joints):
 
 
 def _encode_multi_dof(times, arrays, joint_names, header=None):
-    return cdr_streams.numpy_to_multi_dof_joint_trajectory(
+    return stream_encoders.numpy_to_multi_dof_joint_trajectory(
         times, arrays['translations'], arrays['quat_xyzw'],
         linear_velocities=arrays['linear_velocities'],
         angular_velocities=arrays['angular_velocities'],
@@ -414,27 +417,27 @@ def test_multi_dof_rejects(change, message):
 
 
 @pytest.mark.parametrize('encode, arguments, message', [
-    (cdr_streams.numpy_to_pose_stamped_batch, ([0, 1], np.zeros((2, 3)), np.ones((2, 4)), 5),
+    (stream_encoders.numpy_to_pose_stamped_batch, ([0, 1], np.zeros((2, 3)), np.ones((2, 4)), 5),
      'frame_id must be a str, got int 5'),
-    (cdr_streams.numpy_to_pose_stamped_batch, ([0], np.zeros((2, 3)), np.ones((2, 4))),
+    (stream_encoders.numpy_to_pose_stamped_batch, ([0], np.zeros((2, 3)), np.ones((2, 4))),
      r'positions must have shape \(1, 3\), got \(2, 3\)'),
-    (cdr_streams.numpy_to_pose_stamped_batch, ([0, 1], np.zeros((2, 3)), np.ones((2, 3))),
+    (stream_encoders.numpy_to_pose_stamped_batch, ([0, 1], np.zeros((2, 3)), np.ones((2, 3))),
      r'quat_xyzw must have shape \(N, 4\), got \(2, 3\)'),
-    (cdr_streams.numpy_to_odometry_batch,
+    (stream_encoders.numpy_to_odometry_batch,
      ([0, 1], np.zeros((2, 3)), np.ones((2, 4)), np.zeros((2, 3)), np.zeros((1, 3))),
      r'angular must have shape \(2, 3\), got \(1, 3\)'),
-    (cdr_streams.numpy_to_odometry_batch,
+    (stream_encoders.numpy_to_odometry_batch,
      ([0.5], np.zeros((1, 3)), np.ones((1, 4)), np.zeros((1, 3)), np.zeros((1, 3))),
      'stamps_ns must hold integer nanoseconds, got dtype float64'),
-    (cdr_streams.numpy_to_odometry_batch,
+    (stream_encoders.numpy_to_odometry_batch,
      ([0], np.zeros((1, 3)), np.ones((1, 4)), np.zeros((1, 3)), np.zeros((1, 3)), 'o', None),
      'child_frame_id must be a str, got NoneType None'),
-    (cdr_streams.numpy_to_tf_message_batch, ([2 ** 31 * 10 ** 9], np.zeros((1, 3)),
-                                             np.ones((1, 4))),
+    (stream_encoders.numpy_to_tf_message_batch, ([2 ** 31 * 10 ** 9], np.zeros((1, 3)),
+                                                 np.ones((1, 4))),
      'stamps_ns must fit an int32 sec field'),
-    (cdr_streams.numpy_to_tf_message_batch, ([0], np.zeros((1, 2)), np.ones((1, 4))),
+    (stream_encoders.numpy_to_tf_message_batch, ([0], np.zeros((1, 2)), np.ones((1, 4))),
      r'translations must have shape \(N, 3\), got \(1, 2\)'),
-    (cdr_streams.numpy_to_tf_message_batch, ([0], np.zeros((1, 3)), np.ones((1, 4)), '\udcff'),
+    (stream_encoders.numpy_to_tf_message_batch, ([0], np.zeros((1, 3)), np.ones((1, 4)), '\udcff'),
      'frame_id must be encodable as UTF-8'),
 ])
 def test_batch_encoders_reject(encode, arguments, message):
@@ -445,7 +448,7 @@ def test_batch_encoders_reject(encode, arguments, message):
 def test_stream_values_are_read_only_native_copies():
     big = [_serialized(_odometry(5, 'o', 'c', [1, 2, 3], [0, 0, 0, 1], [4, 5, 6], [7, 8, 9]),
                        ODOMETRY)[1]]
-    stream = cdr_streams.odometry_batch_to_numpy(big)
+    stream = stream_decoders.odometry_batch_to_numpy(big)
     for name in ('positions', 'quat_xyzw', 'linear', 'angular', 'stamps_ns',
                  'message_indices'):
         array = getattr(stream, name)
@@ -493,28 +496,28 @@ NANOSEC_FAULT = r'nanosec at byte \d+ is {}; a builtin_interfaces/msg/Time holds
 @pytest.mark.parametrize('nanosec', [10 ** 9, 2 ** 32 - 1])
 def test_a_stamp_past_its_nanoseconds_is_malformed(nanosec):
     # Not summed into the seconds: the message is malformed, in every decoder.
-    good = cdr_streams.numpy_to_pose_stamped_batch([5 * 10 ** 9 + 7] * 3, np.zeros((3, 3)),
-                                                   np.ones((3, 4)), 'm')
+    good = stream_encoders.numpy_to_pose_stamped_batch([5 * 10 ** 9 + 7] * 3, np.zeros((3, 3)),
+                                                       np.ones((3, 4)), 'm')
     bad = _nanosec_at(good[1], 8, nanosec)
     fault = NANOSEC_FAULT.format(nanosec)
     with pytest.raises(CdrError, match=fault):
         cdr.pose_stamped_to_numpy(bad)
-    stream = cdr_streams.pose_stamped_batch_to_numpy([good[0], bad, good[2]],
-                                                     skip_malformed=True)
+    stream = stream_decoders.pose_stamped_batch_to_numpy([good[0], bad, good[2]],
+                                                         skip_malformed=True)
     assert stream.message_indices.tolist() == [0, 2]
     assert [m.index for m in stream.skipped] == [1]
     assert re.search(fault, stream.skipped[0].reason)
     with pytest.raises(CdrError, match=r'^messages\[1\]: .*' + fault):
-        cdr_streams.pose_stamped_batch_to_numpy([good[0], bad])
-    stamps, indices, skipped = cdr_streams.header_stamps_batch_to_numpy(
+        stream_decoders.pose_stamped_batch_to_numpy([good[0], bad])
+    stamps, indices, skipped = stream_decoders.header_stamps_batch_to_numpy(
         [good[0], bad], POSE_STAMPED, skip_malformed=True)
     assert indices.tolist() == [0] and re.search(fault, skipped[0].reason)
     # A TFMessage of two transforms, the second's stamp spoilt: in a block and alone.
     pair = _tf_pair()
     spoilt = _nanosec_at(pair, pair.rindex(_TF_SEC.to_bytes(4, 'little')) + 4, nanosec)
     with pytest.raises(CdrError, match=fault):
-        cdr_streams.tf_message_to_numpy(spoilt)
-    stream = cdr_streams.tf_message_batch_to_numpy([pair, spoilt, pair], skip_malformed=True)
+        stream_decoders.tf_message_to_numpy(spoilt)
+    stream = stream_decoders.tf_message_batch_to_numpy([pair, spoilt, pair], skip_malformed=True)
     assert stream.message_indices.tolist() == [0, 0, 2, 2]
     assert re.search(fault, stream.skipped[0].reason)
     # A Path: its last pose's stamp.
@@ -539,11 +542,11 @@ def _tf_pair():
 
 def test_streams_decoded_in_batches_join_into_the_stream_decoded_at_once():
     stamps = 10 ** 9 * np.arange(7) + 3
-    messages = cdr_streams.numpy_to_tf_message_batch(stamps, RNG.normal(size=(7, 3)),
-                                                     RNG.normal(size=(7, 4)), 'map', 'odom')
+    messages = stream_encoders.numpy_to_tf_message_batch(stamps, RNG.normal(size=(7, 3)),
+                                                         RNG.normal(size=(7, 4)), 'map', 'odom')
     messages[2] = b'\x00\x01\x00\x00\x07'
-    whole = cdr_streams.tf_message_batch_to_numpy(messages, skip_malformed=True)
-    parts = [cdr_streams.tf_message_batch_to_numpy(messages[a:b], skip_malformed=True)
+    whole = stream_decoders.tf_message_batch_to_numpy(messages, skip_malformed=True)
+    parts = [stream_decoders.tf_message_batch_to_numpy(messages[a:b], skip_malformed=True)
              for a, b in ((0, 3), (3, 3), (3, 7))]
     joined = join_streams(parts, [3, 0, 4])
     for name in ('stamps_ns', 'translations', 'quat_xyzw', 'message_indices'):
@@ -559,8 +562,8 @@ def test_streams_decoded_in_batches_join_into_the_stream_decoded_at_once():
     ('one count', [1]),
 ])
 def test_join_streams_rejects(streams, counts):
-    pose = cdr_streams.pose_stamped_batch_to_numpy([])
-    tf = cdr_streams.tf_message_batch_to_numpy([])
+    pose = stream_decoders.pose_stamped_batch_to_numpy([])
+    tf = stream_decoders.tf_message_batch_to_numpy([])
     if isinstance(streams, str):
         streams = {'two types': [pose, tf], 'one count': [pose, pose]}[streams]
     with pytest.raises(AdapterError, match='join_streams needs streams of one type and one '

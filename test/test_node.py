@@ -17,9 +17,9 @@ from diagnostic_msgs.msg import DiagnosticArray
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseArray
 from msg_adapters import cdr
-from msg_adapters import cdr_streams
 from msg_adapters import Header
 from msg_adapters import rclpy_msgs
+from msg_adapters import stream_encoders
 from msg_adapters.rosbags_msgs import TYPESTORE
 from nav_msgs.msg import Path
 import numpy as np
@@ -811,7 +811,7 @@ def test_publish_timed_false_stops_the_timed_output(probe):
     ({'sample_period': 1e-6, 'max_output_poses': MAX_OUTPUT_POSES_LIMIT},
      'the trajectory_timed message of 4000002 poses (frame_id of 3 bytes) would be %d bytes, '
      'more than max_output_bytes=%d' % (
-         cdr_streams.multi_dof_joint_trajectory_size(4000002, ['base_link'], HEADER),
+         stream_encoders.multi_dof_joint_trajectory_size(4000002, ['base_link'], HEADER),
          MAX_OUTPUT_BYTES)),
     ({'keyframe_interval': 1e9},
      'the trajectory_timed message cannot be encoded: its time_from_start would reach 4e+09 '

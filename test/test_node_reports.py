@@ -8,8 +8,8 @@ from types import SimpleNamespace
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus
-from msg_adapters import cdr_streams
 from msg_adapters import Header
+from msg_adapters import stream_encoders
 import numpy as np
 import pytest
 from ratmotion_ros.core import ESTIMATIONS
@@ -263,8 +263,8 @@ def test_timed_parameters_are_a_grid_ending_at_the_span(span, period):
 def test_the_timed_size_is_the_encoded_size(count, frame_id, joint_names):
     header = Header(1, 2, frame_id)
     zeros = np.zeros((count, len(joint_names), 3))
-    data = cdr_streams.numpy_to_multi_dof_joint_trajectory(
+    data = stream_encoders.numpy_to_multi_dof_joint_trajectory(
         np.arange(count), zeros, np.zeros((count, len(joint_names), 4)),
         linear_velocities=zeros, angular_velocities=zeros, linear_accelerations=zeros,
         angular_accelerations=zeros, joint_names=joint_names, header=header)
-    assert cdr_streams.multi_dof_joint_trajectory_size(count, joint_names, header) == len(data)
+    assert stream_encoders.multi_dof_joint_trajectory_size(count, joint_names, header) == len(data)

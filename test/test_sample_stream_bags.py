@@ -5,7 +5,7 @@
 """The committed stream sample bags: regenerable by their script, holding the analytic motions."""
 
 import bag_tool_bags as bags
-from msg_adapters import cdr_streams
+from msg_adapters import stream_decoders
 from msg_adapters.rosbags_msgs import TYPESTORE
 from msg_adapters.stamps import NS_PER_S
 import numpy as np
@@ -85,7 +85,7 @@ def test_screw_twist_is_constant_in_the_body_frame(twist, start):
 def test_pose_stamped_is_the_stop_and_go_circle():
     connection, received, messages = _topic('sample_pose_stamped', '/pose')
     assert connection.msgtype == 'geometry_msgs/msg/PoseStamped'
-    stream = cdr_streams.pose_stamped_batch_to_numpy(messages)
+    stream = stream_decoders.pose_stamped_batch_to_numpy(messages)
     offsets = _offsets(20, 16.0, (10.0, 10.8))
     np.testing.assert_array_equal(stream.stamps_ns, START + offsets)
     np.testing.assert_array_equal(received, stream.stamps_ns + sample_bags.LATENCY_NS)
@@ -114,8 +114,8 @@ def test_pose_stamped_is_the_stop_and_go_circle():
 def test_odometry_is_the_stop_and_go_circle_with_its_twist_in_base_link():
     connection, received, messages = _topic('sample_odometry', '/odom')
     assert connection.msgtype == 'nav_msgs/msg/Odometry'
-    stream = cdr_streams.odometry_batch_to_numpy(messages)
-    pose_stream = cdr_streams.pose_stamped_batch_to_numpy(
+    stream = stream_decoders.odometry_batch_to_numpy(messages)
+    pose_stream = stream_decoders.pose_stamped_batch_to_numpy(
         _topic('sample_pose_stamped', '/pose')[2])
     np.testing.assert_array_equal(stream.stamps_ns, pose_stream.stamps_ns)
     np.testing.assert_array_equal(received, stream.stamps_ns + sample_bags.LATENCY_NS)
@@ -136,7 +136,7 @@ def test_odometry_is_the_stop_and_go_circle_with_its_twist_in_base_link():
 def test_pose_with_covariance_is_the_circle():
     connection, received, messages = _topic('sample_pose_with_covariance', '/amcl_pose')
     assert connection.msgtype == 'geometry_msgs/msg/PoseWithCovarianceStamped'
-    stream = cdr_streams.pose_with_covariance_stamped_batch_to_numpy(messages)
+    stream = stream_decoders.pose_with_covariance_stamped_batch_to_numpy(messages)
     offsets = _offsets(10, 16.0)
     np.testing.assert_array_equal(stream.stamps_ns, START + offsets)
     np.testing.assert_array_equal(received, stream.stamps_ns + sample_bags.LATENCY_NS)
@@ -154,7 +154,7 @@ def test_pose_with_covariance_is_the_circle():
 def test_transform_stamped_is_the_drone_screw():
     connection, received, messages = _topic('sample_transform_stamped', '/mocap/drone')
     assert connection.msgtype == 'geometry_msgs/msg/TransformStamped'
-    stream = cdr_streams.transform_stamped_batch_to_numpy(messages)
+    stream = stream_decoders.transform_stamped_batch_to_numpy(messages)
     offsets = _offsets(100, 3.0)
     np.testing.assert_array_equal(stream.stamps_ns, START + offsets)
     np.testing.assert_array_equal(received, stream.stamps_ns + sample_bags.LATENCY_NS)
@@ -172,9 +172,9 @@ def test_tf_bag_holds_the_chain_map_odom_base_link_camera():
     assert static_connection.ext.offered_qos_profiles == [sample_bags._LATCHED]
     assert static_received.tolist() == [START + sample_bags.LATENCY_NS]
     assert np.all(np.diff(tf_received) >= 0)
-    dynamic = cdr_streams.tf_message_batch_to_numpy(tf_messages)
+    dynamic = stream_decoders.tf_message_batch_to_numpy(tf_messages)
     np.testing.assert_array_equal(tf_received, dynamic.stamps_ns + sample_bags.LATENCY_NS)
-    edges = tf_tree.tf_edges(dynamic, cdr_streams.tf_message_batch_to_numpy(static_messages))
+    edges = tf_tree.tf_edges(dynamic, stream_decoders.tf_message_batch_to_numpy(static_messages))
     chain = tf_tree.find_chain(edges, 'map', 'camera')
     assert [(s.edge.parent, s.edge.child, s.edge.static, s.inverted) for s in chain.steps] == [
         ('map', 'odom', False, False), ('odom', 'base_link', False, False),

@@ -14,7 +14,7 @@ from typing import Callable, Optional, TYPE_CHECKING
 
 from msg_adapters import AdapterError
 from msg_adapters import cdr
-from msg_adapters import cdr_streams
+from msg_adapters import stream_encoders
 from msg_adapters.stamps import INT32_MAX
 
 from .timed import timed_points_bound
@@ -156,7 +156,7 @@ def _output_limit(keyframes, span, settings, with_path):
                 '%.9g s at sample_period=%g give up to %d timed points, more than '
                 'max_output_poses=%d' % (span, settings.sample_period, points,
                                          settings.max_output_poses))
-        sizes['trajectory_timed'] = (points, cdr_streams.multi_dof_joint_trajectory_size(
+        sizes['trajectory_timed'] = (points, stream_encoders.multi_dof_joint_trajectory_size(
             points, [settings.child_frame], header))
     for output, (poses, size) in sizes.items():
         if size > settings.max_output_bytes:

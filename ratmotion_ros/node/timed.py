@@ -2,7 +2,7 @@
 
 import math
 
-from msg_adapters import cdr_streams
+from msg_adapters import stream_encoders
 from msg_adapters.stamps import stamps_after
 import numpy as np
 
@@ -54,7 +54,7 @@ def timed_trajectory(motion, header, settings):
     positions, quat_xyzw = motion.evaluate(u)
     # One evaluation of the derivatives gives both the velocities and the accelerations.
     kinematics = motion.kinematics(u)
-    return cdr_streams.numpy_to_multi_dof_joint_trajectory(
+    return stream_encoders.numpy_to_multi_dof_joint_trajectory(
         stamps_after(0, u - knots[0]), positions, quat_xyzw,
         linear_velocities=kinematics.velocity,
         angular_velocities=kinematics.angular_velocity,

@@ -18,8 +18,8 @@ from dataclasses import dataclass
 from typing import Callable
 
 from msg_adapters import cdr
-from msg_adapters import cdr_streams
 from msg_adapters import Header
+from msg_adapters import stream_encoders
 import numpy as np
 
 from .tf_tree import inverse_rotated
@@ -116,8 +116,8 @@ class StreamOutput:
 
 
 def _pose_stamped(samples, frames):
-    return cdr_streams.numpy_to_pose_stamped_batch(samples.stamps_ns, samples.positions,
-                                                   samples.quat_xyzw, frames.frame_id)
+    return stream_encoders.numpy_to_pose_stamped_batch(samples.stamps_ns, samples.positions,
+                                                       samples.quat_xyzw, frames.frame_id)
 
 
 def body_twist(quat_xyzw, velocity, angular_velocity):
@@ -144,15 +144,15 @@ def body_twist(quat_xyzw, velocity, angular_velocity):
 def _odometry(samples, frames):
     k = samples.kinematics
     linear, angular = body_twist(samples.quat_xyzw, k.velocity, k.angular_velocity)
-    return cdr_streams.numpy_to_odometry_batch(samples.stamps_ns, samples.positions,
-                                               samples.quat_xyzw, linear, angular,
-                                               frames.frame_id, frames.child_frame_id)
+    return stream_encoders.numpy_to_odometry_batch(samples.stamps_ns, samples.positions,
+                                                   samples.quat_xyzw, linear, angular,
+                                                   frames.frame_id, frames.child_frame_id)
 
 
 def _tf(samples, frames):
-    return cdr_streams.numpy_to_tf_message_batch(samples.stamps_ns, samples.positions,
-                                                 samples.quat_xyzw, frames.frame_id,
-                                                 frames.child_frame_id)
+    return stream_encoders.numpy_to_tf_message_batch(samples.stamps_ns, samples.positions,
+                                                     samples.quat_xyzw, frames.frame_id,
+                                                     frames.child_frame_id)
 
 
 def _path(samples, frames):
@@ -167,7 +167,7 @@ def _path_size(count, frames):
 def _multi_dof(samples, frames):
     k = samples.kinematics
     first = int(samples.stamps_ns[0])
-    return cdr_streams.numpy_to_multi_dof_joint_trajectory(
+    return stream_encoders.numpy_to_multi_dof_joint_trajectory(
         samples.stamps_ns - first, samples.positions, samples.quat_xyzw,
         linear_velocities=k.velocity, angular_velocities=k.angular_velocity,
         linear_accelerations=k.acceleration, angular_accelerations=k.angular_acceleration,
@@ -175,8 +175,8 @@ def _multi_dof(samples, frames):
 
 
 def _multi_dof_size(count, frames):
-    return cdr_streams.multi_dof_joint_trajectory_size(count, [frames.child_frame_id],
-                                                       Header(0, 0, frames.frame_id))
+    return stream_encoders.multi_dof_joint_trajectory_size(count, [frames.child_frame_id],
+                                                           Header(0, 0, frames.frame_id))
 
 
 OUTPUTS = {

@@ -17,7 +17,7 @@ edge of the chain.
 
 from dataclasses import dataclass
 
-from msg_adapters import cdr_streams
+from msg_adapters import stream_decoders
 from msg_adapters import TransformStream
 import numpy as np
 
@@ -40,11 +40,11 @@ FRAME_PAIR_TYPES = (TRANSFORM_STAMPED, TF_MESSAGE)
 # The types that name no child frame: the output's is given (--child-frame).
 CHILDLESS_TYPES = (POSE_STAMPED, POSE_WITH_COVARIANCE)
 _DECODERS = {
-    POSE_STAMPED: cdr_streams.pose_stamped_batch_to_numpy,
-    POSE_WITH_COVARIANCE: cdr_streams.pose_with_covariance_stamped_batch_to_numpy,
-    ODOMETRY: cdr_streams.odometry_batch_to_numpy,
-    TRANSFORM_STAMPED: cdr_streams.transform_stamped_batch_to_numpy,
-    TF_MESSAGE: cdr_streams.tf_message_batch_to_numpy,
+    POSE_STAMPED: stream_decoders.pose_stamped_batch_to_numpy,
+    POSE_WITH_COVARIANCE: stream_decoders.pose_with_covariance_stamped_batch_to_numpy,
+    ODOMETRY: stream_decoders.odometry_batch_to_numpy,
+    TRANSFORM_STAMPED: stream_decoders.transform_stamped_batch_to_numpy,
+    TF_MESSAGE: stream_decoders.tf_message_batch_to_numpy,
 }
 STAMPS = ('header', 'receive')
 # A negative stamp: a builtin_interfaces/msg/Time holds it, but it is no ROS time (rclpy's Time
@@ -322,7 +322,8 @@ def header_stamps(msgtype, messages):
     HeaderStamps
 
     """
-    found, indices, malformed = cdr_streams.header_stamps_batch_to_numpy(messages, msgtype, True)
+    found, indices, malformed = stream_decoders.header_stamps_batch_to_numpy(messages, msgtype,
+                                                                             True)
     return HeaderStamps(found, indices, tuple(SkippedRow(m.index, m.reason) for m in malformed))
 
 

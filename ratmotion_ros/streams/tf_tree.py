@@ -14,14 +14,10 @@ vectorised over the stamps. Quaternions are ``quat_xyzw``; no ROS module is need
 
 from dataclasses import dataclass
 
+from msg_adapters.pose_data import set_checked
 import numpy as np
 
 from .errors import TfTreeError
-
-
-def _set(instance, name, value):
-    # The dataclasses are frozen; their validated copies are stored through object.__setattr__.
-    object.__setattr__(instance, name, value)
 
 
 def _read_only(value, dtype, shape, name, owner):
@@ -75,11 +71,11 @@ class TfEdge:
             raise TfTreeError(f'{owner}: a {self.kind} edge holds {wanted}, got {count}')
         if np.any(np.diff(stamps) < 0):
             raise TfTreeError(f'{owner}: stamps_ns must be non-decreasing')
-        _set(self, 'stamps_ns', stamps)
+        set_checked(self, 'stamps_ns', stamps)
         for name, dtype, width in (('translations', np.float64, 3), ('quat_xyzw', np.float64, 4),
                                    ('message_indices', np.int64, None)):
             shape = (count,) if width is None else (count, width)
-            _set(self, name, _read_only(getattr(self, name), dtype, shape, name, owner))
+            set_checked(self, name, _read_only(getattr(self, name), dtype, shape, name, owner))
 
     @property
     def kind(self):
@@ -148,9 +144,9 @@ class Transforms:
         translations = _read_only(self.translations, np.float64, (None, 3), 'translations',
                                   'Transforms')
         count = len(translations)
-        _set(self, 'translations', translations)
-        _set(self, 'quat_xyzw', _read_only(self.quat_xyzw, np.float64, (count, 4), 'quat_xyzw',
-                                           'Transforms'))
+        set_checked(self, 'translations', translations)
+        set_checked(self, 'quat_xyzw', _read_only(self.quat_xyzw, np.float64, (count, 4),
+                                                  'quat_xyzw', 'Transforms'))
 
 
 def _pairs(stream):

@@ -37,8 +37,8 @@ import sys
 from typing import Callable
 
 from msg_adapters import cdr
-from msg_adapters import cdr_streams
 from msg_adapters import Header
+from msg_adapters import stream_encoders
 from msg_adapters.rosbags_msgs import header_to_msg
 from msg_adapters.rosbags_msgs import numpy_to_pose
 from msg_adapters.rosbags_msgs import TYPESTORE
@@ -444,8 +444,8 @@ def _pose_stamped_topics():
     motion = stop_and_go_circle(offsets)
     stamps = STREAM_START_NS + offsets
     return [StreamTopic('/pose', 'geometry_msgs/msg/PoseStamped', (), stamps,
-                        cdr_streams.numpy_to_pose_stamped_batch(stamps, motion.positions,
-                                                                motion.quat_xyzw, 'map'))]
+                        stream_encoders.numpy_to_pose_stamped_batch(stamps, motion.positions,
+                                                                    motion.quat_xyzw, 'map'))]
 
 
 def _pose_with_covariance_topics():
@@ -461,7 +461,7 @@ def _odometry_topics():
     motion = stop_and_go_circle(offsets)
     stamps = STREAM_START_NS + offsets
     return [StreamTopic('/odom', 'nav_msgs/msg/Odometry', (), stamps,
-                        cdr_streams.numpy_to_odometry_batch(
+                        stream_encoders.numpy_to_odometry_batch(
                             stamps, motion.positions, motion.quat_xyzw, motion.linear,
                             motion.angular, 'odom', 'base_link'))]
 
@@ -479,13 +479,13 @@ def _tf_topics():
     drift = screw(map_offsets / NS_PER_S, DRIFT_TWIST, DRIFT_START)
     driving = circle(odom_offsets / NS_PER_S)
     map_stamps, odom_stamps = STREAM_START_NS + map_offsets, STREAM_START_NS + odom_offsets
-    tf_messages = (cdr_streams.numpy_to_tf_message_batch(map_stamps, drift.positions,
-                                                         drift.quat_xyzw, 'map', 'odom')
-                   + cdr_streams.numpy_to_tf_message_batch(odom_stamps, driving.positions,
-                                                           driving.quat_xyzw, 'odom',
-                                                           'base_link'))
-    static = cdr_streams.numpy_to_tf_message_batch([STREAM_START_NS], [CAMERA_TRANSLATION],
-                                                   [CAMERA_QUAT_XYZW], 'base_link', 'camera')
+    tf_messages = (stream_encoders.numpy_to_tf_message_batch(map_stamps, drift.positions,
+                                                             drift.quat_xyzw, 'map', 'odom')
+                   + stream_encoders.numpy_to_tf_message_batch(odom_stamps, driving.positions,
+                                                               driving.quat_xyzw, 'odom',
+                                                               'base_link'))
+    static = stream_encoders.numpy_to_tf_message_batch([STREAM_START_NS], [CAMERA_TRANSLATION],
+                                                       [CAMERA_QUAT_XYZW], 'base_link', 'camera')
     return [StreamTopic('/tf', 'tf2_msgs/msg/TFMessage', (),
                         np.concatenate([map_stamps, odom_stamps]), tf_messages),
             StreamTopic('/tf_static', 'tf2_msgs/msg/TFMessage', (_LATCHED,),
