@@ -7,6 +7,7 @@
 from pathlib import Path
 import sqlite3
 
+from message_types import STRING
 from msg_adapters import cdr
 from msg_adapters import Header
 from msg_adapters.rosbags_msgs import TYPESTORE
@@ -22,10 +23,6 @@ from rosbags.rosbag2 import Reader
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer
 
-POSE_ARRAY = 'geometry_msgs/msg/PoseArray'
-PATH = 'nav_msgs/msg/Path'
-STRING = 'std_msgs/msg/String'
-POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
 STORAGES = {'sqlite3': StoragePlugin.SQLITE3, 'mcap': StoragePlugin.MCAP}
 LATCHED = Qos(QosHistory.KEEP_LAST, 3, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,
               QosTime(0, 0), QosTime(0, 0), QosLiveliness.AUTOMATIC, QosTime(0, 0), False)

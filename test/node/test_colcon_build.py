@@ -13,7 +13,7 @@ import pytest
 from ratmotion_ros.core.warm_up import COMPILE_NOTICE
 import ros_env
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def test_executables_are_where_ros2_run_looks(colcon_install):

@@ -3,6 +3,7 @@
 from pathlib import Path
 import sqlite3
 
+from message_types import STRING
 from msg_adapters.rosbags_msgs import TYPESTORE
 import numpy as np
 import pytest
@@ -15,7 +16,6 @@ from rosbags.rosbag2 import WriterError
 from rosbags.rosbag2.enums import CompressionFormat
 from rosbags.rosbag2.enums import CompressionMode
 
-STRING = 'std_msgs/msg/String'
 T0 = 1_700_000_000_000_000_000
 
 

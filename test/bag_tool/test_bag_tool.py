@@ -9,6 +9,10 @@ import os
 from pathlib import Path
 
 import bag_tool_bags as bags
+from message_types import PATH
+from message_types import POSE_ARRAY
+from message_types import POSE_STAMPED
+from message_types import STRING
 from msg_adapters import cdr
 import numpy as np
 import pytest
@@ -30,7 +34,7 @@ STAMP = 1_700_000_000 * 10 ** 9
 
 def _keyframe_bag(path, storage='sqlite3', messages=3, extra=()):
     frames = [(STAMP + i * 10 ** 8, bags.pose_array(9, shift=0.5 * i)) for i in range(messages)]
-    return bags.write_bag(path, [('/keyframes', bags.POSE_ARRAY, frames, [bags.LATCHED]),
+    return bags.write_bag(path, [('/keyframes', POSE_ARRAY, frames, [bags.LATCHED]),
                                  *extra], storage)
 
 
@@ -55,7 +59,7 @@ def test_pose_array_bag(tmp_path, capsys, input_storage, output_storage):
     written = bags.read_bag(tmp_path / 'out')
     assert list(written) == ['/trajectory']
     connection, messages = written['/trajectory']
-    assert connection.msgtype == bags.POSE_ARRAY
+    assert connection.msgtype == POSE_ARRAY
     assert connection.ext.offered_qos_profiles == [bags.LATCHED]
     assert (tmp_path / 'out' / f'out.{"db3" if output_storage == "sqlite3" else "mcap"}') \
         .is_file()
@@ -72,13 +76,13 @@ def test_pose_array_bag(tmp_path, capsys, input_storage, output_storage):
 
 
 def test_path_bag_uses_stamps_relative_to_the_first_pose(tmp_path, capsys):
-    source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.PATH, [
+    source = bags.write_bag(tmp_path / 'in', [('/keyframes', PATH, [
         (5, bags.path(9, step_ns=250_000_000)), (6, bags.path(5, step_ns=10 ** 9))], [])])
     status, _, err = _run(capsys, source, tmp_path / 'out', '--samples-per-segment', 3,
                           '--output-topic', '/dense')
     assert (status, err) == (0, '')
     connection, messages = bags.read_bag(tmp_path / 'out')['/dense']
-    assert connection.msgtype == bags.PATH
+    assert connection.msgtype == PATH
     for (_, data), (_, in_data) in zip(messages, bags.read_bag(source)['/keyframes'][1]):
         keyframes, trajectory = cdr.path_to_numpy(in_data), cdr.path_to_numpy(data)
         seconds = (keyframes.stamps_ns - keyframes.stamps_ns[0]) / 1e9
@@ -102,15 +106,15 @@ def test_single_storage_file_as_input(tmp_path, capsys, storage, suffix):
 @pytest.mark.parametrize('version', [1, 4])
 def test_old_bag_versions(tmp_path, capsys, version):
     source = bags.write_old_bag(tmp_path / 'old', [
-        ('/keyframes', bags.POSE_ARRAY, [(1, bags.pose_array())]),
-        ('/notes', bags.STRING, [(2, bags.string('kept'))])], version)
+        ('/keyframes', POSE_ARRAY, [(1, bags.pose_array())]),
+        ('/notes', STRING, [(2, bags.string('kept'))])], version)
     status, out, err = _run(capsys, source, tmp_path / 'out', '--copy-other-topics')
     assert (status, err) == (0, '')
     assert 'written: 1' in out and '1 messages copied' in out
     notes, messages = bags.read_bag(tmp_path / 'out')['/notes']
     assert messages == [(2, bags.string('kept'))]
     # The old bag stores neither; the output gets Jazzy's definition and hash of the type.
-    assert notes.digest == bags.TYPESTORE.hash_rihs01(bags.STRING)
+    assert notes.digest == bags.TYPESTORE.hash_rihs01(STRING)
     assert notes.msgdef.data.startswith('string data')
 
 
@@ -118,8 +122,8 @@ def test_copy_other_topics_byte_for_byte(tmp_path, capsys):
     notes = [(STAMP + 5, bags.string('first')), (STAMP + 2 * 10 ** 8, bags.string('x' * 99))]
     poses = [(STAMP + 7, cdr.numpy_to_pose_stamped([1, 2, 3], [0, 0, 0, 1]))]
     source = _keyframe_bag(tmp_path / 'in', extra=[
-        ('/notes', bags.STRING, notes, [bags.BEST_EFFORT]),
-        ('/goal', bags.POSE_STAMPED, poses, [bags.LATCHED, bags.BEST_EFFORT])])
+        ('/notes', STRING, notes, [bags.BEST_EFFORT]),
+        ('/goal', POSE_STAMPED, poses, [bags.LATCHED, bags.BEST_EFFORT])])
     status, out, _ = _run(capsys, source, tmp_path / 'out', '--copy-other-topics')
     assert status == 0 and '3 messages copied' in out
     original, written = bags.read_bag(source), bags.read_bag(tmp_path / 'out')
@@ -133,14 +137,14 @@ def test_copy_other_topics_byte_for_byte(tmp_path, capsys):
 
 
 def test_other_topics_are_not_copied_by_default(tmp_path, capsys):
-    source = _keyframe_bag(tmp_path / 'in', extra=[('/notes', bags.STRING,
+    source = _keyframe_bag(tmp_path / 'in', extra=[('/notes', STRING,
                                                    [(1, bags.string('a'))], [])])
     assert _run(capsys, source, tmp_path / 'out')[0] == 0
     assert list(bags.read_bag(tmp_path / 'out')) == ['/trajectory']
 
 
 def test_copy_refuses_an_output_topic_that_exists(tmp_path, capsys):
-    source = _keyframe_bag(tmp_path / 'in', extra=[('/trajectory', bags.STRING,
+    source = _keyframe_bag(tmp_path / 'in', extra=[('/trajectory', STRING,
                                                    [(1, bags.string('a'))], [])])
     status, _, err = _run(capsys, source, tmp_path / 'out', '--copy-other-topics')
     assert status == 1
@@ -151,7 +155,7 @@ def test_copy_refuses_an_output_topic_that_exists(tmp_path, capsys):
 
 def test_copy_refuses_an_unknown_type_without_definition(tmp_path, capsys):
     source = bags.write_old_bag(tmp_path / 'old', [
-        ('/keyframes', bags.POSE_ARRAY, [(1, bags.pose_array())]),
+        ('/keyframes', POSE_ARRAY, [(1, bags.pose_array())]),
         ('/custom', 'my_msgs/msg/Thing', [(2, b'\x00\x01\x00\x00')])], 4)
     status, _, err = _run(capsys, source, tmp_path / 'out', '--copy-other-topics')
     assert status == 1
@@ -174,7 +178,7 @@ def test_invalid_messages_are_skipped_and_counted(tmp_path, capsys):
         (50, b'\x00\x01\x00\x00\x01'),
         (60, bags.pose_array(5)),
     ]
-    source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.POSE_ARRAY, frames, [])])
+    source = bags.write_bag(tmp_path / 'in', [('/keyframes', POSE_ARRAY, frames, [])])
     summary = process_bag(source, tmp_path / 'out')
     assert (summary.processed, summary.written) == (6, 2)
     assert [(s.index, s.timestamp_ns) for s in summary.skipped] == [
@@ -192,7 +196,7 @@ def test_invalid_messages_are_skipped_and_counted(tmp_path, capsys):
 
 
 def test_path_with_repeated_stamps_is_skipped(tmp_path):
-    source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.PATH, [
+    source = bags.write_bag(tmp_path / 'in', [('/keyframes', PATH, [
         (1, bags.path(4, step_ns=0)), (2, bags.path(4))], [])])
     summary = process_bag(source, tmp_path / 'out')
     assert summary.written == 1
@@ -205,7 +209,7 @@ def test_the_estimation_option_reaches_the_core(tmp_path, capsys, estimation):
     positions = np.cumsum(rng.normal(size=(12, 3)), axis=0)
     quat_xyzw = Rotation.from_rotvec(np.cumsum(rng.uniform(-0.3, 0.3, (12, 3)), axis=0)).as_quat()
     source = bags.write_bag(tmp_path / 'in', [
-        ('/keyframes', bags.POSE_ARRAY, [(1, cdr.numpy_to_pose_array(positions, quat_xyzw))],
+        ('/keyframes', POSE_ARRAY, [(1, cdr.numpy_to_pose_array(positions, quat_xyzw))],
          [])])
     status, _, _ = _run(capsys, source, tmp_path / 'out', '--estimation', estimation,
                         '--samples-per-segment', '4')
@@ -224,7 +228,7 @@ def test_summary_counts_perturbations_fallbacks_and_warnings(tmp_path):
     flip = np.array([[0, 0, 0, 1], [0, 0, 1, 0.02], [0, 0, 0, 1.0]])
     frames = [(1, cdr.numpy_to_pose_array(np.eye(5, 3), yaw_only)),
               (2, cdr.numpy_to_pose_array(np.eye(3), flip))]
-    source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.POSE_ARRAY, frames, [])])
+    source = bags.write_bag(tmp_path / 'in', [('/keyframes', POSE_ARRAY, frames, [])])
     summary = process_bag(source, tmp_path / 'out')
     expected = [interpolate_motion(cdr.pose_array_to_numpy(data).positions,
                                    cdr.pose_array_to_numpy(data).quat_xyzw).report
@@ -354,31 +358,31 @@ def test_process_bag_checks_its_arguments(tmp_path, kwargs, message):
 
 
 def test_unknown_topic(tmp_path, capsys):
-    source = _keyframe_bag(tmp_path / 'in', extra=[('/notes', bags.STRING, [], [])])
+    source = _keyframe_bag(tmp_path / 'in', extra=[('/notes', STRING, [], [])])
     status, _, err = _run(capsys, source, tmp_path / 'out', '--topic', '/poses')
     assert status == 1
     assert err == (f'ERROR: topic /poses is not in {source}; its topics: /keyframes '
-                   f'({bags.POSE_ARRAY}), /notes ({bags.STRING})\n')
+                   f'({POSE_ARRAY}), /notes ({STRING})\n')
     assert _listing(tmp_path) == ['in']
 
 
 def test_unsupported_topic_type(tmp_path, capsys):
-    source = _keyframe_bag(tmp_path / 'in', extra=[('/notes', bags.STRING,
+    source = _keyframe_bag(tmp_path / 'in', extra=[('/notes', STRING,
                                                    [(1, bags.string('a'))], [])])
     status, _, err = _run(capsys, source, tmp_path / 'out', '--topic', '/notes')
     assert status == 1
-    assert err == (f'ERROR: topic /notes has type {bags.STRING}; supported: {bags.POSE_ARRAY}, '
-                   f'{bags.PATH} (keyframes) or geometry_msgs/msg/PoseStamped, '
+    assert err == (f'ERROR: topic /notes has type {STRING}; supported: {POSE_ARRAY}, '
+                   f'{PATH} (keyframes) or geometry_msgs/msg/PoseStamped, '
                    'geometry_msgs/msg/PoseWithCovarianceStamped, nav_msgs/msg/Odometry, '
                    'geometry_msgs/msg/TransformStamped, tf2_msgs/msg/TFMessage (streams)\n')
 
 
 def test_topic_with_two_types(tmp_path, capsys):
-    source = _keyframe_bag(tmp_path / 'in', extra=[('/keyframes', bags.PATH,
+    source = _keyframe_bag(tmp_path / 'in', extra=[('/keyframes', PATH,
                                                    [(1, bags.path())], [])])
     status, _, err = _run(capsys, source, tmp_path / 'out')
     assert status == 1
-    assert err.startswith(f'ERROR: topic /keyframes has type {bags.POSE_ARRAY} and {bags.PATH};')
+    assert err.startswith(f'ERROR: topic /keyframes has type {POSE_ARRAY} and {PATH};')
 
 
 def test_topic_without_messages_writes_nothing_and_exits_2(tmp_path, capsys):
@@ -394,7 +398,7 @@ def test_topic_without_messages_writes_nothing_and_exits_2(tmp_path, capsys):
 
 def test_every_message_skipped_writes_nothing_and_exits_2(tmp_path, capsys):
     positions, quat_xyzw = bags.keyframes(6)
-    source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.POSE_ARRAY, [
+    source = bags.write_bag(tmp_path / 'in', [('/keyframes', POSE_ARRAY, [
         (1, cdr.numpy_to_pose_array(positions[:1], quat_xyzw[:1])), (2, b'\x00\x01')], [])])
     status, out, err = _run(capsys, source, tmp_path / 'out', '--copy-other-topics')
     assert status == 2
@@ -476,8 +480,8 @@ def _mixed_bag(path):
     keyframes[7] = (STAMP + 70, b'\x00\x01')
     notes = [(STAMP + 10 * i + 5, bags.string('note %d' % i)) for i in (0, 2, 3, 4, 8)]
     notes += [(STAMP + 61, bags.string('x' * 300)), (STAMP + 62, bags.string('y'))]
-    return bags.write_bag(path, [('/keyframes', bags.POSE_ARRAY, keyframes, []),
-                                 ('/notes', bags.STRING, notes, [])])
+    return bags.write_bag(path, [('/keyframes', POSE_ARRAY, keyframes, []),
+                                 ('/notes', STRING, notes, [])])
 
 
 def _outcome(summary):
@@ -608,7 +612,7 @@ def test_progress_bar_is_redrawn_at_most_once_a_period():
 
 
 def test_progress_bar_ends_its_line_before_an_error(tmp_path, monkeypatch):
-    source = _keyframe_bag(tmp_path / 'in', extra=[('/notes', bags.STRING,
+    source = _keyframe_bag(tmp_path / 'in', extra=[('/notes', STRING,
                                                    [(1, bags.string('a'))], [])])
     terminal = _Terminal()
     monkeypatch.setattr(bag_tool.sys, 'stderr', terminal)

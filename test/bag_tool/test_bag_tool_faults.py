@@ -16,6 +16,8 @@ import sys
 import time
 
 import bag_tool_bags as bags
+from message_types import PATH
+from message_types import POSE_ARRAY
 from msg_adapters import cdr
 from msg_adapters import Header
 from msg_adapters.stamps import INT32_MAX
@@ -33,7 +35,7 @@ from ratmotion_ros.limits import MAX_OUTPUT_BYTES
 from rosbags.rosbag2 import Reader
 from rosbags.rosbag2 import Writer
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SUFFIXES = {'sqlite3': 'db3', 'mcap': 'mcap'}
 # Generous: the machine may be loaded by other work.
 TIMEOUT_S = 120.0
@@ -48,7 +50,7 @@ def _run(capsys, *argv):
 
 def _keyframe_bag(path, storage='sqlite3', messages=3, poses=9):
     frames = [(10 ** 9 + i, bags.pose_array(poses, shift=0.01 * i)) for i in range(messages)]
-    return bags.write_bag(path, [('/keyframes', bags.POSE_ARRAY, frames, [])], storage)
+    return bags.write_bag(path, [('/keyframes', POSE_ARRAY, frames, [])], storage)
 
 
 def _assert_error(status, out, err, prefix):
@@ -239,7 +241,7 @@ def test_a_trajectory_over_the_cap_is_skipped_before_it_is_computed(tmp_path, ca
     positions, quat_xyzw = bags.keyframes(9)
     stamps = 10 ** 9 * np.arange(1, 10)
     long_frame = cdr.numpy_to_path(positions, quat_xyzw, stamps, Header(1, 0, 'f' * 10_000))
-    source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.PATH, [
+    source = bags.write_bag(tmp_path / 'in', [('/keyframes', PATH, [
         (1, bags.path(9)), (2, long_frame), (3, bags.path(3))], [])])
     solved = []
     solve = keyframe_topics.sample_motions
@@ -330,7 +332,7 @@ def test_stamps_past_int32_seconds_are_a_skipped_message(tmp_path, capsys):
     last = INT32_MAX * NS_PER_S + NS_PER_S - 1
     late = cdr.numpy_to_path(positions, quat_xyzw, np.array([0, last // 2, last]),
                              Header(0, 0, 'map'))
-    source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.PATH, [
+    source = bags.write_bag(tmp_path / 'in', [('/keyframes', PATH, [
         (1, late), (2, bags.path(4))], [])])
     status, out, err = _run(capsys, source, tmp_path / 'out')
     assert (status, err) == (0, '')

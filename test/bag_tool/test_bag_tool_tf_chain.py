@@ -8,6 +8,9 @@ import os
 from pathlib import Path
 
 import bag_tool_bags as bags
+from message_types import MULTI_DOF
+from message_types import POINT_STAMPED
+from message_types import TF_MESSAGE
 from msg_adapters import stream_decoders
 from msg_adapters import stream_encoders
 from msg_adapters.rosbags_msgs import TYPESTORE
@@ -21,11 +24,7 @@ from ratmotion_ros.streams.timeline import timeline as stream_timeline
 from ratmotion_ros.tools import sample_bags
 from scipy.spatial.transform import Rotation
 
-SAMPLE_TF = Path(__file__).resolve().parents[1] / 'bags' / 'sample_tf'
-TF_MESSAGE = 'tf2_msgs/msg/TFMessage'
-ODOMETRY = 'nav_msgs/msg/Odometry'
-MULTI_DOF = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
-POINT_STAMPED = 'geometry_msgs/msg/PointStamped'
+SAMPLE_TF = Path(__file__).resolve().parents[2] / 'bags' / 'sample_tf'
 START = sample_bags.STREAM_START_NS
 # The edges' derivatives at their ends are one-sided estimates: compare inside.
 MARGIN_S = 0.3

@@ -10,11 +10,19 @@ import os
 from pathlib import Path
 
 import bag_tool_bags as bags
+from message_types import MULTI_DOF
+from message_types import ODOMETRY
+from message_types import PATH
+from message_types import POINT_STAMPED
+from message_types import POSE_ARRAY
+from message_types import POSE_STAMPED
+from message_types import POSE_WITH_COVARIANCE
+from message_types import STREAM_TYPES
+from message_types import STRING
+from message_types import TF_MESSAGE
+from message_types import TRANSFORM_STAMPED
 from msg_adapters import cdr
-from msg_adapters import CdrError
-from msg_adapters import Header
 from msg_adapters import stream_decoders
-from msg_adapters import stream_encoders
 from msg_adapters.rosbags_msgs import TYPESTORE
 from msg_adapters.stamps import INT32_MAX
 from msg_adapters.stamps import NS_PER_S
@@ -28,137 +36,31 @@ from ratmotion_ros.bag_tool.options import BagOptions
 from ratmotion_ros.bag_tool.processing import process_bag
 from ratmotion_ros.core import interpolate_motion
 from ratmotion_ros.streams import resample as bag_tool_streams
-from ratmotion_ros.streams.outputs import body_twist
-from ratmotion_ros.streams.plans import KeyframePlan
-from ratmotion_ros.streams.plans import RatePlan
-from ratmotion_ros.streams.timeline import timeline as stream_timeline
 from ratmotion_ros.tools import sample_bags
 from rosbags.rosbag2 import Reader
-from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
-
-TYPES = TYPESTORE.types
-POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
-POSE_WITH_COVARIANCE = 'geometry_msgs/msg/PoseWithCovarianceStamped'
-ODOMETRY = 'nav_msgs/msg/Odometry'
-TRANSFORM_STAMPED = 'geometry_msgs/msg/TransformStamped'
-TF_MESSAGE = 'tf2_msgs/msg/TFMessage'
-PATH = 'nav_msgs/msg/Path'
-MULTI_DOF = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
-POINT_STAMPED = 'geometry_msgs/msg/PointStamped'
-STREAM_TYPES = [POSE_STAMPED, POSE_WITH_COVARIANCE, ODOMETRY, TRANSFORM_STAMPED, TF_MESSAGE]
-# Epoch stamps of 2023: float64 seconds would keep only a quarter of a microsecond of them.
-T0 = 1_700_000_000 * NS_PER_S + 123_456_789
-STEP = 50_000_000
-# A constant body twist (a screw): angular and linear velocity in the body frame.
-OMEGA = np.array([0.1, 0.2, 0.5])
-VELOCITY = np.array([1.0, 0.2, 0.3])
-# The motions' derivatives at the ends are one-sided estimates: compare inside.
-MARGIN_NS = 5 * STEP
-
-
-def _hat(w):
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
-def screw(seconds):
-    """Poses ``exp(t xi)`` of the constant body twist (OMEGA, VELOCITY)."""
-    xi = np.zeros((4, 4))
-    xi[:3, :3], xi[:3, 3] = _hat(OMEGA), VELOCITY
-    g = np.array([expm(xi * t) for t in seconds])
-    return g[:, :3, 3], Rotation.from_matrix(g[:, :3, :3]).as_quat()
-
-
-def circle(seconds, radius=2.0, speed=1.5):
-    """Return poses and velocities of a circle at constant speed, the orientation fixed."""
-    angle = speed / radius * seconds
-    positions = radius * np.stack([np.cos(angle), np.sin(angle), np.zeros_like(angle)], 1)
-    velocity = speed * np.stack([-np.sin(angle), np.cos(angle), np.zeros_like(angle)], 1)
-    quat = np.tile(Rotation.from_euler('x', 30, degrees=True).as_quat(), (len(seconds), 1))
-    return positions, quat, velocity
-
-
-def _seconds(stamps_ns):
-    return (np.asarray(stamps_ns) - T0) / NS_PER_S
-
-
-def _stamps(count, start=T0, step=STEP):
-    return start + step * np.arange(count, dtype=np.int64)
-
-
-def _time(stamp):
-    sec, nanosec = divmod(int(stamp), NS_PER_S)
-    return TYPES['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec)
-
-
-def _header(stamp, frame_id):
-    return TYPES['std_msgs/msg/Header'](stamp=_time(stamp), frame_id=frame_id)
-
-
-def _pose(p, q):
-    return TYPES['geometry_msgs/msg/Pose'](
-        position=TYPES['geometry_msgs/msg/Point'](*map(float, p)),
-        orientation=TYPES['geometry_msgs/msg/Quaternion'](*map(float, q)))
-
-
-def _transform(stamp, frame_id, child, p, q):
-    return TYPES[TRANSFORM_STAMPED](
-        header=_header(stamp, frame_id), child_frame_id=child,
-        transform=TYPES['geometry_msgs/msg/Transform'](
-            translation=TYPES['geometry_msgs/msg/Vector3'](*map(float, p)),
-            rotation=TYPES['geometry_msgs/msg/Quaternion'](*map(float, q))))
-
-
-def _serialize(message, msgtype):
-    return bytes(TYPESTORE.serialize_cdr(message, msgtype))
-
-
-def stream_messages(msgtype, stamps, positions, quat_xyzw, frame_id='odom', child='base'):
-    """CDR of one message of ``msgtype`` per pose."""
-    count = len(stamps)
-    if msgtype == POSE_STAMPED:
-        return stream_encoders.numpy_to_pose_stamped_batch(stamps, positions, quat_xyzw, frame_id)
-    if msgtype == ODOMETRY:
-        return stream_encoders.numpy_to_odometry_batch(stamps, positions, quat_xyzw,
-                                                       np.zeros((count, 3)), np.zeros((count, 3)),
-                                                       frame_id, child)
-    if msgtype == TF_MESSAGE:
-        return stream_encoders.numpy_to_tf_message_batch(stamps, positions, quat_xyzw, frame_id,
-                                                         child)
-    if msgtype == TRANSFORM_STAMPED:
-        return [_serialize(_transform(s, frame_id, child, p, q), TRANSFORM_STAMPED)
-                for s, p, q in zip(stamps, positions, quat_xyzw)]
-    with_covariance = TYPES['geometry_msgs/msg/PoseWithCovariance']
-    messages = [TYPES[POSE_WITH_COVARIANCE](header=_header(s, frame_id),
-                                            pose=with_covariance(pose=_pose(p, q),
-                                                                 covariance=np.zeros(36)))
-                for s, p, q in zip(stamps, positions, quat_xyzw)]
-    return [_serialize(message, POSE_WITH_COVARIANCE) for message in messages]
-
-
-def stream_bag(path, msgtype, stamps, positions, quat_xyzw, topic='/stream', receive=None,
-               extra=(), storage='sqlite3', **frames):
-    """Write a bag of one stream topic, received at ``receive`` (default: the stamps)."""
-    messages = stream_messages(msgtype, stamps, positions, quat_xyzw, **frames)
-    receive = np.asarray(stamps if receive is None else receive).tolist()
-    return bags.write_bag(path, [(topic, msgtype, list(zip(receive, messages)), []), *extra],
-                          storage)
-
-
-def _run(capsys, *argv):
-    status = bag_tool.main([str(arg) for arg in argv])
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
-def _written(path, topic='/trajectory'):
-    connection, messages = bags.read_bag(path)[topic]
-    return connection, [t for t, _ in messages], [data for _, data in messages]
+from stream_bags import circle
+from stream_bags import header_msg
+from stream_bags import MARGIN_NS
+from stream_bags import OMEGA
+from stream_bags import run_tool
+from stream_bags import screw
+from stream_bags import seconds_of
+from stream_bags import serialize
+from stream_bags import stamp_grid
+from stream_bags import STEP
+from stream_bags import stream_bag
+from stream_bags import stream_messages
+from stream_bags import T0
+from stream_bags import transform_msg
+from stream_bags import TYPES
+from stream_bags import VELOCITY
+from stream_bags import written
 
 
 def _screw_bag(path, msgtype=ODOMETRY, count=41, **kwargs):
-    stamps = _stamps(count)
-    return stream_bag(path, msgtype, stamps, *screw(_seconds(stamps)), **kwargs), stamps
+    stamps = stamp_grid(count)
+    return stream_bag(path, msgtype, stamps, *screw(seconds_of(stamps)), **kwargs), stamps
 
 
 def _quat_close(actual, expected, atol):
@@ -172,12 +74,12 @@ def _quat_close(actual, expected, atol):
 def test_every_stream_type_resampled_at_its_keyframe_stamps(tmp_path, capsys, msgtype):
     source, stamps = _screw_bag(tmp_path / 'in', msgtype)
     frames = ['--frames', 'odom', 'base'] if msgtype == TF_MESSAGE else []
-    status, out, err = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
-                            '--samples-per-segment', 4, *frames)
+    status, out, err = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream',
+                                '--samples-per-segment', 4, *frames)
     assert (status, err) == (0, '')
     assert f'/stream ({msgtype}) -> /trajectory ({POSE_STAMPED})' in out
     assert 'messages processed: 41, written: 161, skipped: 0, trajectory poses: 161' in out
-    connection, receive, messages = _written(tmp_path / 'out')
+    connection, receive, messages = written(tmp_path / 'out')
     assert connection.msgtype == POSE_STAMPED
     poses = stream_decoders.pose_stamped_batch_to_numpy(messages)
     # The keyframe stamps, to the nanosecond, and 3 equal steps between each two.
@@ -185,7 +87,7 @@ def test_every_stream_type_resampled_at_its_keyframe_stamps(tmp_path, capsys, ms
     np.testing.assert_array_equal(np.diff(poses.stamps_ns), STEP // 4)
     assert receive == poses.stamps_ns.tolist()
     assert set(poses.frame_ids) == {'odom'}
-    positions, quat_xyzw = screw(_seconds(poses.stamps_ns))
+    positions, quat_xyzw = screw(seconds_of(poses.stamps_ns))
     np.testing.assert_allclose(poses.positions, positions, rtol=0, atol=1e-7)
     _quat_close(poses.quat_xyzw, quat_xyzw, 1e-9)
 
@@ -193,10 +95,10 @@ def test_every_stream_type_resampled_at_its_keyframe_stamps(tmp_path, capsys, ms
 @pytest.mark.parametrize('storage', ['sqlite3', 'mcap'])
 def test_odometry_twist_of_a_screw_is_its_constant_body_twist(tmp_path, capsys, storage):
     source, stamps = _screw_bag(tmp_path / 'in', storage=storage)
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream', '--rate', 200,
-                          '--output-type', 'odometry', '--storage', storage)
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream', '--rate',
+                              200, '--output-type', 'odometry', '--storage', storage)
     assert status == 0
-    connection, receive, messages = _written(tmp_path / 'out')
+    connection, receive, messages = written(tmp_path / 'out')
     assert connection.msgtype == ODOMETRY
     odometry = stream_decoders.odometry_batch_to_numpy(messages)
     np.testing.assert_array_equal(odometry.stamps_ns, T0 + 5_000_000 * np.arange(401))
@@ -208,21 +110,21 @@ def test_odometry_twist_of_a_screw_is_its_constant_body_twist(tmp_path, capsys, 
                                rtol=0, atol=1e-6)
     np.testing.assert_allclose(odometry.angular[inside], np.tile(OMEGA, (inside.sum(), 1)),
                                rtol=0, atol=1e-6)
-    positions, _ = screw(_seconds(odometry.stamps_ns))
+    positions, _ = screw(seconds_of(odometry.stamps_ns))
     np.testing.assert_allclose(odometry.positions, positions, rtol=0, atol=1e-7)
 
 
 @pytest.mark.parametrize('msgtype', [POSE_STAMPED, POSE_WITH_COVARIANCE])
 def test_odometry_of_a_circle_at_constant_speed(tmp_path, capsys, msgtype):
-    stamps = _stamps(61)
-    positions, quat_xyzw, _ = circle(_seconds(stamps))
+    stamps = stamp_grid(61)
+    positions, quat_xyzw, _ = circle(seconds_of(stamps))
     source = stream_bag(tmp_path / 'in', msgtype, stamps, positions, quat_xyzw, frame_id='map')
-    status, _, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream', '--rate', 100,
-                        '--output-type', 'odometry', '--child-frame', 'robot')
+    status, _, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream', '--rate', 100,
+                            '--output-type', 'odometry', '--child-frame', 'robot')
     assert status == 0
-    odometry = stream_decoders.odometry_batch_to_numpy(_written(tmp_path / 'out')[2])
+    odometry = stream_decoders.odometry_batch_to_numpy(written(tmp_path / 'out')[2])
     assert set(odometry.child_frame_ids) == {'robot'}
-    want_positions, want_quat, velocity = circle(_seconds(odometry.stamps_ns))
+    want_positions, want_quat, velocity = circle(seconds_of(odometry.stamps_ns))
     np.testing.assert_allclose(odometry.positions, want_positions, rtol=0, atol=1e-6)
     _quat_close(odometry.quat_xyzw, want_quat, 1e-12)
     inside = (odometry.stamps_ns >= T0 + MARGIN_NS) & (odometry.stamps_ns <= stamps[-1] -
@@ -234,22 +136,22 @@ def test_odometry_of_a_circle_at_constant_speed(tmp_path, capsys, msgtype):
 
 
 def test_the_default_child_frame_is_base_link(tmp_path, capsys):
-    stamps = _stamps(9)
-    source = stream_bag(tmp_path / 'in', POSE_STAMPED, stamps, *screw(_seconds(stamps)))
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
-                          '--output-type', 'tf')
+    stamps = stamp_grid(9)
+    source = stream_bag(tmp_path / 'in', POSE_STAMPED, stamps, *screw(seconds_of(stamps)))
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream',
+                              '--output-type', 'tf')
     assert status == 0 and "frames 'odom' -> 'base_link'" in out
-    transforms = stream_decoders.tf_message_batch_to_numpy(_written(tmp_path / 'out')[2])
+    transforms = stream_decoders.tf_message_batch_to_numpy(written(tmp_path / 'out')[2])
     assert set(zip(transforms.frame_ids, transforms.child_frame_ids)) == {('odom', 'base_link')}
 
 
 def test_path_output_is_one_path_per_motion(tmp_path, capsys):
-    stamps = np.concatenate([_stamps(11), _stamps(9, start=T0 + 2 * NS_PER_S)])
-    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)))
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
-                          '--output-type', 'path', '--rate', 40)
+    stamps = np.concatenate([stamp_grid(11), stamp_grid(9, start=T0 + 2 * NS_PER_S)])
+    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(seconds_of(stamps)))
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream',
+                              '--output-type', 'path', '--rate', 40)
     assert status == 0 and 'written: 2' in out
-    connection, receive, messages = _written(tmp_path / 'out')
+    connection, receive, messages = written(tmp_path / 'out')
     assert connection.msgtype == PATH
     paths = [cdr.path_to_numpy(data) for data in messages]
     np.testing.assert_array_equal(paths[0].stamps_ns, T0 + 25_000_000 * np.arange(21))
@@ -258,17 +160,17 @@ def test_path_output_is_one_path_per_motion(tmp_path, capsys):
     assert receive == [int(p.stamps_ns[0]) for p in paths]
     for path in paths:
         assert path.header.stamp_ns == path.stamps_ns[0] and path.header.frame_id == 'odom'
-        positions, quat_xyzw = screw(_seconds(path.stamps_ns))
+        positions, quat_xyzw = screw(seconds_of(path.stamps_ns))
         np.testing.assert_allclose(path.positions, positions, rtol=0, atol=1e-7)
         _quat_close(path.quat_xyzw, quat_xyzw, 1e-9)
 
 
 def test_multi_dof_output_has_exact_velocities_and_accelerations(tmp_path, capsys):
     source, stamps = _screw_bag(tmp_path / 'in', TRANSFORM_STAMPED)
-    status, _, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
-                        '--output-type', 'multi_dof', '--rate', 100)
+    status, _, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream',
+                            '--output-type', 'multi_dof', '--rate', 100)
     assert status == 0
-    connection, receive, [data] = _written(tmp_path / 'out')
+    connection, receive, [data] = written(tmp_path / 'out')
     assert connection.msgtype == MULTI_DOF and receive == [T0]
     message = TYPESTORE.deserialize_cdr(data, MULTI_DOF)
     assert message.joint_names == ['base'] and message.header.frame_id == 'odom'
@@ -304,30 +206,30 @@ def test_multi_dof_output_has_exact_velocities_and_accelerations(tmp_path, capsy
 
 def _tf_bag(path, stamps):
     """Write a /tf topic of two pairs per message: map -> odom fixed, odom -> base moving."""
-    positions, quat_xyzw = screw(_seconds(stamps))
-    messages = [_serialize(TYPES[TF_MESSAGE](transforms=[
-        _transform(s, 'map', 'odom', [1, 2, 3], [0, 0, 0, 1]),
-        _transform(s, 'odom', 'base', p, q)]), TF_MESSAGE)
+    positions, quat_xyzw = screw(seconds_of(stamps))
+    messages = [serialize(TYPES[TF_MESSAGE](transforms=[
+        transform_msg(s, 'map', 'odom', [1, 2, 3], [0, 0, 0, 1]),
+        transform_msg(s, 'odom', 'base', p, q)]), TF_MESSAGE)
         for s, p, q in zip(stamps, positions, quat_xyzw)]
     return bags.write_bag(path, [('/tf', TF_MESSAGE, list(zip(stamps.tolist(), messages)), [])])
 
 
 def test_tf_frames_select_the_pair(tmp_path, capsys):
-    stamps = _stamps(21)
+    stamps = stamp_grid(21)
     source = _tf_bag(tmp_path / 'in', stamps)
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/tf', '--frames',
-                          'odom', 'base', '--output-type', 'tf', '--output-topic', '/tf')
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/tf', '--frames',
+                              'odom', 'base', '--output-type', 'tf', '--output-topic', '/tf')
     assert status == 0 and 'skipped: 0' in out
-    connection, _, messages = _written(tmp_path / 'out', '/tf')
+    connection, _, messages = written(tmp_path / 'out', '/tf')
     transforms = stream_decoders.tf_message_batch_to_numpy(messages)
     assert set(zip(transforms.frame_ids, transforms.child_frame_ids)) == {('odom', 'base')}
-    positions, _ = screw(_seconds(transforms.stamps_ns))
+    positions, _ = screw(seconds_of(transforms.stamps_ns))
     np.testing.assert_allclose(transforms.translations, positions, rtol=0, atol=1e-7)
 
 
 def test_tf_without_frames_is_an_error_that_lists_the_pairs(tmp_path, capsys):
-    source = _tf_bag(tmp_path / 'in', _stamps(5))
-    status, out, err = _run(capsys, source, tmp_path / 'out', '--topic', '/tf')
+    source = _tf_bag(tmp_path / 'in', stamp_grid(5))
+    status, out, err = run_tool(capsys, source, tmp_path / 'out', '--topic', '/tf')
     assert (status, out) == (1, '')
     assert err == ('ERROR: topic /tf: a tf2_msgs/msg/TFMessage topic holds many frame pairs; '
                    "name one with --frames PARENT CHILD (present: 'map' -> 'odom', 'odom' -> "
@@ -337,10 +239,10 @@ def test_tf_without_frames_is_an_error_that_lists_the_pairs(tmp_path, capsys):
 
 def test_a_missing_frame_pair_is_an_error_that_lists_the_pairs(tmp_path, capsys):
     # A TFMessage topic without the pair gives a chain instead: test_bag_tool_tf_chain.py.
-    stamps = _stamps(5)
-    source = stream_bag(tmp_path / 'in', TRANSFORM_STAMPED, stamps, *screw(_seconds(stamps)))
-    status, _, err = _run(capsys, source, tmp_path / 'out', '--topic', '/stream', '--frames',
-                          'base', 'odom')
+    stamps = stamp_grid(5)
+    source = stream_bag(tmp_path / 'in', TRANSFORM_STAMPED, stamps, *screw(seconds_of(stamps)))
+    status, _, err = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream', '--frames',
+                              'base', 'odom')
     assert status == 1
     assert err == ("ERROR: topic /stream: no transform from 'base' to 'odom' in the topic; "
                    "present: 'odom' -> 'base'\n")
@@ -349,33 +251,33 @@ def test_a_missing_frame_pair_is_an_error_that_lists_the_pairs(tmp_path, capsys)
 
 def test_a_gap_splits_the_stream_and_a_single_pose_is_not_served(tmp_path, capsys):
     # Motion 0: 0 .. 0.5 s; gap; a single pose at 1.5 s; gap; motion 1: 2.5 .. 3 s.
-    stamps = np.concatenate([_stamps(11), [T0 + 1_500_000_000],
-                             _stamps(11, start=T0 + 2_500_000_000)])
-    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)))
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream', '--rate', 10,
-                          '--max-gap', 0.3)
+    stamps = np.concatenate([stamp_grid(11), [T0 + 1_500_000_000],
+                             stamp_grid(11, start=T0 + 2_500_000_000)])
+    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(seconds_of(stamps)))
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream', '--rate', 10,
+                              '--max-gap', 0.3)
     assert status == 0
     assert ('stream: 23 keyframes in 2 motions, 2 gaps over 0.3 s, 1 single poses not '
             'interpolated') in out
-    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(written(tmp_path / 'out')[2])
     # The grid of the whole stream, only inside the motions.
     np.testing.assert_array_equal(
         poses.stamps_ns, T0 + 100_000_000 * np.array([0, 1, 2, 3, 4, 5, 25, 26, 27, 28, 29, 30]))
 
 
 def test_the_default_max_gap_is_half_a_second(tmp_path, capsys):
-    stamps = np.concatenate([_stamps(3, step=500_000_000), [T0 + 1_500_000_001]])
-    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)))
+    stamps = np.concatenate([stamp_grid(3, step=500_000_000), [T0 + 1_500_000_001]])
+    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(seconds_of(stamps)))
     summary = process_bag(source, tmp_path / 'out', BagOptions.of(topic='/stream'))
     assert (summary.stream.motions, summary.stream.gaps, summary.stream.single_poses) == (1, 1, 1)
     assert summary.stream.max_gap_s == bag_tool_streams.DEFAULT_MAX_GAP_S == 0.5
 
 
 def test_the_rate_grid_is_anchored_at_the_first_stamp_with_fractional_periods(tmp_path):
-    stamps = np.concatenate([_stamps(21), _stamps(21, start=T0 + 3 * NS_PER_S + 7)])
-    source = stream_bag(tmp_path / 'in', POSE_STAMPED, stamps, *screw(_seconds(stamps)))
+    stamps = np.concatenate([stamp_grid(21), stamp_grid(21, start=T0 + 3 * NS_PER_S + 7)])
+    source = stream_bag(tmp_path / 'in', POSE_STAMPED, stamps, *screw(seconds_of(stamps)))
     process_bag(source, tmp_path / 'out', BagOptions.of(topic='/stream', rate=300.0))
-    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(written(tmp_path / 'out')[2])
     k = np.concatenate([np.arange(301), np.arange(901, 1201)])
     np.testing.assert_array_equal(poses.stamps_ns,
                                   T0 + np.rint(k * NS_PER_S / 300.0).astype(np.int64))
@@ -383,48 +285,48 @@ def test_the_rate_grid_is_anchored_at_the_first_stamp_with_fractional_periods(tm
 
 def _camera_bag(path, stamps, camera, camera_receive=None, storage='sqlite3'):
     """Write an Odometry stream and a PointStamped 'camera' topic stamped ``camera``."""
-    points = [_serialize(TYPES[POINT_STAMPED](header=_header(s, 'cam'),
-                                              point=TYPES['geometry_msgs/msg/Point'](0, 0, 0)),
-                         POINT_STAMPED) for s in camera]
+    points = [serialize(TYPES[POINT_STAMPED](header=header_msg(s, 'cam'),
+                                             point=TYPES['geometry_msgs/msg/Point'](0, 0, 0)),
+                        POINT_STAMPED) for s in camera]
     receive = camera if camera_receive is None else camera_receive
-    return stream_bag(path, ODOMETRY, stamps, *screw(_seconds(stamps)), extra=[
+    return stream_bag(path, ODOMETRY, stamps, *screw(seconds_of(stamps)), extra=[
         ('/camera', POINT_STAMPED, list(zip(np.asarray(receive).tolist(), points)), [])],
         storage=storage)
 
 
 def test_at_stamps_gives_exactly_the_requested_stamps(tmp_path, capsys):
-    stamps = np.concatenate([_stamps(11), _stamps(11, start=T0 + 2 * NS_PER_S)])
+    stamps = np.concatenate([stamp_grid(11), stamp_grid(11, start=T0 + 2 * NS_PER_S)])
     inside = [T0 + 1, T0 + 123_456_789, T0 + 500_000_000, T0 + 2 * NS_PER_S + 33,
               T0 + 2 * NS_PER_S + 499_999_999]
     outside = [T0 - 1, T0 + NS_PER_S, T0 + 2 * NS_PER_S + 500_000_001]
     camera = np.array(sorted(inside + outside))
     source = _camera_bag(tmp_path / 'in', stamps, camera)
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
-                          '--at-stamps', '/camera', '--output-type', 'odometry')
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream',
+                              '--at-stamps', '/camera', '--output-type', 'odometry')
     assert status == 0
     assert 'requested stamps: 8, skipped (outside the motions or in a gap): 3' in out
-    odometry = stream_decoders.odometry_batch_to_numpy(_written(tmp_path / 'out')[2])
+    odometry = stream_decoders.odometry_batch_to_numpy(written(tmp_path / 'out')[2])
     np.testing.assert_array_equal(odometry.stamps_ns, inside)
-    positions, _ = screw(_seconds(inside))
+    positions, _ = screw(seconds_of(inside))
     np.testing.assert_allclose(odometry.positions, positions, rtol=0, atol=1e-7)
 
 
 def test_receive_stamps_for_the_stream_and_the_requested_topic(tmp_path, capsys):
-    stamps = _stamps(11)
+    stamps = stamp_grid(11)
     # Header stamps far from the receive stamps, which carry the timing.
     camera_receive = np.array([T0 + 100_000_000, T0 + 250_000_000, T0 + 900_000_000])
-    messages = stream_messages(ODOMETRY, np.zeros(11, np.int64), *screw(_seconds(stamps)))
+    messages = stream_messages(ODOMETRY, np.zeros(11, np.int64), *screw(seconds_of(stamps)))
     source = bags.write_bag(tmp_path / 'in', [
         ('/stream', ODOMETRY, list(zip(stamps.tolist(), messages)), []),
-        ('/camera', bags.STRING, [(int(t), bags.string('frame')) for t in camera_receive],
+        ('/camera', STRING, [(int(t), bags.string('frame')) for t in camera_receive],
          [])])
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
-                          '--at-stamps', '/camera', '--stamps', 'receive')
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream',
+                              '--at-stamps', '/camera', '--stamps', 'receive')
     assert status == 0 and 'requested stamps: 3, skipped (outside the motions or in a gap): 1' \
         in out
-    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(written(tmp_path / 'out')[2])
     np.testing.assert_array_equal(poses.stamps_ns, camera_receive[:2])
-    positions, _ = screw(_seconds(camera_receive[:2]))
+    positions, _ = screw(seconds_of(camera_receive[:2]))
     np.testing.assert_allclose(poses.positions, positions, rtol=0, atol=1e-7)
 
 
@@ -432,8 +334,8 @@ def test_receive_stamps_for_the_stream_and_the_requested_topic(tmp_path, capsys)
 # for a motion to separate them (the core would reject the motion), so the same stamp.
 @pytest.mark.parametrize('later_ns', [0, 200])
 def test_duplicates_are_dropped_and_conflicts_skipped(tmp_path, capsys, later_ns):
-    stamps = _stamps(11)
-    positions, quat_xyzw = screw(_seconds(stamps))
+    stamps = stamp_grid(11)
+    positions, quat_xyzw = screw(seconds_of(stamps))
     # Message order shuffled; stamp 3 recorded twice (the second with -q), stamp 6 twice with
     # different poses.
     order = [0, 2, 1, 3, 3, 4, 5, 6, 6, 7, 8, 9, 10]
@@ -443,17 +345,17 @@ def test_duplicates_are_dropped_and_conflicts_skipped(tmp_path, capsys, later_ns
     all_quat[4] *= -1
     all_positions[8, 0] += 0.01
     source = stream_bag(tmp_path / 'in', POSE_STAMPED, all_stamps, all_positions, all_quat)
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
-                          '--samples-per-segment', 1)
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream',
+                              '--samples-per-segment', 1)
     assert status == 0
     assert 'duplicates dropped: 1, conflicting stamps skipped: 1 (2 poses)' in out
-    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(written(tmp_path / 'out')[2])
     np.testing.assert_array_equal(poses.stamps_ns, np.delete(stamps, 6))
 
 
 def test_malformed_and_invalid_messages_are_skipped_and_listed(tmp_path, capsys):
-    stamps = _stamps(9)
-    positions, quat_xyzw = screw(_seconds(stamps))
+    stamps = stamp_grid(9)
+    positions, quat_xyzw = screw(seconds_of(stamps))
     positions[2, 1] = np.nan
     quat_xyzw[4] = 0.0
     messages = stream_messages(ODOMETRY, stamps, positions, quat_xyzw)
@@ -463,7 +365,7 @@ def test_malformed_and_invalid_messages_are_skipped_and_listed(tmp_path, capsys)
     receive = (np.arange(len(messages)) + 1) * 10
     source = bags.write_bag(tmp_path / 'in', [('/stream', ODOMETRY,
                                               list(zip(receive.tolist(), messages)), [])])
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream')
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream')
     assert status == 0
     assert 'messages processed: 10, written: 101, skipped: 4' in out
     assert 'skipped message 2 (t = 30 ns): its pose is not finite (NaN or inf)' in out
@@ -477,11 +379,11 @@ def test_a_motion_the_core_rejects_is_skipped_and_listed(tmp_path, capsys):
     # Stamps a few ns apart: the conflict of 30..71 ns leaves 0 and 4 ns, separable among
     # their first neighbours but not among the ones left, so that the core rejects the motion.
     burst = T0 + 2 * NS_PER_S + np.array([0, 4, 30, 33, 58, 71, 4670995, 8588206, 13831342])
-    stamps = np.concatenate([_stamps(5), burst])
-    positions, quat_xyzw = screw(_seconds(stamps))
+    stamps = np.concatenate([stamp_grid(5), burst])
+    positions, quat_xyzw = screw(seconds_of(stamps))
     positions[5:] += np.arange(9)[:, None]
     source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, positions, quat_xyzw)
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream')
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream')
     assert status == 0
     assert (f'skipped motion 1 (5 keyframes, t = {burst[0]} .. {burst[-1]} ns): consecutive '
             'times must be at least') in out
@@ -489,11 +391,11 @@ def test_a_motion_the_core_rejects_is_skipped_and_listed(tmp_path, capsys):
 
 
 def test_a_motion_over_the_output_cap_is_skipped(tmp_path, capsys):
-    stamps = np.concatenate([_stamps(3), _stamps(30, start=T0 + 2 * NS_PER_S)])
-    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)))
+    stamps = np.concatenate([stamp_grid(3), stamp_grid(30, start=T0 + 2 * NS_PER_S)])
+    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(seconds_of(stamps)))
     cap = cdr.path_size(41, 'odom')
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
-                          '--output-type', 'path', '--max-output-bytes', cap)
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream',
+                              '--output-type', 'path', '--max-output-bytes', cap)
     assert status == 0 and 'written: 1' in out
     assert (f'skipped motion 1 (30 keyframes, t = {stamps[3]} .. {stamps[-1]} ns): its message '
             f'of 581 samples would take {cdr.path_size(581, "odom")} bytes; the output cap is '
@@ -501,53 +403,53 @@ def test_a_motion_over_the_output_cap_is_skipped(tmp_path, capsys):
 
 
 def test_stamps_past_the_int32_seconds_skip_the_motion(tmp_path, capsys):
-    stamps = _stamps(10)
+    stamps = stamp_grid(10)
     late = (INT32_MAX + 1) * NS_PER_S + STEP * np.arange(5)
     receive = np.concatenate([stamps[:5], late])
-    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)),
+    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(seconds_of(stamps)),
                         receive=receive)
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream', '--stamps',
-                          'receive', '--samples-per-segment', 2)
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream', '--stamps',
+                              'receive', '--samples-per-segment', 2)
     assert status == 0 and 'written: 9' in out
     assert (f'skipped motion 1 (5 keyframes, t = {late[0]} .. {late[-1]} ns): its stamps lie '
             'outside the int32 seconds of builtin_interfaces/Time') in out
-    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(written(tmp_path / 'out')[2])
     np.testing.assert_array_equal(poses.stamps_ns[::2], stamps[:5])
     (tmp_path / 'late').mkdir()
     source = stream_bag(tmp_path / 'late' / 'in', ODOMETRY, stamps[:5],
-                        *screw(_seconds(stamps[:5])), receive=late)
-    status, _, err = _run(capsys, source, tmp_path / 'late' / 'out', '--topic', '/stream',
-                          '--stamps', 'receive')
+                        *screw(seconds_of(stamps[:5])), receive=late)
+    status, _, err = run_tool(capsys, source, tmp_path / 'late' / 'out', '--topic', '/stream',
+                              '--stamps', 'receive')
     assert status == 2
     assert err.startswith('ERROR: no output message could be written to /trajectory')
 
 
 def test_a_stream_of_single_poses_writes_nothing(tmp_path, capsys):
-    stamps = _stamps(4, step=NS_PER_S)
-    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)))
+    stamps = stamp_grid(4, step=NS_PER_S)
+    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(seconds_of(stamps)))
     with pytest.raises(NothingWrittenError) as caught:
         process_bag(source, tmp_path / 'out', BagOptions.of(topic='/stream'))
     assert caught.value.summary.stream.single_poses == 4
     assert os.listdir(tmp_path) == ['in']
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream')
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream')
     assert status == 2 and out.startswith('could not write')
 
 
 def test_a_rate_grid_that_misses_a_motion_lists_it(tmp_path, capsys):
-    stamps = np.concatenate([_stamps(5), _stamps(2, start=T0 + 2 * NS_PER_S + 10,
-                                                 step=1000)])
-    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)))
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream', '--rate', 10)
+    stamps = np.concatenate([stamp_grid(5), stamp_grid(2, start=T0 + 2 * NS_PER_S + 10,
+                                                       step=1000)])
+    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(seconds_of(stamps)))
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream', '--rate', 10)
     assert status == 0
     assert 'skipped motion 1 (2 keyframes' in out
     assert 'none of the output stamps lies within it' in out
 
 
 def test_copied_topics_are_merged_in_time(tmp_path, capsys):
-    stamps = _stamps(5)
+    stamps = stamp_grid(5)
     notes = [(int(T0 + 30_000_000), bags.string('a')), (int(T0 + 500), bags.string('b'))]
-    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)),
-                        extra=[('/notes', bags.STRING, notes, [])])
+    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(seconds_of(stamps)),
+                        extra=[('/notes', STRING, notes, [])])
     progress = []
     summary = process_bag(source, tmp_path / 'out',
                           BagOptions.of(topic='/stream', rate=50.0, copy_other_topics=True),
@@ -572,17 +474,17 @@ def test_copied_topics_are_merged_in_time(tmp_path, capsys):
     (['--child-frame', 'x'], 'child frame apply to stream topics'),
 ])
 def test_stream_options_are_refused_for_keyframe_topics(tmp_path, capsys, arguments, message):
-    source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.POSE_ARRAY,
+    source = bags.write_bag(tmp_path / 'in', [('/keyframes', POSE_ARRAY,
                                               [(1, bags.pose_array())], [])])
-    status, out, err = _run(capsys, source, tmp_path / 'out', *arguments)
+    status, out, err = run_tool(capsys, source, tmp_path / 'out', *arguments)
     assert (status, out) == (1, '')
     assert err.startswith(f'ERROR: {message}')
     assert os.listdir(tmp_path) == ['in']
 
 
 def test_a_path_topic_keeps_its_own_output_type(tmp_path, capsys):
-    source = bags.write_bag(tmp_path / 'in', [('/keyframes', bags.PATH, [(1, bags.path())], [])])
-    status, _, _ = _run(capsys, source, tmp_path / 'out', '--output-type', 'path')
+    source = bags.write_bag(tmp_path / 'in', [('/keyframes', PATH, [(1, bags.path())], [])])
+    status, _, _ = run_tool(capsys, source, tmp_path / 'out', '--output-type', 'path')
     assert status == 0
     assert bags.read_bag(tmp_path / 'out')['/trajectory'][0].msgtype == PATH
 
@@ -597,7 +499,7 @@ def test_a_path_topic_keeps_its_own_output_type(tmp_path, capsys):
      'child frame names the moving frame of geometry_msgs/msg/PoseStamped or '
      'geometry_msgs/msg/PoseWithCovarianceStamped topics'),
     (ODOMETRY, ['--at-stamps', '/nothing'], 'at stamps topic /nothing is not in'),
-    (ODOMETRY, ['--at-stamps', '/notes'], f'at stamps topic /notes has type {bags.STRING}, '
+    (ODOMETRY, ['--at-stamps', '/notes'], f'at stamps topic /notes has type {STRING}, '
                                           'which does not start with a std_msgs/msg/Header'),
     (ODOMETRY, ['--at-stamps', '/custom'], 'at stamps topic /custom has type my_msgs/msg/Thing, '
                                            'which is not a standard ROS 2 Jazzy type'),
@@ -605,18 +507,18 @@ def test_a_path_topic_keeps_its_own_output_type(tmp_path, capsys):
      'at stamps topic /mixed has type geometry_msgs/msg/PointStamped and std_msgs/msg/String'),
 ])
 def test_stream_option_errors(tmp_path, capsys, msgtype, arguments, message):
-    stamps = _stamps(5)
-    point = _serialize(TYPES[POINT_STAMPED](header=_header(T0, 'c'),
-                                            point=TYPES['geometry_msgs/msg/Point'](0, 0, 0)),
-                       POINT_STAMPED)
+    stamps = stamp_grid(5)
+    point = serialize(TYPES[POINT_STAMPED](header=header_msg(T0, 'c'),
+                                           point=TYPES['geometry_msgs/msg/Point'](0, 0, 0)),
+                      POINT_STAMPED)
     source = bags.write_old_bag(tmp_path / 'in', [
         ('/stream', msgtype, list(zip(stamps.tolist(), stream_messages(
-            msgtype, stamps, *screw(_seconds(stamps)))))),
-        ('/notes', bags.STRING, [(T0, bags.string('a'))]),
+            msgtype, stamps, *screw(seconds_of(stamps)))))),
+        ('/notes', STRING, [(T0, bags.string('a'))]),
         ('/custom', 'my_msgs/msg/Thing', [(T0, b'\x00\x01\x00\x00')]),
         ('/mixed', POINT_STAMPED, [(T0, point)]),
-        ('/mixed', bags.STRING, [(T0, bags.string('b'))])], 4)
-    status, out, err = _run(capsys, source, tmp_path / 'out', '--topic', '/stream', *arguments)
+        ('/mixed', STRING, [(T0, bags.string('b'))])], 4)
+    status, out, err = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream', *arguments)
     assert (status, out) == (1, '')
     assert err.startswith(f'ERROR: {message}'), err
     assert os.listdir(tmp_path) == ['in']
@@ -636,7 +538,7 @@ def test_stream_option_errors(tmp_path, capsys, msgtype, arguments, message):
     (['--frames', 'a'], 'argument --frames: expected 2 arguments'),
 ])
 def test_bad_stream_arguments(tmp_path, capsys, arguments, message):
-    status, out, err = _run(capsys, tmp_path / 'in', tmp_path / 'out', *arguments)
+    status, out, err = run_tool(capsys, tmp_path / 'in', tmp_path / 'out', *arguments)
     assert (status, out) == (1, '')
     assert f'ERROR: {message}' in err
 
@@ -675,125 +577,39 @@ def test_process_bag_checks_the_stream_arguments(tmp_path, kwargs, message):
     assert str(caught.value).startswith(message)
 
 
-@pytest.mark.parametrize('offsets, kept', [
-    # 10 ns after a stamp inside a 20 ms grid: one stamp with it.
-    ([0, 20_000_000, 20_000_010, 40_000_000, 60_000_000], [0, 1, 3, 4]),
-    # The same 10 ns gap after a gap of the stream: judged within its own run only, where it
-    # is the whole motion.
-    ([0, 20_000_000, 40_000_000, 940_000_000, 940_000_010], [0, 1, 2, 3, 4]),
-    # 10 us apart, with neighbours 20 ms away: separable.
-    ([0, 20_000_000, 20_010_000, 40_000_000], [0, 1, 2, 3]),
-])
-def test_stamps_closer_than_the_core_separates_are_one(offsets, kept):
-    stamps = T0 + np.array(offsets)
-    line = stream_timeline(stamps, np.zeros((len(stamps), 3)),
-                           np.tile([0, 0, 0, 1.0], (len(stamps), 1)), np.arange(len(stamps)),
-                           NS_PER_S // 2)
-    np.testing.assert_array_equal(line.stamps_ns, stamps[kept])
-    assert line.duplicates == len(stamps) - len(kept)
-
-
-def test_an_empty_stream_has_no_motion():
-    line = stream_timeline(np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 4)),
-                           np.zeros(0, np.int64), NS_PER_S)
-    assert (len(line.stamps_ns), len(line.starts), line.duplicates) == (0, 0, 0)
-
-
-def test_the_rate_plan_on_the_integer_grid():
-    # Motions ending exactly on, or a nanosecond off, the grid of 3 Hz (period 1/3 s).
-    stamps = T0 + np.array([0, NS_PER_S, 2 * NS_PER_S - 1, 5 * NS_PER_S + 1,
-                            6 * NS_PER_S + 333_333_333])
-    line = stream_timeline(stamps, np.eye(5, 3), np.tile([0, 0, 0, 1.0], (5, 1)),
-                           np.arange(5), 3 * NS_PER_S // 2)
-    plan = RatePlan.of(line, 3.0)
-    assert line.starts.tolist() == [0, 3] and line.stops.tolist() == [3, 5]
-    assert plan.counts.tolist() == [6, 4]
-    np.testing.assert_array_equal(plan.stamps(0, 0, 6) - T0, np.rint(np.arange(6) * 1e9 / 3))
-    np.testing.assert_array_equal(plan.stamps(1, 0, 4) - T0,
-                                  np.rint(np.arange(16, 20) * 1e9 / 3))
-
-
-@pytest.mark.parametrize('steps', [1, 3])
-def test_the_keyframe_plan_keeps_every_keyframe_stamp(steps):
-    stamps = T0 + np.array([0, 10, 1000, 1001])
-    line = stream_timeline(stamps, np.eye(4, 3), np.tile([0, 0, 0, 1.0], (4, 1)),
-                           np.arange(4), NS_PER_S)
-    plan = KeyframePlan.of(line, steps)
-    assert plan.counts.tolist() == [3 * steps + 1]
-    got = np.concatenate([plan.stamps(0, 0, 2), plan.stamps(0, 2, 3 * steps + 1)])
-    np.testing.assert_array_equal(got[::steps], stamps)
-    assert np.all(np.diff(got) >= 0)
-
-
-def test_header_stamps_of_any_header_first_type():
-    point = TYPES[POINT_STAMPED](header=_header(T0 + 5, 'c'),
-                                 point=TYPES['geometry_msgs/msg/Point'](0, 0, 0))
-    little = _serialize(point, POINT_STAMPED)
-    big = bytes(TYPESTORE.serialize_cdr(point, POINT_STAMPED, little_endian=False))
-    negative = cdr.numpy_to_pose_stamped([0, 0, 0], [0, 0, 0, 1],
-                                         Header.from_stamp_ns(-3 * NS_PER_S + 9))
-    stamps, indices, skipped = stream_decoders.header_stamps_batch_to_numpy(
-        [little, b'\x00\x01\x00\x00', bytearray(big), b'\x02\x01' + little[2:], negative],
-        POINT_STAMPED, skip_malformed=True)
-    np.testing.assert_array_equal(stamps, [T0 + 5, T0 + 5, -3 * NS_PER_S + 9])
-    assert indices.tolist() == [0, 2, 4]
-    assert [s.index for s in skipped] == [1, 3]
-    assert skipped[0].reason == (f'{POINT_STAMPED}: 4 bytes is shorter than the 17 bytes of a '
-                                 'CDR encapsulation and a header')
-    assert skipped[1].reason.startswith(f'{POINT_STAMPED}: unsupported CDR encapsulation '
-                                        '0x0201')
-    with pytest.raises(CdrError, match=r'^messages\[1\]: .* 4 bytes is shorter'):
-        stream_decoders.header_stamps_batch_to_numpy([little, b'\x00\x01\x00\x00'], POINT_STAMPED)
-    with pytest.raises(CdrError, match='messages must be a sequence of bytes-like CDR data, '
-                                       'got int'):
-        stream_decoders.header_stamps_batch_to_numpy(3, POINT_STAMPED)
-    assert stream_decoders.header_stamps_batch_to_numpy([], POINT_STAMPED)[0].tolist() == []
-
-
 def test_a_malformed_requested_message_is_skipped_and_listed(tmp_path, capsys):
-    stamps = _stamps(11)
-    good = _serialize(TYPES[POINT_STAMPED](header=_header(T0 + 7, 'c'),
-                                           point=TYPES['geometry_msgs/msg/Point'](0, 0, 0)),
-                      POINT_STAMPED)
-    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)), extra=[
+    stamps = stamp_grid(11)
+    good = serialize(TYPES[POINT_STAMPED](header=header_msg(T0 + 7, 'c'),
+                                          point=TYPES['geometry_msgs/msg/Point'](0, 0, 0)),
+                     POINT_STAMPED)
+    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(seconds_of(stamps)), extra=[
         ('/camera', POINT_STAMPED, [(T0, good), (T0 + 1, b'\x00\x01\x00')], [])])
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/stream',
-                          '--at-stamps', '/camera')
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream',
+                              '--at-stamps', '/camera')
     assert status == 0 and 'written: 1' in out
     assert (f'warning: /camera message 1: skipped, {POINT_STAMPED}: 3 bytes is shorter than the '
             '17 bytes') in out
-    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(written(tmp_path / 'out')[2])
     assert poses.stamps_ns.tolist() == [T0 + 7]
 
 
 @pytest.mark.parametrize('msgtype', [POSE_STAMPED, TRANSFORM_STAMPED])
 def test_an_empty_stream_writes_nothing(tmp_path, capsys, msgtype):
     source = bags.write_bag(tmp_path / 'in', [('/stream', msgtype, [], [])])
-    status, out, err = _run(capsys, source, tmp_path / 'out', '--topic', '/stream')
+    status, out, err = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream')
     assert status == 2
     assert 'stream: 0 keyframes in 0 motions' in out
     assert err.startswith('ERROR: no output message could be written')
     assert os.listdir(tmp_path) == ['in']
 
 
-def test_body_twist_is_the_inverse_rotation_of_the_world_twist():
-    rng = np.random.default_rng(14)
-    rotation = Rotation.from_rotvec(rng.uniform(-3, 3, (50, 3)))
-    velocity, angular = rng.normal(size=(50, 3)), rng.normal(size=(50, 3))
-    # Any quaternion length, either sign.
-    quat_xyzw = rotation.as_quat() * rng.choice([-2.0, 0.5], (50, 1))
-    linear_body, angular_body = body_twist(quat_xyzw, velocity, angular)
-    np.testing.assert_allclose(linear_body, rotation.inv().apply(velocity), rtol=0, atol=1e-14)
-    np.testing.assert_allclose(angular_body, rotation.inv().apply(angular), rtol=0, atol=1e-14)
-
-
 def test_the_stop_of_sample_pose_stamped_is_held_without_overshoot(tmp_path, capsys):
     """The 1 s stop (5 .. 6 s, 21 identical poses) is a pause: constant, zero twist."""
-    source = Path(__file__).resolve().parents[1] / 'bags' / 'sample_pose_stamped'
-    status, out, _ = _run(capsys, source, tmp_path / 'out', '--topic', '/pose', '--rate', 100,
-                          '--output-type', 'odometry')
+    source = Path(__file__).resolve().parents[2] / 'bags' / 'sample_pose_stamped'
+    status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/pose', '--rate', 100,
+                              '--output-type', 'odometry')
     assert status == 0 and 'skipped: 0' in out
-    odometry = stream_decoders.odometry_batch_to_numpy(_written(tmp_path / 'out')[2])
+    odometry = stream_decoders.odometry_batch_to_numpy(written(tmp_path / 'out')[2])
     seconds = (odometry.stamps_ns - sample_bags.STREAM_START_NS) / NS_PER_S
     start, duration = sample_bags.PAUSE
     stop = (seconds >= start) & (seconds <= start + duration)
@@ -813,12 +629,12 @@ def test_the_stop_of_sample_pose_stamped_is_held_without_overshoot(tmp_path, cap
 
 def test_the_summary_counts_degenerate_and_pause_segments_apart(tmp_path):
     """A planar stop-and-go circle falls back on degenerate data and at its pause, as expected."""
-    source = Path(__file__).resolve().parents[1] / 'bags' / 'sample_pose_stamped'
+    source = Path(__file__).resolve().parents[2] / 'bags' / 'sample_pose_stamped'
     summary = process_bag(source, tmp_path / 'out', BagOptions.of(topic='/pose', rate=100.0))
     assert (summary.stream.motions, summary.stream.gaps, summary.stream.duplicates) == (2, 1, 0)
     assert not summary.skipped
     # The same motions, split at the gap, fitted by the core alone: their segments' reasons.
-    poses = stream_decoders.pose_stamped_batch_to_numpy(_written(source, '/pose')[2])
+    poses = stream_decoders.pose_stamped_batch_to_numpy(written(source, '/pose')[2])
     cut = np.flatnonzero(np.diff(poses.stamps_ns) > 0.5 * NS_PER_S) + 1
     reasons = np.concatenate([
         interpolate_motion(poses.positions[a:b], poses.quat_xyzw[a:b],
@@ -853,12 +669,12 @@ def _screw_summary(tmp_path):
 def test_copies_merge_with_the_output_chunks_as_heapq_merge(tmp_path, monkeypatch, storage):
     """Copies inside a chunk, at a chunk's ends and at an output stamp: the output's first."""
     monkeypatch.setattr(bag_tool_streams, 'CHUNK_SAMPLES', 4)
-    stamps = _stamps(5)
+    stamps = stamp_grid(5)
     # Output stamps every 20 ms from T0 to T0 + 200 ms: chunks of 4 end at 60, 140 and 200 ms.
     notes = [(int(T0 + ms * 1_000_000), bags.string(str(ms)))
              for ms in (-1, 10, 40, 60, 61, 140, 150, 200, 300)]
-    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(_seconds(stamps)),
-                        extra=[('/notes', bags.STRING, notes, [])], storage=storage)
+    source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(seconds_of(stamps)),
+                        extra=[('/notes', STRING, notes, [])], storage=storage)
     summary = process_bag(source, tmp_path / 'out', BagOptions.of(
         topic='/stream', rate=50.0, copy_other_topics=True, storage=storage))
     assert (summary.written, summary.copied) == (11, len(notes))

@@ -12,7 +12,7 @@ import sys
 
 from ratmotion_ros.tools import demo
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _run_demo(tmp_path, monkeypatch, capsys):

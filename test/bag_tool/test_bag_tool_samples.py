@@ -7,6 +7,10 @@
 from types import SimpleNamespace
 
 import bag_tool_bags as bags
+from message_types import MULTI_DOF
+from message_types import PATH
+from message_types import POSE_ARRAY
+from message_types import STRING
 from msg_adapters import cdr
 from msg_adapters import stream_decoders
 from msg_adapters.rosbags_msgs import TYPESTORE
@@ -18,9 +22,8 @@ from ratmotion_ros.tools import demo
 from ratmotion_ros.tools import sample_bags as bag_tool_samples
 
 SAMPLES = bag_tool_samples.SOURCE_BAGS
-MULTI_DOF = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
-DECODERS = {bags.POSE_ARRAY: cdr.pose_array_to_numpy, bags.PATH: cdr.path_to_numpy,
-            bags.STRING: bytes}
+DECODERS = {POSE_ARRAY: cdr.pose_array_to_numpy, PATH: cdr.path_to_numpy,
+            STRING: bytes}
 
 
 def _assert_same_bag(got, want):
@@ -34,13 +37,13 @@ def _assert_same_bag(got, want):
         decode = DECODERS[connection.msgtype]
         for (_, data), (_, other_data) in zip(messages, other_messages):
             a, b = decode(data), decode(other_data)
-            if connection.msgtype == bags.STRING:
+            if connection.msgtype == STRING:
                 assert a == b
                 continue
             assert a.header == b.header
             np.testing.assert_allclose(b.positions, a.positions, rtol=0, atol=1e-12)
             np.testing.assert_allclose(b.quat_xyzw, a.quat_xyzw, rtol=0, atol=1e-12)
-            if connection.msgtype == bags.PATH:
+            if connection.msgtype == PATH:
                 np.testing.assert_array_equal(b.stamps_ns, a.stamps_ns)
                 assert b.frame_ids == a.frame_ids
 

@@ -6,6 +6,13 @@
 
 import re
 
+from message_types import MULTI_DOF
+from message_types import ODOMETRY
+from message_types import POINT_STAMPED
+from message_types import POSE_STAMPED
+from message_types import POSE_WITH_COVARIANCE
+from message_types import TF_MESSAGE
+from message_types import TRANSFORM_STAMPED
 from msg_adapters import AdapterError
 from msg_adapters import cdr
 from msg_adapters import CdrError
@@ -13,6 +20,7 @@ from msg_adapters import Header
 from msg_adapters import stream_decoders
 from msg_adapters import stream_encoders
 from msg_adapters.rosbags_msgs import TYPESTORE
+from msg_adapters.stamps import NS_PER_S
 from msg_adapters.stream_data import join_streams
 from msg_adapters.stream_data import MalformedMessage
 from msg_adapters.stream_data import OdometryData
@@ -24,13 +32,9 @@ import numpy as np
 import pytest
 
 RNG = np.random.default_rng(20261215)
+# Epoch stamps of 2023.
+T0 = 1_700_000_000 * NS_PER_S + 123_456_789
 TYPES = TYPESTORE.types
-POSE_STAMPED = 'geometry_msgs/msg/PoseStamped'
-POSE_WITH_COVARIANCE = 'geometry_msgs/msg/PoseWithCovarianceStamped'
-ODOMETRY = 'nav_msgs/msg/Odometry'
-TRANSFORM_STAMPED = 'geometry_msgs/msg/TransformStamped'
-TF_MESSAGE = 'tf2_msgs/msg/TFMessage'
-MULTI_DOF = 'trajectory_msgs/msg/MultiDOFJointTrajectory'
 # Frame id lengths 0, 1, 3, 4, 5, 8 and 100 bytes, and multi-byte UTF-8.
 FRAMES = ['', 'm', 'map', 'odom', 'odom2', 'base_lnk', 'f' * 100, 'kamera_\u00fc\u00df']
 
@@ -569,3 +573,28 @@ def test_join_streams_rejects(streams, counts):
     with pytest.raises(AdapterError, match='join_streams needs streams of one type and one '
                                            'message count each'):
         join_streams(streams, counts)
+
+
+def test_header_stamps_of_any_header_first_type():
+    point = TYPES[POINT_STAMPED](header=_header(T0 + 5, 'c'),
+                                 point=TYPES['geometry_msgs/msg/Point'](0, 0, 0))
+    little = bytes(TYPESTORE.serialize_cdr(point, POINT_STAMPED))
+    big = bytes(TYPESTORE.serialize_cdr(point, POINT_STAMPED, little_endian=False))
+    negative = cdr.numpy_to_pose_stamped([0, 0, 0], [0, 0, 0, 1],
+                                         Header.from_stamp_ns(-3 * NS_PER_S + 9))
+    stamps, indices, skipped = stream_decoders.header_stamps_batch_to_numpy(
+        [little, b'\x00\x01\x00\x00', bytearray(big), b'\x02\x01' + little[2:], negative],
+        POINT_STAMPED, skip_malformed=True)
+    np.testing.assert_array_equal(stamps, [T0 + 5, T0 + 5, -3 * NS_PER_S + 9])
+    assert indices.tolist() == [0, 2, 4]
+    assert [s.index for s in skipped] == [1, 3]
+    assert skipped[0].reason == (f'{POINT_STAMPED}: 4 bytes is shorter than the 17 bytes of a '
+                                 'CDR encapsulation and a header')
+    assert skipped[1].reason.startswith(f'{POINT_STAMPED}: unsupported CDR encapsulation '
+                                        '0x0201')
+    with pytest.raises(CdrError, match=r'^messages\[1\]: .* 4 bytes is shorter'):
+        stream_decoders.header_stamps_batch_to_numpy([little, b'\x00\x01\x00\x00'], POINT_STAMPED)
+    with pytest.raises(CdrError, match='messages must be a sequence of bytes-like CDR data, '
+                                       'got int'):
+        stream_decoders.header_stamps_batch_to_numpy(3, POINT_STAMPED)
+    assert stream_decoders.header_stamps_batch_to_numpy([], POINT_STAMPED)[0].tolist() == []
