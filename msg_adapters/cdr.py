@@ -11,6 +11,9 @@ case) the poses form a fixed-stride record array, read or written in one numpy c
 code falls back to pose-by-pose otherwise.
 """
 
+from typing import Optional, Sequence, Tuple, Union
+
+from msg_adapters.cdr_io import BytesLike
 from msg_adapters.cdr_io import ENCAPSULATION_SIZE
 from msg_adapters.cdr_io import encoded_text
 from msg_adapters.cdr_io import HEADER_FIXED
@@ -33,6 +36,7 @@ from msg_adapters.pose_data import PoseStampedData
 from msg_adapters.pose_data import split_pose_rows
 from msg_adapters.pose_data import split_stamps
 import numpy as np
+from numpy.typing import ArrayLike
 
 _POSE_DOUBLES = 7
 _POSE_SIZE = 8 * _POSE_DOUBLES
@@ -46,7 +50,7 @@ _POSE_ARRAY = 'geometry_msgs/msg/PoseArray'
 _PATH = 'nav_msgs/msg/Path'
 
 
-def pose_to_numpy(data):
+def pose_to_numpy(data: BytesLike) -> Tuple[np.ndarray, np.ndarray]:
     """
     Decode a serialized ``geometry_msgs/msg/Pose``.
 
@@ -74,7 +78,7 @@ def pose_to_numpy(data):
     return values[0, :3].astype(np.float64), values[0, 3:].astype(np.float64)
 
 
-def pose_stamped_to_numpy(data):
+def pose_stamped_to_numpy(data: BytesLike) -> PoseStampedData:
     """
     Decode a serialized ``geometry_msgs/msg/PoseStamped``.
 
@@ -101,7 +105,7 @@ def pose_stamped_to_numpy(data):
     return PoseStampedData(header, values[0, :3], values[0, 3:])
 
 
-def pose_array_to_numpy(data):
+def pose_array_to_numpy(data: BytesLike) -> PoseArrayData:
     """
     Decode a serialized ``geometry_msgs/msg/PoseArray``.
 
@@ -129,7 +133,7 @@ def pose_array_to_numpy(data):
     return PoseArrayData.from_rows(header, values)
 
 
-def path_to_numpy(data):
+def path_to_numpy(data: BytesLike) -> PathData:
     """
     Decode a serialized ``nav_msgs/msg/Path``.
 
@@ -158,7 +162,7 @@ def path_to_numpy(data):
     return PathData(header, *split_pose_rows(rows.values), rows.stamps_ns, rows.texts[0])
 
 
-def numpy_to_pose(position, quat_xyzw):
+def numpy_to_pose(position: ArrayLike, quat_xyzw: ArrayLike) -> bytes:
     """
     Encode a ``geometry_msgs/msg/Pose`` as little-endian CDR.
 
@@ -186,7 +190,8 @@ def numpy_to_pose(position, quat_xyzw):
     return writer.getvalue()
 
 
-def numpy_to_pose_stamped(position, quat_xyzw, header=None):
+def numpy_to_pose_stamped(position: ArrayLike, quat_xyzw: ArrayLike,
+                          header: Optional[Header] = None) -> bytes:
     """
     Encode a ``geometry_msgs/msg/PoseStamped`` as little-endian CDR.
 
@@ -217,7 +222,8 @@ def numpy_to_pose_stamped(position, quat_xyzw, header=None):
     return writer.getvalue()
 
 
-def numpy_to_pose_array(positions, quat_xyzw, header=None):
+def numpy_to_pose_array(positions: ArrayLike, quat_xyzw: ArrayLike,
+                        header: Optional[Header] = None) -> bytes:
     """
     Encode a ``geometry_msgs/msg/PoseArray`` as little-endian CDR.
 
@@ -279,7 +285,9 @@ def _uniform_path_bytes(prefix, stamps_ns, positions, quat_xyzw, frame_rows):
     return message.tobytes()
 
 
-def numpy_to_path(positions, quat_xyzw, stamps_ns, header=None, frame_ids=None):
+def numpy_to_path(positions: ArrayLike, quat_xyzw: ArrayLike, stamps_ns: ArrayLike,
+                  header: Optional[Header] = None,
+                  frame_ids: Union[str, Sequence[str], None] = None) -> bytes:
     """
     Encode a ``nav_msgs/msg/Path`` as little-endian CDR.
 
@@ -345,7 +353,7 @@ def _header_end(frame_id):
     return HEADER_FIXED + len(encoded_text(frame_id, 'frame_id')) + 1
 
 
-def pose_array_size(count, frame_id):
+def pose_array_size(count: int, frame_id: str) -> int:
     """
     Byte size of the CDR ``numpy_to_pose_array`` writes, computed without encoding.
 
@@ -369,7 +377,7 @@ def pose_array_size(count, frame_id):
     return ENCAPSULATION_SIZE + offset
 
 
-def path_size(count, frame_id):
+def path_size(count: int, frame_id: str) -> int:
     """
     Byte size of the CDR ``numpy_to_path`` writes when every pose has the header's frame id.
 

@@ -14,6 +14,7 @@ equally laid out records, read or written in one numpy call.
 from dataclasses import dataclass
 from itertools import chain
 import struct
+from typing import Union
 
 from msg_adapters.errors import AdapterError
 from msg_adapters.errors import CdrError
@@ -29,6 +30,8 @@ BYTE_ORDERS = {0: '>', 1: '<'}
 _SCALARS = {order + code: struct.Struct(order + code) for order in '<>' for code in 'iI'}
 # rosbags accepts up to 3 bytes past the last field: DDS pads messages to a multiple of 4.
 MAX_TRAILING = 3
+# What the decoders take: serialized messages as bytes, a bytearray or a memoryview.
+BytesLike = Union[bytes, bytearray, memoryview]
 # sec, nanosec, frame id length: the fixed part of a header before the frame id bytes.
 HEADER_FIXED = 12
 # The smallest CDR string: its length field and the NUL terminator.

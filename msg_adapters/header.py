@@ -2,6 +2,7 @@
 
 from dataclasses import dataclass
 import numbers
+from typing import Optional
 
 from msg_adapters.errors import AdapterError
 from msg_adapters.stamps import INT32_MAX
@@ -54,12 +55,12 @@ class Header:
                 f'frame_id must be a str, got {type(self.frame_id).__name__} {self.frame_id!r}')
 
     @property
-    def stamp_ns(self):
+    def stamp_ns(self) -> int:
         """Stamp in integer nanoseconds, ``sec * 10**9 + nanosec``."""
         return self.sec * NS_PER_S + self.nanosec
 
     @classmethod
-    def from_stamp_ns(cls, stamp_ns, frame_id=''):
+    def from_stamp_ns(cls, stamp_ns: int, frame_id: str = '') -> 'Header':
         """
         Build a header from a stamp in integer nanoseconds.
 
@@ -83,7 +84,7 @@ class Header:
         return cls(sec, nanosec, frame_id)
 
 
-def check_header(header):
+def check_header(header: object) -> None:
     """
     Reject anything but a :class:`Header` where a message header is expected.
 
@@ -102,7 +103,7 @@ def check_header(header):
         raise AdapterError(f'header must be a Header, got {type(header).__name__}')
 
 
-def header_or_default(header):
+def header_or_default(header: Optional[Header]) -> Header:
     """
     Return the header that an encoder or builder writes for its ``header`` argument.
 

@@ -1,5 +1,7 @@
 """Stamps: nanoseconds as messages carry them, and the seconds the core's knots are in."""
 
+from typing import Union
+
 import numpy as np
 
 NS_PER_S = 1_000_000_000
@@ -12,7 +14,7 @@ UINT32_MAX = 2 ** 32 - 1
 MAX_DURATION_NS = (INT32_MAX + 1) * NS_PER_S
 
 
-def relative_seconds(stamps_ns):
+def relative_seconds(stamps_ns: np.ndarray) -> np.ndarray:
     """
     Seconds after the first stamp: the knots of timed keyframes.
 
@@ -31,7 +33,7 @@ def relative_seconds(stamps_ns):
     return seconds_after(stamps_ns[:1], stamps_ns)
 
 
-def seconds_after(first_ns, stamps_ns):
+def seconds_after(first_ns: Union[int, np.ndarray], stamps_ns: np.ndarray) -> np.ndarray:
     """
     Seconds from ``first_ns`` to each stamp: knots relative to a chosen stamp.
 
@@ -50,7 +52,7 @@ def seconds_after(first_ns, stamps_ns):
     return (stamps_ns - first_ns) / NS_PER_S
 
 
-def stamps_after(first_ns, seconds):
+def stamps_after(first_ns: int, seconds: np.ndarray) -> np.ndarray:
     """
     Nanosecond stamps ``seconds`` after ``first_ns``, rounded to the nanosecond.
 
@@ -71,7 +73,7 @@ def stamps_after(first_ns, seconds):
     return first_ns + np.rint(seconds * NS_PER_S).astype(np.int64)
 
 
-def duration_ns(seconds):
+def duration_ns(seconds: float) -> int:
     """
     Return a duration in seconds as integer nanoseconds, rounded.
 

@@ -11,6 +11,7 @@ Arrays are validated and read-only, as in :mod:`msg_adapters.pose_data`.
 import dataclasses
 from dataclasses import dataclass
 from itertools import chain
+from typing import Sequence, Union
 
 from msg_adapters.errors import AdapterError
 from msg_adapters.header import check_header
@@ -261,7 +262,11 @@ class TransformStampedData:
         set_checked(self, 'quat_xyzw', float_array(self.quat_xyzw, 'quat_xyzw', (4,), True))
 
 
-def join_streams(streams, message_counts):
+# Any of the stream containers.
+Stream = Union['PoseStream', 'OdometryStream', 'TransformStream']
+
+
+def join_streams(streams: Sequence[Stream], message_counts: Sequence[int]) -> Stream:
     """
     Join streams decoded from consecutive batches of one topic's messages into one.
 

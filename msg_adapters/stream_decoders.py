@@ -20,8 +20,10 @@ The encoders are in :mod:`msg_adapters.stream_encoders`; the byte layouts both s
 
 from itertools import compress
 from operator import itemgetter
+from typing import Sequence, Tuple
 
 from msg_adapters.cdr_io import BYTE_ORDERS
+from msg_adapters.cdr_io import BytesLike
 from msg_adapters.cdr_io import decode_texts
 from msg_adapters.cdr_io import ENCAPSULATION_SIZE
 from msg_adapters.cdr_io import HEADER_FIXED
@@ -97,7 +99,7 @@ def _read_tf(data):
     return rows
 
 
-def pose_with_covariance_stamped_to_numpy(data):
+def pose_with_covariance_stamped_to_numpy(data: BytesLike) -> PoseStampedData:
     """
     Decode the pose part of a serialized ``geometry_msgs/msg/PoseWithCovarianceStamped``.
 
@@ -121,7 +123,7 @@ def pose_with_covariance_stamped_to_numpy(data):
     return PoseStampedData(header, values[:3], values[3:POSE])
 
 
-def odometry_to_numpy(data):
+def odometry_to_numpy(data: BytesLike) -> OdometryData:
     """
     Decode a serialized ``nav_msgs/msg/Odometry``.
 
@@ -146,7 +148,7 @@ def odometry_to_numpy(data):
                         values[KEPT_LINEAR], values[KEPT_ANGULAR])
 
 
-def transform_stamped_to_numpy(data):
+def transform_stamped_to_numpy(data: BytesLike) -> TransformStampedData:
     """
     Decode a serialized ``geometry_msgs/msg/TransformStamped``.
 
@@ -170,7 +172,7 @@ def transform_stamped_to_numpy(data):
     return TransformStampedData(header, child_frame_id, values[:3], values[3:POSE])
 
 
-def tf_message_to_numpy(data):
+def tf_message_to_numpy(data: BytesLike) -> TransformStream:
     """
     Decode a serialized ``tf2_msgs/msg/TFMessage``.
 
@@ -413,7 +415,8 @@ def _flat_batch(messages, kind, skip_malformed):
                          len(kind.strings), kind.width, skip_malformed)
 
 
-def pose_stamped_batch_to_numpy(messages, skip_malformed=False):
+def pose_stamped_batch_to_numpy(messages: Sequence[BytesLike],
+                                skip_malformed: bool = False) -> PoseStream:
     """
     Decode many serialized ``geometry_msgs/msg/PoseStamped`` into one stream.
 
@@ -440,7 +443,8 @@ def pose_stamped_batch_to_numpy(messages, skip_malformed=False):
                       indices, skipped)
 
 
-def pose_with_covariance_stamped_batch_to_numpy(messages, skip_malformed=False):
+def pose_with_covariance_stamped_batch_to_numpy(messages: Sequence[BytesLike],
+                                                skip_malformed: bool = False) -> PoseStream:
     """
     Decode the poses of many serialized ``geometry_msgs/msg/PoseWithCovarianceStamped``.
 
@@ -467,7 +471,8 @@ def pose_with_covariance_stamped_batch_to_numpy(messages, skip_malformed=False):
                       rows.values[:, 3:POSE], indices, skipped)
 
 
-def odometry_batch_to_numpy(messages, skip_malformed=False):
+def odometry_batch_to_numpy(messages: Sequence[BytesLike],
+                            skip_malformed: bool = False) -> OdometryStream:
     """
     Decode many serialized ``nav_msgs/msg/Odometry`` (pose and twist) into one stream.
 
@@ -497,7 +502,8 @@ def odometry_batch_to_numpy(messages, skip_malformed=False):
                           indices, skipped)
 
 
-def transform_stamped_batch_to_numpy(messages, skip_malformed=False):
+def transform_stamped_batch_to_numpy(messages: Sequence[BytesLike],
+                                     skip_malformed: bool = False) -> TransformStream:
     """
     Decode many serialized ``geometry_msgs/msg/TransformStamped`` into one stream.
 
@@ -524,7 +530,8 @@ def transform_stamped_batch_to_numpy(messages, skip_malformed=False):
                            rows.values[:, 3:], indices, skipped)
 
 
-def tf_message_batch_to_numpy(messages, skip_malformed=False):
+def tf_message_batch_to_numpy(messages: Sequence[BytesLike],
+                              skip_malformed: bool = False) -> TransformStream:
     """
     Decode the transforms of many serialized ``tf2_msgs/msg/TFMessage`` into one stream.
 
@@ -558,7 +565,9 @@ _HEADER_HEAD = ENCAPSULATION_SIZE + HEADER_FIXED
 _HEADER_LEAST = ENCAPSULATION_SIZE + HEADER_FIXED - 4 + MIN_STRING_SIZE
 
 
-def header_stamps_batch_to_numpy(messages, typename, skip_malformed=False):
+def header_stamps_batch_to_numpy(
+        messages: Sequence[BytesLike], typename: str, skip_malformed: bool = False,
+) -> Tuple[np.ndarray, np.ndarray, Tuple[MalformedMessage, ...]]:
     """
     Header stamps of many serialized messages of any type whose first field is a header.
 

@@ -7,6 +7,8 @@ list of bytes: ``PoseStamped``, ``Odometry``, ``TFMessage``), and one
 :mod:`msg_adapters.stream_decoders`.
 """
 
+from typing import List, Optional, Sequence
+
 from msg_adapters.cdr_io import ENCAPSULATION_LE
 from msg_adapters.cdr_io import ENCAPSULATION_SIZE
 from msg_adapters.cdr_io import encoded_text
@@ -16,6 +18,7 @@ from msg_adapters.cdr_io import split_records
 from msg_adapters.cdr_io import stamped_fields
 from msg_adapters.cdr_io import Writer
 from msg_adapters.errors import AdapterError
+from msg_adapters.header import Header
 from msg_adapters.header import header_or_default
 from msg_adapters.pose_data import checked_poses
 from msg_adapters.pose_data import checked_rows
@@ -27,6 +30,7 @@ from msg_adapters.stream_layouts import ODOMETRY
 from msg_adapters.stream_layouts import POSE
 from msg_adapters.stream_layouts import TWIST
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 __all__ = [
@@ -59,7 +63,8 @@ def _stamped_messages(prefix_fields, stamps_ns, texts, width, names):
     return records
 
 
-def numpy_to_pose_stamped_batch(stamps_ns, positions, quat_xyzw, frame_id=''):
+def numpy_to_pose_stamped_batch(stamps_ns: ArrayLike, positions: ArrayLike, quat_xyzw: ArrayLike,
+                                frame_id: str = '') -> List[bytes]:
     """
     Encode one ``geometry_msgs/msg/PoseStamped`` per row as little-endian CDR.
 
@@ -94,8 +99,9 @@ def numpy_to_pose_stamped_batch(stamps_ns, positions, quat_xyzw, frame_id=''):
     return split_records(records)
 
 
-def numpy_to_odometry_batch(stamps_ns, positions, quat_xyzw, linear, angular, frame_id='',
-                            child_frame_id=''):
+def numpy_to_odometry_batch(stamps_ns: ArrayLike, positions: ArrayLike, quat_xyzw: ArrayLike,
+                            linear: ArrayLike, angular: ArrayLike, frame_id: str = '',
+                            child_frame_id: str = '') -> List[bytes]:
     """
     Encode one ``nav_msgs/msg/Odometry`` per row as little-endian CDR, covariances zero.
 
@@ -139,8 +145,9 @@ def numpy_to_odometry_batch(stamps_ns, positions, quat_xyzw, linear, angular, fr
     return split_records(records)
 
 
-def numpy_to_tf_message_batch(stamps_ns, translations, quat_xyzw, frame_id='',
-                              child_frame_id=''):
+def numpy_to_tf_message_batch(stamps_ns: ArrayLike, translations: ArrayLike,
+                              quat_xyzw: ArrayLike, frame_id: str = '',
+                              child_frame_id: str = '') -> List[bytes]:
     """
     Encode one ``tf2_msgs/msg/TFMessage`` with one transform per row as little-endian CDR.
 
@@ -219,7 +226,8 @@ def _trajectory_prefix(header, joint_names, count):
     return writer.getvalue(), len(names)
 
 
-def multi_dof_joint_trajectory_size(count, joint_names, header=None):
+def multi_dof_joint_trajectory_size(count: int, joint_names: Sequence[str],
+                                    header: Optional[Header] = None) -> int:
     """
     Byte size of the CDR ``numpy_to_multi_dof_joint_trajectory`` writes, without encoding.
 
@@ -254,8 +262,10 @@ def multi_dof_joint_trajectory_size(count, joint_names, header=None):
 
 
 def numpy_to_multi_dof_joint_trajectory(
-        times_from_start_ns, translations, quat_xyzw, *, linear_velocities, angular_velocities,
-        linear_accelerations, angular_accelerations, joint_names, header=None):
+        times_from_start_ns: ArrayLike, translations: ArrayLike, quat_xyzw: ArrayLike, *,
+        linear_velocities: ArrayLike, angular_velocities: ArrayLike,
+        linear_accelerations: ArrayLike, angular_accelerations: ArrayLike,
+        joint_names: Sequence[str], header: Optional[Header] = None) -> bytes:
     """
     Encode a ``trajectory_msgs/msg/MultiDOFJointTrajectory`` of N points as little-endian CDR.
 
