@@ -29,6 +29,7 @@ from msg_adapters.header import Header
 from msg_adapters.header import header_or_default
 from msg_adapters.pose_data import checked_path_message
 from msg_adapters.pose_data import checked_poses
+from msg_adapters.pose_data import float_array
 from msg_adapters.pose_data import PathData
 from msg_adapters.pose_data import pose_rows
 from msg_adapters.pose_data import PoseArrayData
@@ -159,7 +160,8 @@ def path_to_numpy(data: BytesLike) -> PathData:
     count = reader.sequence_length('poses', _MIN_STAMPED_POSE)
     rows = read_stamped_sequence(reader, count, _PATH_ITEM, _POSE_DOUBLES)
     reader.finish()
-    return PathData(header, *split_pose_rows(rows.values), rows.stamps_ns, rows.texts[0])
+    positions, quat_xyzw = split_pose_rows(rows.values)
+    return PathData(header, positions, quat_xyzw, rows.stamps_ns, rows.texts[0])
 
 
 def numpy_to_pose(position: ArrayLike, quat_xyzw: ArrayLike) -> bytes:
@@ -184,9 +186,8 @@ def numpy_to_pose(position: ArrayLike, quat_xyzw: ArrayLike) -> bytes:
         Arrays of the wrong shape or not numeric.
 
     """
-    pose = PoseStampedData(Header(), position, quat_xyzw)
     writer = Writer()
-    writer.values(pose_rows(pose.position, pose.quat_xyzw)[None])
+    writer.values(_pose_row(position, quat_xyzw))
     return writer.getvalue()
 
 
@@ -215,11 +216,17 @@ def numpy_to_pose_stamped(position: ArrayLike, quat_xyzw: ArrayLike,
         Arrays of the wrong shape or not numeric, or a header that is not a Header.
 
     """
-    pose = PoseStampedData(header_or_default(header), position, quat_xyzw)
+    checked_header = header_or_default(header)
     writer = Writer()
-    writer.header(pose.header)
-    writer.values(pose_rows(pose.position, pose.quat_xyzw)[None])
+    writer.header(checked_header)
+    writer.values(_pose_row(position, quat_xyzw))
     return writer.getvalue()
+
+
+def _pose_row(position, quat_xyzw):
+    """Return the 7 values of one pose, checked as ``PoseStampedData`` does, ``(1, 7)``."""
+    return pose_rows(float_array(position, 'position', (3,), False),
+                     float_array(quat_xyzw, 'quat_xyzw', (4,), False))[None]
 
 
 def numpy_to_pose_array(positions: ArrayLike, quat_xyzw: ArrayLike,
@@ -247,12 +254,12 @@ def numpy_to_pose_array(positions: ArrayLike, quat_xyzw: ArrayLike,
         Arrays of the wrong shape or length or not numeric, or a header that is not a Header.
 
     """
-    header = header_or_default(header)
-    positions, quat_xyzw = checked_poses(positions, quat_xyzw)
+    checked_header = header_or_default(header)
+    checked_positions, checked_quat = checked_poses(positions, quat_xyzw)
     writer = Writer()
-    writer.header(header)
-    writer.scalar('I', len(positions))
-    writer.values(pose_rows(positions, quat_xyzw))
+    writer.header(checked_header)
+    writer.scalar('I', len(checked_positions))
+    writer.values(pose_rows(checked_positions, checked_quat))
     return writer.getvalue()
 
 
@@ -315,8 +322,12 @@ def numpy_to_path(positions: ArrayLike, quat_xyzw: ArrayLike, stamps_ns: ArrayLi
         Arrays of the wrong shape or length or type, or a header that is not a Header.
 
     """
-    header, positions, quat_xyzw, stamps_ns, frame_ids = checked_path_message(
-        positions, quat_xyzw, stamps_ns, header, frame_ids)
+    checked = checked_path_message(positions, quat_xyzw, stamps_ns, header, frame_ids)
+    return _path_bytes(*checked)
+
+
+def _path_bytes(header, positions, quat_xyzw, stamps_ns, frame_ids):
+    """``numpy_to_path`` of checked arguments."""
     writer = Writer()
     writer.header(header)
     count = len(positions)

@@ -11,7 +11,7 @@ Arrays are validated and read-only, as in :mod:`msg_adapters.pose_data`.
 import dataclasses
 from dataclasses import dataclass
 from itertools import chain
-from typing import Sequence, Union
+from typing import Any, Dict, Optional, Sequence, Union
 
 from msg_adapters.errors import AdapterError
 from msg_adapters.header import check_header
@@ -101,7 +101,7 @@ class PoseStream:
     frame_ids: tuple
     positions: np.ndarray
     quat_xyzw: np.ndarray
-    message_indices: np.ndarray = None
+    message_indices: Optional[np.ndarray] = None
     skipped: tuple = ()
 
     def __post_init__(self):
@@ -144,7 +144,7 @@ class OdometryStream:
     quat_xyzw: np.ndarray
     linear: np.ndarray
     angular: np.ndarray
-    message_indices: np.ndarray = None
+    message_indices: Optional[np.ndarray] = None
     skipped: tuple = ()
 
     def __post_init__(self):
@@ -184,7 +184,7 @@ class TransformStream:
     child_frame_ids: tuple
     translations: np.ndarray
     quat_xyzw: np.ndarray
-    message_indices: np.ndarray = None
+    message_indices: Optional[np.ndarray] = None
     skipped: tuple = ()
 
     def __post_init__(self):
@@ -299,7 +299,7 @@ def join_streams(streams: Sequence[Stream], message_counts: Sequence[int]) -> St
     if len(streams) == 1:
         return streams[0]
     offsets = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
-    values = {}
+    values: Dict[str, Any] = {}
     for field in dataclasses.fields(streams[0]):
         name = field.name
         parts = [getattr(stream, name) for stream in streams]
