@@ -6,7 +6,7 @@ PY := $(VENV)/bin/python
 REQUIREMENTS_STAMP := $(VENV)/.requirements-stamp
 INSTALL_STAMP := $(VENV)/.install-stamp
 KERNELS_STAMP := $(VENV)/.kernels-stamp
-CORE_SOURCES := $(wildcard ratmotion_ros/core/*.py)
+CORE_SOURCES := $(shell find ratmotion_ros/core -name "*.py")
 
 .PHONY: venv test demo lint bench clean
 

@@ -25,7 +25,7 @@ import tracemalloc
 
 import numpy as np
 from ratmotion_ros.core import HermiteData, interpolate_motion
-from ratmotion_ros.core.estimation import local_polynomial_derivatives
+from ratmotion_ros.core.estimation.quartic import local_polynomial_derivatives
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 from ratmotion_ros.core import MotionInputError
-from ratmotion_ros.core.g2_scheme import solve_segments
 from ratmotion_ros.core.knot_data import LocalData
+from ratmotion_ros.core.schemes.g2.scheme import solve_segments
 from ratmotion_ros.core.validation import validate_entries, validate_motion
 from scipy.spatial.transform import Rotation
 

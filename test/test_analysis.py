@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from ratmotion_ros.core import interpolate_motion, MotionInputError, paper_example
-from ratmotion_ros.core.analysis import continuity_report, ContinuityReport, curvature_torsion
-from ratmotion_ros.core.analysis import parametric_distance
+from ratmotion_ros.tools.analysis import continuity_report, ContinuityReport, curvature_torsion
+from ratmotion_ros.tools.analysis import parametric_distance
 
 P_HAT = np.array([0.3, -0.2, 0.5])
 

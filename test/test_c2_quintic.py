@@ -5,10 +5,10 @@ from math import comb
 from core_checks import rotation_walk
 import numpy as np
 from ratmotion_ros.core import interpolate_motion, paper_example
-from ratmotion_ros.core.analysis import continuity_report, parametric_distance
-from ratmotion_ros.core.bezier import end_derivatives
-from ratmotion_ros.core.c2_quintic import build_c2
 from ratmotion_ros.core.knot_data import KnotData
+from ratmotion_ros.core.maths.bezier import end_derivatives
+from ratmotion_ros.core.schemes.c2_quintic import build_c2
+from ratmotion_ros.tools.analysis import continuity_report, parametric_distance
 
 # The origin and the unit axes: C2 trajectories of these make c and R, hence the motion, C2.
 POINTS = np.vstack([np.zeros(3), np.eye(3), [[0.3, -0.2, 0.5]]])

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion
 from ratmotion_ros.core import paper_example
-from ratmotion_ros.core.analysis import parametric_distance
-from ratmotion_ros.core.g2_cubic import g2_cubic_ctrl, solvable
-from ratmotion_ros.core.perturbation import RULES
+from ratmotion_ros.core.schemes.g2.cubic import g2_cubic_ctrl, solvable
+from ratmotion_ros.core.schemes.g2.perturbation import RULES
+from ratmotion_ros.tools.analysis import parametric_distance
 from scipy.optimize import root
 from scipy.spatial.transform import Rotation, Slerp
 

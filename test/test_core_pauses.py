@@ -11,9 +11,9 @@ import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion, interpolate_motions
 from ratmotion_ros.core import sample_motions
 from ratmotion_ros.core.constants import PAUSE_DOT
-from ratmotion_ros.core.pauses import H1, MAX_ACROSS, without_overshoot
-from ratmotion_ros.core.spline_estimation import rotation_spline_derivatives
-from ratmotion_ros.core.spline_estimation import spline_derivatives
+from ratmotion_ros.core.estimation.pauses import H1, MAX_ACROSS, without_overshoot
+from ratmotion_ros.core.estimation.spline import rotation_spline_derivatives
+from ratmotion_ros.core.estimation.spline import spline_derivatives
 from ratmotion_ros.core.validation import validate_entries, validate_motion
 from recorded_data import held_out_errors, Recording, scipy_errors
 from scipy.interpolate import CubicSpline

@@ -348,8 +348,10 @@ def test_evaluation_shapes_and_sample_layout():
 
 
 def test_core_imports_no_ros_module():
-    code = ('import sys; import ratmotion_ros.core; import ratmotion_ros.core.analysis; '
-            'import ratmotion_ros.core.paper_example; '
+    # Every module of the core, its subpackages' included.
+    code = ('import importlib, pkgutil, sys; import ratmotion_ros.core as core; '
+            '[importlib.import_module(m.name) for m in pkgutil.walk_packages(core.__path__, '
+            "'ratmotion_ros.core.')]; "
             "bad = [m for m in sys.modules if m.split('.')[0] in "
             "('rclpy', 'rosbags', 'geometry_msgs', 'nav_msgs', 'std_msgs', 'builtin_interfaces',"
             " 'rosidl_runtime_py', 'rpyutils', 'diagnostic_msgs', 'msg_adapters')]; "

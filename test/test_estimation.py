@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion
 from ratmotion_ros.core import paper_example
-from ratmotion_ros.core.analysis import parametric_distance
-from ratmotion_ros.core.estimation import local_polynomial_derivatives
-from ratmotion_ros.core.quaternion import unit_curve_derivatives
+from ratmotion_ros.core.estimation.quartic import local_polynomial_derivatives
+from ratmotion_ros.core.maths.quaternion import unit_curve_derivatives
+from ratmotion_ros.tools.analysis import parametric_distance
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 

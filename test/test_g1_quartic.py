@@ -6,12 +6,12 @@ from core_checks import rotation_walk
 import numpy as np
 import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion, MotionInputError, paper_example
-from ratmotion_ros.core.analysis import continuity_report
-from ratmotion_ros.core.bezier import bernstein_basis
-from ratmotion_ros.core.c1_cubic import c1_cubic_ctrl
-from ratmotion_ros.core.g1_quartic import (collinear_pair, remark4_parameter, theorem2_pair,
-                                           theorem2_ratios)
-from ratmotion_ros.core.quaternion import xyzw_to_wxyz
+from ratmotion_ros.core.maths.bezier import bernstein_basis
+from ratmotion_ros.core.maths.c1_cubic import c1_cubic_ctrl
+from ratmotion_ros.core.maths.quaternion import xyzw_to_wxyz
+from ratmotion_ros.core.schemes.g1_quartic import collinear_pair, remark4_parameter
+from ratmotion_ros.core.schemes.g1_quartic import theorem2_pair, theorem2_ratios
+from ratmotion_ros.tools.analysis import continuity_report
 from scipy.spatial.transform import Rotation
 
 POINTS = np.array([[0.0, 0.0, 0.0], [0.3, -0.2, 0.5], [-1.0, 0.4, 0.2], [2.0, 1.0, -1.5]])

@@ -2,7 +2,7 @@
 
 import numpy as np
 from ratmotion_ros.core.keyframes import aligned_quaternions
-from ratmotion_ros.core.quaternion import xyzw_to_wxyz
+from ratmotion_ros.core.maths.quaternion import xyzw_to_wxyz
 
 
 def _motions(sizes, seed=3):

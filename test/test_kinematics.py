@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion, paper_example
-from ratmotion_ros.core.kinematics import Kinematics, kinematics_into
-from ratmotion_ros.core.quaternion import unit_curve_derivatives, wxyz_to_xyzw, xyzw_to_wxyz
-from ratmotion_ros.core.time_law import time_law_coefficients, time_law_values
+from ratmotion_ros.core.maths.quaternion import unit_curve_derivatives, wxyz_to_xyzw, xyzw_to_wxyz
+from ratmotion_ros.core.motion.kinematics import Kinematics, kinematics_into
+from ratmotion_ros.core.schemes.g2.time_law import time_law_coefficients, time_law_values
 from scipy.spatial.transform import Rotation
 
 OMEGA = np.array([0.4, -1.1, 0.7])

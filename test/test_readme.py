@@ -329,8 +329,11 @@ def test_table_1_is_the_measured_report():
 def test_layout_names_every_module():
     bullets = re.findall(r'^- `([\w/]+/)`: (.*?)(?=^- |\Z)', LAYOUT, re.S | re.M)
     folders = {folder: set(re.findall(r'`(\w+\.py)`', text)) for folder, text in bullets}
-    for folder in ('ratmotion_ros/', 'ratmotion_ros/core/', 'ratmotion_ros/node/',
-                   'ratmotion_ros/bag_tool/', 'ratmotion_ros/tools/', 'msg_adapters/'):
+    # Every package of the source tree, subpackages included.
+    packages = [init.parent for name in ('ratmotion_ros', 'msg_adapters')
+                for init in ROOT.glob(f'{name}/**/__init__.py')]
+    assert len(packages) > 6
+    for folder in (f'{package.relative_to(ROOT).as_posix()}/' for package in packages):
         modules = {path.name for path in (ROOT / folder).glob('*.py')} - {
             '__init__.py', '__main__.py'}
         assert folders[folder] == modules, folder

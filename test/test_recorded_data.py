@@ -6,8 +6,8 @@ from core_checks import hemisphere_signs
 import numpy as np
 import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion
-from ratmotion_ros.core.quaternion import wxyz_to_xyzw, xyzw_to_wxyz
-from ratmotion_ros.core.spline_estimation import rotation_spline_derivatives, spline_derivatives
+from ratmotion_ros.core.estimation.spline import rotation_spline_derivatives, spline_derivatives
+from ratmotion_ros.core.maths.quaternion import wxyz_to_xyzw, xyzw_to_wxyz
 from recorded_data import held_out_errors, record, scipy_errors
 from scipy.spatial.transform import Rotation
 

@@ -8,10 +8,11 @@ every 0.1-1 s, the other samples held out.
 from core_checks import BODY_POINTS
 import numpy as np
 import pytest
-from ratmotion_ros.core import HermiteData, interpolate_motion, paper_example, quintic_guard
-from ratmotion_ros.core.analysis import continuity_report
-from ratmotion_ros.core.bezier import bezier_on_grid
-from ratmotion_ros.core.time_law import time_law_coefficients, time_law_values
+from ratmotion_ros.core import HermiteData, interpolate_motion, paper_example
+from ratmotion_ros.core.maths.bezier import bezier_on_grid
+from ratmotion_ros.core.schemes.g2 import quintic_guard
+from ratmotion_ros.core.schemes.g2.time_law import time_law_coefficients, time_law_values
+from ratmotion_ros.tools.analysis import continuity_report
 from recorded_data import held_out_errors, record, scipy_errors
 
 SHIFT = np.array([1e3, -2e3, 5e2])

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from ratmotion_ros.core import paper_example
-from ratmotion_ros.core.quaternion import unit_curve_derivatives
+from ratmotion_ros.core.maths.quaternion import unit_curve_derivatives
 from ratmotion_ros.tools import report
 
 PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'

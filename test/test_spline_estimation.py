@@ -3,8 +3,8 @@
 from core_checks import hemisphere_signs
 import numpy as np
 import pytest
-from ratmotion_ros.core.quaternion import xyzw_to_wxyz
-from ratmotion_ros.core.spline_estimation import rotation_spline_derivatives, spline_derivatives
+from ratmotion_ros.core.estimation.spline import rotation_spline_derivatives, spline_derivatives
+from ratmotion_ros.core.maths.quaternion import xyzw_to_wxyz
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation, RotationSpline
 

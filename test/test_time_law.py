@@ -4,13 +4,13 @@ from core_checks import g2_parameters, solved_segments
 import numpy as np
 import pytest
 from ratmotion_ros.core import paper_example
-from ratmotion_ros.core.bezier import bernstein_basis, derivative_ctrl
-from ratmotion_ros.core.g2_cubic import g2_cubic_ctrl, solvable
 from ratmotion_ros.core.knot_data import LocalData
-from ratmotion_ros.core.quaternion import unit_curve_derivatives, xyzw_to_wxyz
-from ratmotion_ros.core.time_law import MAX_BISECTIONS, monotone, monotone_scratch
-from ratmotion_ros.core.time_law import time_law_coefficients, time_law_values
-from ratmotion_ros.core.translation import numerator_planes
+from ratmotion_ros.core.maths.bezier import bernstein_basis, derivative_ctrl
+from ratmotion_ros.core.maths.quaternion import unit_curve_derivatives, xyzw_to_wxyz
+from ratmotion_ros.core.schemes.g2.cubic import g2_cubic_ctrl, solvable
+from ratmotion_ros.core.schemes.g2.time_law import MAX_BISECTIONS, monotone, monotone_scratch
+from ratmotion_ros.core.schemes.g2.time_law import time_law_coefficients, time_law_values
+from ratmotion_ros.core.schemes.translation import numerator_planes
 
 
 def is_monotone(coeffs):

@@ -23,7 +23,7 @@ from msg_adapters import Header
 import numpy as np
 
 from .tf_tree import inverse_rotated
-from ..core.kinematics import Kinematics
+from ..core.motion.kinematics import Kinematics
 
 
 @dataclass(frozen=True, eq=False)

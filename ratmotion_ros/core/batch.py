@@ -15,8 +15,8 @@ import numpy as np
 
 from .errors import MotionInputError
 from .hermite_data import GivenDerivatives
+from .motion.spline_motion import MotionReport, sample_parameters, sample_poses, SplineMotion
 from .pipeline import Fit, fit, joined_keyframes
-from .spline_motion import MotionReport, sample_parameters, sample_poses, SplineMotion
 from .validation import estimation_checked, samples_allocated, samples_per_segment_checked
 from .validation import scheme_options
 from .validation import validate_entries

@@ -4,7 +4,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .quaternion import unit_curve_derivatives, xyzw_to_wxyz
+from .maths.quaternion import unit_curve_derivatives, xyzw_to_wxyz
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,9 @@
 """``interpolate_motion``: the pipeline for one motion, and ``sample_count``."""
 
 from .constants import G1_INSERTED
-from .g1_quartic import pieces_per_interval
+from .motion.spline_motion import MotionReport, SplineMotion
 from .pipeline import fit
-from .spline_motion import MotionReport, SplineMotion
+from .schemes.g1_quartic import pieces_per_interval
 from .validation import estimation_checked, validate_motion
 
 
@@ -39,7 +39,7 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
         ``'spline'`` (the C2 cubic spline through the positions and scipy's C2
         angular-rate rotation spline: best on noisy recordings) or ``'auto'`` (the default:
         quartic data where the G2 solve finds them consistent, spline data for the whole
-        motion otherwise; ``estimation_choice``). ``report.estimation`` says which per
+        motion otherwise; ``estimation.choice``). ``report.estimation`` says which per
         keyframe.
     time_law : bool
         True (default): G2 segments are traversed through their time law, which makes the

@@ -8,7 +8,7 @@ The paper's example motion (paper, Section 8), with exact derivatives.
 import numpy as np
 
 from .hermite_data import HermiteData
-from .quaternion import wxyz_to_xyzw
+from .maths.quaternion import wxyz_to_xyzw
 
 T_END = 8.0
 # Table 1 of the paper: h and the parametric distance of the G2 sextic motion.

@@ -15,7 +15,7 @@ at a knot depends on the data of the knots around it only (the G2 scheme's pertu
 Remark 6 and its shape remedy reach three knots each way at most, the G1 and C2 schemes'
 none), and every other step of a segment is computed from the data at its two ends.
 ``'auto'`` decides each motion on the pieces of a trial G2 build in the same way
-(``estimation_choice``).
+(``estimation.choice``).
 """
 
 import dataclasses
@@ -26,13 +26,13 @@ import numpy as np
 
 from .constants import FALLBACK_REASONS, SHAPE_FALLBACK
 from .errors import MotionInputError
-from .estimation_choice import estimated_data, inconsistent_knots, motions_consistent
-from .g2_scheme import build_g2
+from .estimation.choice import estimated_data, inconsistent_knots, motions_consistent
+from .estimation.pauses import paused_keyframes, with_pause_reasons
 from .hermite_data import GivenDerivatives
-from .pauses import paused_keyframes, with_pause_reasons
+from .motion.spline_motion import MotionReport, SplineMotion
 from .pipeline import joined_keyframes
-from .schemes import build_scheme
-from .spline_motion import MotionReport, SplineMotion
+from .schemes.g2.scheme import build_g2
+from .schemes.stage import build_scheme
 from .validation import estimation_checked, parameters_checked, scheme_options
 from .validation import validate_entries
 
@@ -114,7 +114,7 @@ def _bounds(n_intervals, piece, piece_intervals):
 
 
 def _piece_trial(knot_data, starts, piece_intervals):
-    """``estimation_choice.g2_trial`` piece by piece: the motions' verdicts, no build kept."""
+    """``estimation.choice.g2_trial`` piece by piece: the motions' verdicts, no build kept."""
     n_knots = len(knot_data.knots)
     bad, solved = np.empty(n_knots, dtype=bool), np.empty(n_knots, dtype=bool)
     for piece in range(-(-(n_knots - 1) // piece_intervals)):

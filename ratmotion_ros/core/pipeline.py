@@ -11,11 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .estimation_choice import estimated_data
+from .estimation.choice import estimated_data
+from .estimation.pauses import paused_keyframes, with_pause_reasons
 from .keyframes import Keyframes
-from .pauses import paused_keyframes, with_pause_reasons
-from .scheme_build import SchemeBuild
-from .schemes import build_scheme
+from .schemes.build import SchemeBuild
+from .schemes.stage import build_scheme
 
 
 @dataclass(frozen=True)

@@ -16,10 +16,10 @@ from .constants import AMBIGUOUS_DOT, ESTIMATIONS, G1_INSERTED, GAP_NEIGHBOURS
 from .constants import MAX_G1_PHI, MAX_POSITION, MAX_QUAT_RATE, MAX_SAMPLES, MAX_TIME_SPAN
 from .constants import MIN_GAP_RATIO, MIN_QUAT_NORM, MIN_TIME_GAP, SCHEMES
 from .errors import MotionInputError
+from .estimation.pauses import same_poses
 from .hermite_data import given_derivatives, GivenDerivatives, HermiteData
 from .keyframes import aligned_quaternions, Keyframes, quaternion_norms
-from .pauses import same_poses
-from .schemes import SchemeOptions
+from .schemes.stage import SchemeOptions
 
 _ONE_MOTION = np.zeros(1, dtype=np.int64)
 # dtype kinds taken for real numbers: signed and unsigned integers, floats. Not bool,

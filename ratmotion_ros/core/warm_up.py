@@ -35,14 +35,16 @@ def kernel_dispatchers():
     Returns
     -------
     dict of str to numba dispatcher
-        ``'ratmotion_ros.core.<module>.<function>'``; helpers inlined into kernels
-        (``kernels.inline``) are not included: they have no machine code of their own.
+        ``'ratmotion_ros.core.<module>.<function>'``, the modules of every subpackage
+        included (``'ratmotion_ros.core.schemes.g2.scheme._segment_kernel'``); helpers
+        inlined into kernels (``kernels.inline``) are not included: they have no machine code
+        of their own.
 
     """
     package = importlib.import_module(__package__)
     found = {}
-    for info in pkgutil.iter_modules(package.__path__):
-        module = importlib.import_module(f'{__package__}.{info.name}')
+    for info in pkgutil.walk_packages(package.__path__, prefix=f'{__package__}.'):
+        module = importlib.import_module(info.name)
         for name, value in vars(module).items():
             if isinstance(value, Kernel) and value.__module__ == module.__name__:
                 found[f'{module.__name__}.{name}'] = value.dispatcher

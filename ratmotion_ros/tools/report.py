@@ -24,10 +24,10 @@ from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d.art3d import Line3DCollection
 import numpy as np
 
+from .analysis import body_point, continuity_report, curvature_torsion
+from .analysis import parametric_distance
 from ..cli import ArgumentParser, parse_or_report, print_report
 from ..core import HermiteData, interpolate_motion, paper_example
-from ..core.analysis import body_point, continuity_report, curvature_torsion
-from ..core.analysis import parametric_distance
 
 # Table 1's body point: near the body origin, where the paper's values are reproduced
 # (doc/theory.md, section 14).

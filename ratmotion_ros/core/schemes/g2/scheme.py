@@ -4,20 +4,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .c1_cubic import c1_curvatures
-from .c2_quintic import quintic_group, UNIT_PHI
-from .constants import DEGENERATE_FALLBACK, SHAPE_FALLBACK, TIME_LAW_FALLBACK
-from .constants import UNSOLVABLE_FALLBACK
-from .g2_cubic import cramer_into, cramer_scratch, CramerRatios, cubic_into, g2_cubic_ctrl
-from .g2_cubic import parameters_into, solvable
-from .kernels import kernel
+from .cubic import cramer_into, cramer_scratch, CramerRatios, cubic_into, g2_cubic_ctrl
+from .cubic import parameters_into, solvable
 from .perturbation import perturb_curvatures, Perturbations
 from .quintic_guard import guard_arrays, stray_scratch, strays
-from .scheme_build import SchemeBuild
-from .segments import SegmentGroup, SegmentTable
-from .shape_guard import check_shape, passes, sample_basis, shape_into, ShapeCheck
 from .time_law import law_into, MAX_BISECTIONS, monotone, monotone_scratch
-from .translation import numerator_planes
+from ..build import SchemeBuild
+from ..c2_quintic import quintic_group, UNIT_PHI
+from ..segments import SegmentGroup, SegmentTable
+from ..shape_guard import check_shape, passes, sample_basis, shape_into, ShapeCheck
+from ..translation import numerator_planes
+from ...constants import DEGENERATE_FALLBACK, SHAPE_FALLBACK, TIME_LAW_FALLBACK
+from ...constants import UNSOLVABLE_FALLBACK
+from ...kernels import kernel
+from ...maths.c1_cubic import c1_curvatures
 
 # Segment table columns, indexed by code.
 _REASONS = np.array(['', DEGENERATE_FALLBACK, UNSOLVABLE_FALLBACK, SHAPE_FALLBACK,

@@ -7,8 +7,8 @@ position data through the reparameterization ``phi`` found in the rotational par
 
 import numpy as np
 
-from .bezier import end_derivatives
-from .kernels import dot4, inline, kernel
+from ..kernels import dot4, inline, kernel
+from ..maths.bezier import end_derivatives
 
 
 def weight_end_derivatives(q_ctrl):

@@ -10,8 +10,8 @@ degenerate where the smallest such ratio is below ``DEGENERATE_RATIO``.
 
 import numpy as np
 
-from .constants import DEGENERATE_RATIO
-from .kernels import dot4, inline
+from ..constants import DEGENERATE_RATIO
+from ..kernels import dot4, inline
 
 
 @inline

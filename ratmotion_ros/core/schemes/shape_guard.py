@@ -16,8 +16,8 @@ import functools
 
 import numpy as np
 
-from .bezier import bernstein_basis, bezier_point, planes
-from .kernels import dot4, inline, kernel, nan_max, nan_min
+from ..kernels import dot4, inline, kernel, nan_max, nan_min
+from ..maths.bezier import bernstein_basis, bezier_point, planes
 
 # Allowed excursion from the arc: this many radians, or the arc's own angle if larger.
 MIN_EXCURSION_BOUND = 0.5

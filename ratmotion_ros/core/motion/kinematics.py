@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kernels import inline
+from ..kernels import inline
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ position cubic between two keyframes.
 
 import numpy as np
 
-from .kernels import inline, kernel
+from ..kernels import inline, kernel
 
 
 @inline

@@ -23,7 +23,7 @@ takes the component spline instead (finite wherever the knots are strictly incre
 
 import numpy as np
 
-from .kernels import inline, kernel
+from ..kernels import inline, kernel
 
 # Fixed-point iterations on the nonlinear (rate-squared) term of the angular-rate spline and
 # their relative tolerance (scipy's RotationSpline stops after 10 at 1e-9).

@@ -9,9 +9,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import MotionInputError
-from .quaternion import kinematic_bilinear, xyzw_to_wxyz
-from .validation import body_points_checked
+from ..core.errors import MotionInputError
+from ..core.maths.quaternion import kinematic_bilinear, xyzw_to_wxyz
+from ..core.validation import body_points_checked
 
 NEWTON_STEPS = 8
 # Central-difference step (in the reference's parameter) for the foot-point iteration: its

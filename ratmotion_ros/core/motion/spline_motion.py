@@ -6,15 +6,15 @@ from math import comb
 
 import numpy as np
 
-from .bezier import bernstein_at, bernstein_basis, bezier_point, elevate, horner
-from .bezier import monomial_planes_into, planes, product_weights
-from .constants import SHAPE_FALLBACK
-from .kernels import inline, kernel
 from .kinematics import Kinematics, kinematics_into
-from .quaternion import ROTATION_TENSOR, wxyz_to_xyzw
-from .time_law import IDENTITY, law_at, segment_laws, time_law_values
-from .validation import body_point_checked, order_checked, parameters_checked
-from .validation import samples_allocated, samples_per_segment_checked, segments_checked
+from ..constants import SHAPE_FALLBACK
+from ..kernels import inline, kernel
+from ..maths.bezier import bernstein_at, bernstein_basis, bezier_point, elevate, horner
+from ..maths.bezier import monomial_planes_into, planes, product_weights
+from ..maths.quaternion import ROTATION_TENSOR, wxyz_to_xyzw
+from ..schemes.g2.time_law import IDENTITY, law_at, segment_laws, time_law_values
+from ..validation import body_point_checked, order_checked, parameters_checked
+from ..validation import samples_allocated, samples_per_segment_checked, segments_checked
 
 
 @dataclass(frozen=True)
@@ -58,7 +58,7 @@ class MotionReport:
         build : SchemeBuild
             The motion's segments and knot data.
         estimation : ndarray of str, shape (N + 1,)
-            Per keyframe, the estimation of its data (``estimation_choice``).
+            Per keyframe, the estimation of its data (``estimation.choice``).
         warnings : tuple of str
             Notes on the input, before the build's own.
 

@@ -19,7 +19,7 @@ without rounding.
 
 import numpy as np
 
-from .kernels import inline, kernel
+from ...kernels import inline, kernel
 
 # Bisections of [0, 1] before a quartic psi' that is neither certified positive by its
 # Bernstein coefficients nor found non-positive at a subdivision point counts as not
@@ -62,7 +62,7 @@ def time_law_coefficients(phi1, phi2):
     Parameters
     ----------
     phi1, phi2 : ndarray, shape (K, 2)
-        ``phi'`` and ``phi''`` at ``t = 0, 1`` (as ``g2_cubic.parameters_into`` gives them);
+        ``phi'`` and ``phi''`` at ``t = 0, 1`` (as ``cubic.parameters_into`` gives them);
         ``phi' > 0``.
 
     Returns

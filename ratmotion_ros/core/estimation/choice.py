@@ -15,15 +15,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constants import DEGENERATE_FALLBACK
-from .estimation import estimate_knot_data, fit_rows, WINDOW
-from .g2_cubic import cramer_into, cramer_scratch, parameters_into
-from .g2_scheme import build_g2
-from .hermite_data import GivenDerivatives
-from .kernels import kernel
-from .knot_data import KnotData
-from .perturbation import condition_met
-from .scheme_build import SchemeBuild
+from .quartic import estimate_knot_data, fit_rows, WINDOW
+from ..constants import DEGENERATE_FALLBACK
+from ..hermite_data import GivenDerivatives
+from ..kernels import kernel
+from ..knot_data import KnotData
+from ..schemes.build import SchemeBuild
+from ..schemes.g2.cubic import cramer_into, cramer_scratch, parameters_into
+from ..schemes.g2.perturbation import condition_met
+from ..schemes.g2.scheme import build_g2
 
 MAX_PHI1_OFFSET = 0.25
 MAX_PHI2 = 1.0
@@ -239,7 +239,7 @@ def _screened(keyframes, given):
     build. Each motion is screened segment by segment up to its first failure (noisy
     motions fail within a few segments), with the build's own per-segment steps, on the
     quartic data of its rotations. Without pauses and given rotation derivatives the kernel
-    fits them itself as it goes (``estimation.fit_rows``, the same bits), so that a motion
+    fits them itself as it goes (``quartic.fit_rows``, the same bits), so that a motion
     that fails early is fitted only that far.
     """
     fit = given.u is None and given.v is None and not keyframes.pause.any()

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constants import DEGENERATE_FALLBACK, PAUSE_DOT, PAUSE_FALLBACK
+from ..constants import DEGENERATE_FALLBACK, PAUSE_DOT, PAUSE_FALLBACK
 
 # Next to a knot at rest, the motion strays from the chord between the keyframes by at most
 # this fraction of it (``without_overshoot``): room for a curved approach (the arc of a

@@ -39,17 +39,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bezier import bezier_at, bezier_on_grid, derivative_ctrl, product_weights
-from .c1_cubic import c1_cubic_ctrl
-from .constants import DEGENERATE_FALLBACK, SHAPE_FALLBACK
-from .gram_schmidt import copy4, ill_conditioned, normalise, remove, worse
-from .kernels import dot4, kernel
-from .knot_data import KnotData
-from .perturbation import Perturbations
-from .scheme_build import SchemeBuild
+from .build import SchemeBuild
+from .g2.perturbation import Perturbations
 from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape
 from .translation import weight_end_derivatives
+from ..constants import DEGENERATE_FALLBACK, SHAPE_FALLBACK
+from ..kernels import dot4, kernel
+from ..knot_data import KnotData
+from ..maths.bezier import bezier_at, bezier_on_grid, derivative_ctrl, product_weights
+from ..maths.c1_cubic import c1_cubic_ctrl
+from ..maths.gram_schmidt import copy4, ill_conditioned, normalise, remove, worse
 
 # t* (and the degenerate construction's s) stay this far from the interval ends: a piece
 # much shorter than its partner makes phi_A' extreme and the join visibly sharp.

@@ -3,19 +3,19 @@ The estimation stage: derivatives not given, from the keyframes.
 
 ``'quartic'``: local quartic fits through five keyframes (the paper's method, Section 8).
 ``'spline'``: the not-a-knot C2 cubic spline through the positions and the C2 angular-rate
-rotation spline through the rotations (``spline_estimation``). Both: doc/theory.md, section 7.
-``'auto'`` chooses between the two per motion from a G2 solve (``estimation_choice``).
+rotation spline through the rotations (``spline``). Both: doc/theory.md, section 7.
+``'auto'`` chooses between the two per motion from a G2 solve (``choice``).
 Knots bounding a pause get zero derivatives, and the splines end there with zero slope or
 rate (``pauses``).
 """
 
 import numpy as np
 
-from .hermite_data import GivenDerivatives
-from .kernels import inline, kernel
-from .knot_data import KnotData
 from .pauses import moving_runs, without_overshoot
-from .spline_estimation import rotation_spline_derivatives, spline_derivatives
+from .spline import rotation_spline_derivatives, spline_derivatives
+from ..hermite_data import GivenDerivatives
+from ..kernels import inline, kernel
+from ..knot_data import KnotData
 
 WINDOW = 5
 _NOTHING_GIVEN = GivenDerivatives()

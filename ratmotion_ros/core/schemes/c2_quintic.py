@@ -8,12 +8,12 @@ makes it the fallback of G2 segments that the cubic cannot serve (doc/theory.md,
 
 import numpy as np
 
-from .bezier import quintic_hermite_ctrl
-from .perturbation import Perturbations
-from .scheme_build import SchemeBuild
+from .build import SchemeBuild
+from .g2.perturbation import Perturbations
 from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape
 from .translation import numerator_planes
+from ..maths.bezier import quintic_hermite_ctrl
 
 UNIT_PHI = np.array([1.0, 1.0, 0.0, 0.0])
 _NO_LAMBDA = np.zeros((1, 4))

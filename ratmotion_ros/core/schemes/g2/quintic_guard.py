@@ -15,11 +15,11 @@ import functools
 
 import numpy as np
 
-from .bezier import bernstein_basis, quintic_into
-from .g2_cubic import cubic_into
-from .kernels import inline
+from .cubic import cubic_into
 from .time_law import law_at
-from .translation import translation_end_into, weight_into
+from ..translation import translation_end_into, weight_into
+from ...kernels import inline
+from ...maths.bezier import bernstein_basis, quintic_into
 
 TRANSLATION_BOUND = 0.05
 ROTATION_BOUND = 0.05

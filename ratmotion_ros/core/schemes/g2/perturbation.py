@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .c1_cubic import c1_curvature
-from .kernels import dot4, inline, kernel
+from ...kernels import dot4, inline, kernel
+from ...maths.c1_cubic import c1_curvature
 
 # The first four are Remark 6's; 'c1_cubic_mean' is the shape remedy of ``build_g2``.
 RULES = ('negate', 'c1_cubic_left', 'c1_cubic_right', 'hyperplane', 'c1_cubic_mean')

@@ -2,9 +2,9 @@
 
 from dataclasses import dataclass
 
-from .knot_data import KnotData
-from .perturbation import Perturbations
+from .g2.perturbation import Perturbations
 from .segments import SegmentTable
+from ..knot_data import KnotData
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ scipy use ``quat_xyzw``. Every array is named by its order.
 
 import numpy as np
 
-from .kernels import dot4, kernel
+from ..kernels import dot4, kernel
 
 _XYZW_TO_WXYZ = [3, 0, 1, 2]
 _WXYZ_TO_XYZW = [1, 2, 3, 0]

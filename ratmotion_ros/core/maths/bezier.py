@@ -13,7 +13,7 @@ from math import comb
 
 import numpy as np
 
-from .kernels import inline, kernel
+from ..kernels import inline, kernel
 
 
 def bernstein_basis(degree, t):

@@ -9,8 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .gram_schmidt import copy4, ill_conditioned, normalise, remove, worse
-from .kernels import dot4, inline, kernel
+from ...kernels import dot4, inline, kernel
+from ...maths.gram_schmidt import copy4, ill_conditioned, normalise, remove, worse
 
 
 @dataclass
@@ -18,7 +18,7 @@ class CramerRatios:
     """
     Theorem 5's ratios ``D_{i,j}`` (doc/theory.md, section 3), conditioning of ``A_0, A_1``.
 
-    Build-local: ``g2_scheme.solve_segments`` makes new arrays for its caller, which solves
+    Build-local: ``scheme.solve_segments`` makes new arrays for its caller, which solves
     again the rows where the data change (``cramer_into``, one segment at a time).
 
     Attributes

@@ -6,7 +6,7 @@ import numpy as np
 
 from .c2_quintic import build_c2
 from .g1_quartic import build_g1
-from .g2_scheme import build_g2
+from .g2.scheme import build_g2
 
 
 @dataclass(frozen=True)
