@@ -16,7 +16,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_core import best, size_arguments, smooth_keyframes  # noqa: E402
 import numpy as np  # noqa: E402
 from ratmotion_ros.core import interpolate_motion  # noqa: E402
-from ratmotion_ros.core.estimation.quartic import estimate_knot_data  # noqa: E402
+from ratmotion_ros.core.estimation.stage import estimate_knot_data  # noqa: E402
 from ratmotion_ros.core.schemes.g2.scheme import build_g2, solve_segments  # noqa: E402
 from ratmotion_ros.core.validation import validate_motion  # noqa: E402
 from scipy.spatial.transform import Rotation, RotationSpline  # noqa: E402

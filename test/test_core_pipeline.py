@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from ratmotion_ros.core import interpolate_motion, paper_example
 from ratmotion_ros.core import sample_motions
-from ratmotion_ros.core.estimation.quartic import estimate_knot_data
+from ratmotion_ros.core.estimation.stage import estimate_knot_data
 from ratmotion_ros.core.schemes.build import SchemeBuild
 from ratmotion_ros.core.schemes.stage import build_scheme
 from ratmotion_ros.core.validation import validate_entries, validate_motion

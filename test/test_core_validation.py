@@ -321,6 +321,8 @@ def test_near_half_turn_neighbours_warn_but_do_not_fail():
     (lambda m: m.point([0.0, 0.0, 0.0], [0.5], order=1.0), r'order must be .*got 1.0$'),
     (lambda m: m.point([0.0, 0.0, 0.0], [0.5], order='1'), 'order must be 0, 1, 2 or 3'),
     (lambda m: m.point([0.0, 0.0, 0.0], [0.5], order=None), 'order must be 0, 1, 2 or 3'),
+    (lambda m: m.derivative([0.5], 0), r'^order must be 1 or 2 \(an int\), got 0$'),
+    (lambda m: m.derivative([0.5], 2.0), r'^order must be 1 or 2 \(an int\), got 2.0$'),
     (lambda m: m.point_on_segment([0.0, 0.0, 0.0], [0.0], [0.5]),
      r'^segment must be a 1-D array of integers, got dtype float64 and shape \(1,\)$'),
     (lambda m: m.point_on_segment([0.0, 0.0, 0.0], 0, 0.5), 'segment must be a 1-D array'),

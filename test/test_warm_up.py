@@ -50,7 +50,7 @@ def test_kernels_cached_tells_an_empty_cache(tmp_path):
 
 def test_kernel_dispatchers_leave_out_inlined_helpers():
     names = warm_up.kernel_dispatchers()
-    assert 'ratmotion_ros.core.motion.spline_motion._sample_kernel' in names
+    assert 'ratmotion_ros.core.motion.sampling._sample_kernel' in names
     assert 'ratmotion_ros.core.kernels.dot4' not in names
 
 

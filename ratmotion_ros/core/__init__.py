@@ -10,7 +10,8 @@ from .constants import ESTIMATIONS, SCHEMES
 from .errors import MotionInputError
 from .hermite_data import HermiteData
 from .interpolate import interpolate_motion, sample_count
-from .motion.spline_motion import MotionReport, SplineMotion
+from .motion.report import MotionReport
+from .motion.spline_motion import SplineMotion
 
 __all__ = ['ESTIMATIONS', 'HermiteData', 'interpolate_motion', 'interpolate_motions',
            'MotionInputError', 'MotionReport', 'sample_count', 'sample_motions', 'SampledMotion',

@@ -15,7 +15,9 @@ import numpy as np
 
 from .errors import MotionInputError
 from .hermite_data import GivenDerivatives
-from .motion.spline_motion import MotionReport, sample_parameters, sample_poses, SplineMotion
+from .motion.report import MotionReport
+from .motion.sampling import sample_parameters, sample_poses
+from .motion.spline_motion import SplineMotion
 from .pipeline import Fit, fit, joined_keyframes
 from .validation import estimation_checked, samples_allocated, samples_per_segment_checked
 from .validation import scheme_options

@@ -1,7 +1,8 @@
 """``interpolate_motion``: the pipeline for one motion, and ``sample_count``."""
 
 from .constants import G1_INSERTED
-from .motion.spline_motion import MotionReport, SplineMotion
+from .motion.report import MotionReport
+from .motion.spline_motion import SplineMotion
 from .pipeline import fit
 from .schemes.g1_quartic import pieces_per_interval
 from .validation import estimation_checked, validate_motion

@@ -29,7 +29,8 @@ from .errors import MotionInputError
 from .estimation.choice import estimated_data, inconsistent_knots, motions_consistent
 from .estimation.pauses import paused_keyframes, with_pause_reasons
 from .hermite_data import GivenDerivatives
-from .motion.spline_motion import MotionReport, SplineMotion
+from .motion.report import MotionReport
+from .motion.spline_motion import SplineMotion
 from .pipeline import joined_keyframes
 from .schemes.g2.scheme import build_g2
 from .schemes.stage import build_scheme

@@ -713,9 +713,10 @@ def body_points_checked(points):
     return points
 
 
-def order_checked(order):
-    """Return the derivative order as an int if it is 0, 1, 2 or 3, or raise MotionInputError."""
+def order_checked(order, orders=(0, 1, 2, 3)):
+    """Return the derivative order as an int if it is one of ``orders``, or MotionInputError."""
     if isinstance(order, bool) or not isinstance(order, numbers.Integral) or \
-            order not in (0, 1, 2, 3):
-        raise MotionInputError(f'order must be 0, 1, 2 or 3 (an int), got {order!r}')
+            order not in orders:
+        named = ', '.join(map(str, orders[:-1])) + f' or {orders[-1]}'
+        raise MotionInputError(f'order must be {named} (an int), got {order!r}')
     return int(order)

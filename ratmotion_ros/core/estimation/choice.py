@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .quartic import estimate_knot_data, fit_rows, WINDOW
+from .quartic import fit_rows, WINDOW
+from .stage import estimate_knot_data
 from ..constants import DEGENERATE_FALLBACK
 from ..hermite_data import GivenDerivatives
 from ..kernels import kernel

@@ -1,122 +1,24 @@
-"""The result of an interpolation: a piecewise rational motion and what was done to get it."""
+"""
+The result of an interpolation: a piecewise rational motion, evaluated at any parameters.
 
-from dataclasses import dataclass
+``SplineMotion`` evaluates its segments from their monomial coefficients by Horner's rule
+(poses, body points and their derivatives, velocities and accelerations, at any parameters)
+and samples them from their control points (``sampling``); ``report`` says what was done.
+"""
+
 import functools
 from math import comb
 
 import numpy as np
 
 from .kinematics import Kinematics, kinematics_into
-from ..constants import SHAPE_FALLBACK
+from .sampling import sample_parameters, sample_poses, segment_origins, write_pose
 from ..kernels import inline, kernel
-from ..maths.bezier import bernstein_at, bernstein_basis, bezier_point, elevate, horner
-from ..maths.bezier import monomial_planes_into, planes, product_weights
+from ..maths.bezier import elevate, horner, monomial_planes_into, product_weights
 from ..maths.quaternion import ROTATION_TENSOR, wxyz_to_xyzw
-from ..schemes.g2.time_law import IDENTITY, law_at, segment_laws, time_law_values
+from ..schemes.g2.time_law import law_at, segment_laws, time_law_values
 from ..validation import body_point_checked, order_checked, parameters_checked
 from ..validation import samples_allocated, samples_per_segment_checked, segments_checked
-
-
-@dataclass(frozen=True)
-class MotionReport:
-    """
-    What the interpolation changed or noticed.
-
-    Attributes
-    ----------
-    perturbed_knots : ndarray of int
-        Knots whose curvature data were changed (Remark 6; doc/theory.md, section 4).
-    fallback_segments : ndarray of int
-        Segments that do not use the requested scheme's own construction.
-    fallback_reasons : ndarray of str
-        The reason of each of ``fallback_segments`` (``constants``: ``'degenerate'`` and
-        ``'pause'`` are expected paths, the others say the scheme could not serve the data).
-    shape_guard_segments : ndarray of int
-        Fallback segments whose G2 cubic the shape guard rejected.
-    warnings : tuple of str
-        Notes on the input, e.g. neighbouring rotations close to 180 degrees apart.
-    estimation : ndarray of str, shape (N + 1,)
-        Per keyframe, where its derivatives came from: ``'given'`` (all four given), else
-        the estimation of those not given, ``'quartic'`` or ``'spline'``.
-
-    """
-
-    perturbed_knots: np.ndarray
-    fallback_segments: np.ndarray
-    fallback_reasons: np.ndarray
-    shape_guard_segments: np.ndarray
-    warnings: tuple
-    estimation: np.ndarray
-
-    @classmethod
-    def of(cls, build, estimation, warnings=()):
-        """
-        Report a scheme build.
-
-        Parameters
-        ----------
-        build : SchemeBuild
-            The motion's segments and knot data.
-        estimation : ndarray of str, shape (N + 1,)
-            Per keyframe, the estimation of its data (``estimation.choice``).
-        warnings : tuple of str
-            Notes on the input, before the build's own.
-
-        Returns
-        -------
-        MotionReport
-
-        """
-        reason = build.table.fallback_reason
-        fallback = np.flatnonzero(reason != '')
-        return cls(perturbed_knots=build.perturbations.knots, fallback_segments=fallback,
-                   fallback_reasons=reason[fallback],
-                   shape_guard_segments=np.flatnonzero(reason == SHAPE_FALLBACK),
-                   warnings=tuple(warnings) + build.warnings, estimation=estimation)
-
-    def split(self, first_knots, last_knots, warnings, pieces=1):
-        """
-        Split the report of a joint build into those of its motions.
-
-        Parameters
-        ----------
-        first_knots, last_knots : ndarray of int, shape (E,)
-            First and last knot of every motion in the joint knot sequence.
-        warnings : sequence of tuple of str
-            Each motion's own notes.
-        pieces : int
-            Segments per keyframe interval (``SchemeBuild.pieces``): ``estimation`` is per
-            keyframe.
-
-        Returns
-        -------
-        list of MotionReport
-
-        """
-        knots = _by_motion(self.perturbed_knots, first_knots, last_knots + 1)
-        fallback = _by_motion(self.fallback_segments, first_knots, last_knots)
-        reasons = [self.fallback_reasons[part]
-                   for part in _slices(self.fallback_segments, first_knots, last_knots)]
-        shape = _by_motion(self.shape_guard_segments, first_knots, last_knots)
-        return [MotionReport(perturbed_knots=k, fallback_segments=f, fallback_reasons=r,
-                             shape_guard_segments=g, warnings=tuple(w),
-                             estimation=self.estimation[lo:hi + 1])
-                for k, f, r, g, w, lo, hi in zip(knots, fallback, reasons, shape, warnings,
-                                                 (first_knots // pieces).tolist(),
-                                                 (last_knots // pieces).tolist())]
-
-
-def _slices(sorted_index, lo, hi):
-    """Per motion ``e``, the slice of ``sorted_index`` holding its values in ``[lo[e], hi[e])``."""
-    a, b = np.searchsorted(sorted_index, lo), np.searchsorted(sorted_index, hi)
-    return [slice(x, y) for x, y in zip(a.tolist(), b.tolist())]
-
-
-def _by_motion(sorted_index, lo, hi):
-    """Per motion ``e``, the values of ``sorted_index`` in ``[lo[e], hi[e])`` minus ``lo[e]``."""
-    # Most motions have none: their empty slices need no arithmetic.
-    return [sorted_index[part] - low if part.stop > part.start else sorted_index[part]
-            for part, low in zip(_slices(sorted_index, lo, hi), lo.tolist())]
 
 
 class SplineMotion:
@@ -207,9 +109,9 @@ class SplineMotion:
         poses[last, 3:] = wxyz_to_xyzw(self.knot_data.q[-1])
         return poses[:, :3], poses[:, 3:]
 
-    def velocity(self, u):
+    def derivative(self, u, order):
         """
-        Linear velocity of the body origin and angular velocity of the body at ``u``.
+        Differentiate the body's motion at ``u``: its velocities (1) or accelerations (2).
 
         Exact, from the segments' derivatives (time law included), with respect to the knot
         parameter, in the world frame; a knot belongs to the segment it starts.
@@ -218,39 +120,34 @@ class SplineMotion:
         ----------
         u : array_like, shape (M,)
             Parameters within the knot range.
+        order : int
+            1 or 2.
 
         Returns
         -------
-        v : ndarray, shape (M, 3)
-        omega : ndarray, shape (M, 3)
+        linear : ndarray, shape (M, 3)
+            Of the body origin: velocity ``v`` or acceleration ``a``.
+        angular : ndarray, shape (M, 3)
+            Of the body: angular velocity ``omega`` or angular acceleration ``alpha``.
 
         """
+        order = order_checked(order, (1, 2))
         k = self.kinematics(u)
-        return k.velocity, k.angular_velocity
+        if order == 1:
+            return k.velocity, k.angular_velocity
+        return k.acceleration, k.angular_acceleration
+
+    def velocity(self, u):
+        """Return ``v, omega (M, 3)`` at ``u``: ``derivative(u, 1)``."""
+        return self.derivative(u, 1)
 
     def acceleration(self, u):
-        """
-        Linear acceleration of the body origin and angular acceleration of the body at ``u``.
-
-        As ``velocity``: exact, with respect to the knot parameter, world frame.
-
-        Parameters
-        ----------
-        u : array_like, shape (M,)
-            Parameters within the knot range.
-
-        Returns
-        -------
-        a : ndarray, shape (M, 3)
-        alpha : ndarray, shape (M, 3)
-
-        """
-        k = self.kinematics(u)
-        return k.acceleration, k.angular_acceleration
+        """Return ``a, alpha (M, 3)`` at ``u``: ``derivative(u, 2)``."""
+        return self.derivative(u, 2)
 
     def kinematics(self, u):
         """
-        Velocities and accelerations at ``u`` at once, as ``velocity`` and ``acceleration``.
+        Velocities and accelerations at ``u`` at once, as ``derivative`` gives them.
 
         Parameters
         ----------
@@ -413,23 +310,18 @@ class SplineMotion:
         return out
 
 
-def segment_origins(build):
-    """Origin ``c0 (S, 3)`` of every segment's numerator: its first knot's position."""
-    return np.ascontiguousarray(build.knot_data.c[:-1])
-
-
 @kernel
 def _evaluate_kernel(knots, q_mono, w_mono, origin, laws, u, out):
-    """Poses at ``u (M,)`` into the rows of ``out (M, 7)`` (as ``_write_pose``)."""
+    """Poses at ``u (M,)`` into the rows of ``out (M, 7)`` (as ``write_pose``)."""
     seg = 0
     for m in range(len(u)):
         at = u[m]
         seg = _segment_at(knots, seg, at)
         t = law_at(laws, seg, (at - knots[seg]) / (knots[seg + 1] - knots[seg]))
-        _write_pose(out, m, horner(q_mono, 0, seg, t, 0), horner(q_mono, 1, seg, t, 0),
-                    horner(q_mono, 2, seg, t, 0), horner(q_mono, 3, seg, t, 0),
-                    horner(w_mono, 0, seg, t, 0), horner(w_mono, 1, seg, t, 0),
-                    horner(w_mono, 2, seg, t, 0), origin[seg])
+        write_pose(out, m, horner(q_mono, 0, seg, t, 0), horner(q_mono, 1, seg, t, 0),
+                   horner(q_mono, 2, seg, t, 0), horner(q_mono, 3, seg, t, 0),
+                   horner(w_mono, 0, seg, t, 0), horner(w_mono, 1, seg, t, 0),
+                   horner(w_mono, 2, seg, t, 0), origin[seg])
 
 
 @kernel
@@ -474,157 +366,6 @@ def _derivatives_kernel(mono, seg, t, out):
         for m in range(t.shape[0]):
             for component in range(out.shape[2]):
                 out[order, m, component] = horner(mono, component, seg[m], t[m], order)
-
-
-def sample_parameters(knots, samples_per_segment):
-    """
-    Knot parameters of ``sample``: ``k`` uniform local parameters per segment, then the last knot.
-
-    Parameters
-    ----------
-    knots : ndarray, shape (N + 1,)
-        Increasing knots.
-    samples_per_segment : int
-        ``k >= 1``.
-
-    Returns
-    -------
-    ndarray, shape (N * samples_per_segment + 1,)
-
-    """
-    k = samples_per_segment
-    u = np.empty((len(knots) - 1) * k + 1)
-    _parameters_kernel(knots, np.arange(k) / k, u)
-    return u
-
-
-@kernel
-def _parameters_kernel(knots, t, u):
-    """``sample_parameters`` into ``u``: ``knots[s] + h_s t_j``, then the last knot."""
-    k = t.shape[0]
-    for s in range(knots.shape[0] - 1):
-        h = knots[s + 1] - knots[s]
-        for j in range(k):
-            u[s * k + j] = h * t[j] + knots[s]
-    u[u.shape[0] - 1] = knots[knots.shape[0] - 1]
-
-
-def sample_poses(build, samples_per_segment, last_knots, time_law=True):
-    """
-    Poses at ``k`` uniform local parameters of every segment, as ``sample`` returns them.
-
-    Parameters
-    ----------
-    build : SchemeBuild
-        One motion, or several stored one after the other.
-    samples_per_segment : int
-        ``k >= 1``.
-    last_knots : ndarray of int, shape (E,)
-        Last knot of every motion.
-    time_law : bool
-        Through each segment's time law (``SplineMotion``).
-
-    Returns
-    -------
-    ndarray, shape (S * samples_per_segment + 1, 7)
-        Rows laid out as geometry_msgs/Pose (x y z, qx qy qz qw). Row ``k * last_knots[e]``
-        is motion ``e``'s last keyframe (hemisphere-aligned), exactly: the motion
-        interpolates it.
-
-    """
-    k = samples_per_segment
-    s = np.arange(k) / k
-    n_seg = len(build.knot_data.knots) - 1
-    poses = np.empty((n_seg * k + 1, 7))
-    origin = segment_origins(build)
-    laws = segment_laws(build.table, time_law)
-    identity = np.all(laws == IDENTITY, axis=1)
-    for g in build.groups:
-        # Segments in their own parameter share the local parameters, so the Bernstein basis
-        # at them is computed once per degree; the others are sampled at their psi(s).
-        own = identity[g.index]
-        q_basis = bernstein_basis(g.q_ctrl.shape[1] - 1, s)
-        w_basis = bernstein_basis(g.w_ctrl.shape[1] - 1, s)
-        q_planes, w_planes = planes(g.q_ctrl), planes(g.w_ctrl)
-        rows = np.arange(len(g.index)) if own.all() else np.flatnonzero(own)
-        _sample_kernel(q_planes, w_planes, rows, g.index, origin, q_basis, w_basis, poses)
-        rows = np.flatnonzero(~own)
-        if len(rows):
-            _sample_law_kernel(q_planes, w_planes, rows, g.index, origin, laws, s, poses)
-    rows = last_knots * k
-    poses[rows, :3] = build.knot_data.c[last_knots]
-    poses[rows, 3:] = wxyz_to_xyzw(build.knot_data.q[last_knots])
-    return poses
-
-
-@kernel
-def _sample_kernel(q_planes, w_planes, rows, index, origin, q_basis, w_basis, out):
-    """
-    Poses of a group's ``rows`` at the parameters of the bases into rows of ``out``.
-
-    ``q_planes (4, n + 1, K)``, ``w_planes (3, m + 1, K)``: the group's control points as
-    planes (``bezier.planes``); ``index (K,)``: its segments.
-    """
-    k = q_basis.shape[0]
-    # One segment's control points, copied once into contiguous scratch arrays.
-    q = np.empty((q_planes.shape[1], 4))
-    w = np.empty((w_planes.shape[1], 3))
-    qv, wv = np.empty(4), np.empty(3)
-    for i in range(rows.shape[0]):
-        _gather(q_planes, rows[i], q)
-        _gather(w_planes, rows[i], w)
-        seg = index[rows[i]]
-        for j in range(k):
-            bezier_point(q, q_basis[j], qv)
-            bezier_point(w, w_basis[j], wv)
-            _write_pose(out, seg * k + j, qv[0], qv[1], qv[2], qv[3], wv[0], wv[1], wv[2],
-                        origin[seg])
-
-
-@inline
-def _gather(ctrl_planes, row, out):
-    """Control points ``out (n + 1, dim)`` of column ``row`` of ``ctrl_planes (dim, n + 1, K)``."""
-    for j in range(ctrl_planes.shape[1]):
-        for d in range(ctrl_planes.shape[0]):
-            out[j, d] = ctrl_planes[d, j, row]
-
-
-@kernel
-def _sample_law_kernel(q_planes, w_planes, rows, index, origin, laws, s, out):
-    """Poses of a group's ``rows`` at ``psi(s)`` of their ``laws`` (as ``_sample_kernel``)."""
-    q = np.empty((q_planes.shape[1], 4))
-    w = np.empty((w_planes.shape[1], 3))
-    q_basis, w_basis = np.empty(q_planes.shape[1]), np.empty(w_planes.shape[1])
-    qv, wv = np.empty(4), np.empty(3)
-    for i in range(rows.shape[0]):
-        _gather(q_planes, rows[i], q)
-        _gather(w_planes, rows[i], w)
-        seg = index[rows[i]]
-        for j in range(s.shape[0]):
-            t = law_at(laws, seg, s[j])
-            bernstein_at(t, q_basis)
-            bernstein_at(t, w_basis)
-            bezier_point(q, q_basis, qv)
-            bezier_point(w, w_basis, wv)
-            _write_pose(out, seg * s.shape[0] + j, qv[0], qv[1], qv[2], qv[3], wv[0], wv[1],
-                        wv[2], origin[seg])
-
-
-@inline
-def _write_pose(out, m, w, x, y, z, wx, wy, wz, origin):
-    """
-    Write the pose of ``q = (w, x, y, z)`` and ``(wx, wy, wz)`` into row ``m`` of ``out``.
-
-    The origin is at ``origin + (wx, wy, wz) / |q|^2``, the rotation is ``q / |q|`` (as
-    ``quat_xyzw``).
-    """
-    inv_r = 1.0 / (w * w + x * x + y * y + z * z)
-    out[m, 0] = origin[0] + wx * inv_r
-    out[m, 1] = origin[1] + wy * inv_r
-    out[m, 2] = origin[2] + wz * inv_r
-    inv_norm = np.sqrt(inv_r)
-    out[m, 3], out[m, 4], out[m, 5], out[m, 6] = (x * inv_norm, y * inv_norm, z * inv_norm,
-                                                  w * inv_norm)
 
 
 def segment_monomials(groups, n_seg):

@@ -1,0 +1,101 @@
+"""
+The estimation stage: derivatives not given, from the keyframes.
+
+``'quartic'``: local quartic fits through five keyframes (the paper's method, Section 8;
+``quartic``). ``'spline'``: the not-a-knot C2 cubic spline through the positions and the C2
+angular-rate rotation spline through the rotations (``spline``). Both: doc/theory.md, section
+7. ``'auto'`` chooses between the two per motion from a G2 solve (``choice``). Knots bounding a
+pause get zero derivatives, and the splines end there with zero slope or rate (``pauses``).
+"""
+
+import numpy as np
+
+from .pauses import moving_runs, without_overshoot
+from .quartic import local_polynomial_derivatives
+from .spline import rotation_spline_derivatives, spline_derivatives
+from ..hermite_data import GivenDerivatives
+from ..knot_data import KnotData
+
+_NOTHING_GIVEN = GivenDerivatives()
+
+
+def estimate_knot_data(keyframes, given=_NOTHING_GIVEN, estimation='quartic'):
+    """
+    Complete the Hermite data of validated keyframes.
+
+    Knots bounding a pause (``keyframes.pause``) are at rest: their estimated derivatives
+    are zero, and the other knots' are estimated on the moving runs between the pauses as
+    on separate motions (``pauses``).
+
+    Parameters
+    ----------
+    keyframes : Keyframes
+        One or more motions stored one after the other; no fit reaches across two.
+    given : GivenDerivatives
+        Derivatives the caller supplied; the others are estimated.
+    estimation : str
+        ``'quartic'`` or ``'spline'``.
+
+    Returns
+    -------
+    KnotData
+
+    """
+    positions = given.t is None or given.f is None
+    rotations = given.u is None or given.v is None
+    if not keyframes.pause.any():
+        estimated = _estimated(keyframes.knots, keyframes.positions, keyframes.q,
+                               keyframes.starts, None, estimation, positions, rotations)
+    else:
+        runs = moving_runs(keyframes)
+        index = runs.index
+        in_runs = _estimated(keyframes.knots[index], keyframes.positions[index],
+                             keyframes.q[index], runs.starts, runs.clamped, estimation,
+                             positions, rotations)
+        t, f, u, v = (None if x is None else _at_rest_elsewhere(x, index, runs.rest)
+                      for x in in_runs)
+        for values, first, second in ((keyframes.positions, t, f), (keyframes.q, u, v)):
+            if first is not None:
+                without_overshoot(keyframes.knots, values, first, second, runs.rest,
+                                  keyframes.active)
+        estimated = t, f, u, v
+    given = given.t, given.f, given.u, given.v
+    t, f, u, v = (e if g is None else g for e, g in zip(estimated, given))
+    return KnotData(knots=keyframes.knots, c=keyframes.positions, t=t, f=f, q=keyframes.q,
+                    u=u, v=v, active=keyframes.active)
+
+
+def _estimated(knots, positions, q, starts, clamped, estimation, with_positions,
+               with_rotations):
+    """
+    Estimated ``(t, f, u, v)`` of keyframes stored as ``starts`` says; None where not asked.
+
+    There may be no sequence at all (motions that pause throughout). The spline ends marked
+    in ``clamped`` ``(B, 2)`` (or None) are at rest: zero slope or rate.
+    """
+    t = f = u = v = None
+    if not len(knots):
+        return (np.zeros((0, 3)),) * 2 + (np.zeros((0, 4)),) * 2
+    if estimation == 'spline':
+        # Rotations first: the rate spline's scratch is the largest of the fits, and it is
+        # gone before the positions' derivatives are made.
+        if with_rotations:
+            u, v = rotation_spline_derivatives(knots, q, starts, clamped=clamped)
+        if with_positions:
+            t, f = spline_derivatives(knots, positions, starts, clamped)
+    else:
+        # One fit each, as the splines: contiguous derivatives, which the kernels that read
+        # them take as they are (columns of one fit would be copied at every call).
+        if with_positions:
+            t, f = local_polynomial_derivatives(knots, positions, starts)
+        if with_rotations:
+            u, v = local_polynomial_derivatives(knots, q, starts)
+    return t, f, u, v
+
+
+def _at_rest_elsewhere(values, index, rest):
+    """``values (K, d)`` of the knots ``index``, zero at the knots ``rest (M,)`` and the others."""
+    out = np.zeros((len(rest), values.shape[1]))
+    out[index] = values
+    out[rest] = 0.0
+    return out
