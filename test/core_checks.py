@@ -65,7 +65,8 @@ def hemisphere_signs(quat):
 def solved_segments(q0, q1, u0, u1, v0, v1):
     """Solve segment-local quaternion data ``(S, 4)`` each as the G2 build does, no positions."""
     zero = np.zeros((len(q0), 2, 3))
-    local = LocalData(q0=q0, q1=q1, u0=u0, u1=u1, v0=v0, v1=v1, c=zero, t=zero, f=zero)
+    local = LocalData(q0=q0, q1=q1, dq0=u0, dq1=u1, ddq0=v0, ddq1=v1, c=zero, dc=zero,
+                      ddc=zero)
     return solve_segments(local, np.ones(len(q0), dtype=bool))
 
 

@@ -53,16 +53,16 @@ def test_quaternion_is_c2_and_meets_the_data():
     knots = np.cumsum(rng.uniform(0.3, 1.5, n))
     q = rng.normal(size=(n, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
-    kd = KnotData(knots=knots, c=rng.normal(size=(n, 3)), t=rng.normal(size=(n, 3)),
-                  f=rng.normal(size=(n, 3)), q=q, u=rng.normal(size=(n, 4)),
-                  v=rng.normal(size=(n, 4)), active=np.ones(n - 1, dtype=bool))
+    kd = KnotData(knots=knots, c=rng.normal(size=(n, 3)), dc=rng.normal(size=(n, 3)),
+                  ddc=rng.normal(size=(n, 3)), q=q, dq=rng.normal(size=(n, 4)),
+                  ddq=rng.normal(size=(n, 4)), active=np.ones(n - 1, dtype=bool))
     build = build_c2(kd)
     (group,), table = build.groups, build.table
     assert np.array_equal(group.index, np.arange(n - 1)) and group.q_ctrl.shape[1:] == (6, 4)
     h = np.diff(knots)[:, None, None]
     # Derivatives in u: the local parameter's by h^k.
     ends = end_derivatives(group.q_ctrl) / h[..., None] ** np.arange(3)[:, None]
-    data = np.stack([q, kd.u, kd.v], axis=1)
+    data = np.stack([q, kd.dq, kd.ddq], axis=1)
     assert np.allclose(ends[:, 0], data[:-1], atol=1e-12)
     assert np.allclose(ends[:, 1], data[1:], atol=1e-12)
     assert np.all(table.degree == 10) and np.all(table.phi[:, :2] == 1.0)

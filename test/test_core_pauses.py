@@ -94,7 +94,7 @@ def test_a_pause_holds_the_pose_with_zero_data_at_its_knots(scheme, estimation):
     if scheme == 'g1':
         return
     data = motion.knot_data
-    for field in (data.t, data.f, data.u, data.v):
+    for field in (data.dc, data.ddc, data.dq, data.ddq):
         assert np.all(field[4:7] == 0.0)
         # Away from the pause, the estimates of the moving runs.
         assert np.all(np.any(field[[0, 1, 2, 8]] != 0.0, axis=1))
@@ -180,8 +180,8 @@ def test_given_hermite_data_override_the_zero_data():
     given = np.zeros((len(times), 3))
     given[2:4] = [0.5, 0.0, 0.0]
     motion = interpolate_motion(positions, quat, times=times, hermite=HermiteData(T=given))
-    assert np.array_equal(motion.knot_data.t, given)
-    assert np.all(motion.knot_data.u[2:4] == 0.0)
+    assert np.array_equal(motion.knot_data.dc, given)
+    assert np.all(motion.knot_data.dq[2:4] == 0.0)
     # The given velocities move the body off the pose and back.
     moved, _ = motion.evaluate([(times[2] + times[3]) / 2.0])
     assert moved[0, 0] != positions[2, 0]
@@ -199,7 +199,7 @@ def test_batched_motions_with_pauses_equal_each_motion(scheme):
         for (positions, quat, times), motion, samples in zip(entries, motions, sampled):
             single = interpolate_motion(positions, quat, times=times, scheme=scheme,
                                         estimation=estimation)
-            for name in ('knots', 'c', 't', 'f', 'q', 'u', 'v'):
+            for name in ('knots', 'c', 'dc', 'ddc', 'q', 'dq', 'ddq'):
                 assert np.array_equal(getattr(motion.knot_data, name),
                                       getattr(single.knot_data, name), equal_nan=True), name
             assert np.array_equal(motion.segments.fallback_reason,
@@ -291,7 +291,7 @@ def test_a_keyframe_moving_away_from_a_pause_comes_to_rest_and_is_reported():
     positions = x[:, None] * np.array([1.0, 0.0, 0.0])
     quat = np.tile([0.0, 0.0, 0.0, 1.0], (len(x), 1))
     motion = interpolate_motion(positions, quat, estimation='spline')
-    assert np.all(motion.knot_data.t[3:] == 0.0) and np.any(motion.knot_data.t[2] != 0.0)
+    assert np.all(motion.knot_data.dc[3:] == 0.0) and np.any(motion.knot_data.dc[2] != 0.0)
     assert list(motion.segments.fallback_reason[2:]) == ['pause'] * 4
     _, sampled, _ = motion.sample(64)
     # Between consecutive keyframes, the body moves one way only.

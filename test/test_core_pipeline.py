@@ -67,7 +67,7 @@ def test_the_g2_build_leaves_its_input_as_it_was():
     assert len(build.perturbations.knots) > 0
     for name, value in before.items():
         assert np.array_equal(getattr(knot_data, name), value)
-    assert not np.array_equal(build.knot_data.v, knot_data.v)
+    assert not np.array_equal(build.knot_data.ddq, knot_data.ddq)
 
 
 @pytest.mark.parametrize('scheme', ['g2', 'c2', 'g1'])

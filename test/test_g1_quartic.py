@@ -130,7 +130,7 @@ def test_paper_example_interpolates_is_g1_and_has_degree_4(inserted):
     if inserted == 'auto':
         assert len(motion.segments) == 2 * n
         assert np.array_equal(motion.knots[::2], times)
-        assert np.all(np.isnan(motion.knot_data.u[1::2]))
+        assert np.all(np.isnan(motion.knot_data.dq[1::2]))
     else:
         assert len(motion.segments) == n and np.array_equal(motion.knots, times)
     assert not motion.report.warnings and not len(motion.report.fallback_segments)
@@ -157,7 +157,7 @@ def test_auto_inserted_points_follow_remark4_with_the_geodesic_midpoint():
     kd = motion.knot_data
     q0, q1, qa = kd.q[:-1:2], kd.q[2::2], kd.q[1::2]
     h = kd.knots[2::2] - kd.knots[:-1:2]
-    r = c1_cubic_ctrl(q0, q1, h[:, None] * kd.u[:-1:2], h[:, None] * kd.u[2::2])
+    r = c1_cubic_ctrl(q0, q1, h[:, None] * kd.dq[:-1:2], h[:, None] * kd.dq[2::2])
     t_star = (kd.knots[1::2] - kd.knots[:-1:2]) / h
     assert np.allclose(t_star, remark4_parameter(r, _unit(q0 + q1)))
     on_r = _unit(np.einsum('sj,sjd->sd', bernstein_basis(3, t_star), r))
@@ -176,7 +176,7 @@ def test_remark4_replaces_an_inserted_keyframe_with_d4_below_zero():
     (warning,) = motion.report.warnings
     assert warning.startswith('keyframe 1:') and 'Remark 4' in warning
     kd = motion.knot_data
-    u0, u1 = kd.u[0] * (times[1] - times[0]), kd.u[2] * (times[2] - times[1])
+    u0, u1 = kd.dq[0] * (times[1] - times[0]), kd.dq[2] * (times[2] - times[1])
     keyframe = _unit(xyzw_to_wxyz(q[1]))
     d_keyframe = theorem2_ratios(kd.q[:1], keyframe[None], kd.q[2:], u0[None], u1[None]).d
     d_used = theorem2_ratios(kd.q[:1], kd.q[1:2], kd.q[2:], u0[None], u1[None]).d

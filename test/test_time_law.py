@@ -128,7 +128,7 @@ def test_g2_segments_through_psi_have_the_hermite_derivatives_in_the_knot_parame
     assert np.max(np.abs(phi1 - 1.0)) > 0.05 and np.max(np.abs(phi2)) > 0.05
     q_ctrl = g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1)
     c, t, f = (np.stack([x[:-1], x[1:]], axis=1) for x in (C, h * T, h ** 2 * F))
-    local = LocalData(q0=q0, q1=q1, u0=u0, u1=u1, v0=v0, v1=v1, c=c, t=t, f=f)
+    local = LocalData(q0=q0, q1=q1, dq0=u0, dq1=u1, ddq0=v0, ddq1=v1, c=c, dc=t, ddc=f)
     # Relative to each segment's first keyframe: the derivatives checked below are the same.
     w_ctrl = numerator_planes(np.arange(len(q0)), solved.phi, solved.lam,
                               local).transpose(2, 1, 0)

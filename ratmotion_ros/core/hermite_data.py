@@ -36,17 +36,18 @@ class GivenDerivatives:
 
     Attributes
     ----------
-    t, f : ndarray, shape (N + 1, 3) or None
-        ``dc/du``, ``d^2c/du^2``.
-    u, v : ndarray, shape (N + 1, 4) or None
-        ``dq/du``, ``d^2q/du^2`` of the unit, hemisphere-aligned curve (``quat_wxyz``).
+    dc, ddc : ndarray, shape (N + 1, 3) or None
+        ``dc/du``, ``d^2c/du^2`` (``T``, ``F``).
+    dq, ddq : ndarray, shape (N + 1, 4) or None
+        ``dq/du``, ``d^2q/du^2`` of the unit, hemisphere-aligned curve (``quat_wxyz``;
+        ``U``, ``V``).
 
     """
 
-    t: np.ndarray = None
-    f: np.ndarray = None
-    u: np.ndarray = None
-    v: np.ndarray = None
+    dc: np.ndarray = None
+    ddc: np.ndarray = None
+    dq: np.ndarray = None
+    ddq: np.ndarray = None
 
 
 def given_derivatives(hermite, keyframes):
@@ -69,18 +70,18 @@ def given_derivatives(hermite, keyframes):
     GivenDerivatives
 
     """
-    u = v = None
+    dq = ddq = None
     # The curve scaled by sign / |q| at each keyframe has the same unit curve: it passes
     # through the aligned unit quaternions, and no square of a large |q| can overflow.
     scale = keyframes.signs[:, None] / keyframes.norms[:, None]
     if hermite.U is not None:
         # C order: the reordered view's layout would be copied again by the kernel.
-        du = np.multiply(xyzw_to_wxyz(hermite.U), scale, order='C')
+        first = np.multiply(xyzw_to_wxyz(hermite.U), scale, order='C')
         # Without V only the first derivative can be converted; V alone is just rescaled.
-        dv = (np.zeros_like(du) if hermite.V is None
-              else np.multiply(xyzw_to_wxyz(hermite.V), scale, order='C'))
-        _, u, v = unit_curve_derivatives(keyframes.q, du, dv)
-        v = None if hermite.V is None else v
+        second = (np.zeros_like(first) if hermite.V is None
+                  else np.multiply(xyzw_to_wxyz(hermite.V), scale, order='C'))
+        _, dq, ddq = unit_curve_derivatives(keyframes.q, first, second)
+        ddq = None if hermite.V is None else ddq
     elif hermite.V is not None:
-        v = xyzw_to_wxyz(hermite.V) * scale
-    return GivenDerivatives(t=hermite.T, f=hermite.F, u=u, v=v)
+        ddq = xyzw_to_wxyz(hermite.V) * scale
+    return GivenDerivatives(dc=hermite.T, ddc=hermite.F, dq=dq, ddq=ddq)

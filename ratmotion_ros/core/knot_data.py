@@ -18,10 +18,11 @@ class KnotData:
     ----------
     knots : ndarray, shape (N + 1,)
         Strictly increasing knot parameters ``u_i``.
-    c, t, f : ndarray, shape (N + 1, 3)
-        Positions and their first and second derivatives.
-    q, u, v : ndarray, shape (N + 1, 4)
-        Hemisphere-aligned unit quaternions (``quat_wxyz``) and their derivatives.
+    c, dc, ddc : ndarray, shape (N + 1, 3)
+        Positions and their first and second derivatives (the paper's ``C, T, F``).
+    q, dq, ddq : ndarray, shape (N + 1, 4)
+        Hemisphere-aligned unit quaternions (``quat_wxyz``) and their first and second
+        derivatives (the paper's ``Q, U, V``).
     active : ndarray of bool, shape (N,)
         Segments of the motion. An inactive segment joins two independent motions stored
         one after the other (its knots need not increase): no scheme lets it constrain the
@@ -31,11 +32,11 @@ class KnotData:
 
     knots: np.ndarray
     c: np.ndarray
-    t: np.ndarray
-    f: np.ndarray
+    dc: np.ndarray
+    ddc: np.ndarray
     q: np.ndarray
-    u: np.ndarray
-    v: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
     active: np.ndarray
 
     @functools.cached_property
@@ -44,15 +45,15 @@ class KnotData:
         # Cached: a G2 build reads them a dozen times.
         return np.where(self.active, np.diff(self.knots), 1.0)
 
-    def with_curvature(self, v):
+    def with_curvature(self, ddq):
         """Copy with the quaternion second derivatives replaced."""
-        return dataclasses.replace(self, v=v)
+        return dataclasses.replace(self, ddq=ddq)
 
     def part(self, lo, hi):
         """Return the data of knots ``lo .. hi - 1``."""
-        return KnotData(knots=self.knots[lo:hi], c=self.c[lo:hi], t=self.t[lo:hi],
-                        f=self.f[lo:hi], q=self.q[lo:hi], u=self.u[lo:hi], v=self.v[lo:hi],
-                        active=self.active[lo:hi - 1])
+        return KnotData(knots=self.knots[lo:hi], c=self.c[lo:hi], dc=self.dc[lo:hi],
+                        ddc=self.ddc[lo:hi], q=self.q[lo:hi], dq=self.dq[lo:hi],
+                        ddq=self.ddq[lo:hi], active=self.active[lo:hi - 1])
 
     def local(self):
         """
@@ -66,11 +67,12 @@ class KnotData:
         n_seg = len(self.knots) - 1
         quaternions = np.empty((4, n_seg, 4))
         positions = np.empty((3, n_seg, 2, 3))
-        _local_kernel(self.h, self.c, self.t, self.f, self.u, self.v, quaternions, positions)
-        u0, u1, v0, v1 = quaternions
-        c, t, f = positions
-        return LocalData(q0=self.q[:-1], q1=self.q[1:], u0=u0, u1=u1, v0=v0, v1=v1, c=c, t=t,
-                         f=f)
+        _local_kernel(self.h, self.c, self.dc, self.ddc, self.dq, self.ddq, quaternions,
+                      positions)
+        dq0, dq1, ddq0, ddq1 = quaternions
+        c, dc, ddc = positions
+        return LocalData(q0=self.q[:-1], q1=self.q[1:], dq0=dq0, dq1=dq1, ddq0=ddq0,
+                         ddq1=ddq1, c=c, dc=dc, ddc=ddc)
 
 
 @dataclass
@@ -83,28 +85,29 @@ class LocalData:
 
     Attributes
     ----------
-    q0, q1, u0, u1, v0, v1 : ndarray, shape (S, 4)
-        Quaternion data at the start (``0``) and end (``1``) of each segment.
-    c, t, f : ndarray, shape (S, 2, 3)
-        Position data at both ends.
+    q0, q1, dq0, dq1, ddq0, ddq1 : ndarray, shape (S, 4)
+        Quaternion data at the start (``0``) and end (``1``) of each segment: ``Q``,
+        ``h U``, ``h^2 V``.
+    c, dc, ddc : ndarray, shape (S, 2, 3)
+        Position data at both ends: ``C``, ``h T``, ``h^2 F``.
 
     """
 
     q0: np.ndarray
     q1: np.ndarray
-    u0: np.ndarray
-    u1: np.ndarray
-    v0: np.ndarray
-    v1: np.ndarray
+    dq0: np.ndarray
+    dq1: np.ndarray
+    ddq0: np.ndarray
+    ddq1: np.ndarray
     c: np.ndarray
-    t: np.ndarray
-    f: np.ndarray
+    dc: np.ndarray
+    ddc: np.ndarray
 
-    def set_curvature(self, seg, h, v):
-        """Take the curvature data ``v (N + 1, 4)`` (knot parameter) on segments ``seg``."""
+    def set_curvature(self, seg, h, ddq):
+        """Take the curvature data ``ddq (N + 1, 4)`` (knot parameter) on segments ``seg``."""
         h2 = h[seg, None] ** 2
-        self.v0[seg] = h2 * v[seg]
-        self.v1[seg] = h2 * v[seg + 1]
+        self.ddq0[seg] = h2 * ddq[seg]
+        self.ddq1[seg] = h2 * ddq[seg + 1]
 
     def take(self, index):
         """Return the data of the segments ``index``."""
@@ -112,17 +115,17 @@ class LocalData:
 
 
 @kernel
-def _local_kernel(h, c, t, f, u, v, quaternions, positions):
+def _local_kernel(h, c, dc, ddc, dq, ddq, quaternions, positions):
     """``KnotData.local`` into ``quaternions (4, S, 4)`` and ``positions (3, S, 2, 3)``."""
     for s in range(h.shape[0]):
         h1, h2 = h[s], h[s] ** 2
         for k in range(4):
-            quaternions[0, s, k] = h1 * u[s, k]
-            quaternions[1, s, k] = h1 * u[s + 1, k]
-            quaternions[2, s, k] = h2 * v[s, k]
-            quaternions[3, s, k] = h2 * v[s + 1, k]
+            quaternions[0, s, k] = h1 * dq[s, k]
+            quaternions[1, s, k] = h1 * dq[s + 1, k]
+            quaternions[2, s, k] = h2 * ddq[s, k]
+            quaternions[3, s, k] = h2 * ddq[s + 1, k]
         for e in range(2):
             for k in range(3):
                 positions[0, s, e, k] = c[s + e, k]
-                positions[1, s, e, k] = h1 * t[s + e, k]
-                positions[2, s, e, k] = h2 * f[s + e, k]
+                positions[1, s, e, k] = h1 * dc[s + e, k]
+                positions[2, s, e, k] = h2 * ddc[s + e, k]

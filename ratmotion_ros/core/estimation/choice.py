@@ -75,7 +75,7 @@ def estimated_data(keyframes, given, estimation, trial=None):
 
     """
     n_knots = len(keyframes.knots)
-    if all(x is not None for x in (given.t, given.f, given.u, given.v)):
+    if all(x is not None for x in (given.dc, given.ddc, given.dq, given.ddq)):
         return EstimatedData(estimate_knot_data(keyframes, given), np.full(n_knots, 'given'))
     if estimation != 'auto':
         return EstimatedData(estimate_knot_data(keyframes, given, estimation),
@@ -201,25 +201,25 @@ class _Screen:
     ----------
     passed : ndarray of bool, shape (E,)
     knot_data : KnotData or None
-        The quartic data, or None where the screen fitted the rotations itself: ``u`` and
-        ``v`` then hold their rows up to each motion's first failure, all of them for a
+        The quartic data, or None where the screen fitted the rotations itself: ``dq`` and
+        ``ddq`` then hold their rows up to each motion's first failure, all of them for a
         motion that passed.
-    u, v : ndarray, shape (N + 1, 4)
+    dq, ddq : ndarray, shape (N + 1, 4)
         The quaternion derivatives screened.
 
     """
 
     passed: np.ndarray
     knot_data: KnotData
-    u: np.ndarray
-    v: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
 
     def quartic(self, keyframes, given):
         """Return the quartic knot data, with the screen's rotation fits if it has them all."""
         if self.knot_data is not None:
             return self.knot_data
         if self.passed.all():
-            given = GivenDerivatives(t=given.t, f=given.f, u=self.u, v=self.v)
+            given = GivenDerivatives(dc=given.dc, ddc=given.ddc, dq=self.dq, ddq=self.ddq)
         return estimate_knot_data(keyframes, given, 'quartic')
 
 
@@ -243,18 +243,18 @@ def _screened(keyframes, given):
     fits them itself as it goes (``quartic.fit_rows``, the same bits), so that a motion
     that fails early is fitted only that far.
     """
-    fit = given.u is None and given.v is None and not keyframes.pause.any()
+    fit = given.dq is None and given.ddq is None and not keyframes.pause.any()
     if fit:
         knot_data = None
-        u, v = np.empty((2,) + keyframes.q.shape)
+        dq, ddq = np.empty((2,) + keyframes.q.shape)
     else:
         knot_data = estimate_knot_data(keyframes, given, 'quartic')
-        u, v = knot_data.u, knot_data.v
+        dq, ddq = knot_data.dq, knot_data.ddq
     passed = np.empty(len(keyframes.starts), dtype=bool)
     bounds = np.append(keyframes.starts, len(keyframes.knots)).astype(np.int64)
-    _screen_kernel(keyframes.knots, keyframes.q, u, v, fit, bounds,
+    _screen_kernel(keyframes.knots, keyframes.q, dq, ddq, fit, bounds,
                    np.array([MAX_PHI1_OFFSET, MAX_PHI2]), passed)
-    return _Screen(passed=passed, knot_data=knot_data, u=u, v=v)
+    return _Screen(passed=passed, knot_data=knot_data, dq=dq, ddq=ddq)
 
 
 # Knots fitted at a time by the screen.
@@ -262,11 +262,11 @@ _FIT_CHUNK = 64
 
 
 @kernel
-def _screen_kernel(knots, q, u, v, fit, bounds, limits, out):
+def _screen_kernel(knots, q, dq, ddq, fit, bounds, limits, out):
     """
     ``_screened`` into ``out``: motion ``e`` spans knots ``bounds[e] .. bounds[e + 1] - 1``.
 
-    With ``fit``, the rows of ``u`` and ``v`` are fitted from ``q`` as the screen reaches them.
+    With ``fit``, the rows of ``dq`` and ``ddq`` are fitted from ``q`` as the screen reaches them.
     """
     scratch = cramer_scratch()
     fit_scratch = np.empty((4, WINDOW))
@@ -283,23 +283,23 @@ def _screen_kernel(knots, q, u, v, fit, bounds, limits, out):
         for s in range(lo, hi - 1):
             if fit and s + 1 >= fitted:
                 end = min(hi, fitted + _FIT_CHUNK)
-                fit_rows(knots, q, lo, hi, fitted, end, fit_scratch, u, v)
+                fit_rows(knots, q, lo, hi, fitted, end, fit_scratch, dq, ddq)
                 fitted = end
             now, before = s % 2, 1 - s % 2
             # As KnotData.local: h U and h^2 V at both ends (h as KnotData.h in a motion).
             h1 = knots[s + 1] - knots[s]
             h2 = h1 ** 2
             for k in range(4):
-                local[0, k] = h1 * u[s, k]
-                local[1, k] = h1 * u[s + 1, k]
-                local[2, k] = h2 * v[s, k]
-                local[3, k] = h2 * v[s + 1, k]
+                local[0, k] = h1 * dq[s, k]
+                local[1, k] = h1 * dq[s + 1, k]
+                local[2, k] = h2 * ddq[s, k]
+                local[3, k] = h2 * ddq[s + 1, k]
             degenerate = cramer_into(q[s], q[s + 1], local[0], local[1], local[2], local[3],
                                      scratch, d[now], normal[now])
             # Knot s, between segments s - 1 and s (Remark 6's conditions); the first knot
             # has no left one, and reads no row for it.
-            if not (condition_met(left_used, normal[before, 1], u[max(s - 1, lo)], v[s], True)
-                    and condition_met(not degenerate, normal[now, 0], u[s + 1], v[s], False)):
+            if not (condition_met(left_used, normal[before, 1], dq[max(s - 1, lo)], ddq[s], True)
+                    and condition_met(not degenerate, normal[now, 0], dq[s + 1], ddq[s], False)):
                 good = False
                 break
             if not degenerate and d[now, 0, 3] < 0.0 and d[now, 1, 3] > 0.0:
@@ -313,7 +313,7 @@ def _screen_kernel(knots, q, u, v, fit, bounds, limits, out):
         # The last knot has its left condition only.
         if good:
             last = hi - 1
-            good = condition_met(left_used, normal[1 - last % 2, 1], u[last - 1], v[last],
+            good = condition_met(left_used, normal[1 - last % 2, 1], dq[last - 1], ddq[last],
                                  True)
         out[e] = good
 
@@ -323,4 +323,4 @@ def _mixed(quartic, spline, keep):
     column = keep[:, None]
     return KnotData(knots=quartic.knots, c=quartic.c, q=quartic.q, active=quartic.active,
                     **{name: np.where(column, getattr(quartic, name), getattr(spline, name))
-                       for name in ('t', 'f', 'u', 'v')})
+                       for name in ('dc', 'ddc', 'dq', 'ddq')})

@@ -157,8 +157,8 @@ def with_pause_reasons(build, paused):
     # The keyframes' knots (keyframe i is knot pieces * i) at rest, in motions with a pause.
     data = build.knot_data
     keys = slice(None, None, build.pieces)
-    rest = ~(np.any(data.t[keys] != 0.0, axis=1) | np.any(data.f[keys] != 0.0, axis=1)
-             | np.any(data.u[keys] != 0.0, axis=1) | np.any(data.v[keys] != 0.0, axis=1))
+    rest = ~(np.any(data.dc[keys] != 0.0, axis=1) | np.any(data.ddc[keys] != 0.0, axis=1)
+             | np.any(data.dq[keys] != 0.0, axis=1) | np.any(data.ddq[keys] != 0.0, axis=1))
     rest &= paused
     reason = build.table.fallback_reason
     interval = np.arange(len(reason)) // build.pieces

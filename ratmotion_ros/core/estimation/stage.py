@@ -41,8 +41,8 @@ def estimate_knot_data(keyframes, given=_NOTHING_GIVEN, estimation='quartic'):
     KnotData
 
     """
-    positions = given.t is None or given.f is None
-    rotations = given.u is None or given.v is None
+    positions = given.dc is None or given.ddc is None
+    rotations = given.dq is None or given.ddq is None
     if not keyframes.pause.any():
         estimated = _estimated(keyframes.knots, keyframes.positions, keyframes.q,
                                keyframes.starts, None, estimation, positions, rotations)
@@ -52,45 +52,45 @@ def estimate_knot_data(keyframes, given=_NOTHING_GIVEN, estimation='quartic'):
         in_runs = _estimated(keyframes.knots[index], keyframes.positions[index],
                              keyframes.q[index], runs.starts, runs.clamped, estimation,
                              positions, rotations)
-        t, f, u, v = (None if x is None else _at_rest_elsewhere(x, index, runs.rest)
-                      for x in in_runs)
-        for values, first, second in ((keyframes.positions, t, f), (keyframes.q, u, v)):
+        dc, ddc, dq, ddq = (None if x is None else _at_rest_elsewhere(x, index, runs.rest)
+                            for x in in_runs)
+        for values, first, second in ((keyframes.positions, dc, ddc), (keyframes.q, dq, ddq)):
             if first is not None:
                 without_overshoot(keyframes.knots, values, first, second, runs.rest,
                                   keyframes.active)
-        estimated = t, f, u, v
-    given = given.t, given.f, given.u, given.v
-    t, f, u, v = (e if g is None else g for e, g in zip(estimated, given))
-    return KnotData(knots=keyframes.knots, c=keyframes.positions, t=t, f=f, q=keyframes.q,
-                    u=u, v=v, active=keyframes.active)
+        estimated = dc, ddc, dq, ddq
+    given = given.dc, given.ddc, given.dq, given.ddq
+    dc, ddc, dq, ddq = (e if g is None else g for e, g in zip(estimated, given))
+    return KnotData(knots=keyframes.knots, c=keyframes.positions, dc=dc, ddc=ddc,
+                    q=keyframes.q, dq=dq, ddq=ddq, active=keyframes.active)
 
 
 def _estimated(knots, positions, q, starts, clamped, estimation, with_positions,
                with_rotations):
     """
-    Estimated ``(t, f, u, v)`` of keyframes stored as ``starts`` says; None where not asked.
+    Estimated ``(dc, ddc, dq, ddq)`` of keyframes stored as ``starts`` says; None where not asked.
 
     There may be no sequence at all (motions that pause throughout). The spline ends marked
     in ``clamped`` ``(B, 2)`` (or None) are at rest: zero slope or rate.
     """
-    t = f = u = v = None
+    dc = ddc = dq = ddq = None
     if not len(knots):
         return (np.zeros((0, 3)),) * 2 + (np.zeros((0, 4)),) * 2
     if estimation == 'spline':
         # Rotations first: the rate spline's scratch is the largest of the fits, and it is
         # gone before the positions' derivatives are made.
         if with_rotations:
-            u, v = rotation_spline_derivatives(knots, q, starts, clamped=clamped)
+            dq, ddq = rotation_spline_derivatives(knots, q, starts, clamped=clamped)
         if with_positions:
-            t, f = spline_derivatives(knots, positions, starts, clamped)
+            dc, ddc = spline_derivatives(knots, positions, starts, clamped)
     else:
         # One fit each, as the splines: contiguous derivatives, which the kernels that read
         # them take as they are (columns of one fit would be copied at every call).
         if with_positions:
-            t, f = local_polynomial_derivatives(knots, positions, starts)
+            dc, ddc = local_polynomial_derivatives(knots, positions, starts)
         if with_rotations:
-            u, v = local_polynomial_derivatives(knots, q, starts)
-    return t, f, u, v
+            dq, ddq = local_polynomial_derivatives(knots, q, starts)
+    return dc, ddc, dq, ddq
 
 
 def _at_rest_elsewhere(values, index, rest):

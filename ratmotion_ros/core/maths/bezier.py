@@ -175,7 +175,7 @@ def end_derivatives(ctrl):
     return np.stack([start, end], axis=1)
 
 
-def quintic_hermite_ctrl(q0, q1, u0, u1, v0, v1, index):
+def quintic_hermite_ctrl(p0, p1, d0, d1, dd0, dd1, index):
     """
     Quintic control points ``(K, 6, dim)``, component-major, matching end data to order 2.
 
@@ -183,41 +183,41 @@ def quintic_hermite_ctrl(q0, q1, u0, u1, v0, v1, index):
 
     Parameters
     ----------
-    q0, q1, u0, u1, v0, v1 : ndarray, shape (S, dim)
+    p0, p1, d0, d1, dd0, dd1 : ndarray, shape (S, dim)
         Value, first and second derivative at ``t = 0`` and ``t = 1`` of every segment.
     index : ndarray of int, shape (K,)
         The segments to build.
 
     """
-    out = np.empty((q0.shape[1], 6, len(index)))
-    _quintic_kernel(q0, q1, u0, u1, v0, v1, np.ascontiguousarray(index, dtype=np.int64), out)
+    out = np.empty((p0.shape[1], 6, len(index)))
+    _quintic_kernel(p0, p1, d0, d1, dd0, dd1, np.ascontiguousarray(index, dtype=np.int64), out)
     return out.transpose(2, 1, 0)
 
 
 @kernel
-def _quintic_kernel(q0, q1, u0, u1, v0, v1, index, out):
+def _quintic_kernel(p0, p1, d0, d1, dd0, dd1, index, out):
     """``quintic_hermite_ctrl`` into the planes ``out (dim, 6, K)``."""
     points = np.empty((6, out.shape[0]))
     for k in range(index.shape[0]):
         s = index[k]
-        quintic_into(q0[s], q1[s], u0[s], u1[s], v0[s], v1[s], points)
+        quintic_into(p0[s], p1[s], d0[s], d1[s], dd0[s], dd1[s], points)
         for j in range(6):
-            for d in range(out.shape[0]):
-                out[d, j, k] = points[j, d]
+            for c in range(out.shape[0]):
+                out[c, j, k] = points[j, c]
 
 
 @inline
-def quintic_into(q0, q1, u0, u1, v0, v1, ctrl):
+def quintic_into(p0, p1, d0, d1, dd0, dd1, ctrl):
     """One segment's quintic Hermite control points into ``ctrl (6, dim)``, point by row."""
-    for d in range(ctrl.shape[1]):
-        p1 = q0[d] + u0[d] / 5.0
-        p4 = q1[d] - u1[d] / 5.0
-        ctrl[0, d] = q0[d]
-        ctrl[1, d] = p1
-        ctrl[2, d] = v0[d] / 20.0 + 2.0 * p1 - q0[d]
-        ctrl[3, d] = v1[d] / 20.0 + 2.0 * p4 - q1[d]
-        ctrl[4, d] = p4
-        ctrl[5, d] = q1[d]
+    for k in range(ctrl.shape[1]):
+        b1 = p0[k] + d0[k] / 5.0
+        b4 = p1[k] - d1[k] / 5.0
+        ctrl[0, k] = p0[k]
+        ctrl[1, k] = b1
+        ctrl[2, k] = dd0[k] / 20.0 + 2.0 * b1 - p0[k]
+        ctrl[3, k] = dd1[k] / 20.0 + 2.0 * b4 - p1[k]
+        ctrl[4, k] = b4
+        ctrl[5, k] = p1[k]
 
 
 def elevation_matrix(degree, target):

@@ -42,13 +42,13 @@ def _ctrl_kernel(p0, p1, d0, d1, ctrl):
             ctrl[s, 1, k], ctrl[s, 2, k] = _inner(p0[s, k], p1[s, k], d0[s, k], d1[s, k])
 
 
-def c1_curvatures(q, u, h, seg, end):
+def c1_curvatures(q, dq, h, seg, end):
     """
     Second derivatives of the C1 cubics (20) at one end of chosen segments.
 
     Parameters
     ----------
-    q, u : ndarray, shape (N + 1, 4)
+    q, dq : ndarray, shape (N + 1, 4)
         Unit quaternions and their first derivatives at the knots.
     h : ndarray, shape (N,)
         Segment lengths.
@@ -65,24 +65,24 @@ def c1_curvatures(q, u, h, seg, end):
 
     """
     out = np.empty((len(seg), 4))
-    _curvatures_kernel(q, u, h, seg, end, out)
+    _curvatures_kernel(q, dq, h, seg, end, out)
     return out
 
 
 @kernel
-def _curvatures_kernel(q, u, h, seg, end, out):
+def _curvatures_kernel(q, dq, h, seg, end, out):
     """``c1_curvatures`` into ``out (K, 4)``."""
     for i in range(seg.shape[0]):
-        c1_curvature(q, u, h, seg[i], end, out[i])
+        c1_curvature(q, dq, h, seg[i], end, out[i])
 
 
 @inline
-def c1_curvature(q, u, h, seg, end, out):
+def c1_curvature(q, dq, h, seg, end, out):
     """``r''`` at ``end`` of segment ``seg``'s C1 cubic (knot parameter) into 4-vector ``out``."""
     hs = h[seg]
     for k in range(4):
         b0, b3 = q[seg, k], q[seg + 1, k]
-        b1, b2 = _inner(b0, b3, u[seg, k] * hs, u[seg + 1, k] * hs)
+        b1, b2 = _inner(b0, b3, dq[seg, k] * hs, dq[seg + 1, k] * hs)
         # The second derivative of a cubic Bézier at an end: 6 times its second difference.
         r = 6.0 * (b0 - 2.0 * b1 + b2) if end == 0 else 6.0 * (b3 - 2.0 * b2 + b1)
         out[k] = r / hs ** 2

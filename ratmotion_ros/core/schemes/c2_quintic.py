@@ -35,8 +35,8 @@ def quintic_group(local, index):
     SegmentGroup
 
     """
-    q_ctrl = quintic_hermite_ctrl(local.q0, local.q1, local.u0, local.u1, local.v0, local.v1,
-                                  index)
+    q_ctrl = quintic_hermite_ctrl(local.q0, local.q1, local.dq0, local.dq1, local.ddq0,
+                                  local.ddq1, index)
     # The G2 conditions with phi' = 1, phi'' = lambda' = lambda'' = 0 (module docstring).
     w_planes = numerator_planes(index, UNIT_PHI[None], _NO_LAMBDA, local)
     return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_planes.transpose(2, 1, 0))

@@ -134,7 +134,7 @@ class Theorem2Ratios:
     degenerate: np.ndarray
 
 
-def theorem2_ratios(q0, qa, q1, u0, u1):
+def theorem2_ratios(q0, qa, q1, dq0, dq1):
     """
     Solve ``A x = U_0`` with ``A = (Q_0, Q_A, Q_1, U_1)``: ``x_i = D_i`` of Section 5.
 
@@ -142,7 +142,7 @@ def theorem2_ratios(q0, qa, q1, u0, u1):
     ----------
     q0, qa, q1 : ndarray, shape (S, 4)
         Start, inserted and end quaternions of each interval.
-    u0, u1 : ndarray, shape (S, 4)
+    dq0, dq1 : ndarray, shape (S, 4)
         Derivatives at the start and end, in the local parameters of their pieces.
 
     Returns
@@ -150,10 +150,10 @@ def theorem2_ratios(q0, qa, q1, u0, u1):
     Theorem2Ratios
 
     """
-    columns = np.ascontiguousarray(np.stack([q0, qa, q1, u1], axis=1))
+    columns = np.ascontiguousarray(np.stack([q0, qa, q1, dq1], axis=1))
     d = np.empty((len(q0), 4))
     degenerate = np.empty(len(q0), dtype=bool)
-    _theorem2_kernel(columns, np.ascontiguousarray(u0), d, degenerate)
+    _theorem2_kernel(columns, np.ascontiguousarray(dq0), d, degenerate)
     return Theorem2Ratios(d=d, degenerate=degenerate)
 
 
@@ -187,7 +187,7 @@ def _theorem2_kernel(columns, rhs, d, degenerate):
             d[s, j] = np.nan if degenerate[s] else x / r[j, j]
 
 
-def theorem2_pair(q0, qa, q1, u0, u1, phi, d):
+def theorem2_pair(q0, qa, q1, dq0, dq1, phi, d):
     """
     Build the parabola pair of Theorem 2 from (14), (15) and (17).
 
@@ -195,7 +195,7 @@ def theorem2_pair(q0, qa, q1, u0, u1, phi, d):
     ----------
     q0, qa, q1 : ndarray, shape (S, 4)
         Start, inserted and end quaternions.
-    u0, u1 : ndarray, shape (S, 4)
+    dq0, dq1 : ndarray, shape (S, 4)
         Piece-local derivatives at the start and end.
     phi : ndarray, shape (S, 2)
         ``phi_0', phi_1' > 0``.
@@ -217,13 +217,13 @@ def theorem2_pair(q0, qa, q1, u0, u1, phi, d):
     lam0 = -2.0 - p0 * d[:, 0]
     lam1 = 2.0 + p1 * d[:, 2] / d[:, 3]
     lam_a = 2.0 + 2.0 * phi_a - p0 * d[:, 1]
-    b0 = q0 + (lam0[:, None] * q0 + p0[:, None] * u0) / 2.0
-    b1 = q1 - (lam1[:, None] * q1 + p1[:, None] * u1) / 2.0
+    b0 = q0 + (lam0[:, None] * q0 + p0[:, None] * dq0) / 2.0
+    b1 = q1 - (lam1[:, None] * q1 + p1[:, None] * dq1) / 2.0
     ctrl = np.stack([np.stack([q0, b0, qa], axis=1), np.stack([qa, b1, q1], axis=1)], axis=1)
     return ctrl, phi_a, np.stack([lam0, lam_a, lam1], axis=1)
 
 
-def collinear_pair(q0, q1, u0, u1, phi, target):
+def collinear_pair(q0, q1, dq0, dq1, phi, target):
     """
     Build a parabola pair joined on the segment ``B_0 B_1``, for degenerate intervals.
 
@@ -231,7 +231,7 @@ def collinear_pair(q0, q1, u0, u1, phi, target):
     ----------
     q0, q1 : ndarray, shape (S, 4)
         Start and end quaternions.
-    u0, u1 : ndarray, shape (S, 4)
+    dq0, dq1 : ndarray, shape (S, 4)
         Piece-local derivatives at the start and end.
     phi : ndarray, shape (S, 2)
         ``phi_0', phi_1' > 0``.
@@ -246,8 +246,8 @@ def collinear_pair(q0, q1, u0, u1, phi, target):
         ``s / (1 - s)`` for ``Q_A = (1 - s) B_0 + s B_1``; every ``lambda'`` is zero.
 
     """
-    b0 = q0 + phi[:, :1] * u0 / 2.0
-    b1 = q1 - phi[:, 1:] * u1 / 2.0
+    b0 = q0 + phi[:, :1] * dq0 / 2.0
+    b1 = q1 - phi[:, 1:] * dq1 / 2.0
     d = b1 - b0
     # Least squares |b0 + s d - alpha target| over (s, alpha), by the 2 x 2 normal equations.
     dd, dt, tt = _dot(d, d), _dot(d, target), _dot(target, target)
@@ -266,10 +266,10 @@ def _inserted_points(kd, a, b, h, inserted, r_ctrl):
     """Rotation, knot, position and tangent of every inserted point."""
     if inserted == 'keyframes':
         m = a + 1
-        return kd.q[m], kd.knots[m], kd.c[m], kd.t[m]
+        return kd.q[m], kd.knots[m], kd.c[m], kd.dc[m]
     h = h[:, None]
     t_star = remark4_parameter(r_ctrl, _unit(kd.q[a] + kd.q[b]))
-    pos_ctrl = c1_cubic_ctrl(kd.c[a], kd.c[b], h * kd.t[a], h * kd.t[b])
+    pos_ctrl = c1_cubic_ctrl(kd.c[a], kd.c[b], h * kd.dc[a], h * kd.dc[b])
     return (_unit(bezier_at(r_ctrl, t_star)), kd.knots[a] + t_star * h[:, 0],
             bezier_at(pos_ctrl, t_star), bezier_at(derivative_ctrl(pos_ctrl, 1), t_star) / h)
 
@@ -311,9 +311,9 @@ def build_g1(knot_data, phi, inserted):
         for the first piece, ``1`` and ``phi_1'`` for the second, whose start is the
         reference of ``phi_A'``; the ``lambda'`` likewise, ``0`` at the second piece's start.
         ``knot_data`` holds the data at the pieces' knots: at auto-inserted points ``c``,
-        ``t`` and ``q`` are the position, tangent and rotation the motion passes with; ``u``,
-        ``f`` and ``v`` are NaN there, the scheme uses none of them. ``warnings`` name the
-        inserted keyframes whose rotation the motion misses.
+        ``dc`` and ``q`` are the position, tangent and rotation the motion passes with;
+        ``dq``, ``ddc`` and ``ddq`` are NaN there, the scheme uses none of them.
+        ``warnings`` name the inserted keyframes whose rotation the motion misses.
 
     """
     kd = knot_data
@@ -324,17 +324,17 @@ def build_g1(knot_data, phi, inserted):
     # An interval of 'auto' is one segment, inactive ones of unit length (KnotData.h).
     h = kd.h if step == 1 else kd.knots[b] - kd.knots[a]
     q0, q1 = kd.q[a], kd.q[b]
-    r_ctrl = c1_cubic_ctrl(q0, q1, h[:, None] * kd.u[a], h[:, None] * kd.u[b])
-    target, u_mid, c_mid, t_mid = _inserted_points(kd, a, b, h, inserted, r_ctrl)
+    r_ctrl = c1_cubic_ctrl(q0, q1, h[:, None] * kd.dq[a], h[:, None] * kd.dq[b])
+    target, u_mid, c_mid, dc_mid = _inserted_points(kd, a, b, h, inserted, r_ctrl)
     h0, h1 = u_mid - kd.knots[a], kd.knots[b] - u_mid
-    u0, u1 = h0[:, None] * kd.u[a], h1[:, None] * kd.u[b]
+    dq0, dq1 = h0[:, None] * kd.dq[a], h1[:, None] * kd.dq[b]
     qa = target.copy()
-    ratios = theorem2_ratios(q0, qa, q1, u0, u1)
+    ratios = theorem2_ratios(q0, qa, q1, dq0, dq1)
     replace = ~ratios.degenerate & ~(ratios.d[:, 3] > 0.0)
     if np.any(replace):
         qa[replace] = _unit(bezier_at(r_ctrl[replace],
                                       remark4_parameter(r_ctrl[replace], target[replace])))
-        ratios = theorem2_ratios(q0, qa, q1, u0, u1)
+        ratios = theorem2_ratios(q0, qa, q1, dq0, dq1)
     d, degenerate = ratios.d, ratios.degenerate
     # D_4 > 0 holds now in exact arithmetic; a rounding-level D_4 means A is too close to
     # singular for the conditioning test, and the construction that needs no A serves.
@@ -344,13 +344,13 @@ def build_g1(knot_data, phi, inserted):
     ctrl = np.empty((n_int, 2, 3, 4))
     phi_a = np.empty(n_int)
     lam = np.zeros((n_int, 3))
-    ctrl[ok], phi_a[ok], lam[ok] = theorem2_pair(q0[ok], qa[ok], q1[ok], u0[ok], u1[ok],
+    ctrl[ok], phi_a[ok], lam[ok] = theorem2_pair(q0[ok], qa[ok], q1[ok], dq0[ok], dq1[ok],
                                                  phi[ok], d[ok])
     passed = check_shape(ctrl[ok].reshape(-1, 3, 4)).passed.reshape(-1, 2).all(axis=1)
     reason[ok[~passed]] = SHAPE_FALLBACK
     line = reason != ''
     lam[line] = 0.0
-    ctrl[line], phi_a[line] = collinear_pair(q0[line], q1[line], u0[line], u1[line], phi[line],
+    ctrl[line], phi_a[line] = collinear_pair(q0[line], q1[line], dq0[line], dq1[line], phi[line],
                                              target[line])
     q_mid = _unit(ctrl[:, 0, 2])
     q_ctrl = ctrl.reshape(2 * n_int, 3, 4)
@@ -359,9 +359,9 @@ def build_g1(knot_data, phi, inserted):
         # NaN only on inactive intervals, whose knots need not increase: nothing reads them.
         speed = np.sqrt(h0 * h1 / phi_a)[:, None]
     pos = np.stack([np.stack([kd.c[a], c_mid], 1), np.stack([c_mid, kd.c[b]], 1)], 1)
-    vel = np.stack([np.stack([phi[:, :1] * h0[:, None] * kd.t[a],
-                              phi_a[:, None] * speed * t_mid], 1),
-                    np.stack([speed * t_mid, phi[:, 1:] * h1[:, None] * kd.t[b]], 1)], 1)
+    vel = np.stack([np.stack([phi[:, :1] * h0[:, None] * kd.dc[a],
+                              phi_a[:, None] * speed * dc_mid], 1),
+                    np.stack([speed * dc_mid, phi[:, 1:] * h1[:, None] * kd.dc[b]], 1)], 1)
     w_ctrl = _w_ctrl(q_ctrl, pos.reshape(-1, 2, 3), vel.reshape(-1, 2, 3))
 
     n_pieces = 2 * n_int
@@ -383,15 +383,15 @@ def build_g1(knot_data, phi, inserted):
 
     keyframes = inserted == 'keyframes'
     nan = np.full((n_int, 4), np.nan)
-    u_data, f_data, v_data = ((kd.u[a + 1], kd.f[a + 1], kd.v[a + 1]) if keyframes else
-                              (nan, nan[:, :3], nan))
+    dq_data, ddc_data, ddq_data = ((kd.dq[a + 1], kd.ddc[a + 1], kd.ddq[a + 1]) if keyframes
+                                   else (nan, nan[:, :3], nan))
     pieces = KnotData(knots=interleave(kd.knots[a], u_mid, kd.knots[-1]),
                       c=interleave(kd.c[a], c_mid, kd.c[-1]),
-                      t=interleave(kd.t[a], t_mid, kd.t[-1]),
-                      f=interleave(kd.f[a], f_data, kd.f[-1]),
+                      dc=interleave(kd.dc[a], dc_mid, kd.dc[-1]),
+                      ddc=interleave(kd.ddc[a], ddc_data, kd.ddc[-1]),
                       q=interleave(q0, q_mid, kd.q[-1]),
-                      u=interleave(kd.u[a], u_data, kd.u[-1]),
-                      v=interleave(kd.v[a], v_data, kd.v[-1]),
+                      dq=interleave(kd.dq[a], dq_data, kd.dq[-1]),
+                      ddq=interleave(kd.ddq[a], ddq_data, kd.ddq[-1]),
                       active=kd.active if keyframes else np.repeat(kd.active, 2))
     missed = []
     if keyframes:

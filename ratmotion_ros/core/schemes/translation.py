@@ -22,9 +22,9 @@ def weight_end_derivatives(q_ctrl):
 
 
 @inline
-def weight_into(q, u, v, p1, l1, p2, l2, out):
+def weight_into(q, dq, ddq, p1, l1, p2, l2, out):
     """``r, r', r''`` at one end from its data and ``phi', lambda', phi'', lambda''``."""
-    qu, uu, qv = dot4(q, u), dot4(u, u), dot4(q, v)
+    qu, uu, qv = dot4(q, dq), dot4(dq, dq), dot4(q, ddq)
     dq2 = l1 ** 2 + 2.0 * l1 * p1 * qu + p1 ** 2 * uu
     out[0] = 1.0
     out[1] = 2.0 * (l1 + p1 * qu)
@@ -32,18 +32,19 @@ def weight_into(q, u, v, p1, l1, p2, l2, out):
 
 
 @inline
-def translation_end_into(r, dr, ddr, p1, p2, c, t, f, e, ctrl):
+def translation_end_into(r, dr, ddr, p1, p2, c, dc, ddc, e, ctrl):
     """
     Write the three control points ``ctrl (6, 3)`` (point by row) that end ``e`` of ``w`` fixes.
 
-    ``c, t, f (3,)``: the end's position (relative to the segment's origin) and derivatives.
+    ``c, dc, ddc (3,)``: the end's position (relative to the segment's origin) and
+    derivatives.
     """
     # End e fixes the control points 0, 1, 2 (e = 0) or 5, 4, 3 (e = 1).
     at, step = (0, 1) if e == 0 else (5, -1)
     for k in range(3):
         w = r * c[k]
-        dw = dr * c[k] + p1 * t[k]
-        ddw = ddr * c[k] + (2.0 * dr * p1 + p2) * t[k] + p1 ** 2 * f[k]
+        dw = dr * c[k] + p1 * dc[k]
+        ddw = ddr * c[k] + (2.0 * dr * p1 + p2) * dc[k] + p1 ** 2 * ddc[k]
         ctrl[at, k] = w
         ctrl[at + step, k] = w + step * dw / 5.0
         ctrl[at + 2 * step, k] = ddw / 20.0 + 2.0 * ctrl[at + step, k] - w
@@ -59,14 +60,14 @@ def numerator_planes(index, phi, lam, local):
     (doc/theory.md, section 8).
     """
     w_planes = np.empty((3, 6, len(index)))
-    _numerator_kernel(np.asarray(index, dtype=np.int64), phi, lam, local.q0, local.u0,
-                      local.v0, local.q1, local.u1, local.v1, local.c, local.t, local.f,
+    _numerator_kernel(np.asarray(index, dtype=np.int64), phi, lam, local.q0, local.dq0,
+                      local.ddq0, local.q1, local.dq1, local.ddq1, local.c, local.dc, local.ddc,
                       w_planes)
     return w_planes
 
 
 @kernel
-def _numerator_kernel(index, phi, lam, q0, u0, v0, q1, u1, v1, c, t, f, w_planes):
+def _numerator_kernel(index, phi, lam, q0, dq0, ddq0, q1, dq1, ddq1, c, dc, ddc, w_planes):
     """``numerator_planes`` into ``w_planes (3, 6, K)``."""
     w_ctrl = np.empty((6, 3))
     rd, offset = np.empty(3), np.empty(3)
@@ -75,18 +76,20 @@ def _numerator_kernel(index, phi, lam, q0, u0, v0, q1, u1, v1, c, t, f, w_planes
         s = index[k]
         row = 0 if shared else s
         # The two ends by their own calls: a view chosen per end would cost every segment.
-        _end_into(q0[s], u0[s], v0[s], 0, s, phi[row], lam[row], c, t, f, rd, offset, w_ctrl)
-        _end_into(q1[s], u1[s], v1[s], 1, s, phi[row], lam[row], c, t, f, rd, offset, w_ctrl)
+        _end_into(q0[s], dq0[s], ddq0[s], 0, s, phi[row], lam[row], c, dc, ddc, rd, offset,
+                  w_ctrl)
+        _end_into(q1[s], dq1[s], ddq1[s], 1, s, phi[row], lam[row], c, dc, ddc, rd, offset,
+                  w_ctrl)
         for j in range(6):
             for d in range(3):
                 w_planes[d, j, k] = w_ctrl[j, d]
 
 
 @inline
-def _end_into(q, u, v, e, s, phi, lam, c, t, f, rd, offset, w_ctrl):
+def _end_into(q, dq, ddq, e, s, phi, lam, c, dc, ddc, rd, offset, w_ctrl):
     """Write the control points of ``w_ctrl`` that end ``e`` of segment ``s`` fixes."""
-    weight_into(q, u, v, phi[e], lam[e], phi[2 + e], lam[2 + e], rd)
+    weight_into(q, dq, ddq, phi[e], lam[e], phi[2 + e], lam[2 + e], rd)
     for d in range(3):
         offset[d] = c[s, e, d] - c[s, 0, d]
-    translation_end_into(rd[0], rd[1], rd[2], phi[e], phi[2 + e], offset, t[s, e], f[s, e], e,
-                         w_ctrl)
+    translation_end_into(rd[0], rd[1], rd[2], phi[e], phi[2 + e], offset, dc[s, e], ddc[s, e],
+                         e, w_ctrl)

@@ -54,11 +54,11 @@ def cramer_scratch():
 
 
 @inline
-def cramer_into(q0, q1, u0, u1, v0, v1, scratch, d, normal):
+def cramer_into(q0, q1, dq0, dq1, ddq0, ddq1, scratch, d, normal):
     """
     Solve ``A_i x = U_{1-i}`` with ``A_i = (Q_i, Q_{1-i}, U_i, V_i)``, so ``x = D_{i,:}``.
 
-    For one segment's local data ``q0 ... v1 (4,)``, into its ``d (2, 4)`` and
+    For one segment's local data ``q0 ... ddq1 (4,)``, into its ``d (2, 4)`` and
     ``normal (2, 4)`` (``CramerRatios``); return whether it is degenerate. ``scratch``:
     ``cramer_scratch()``.
 
@@ -79,10 +79,10 @@ def cramer_into(q0, q1, u0, u1, v0, v1, scratch, d, normal):
     r11 = normalise(e1)
     worst = worse(np.inf, r11, np.sqrt(dot4(q1, q1)))
     # Inputs may differ in memory layout, so each column is copied by its own call.
-    _project(u0, e0, e1, cols[0], plane[0], length, 0)
-    _project(u1, e0, e1, cols[1], plane[1], length, 1)
-    _project(v0, e0, e1, cols[2], plane[2], length, 2)
-    _project(v1, e0, e1, cols[3], plane[3], length, 3)
+    _project(dq0, e0, e1, cols[0], plane[0], length, 0)
+    _project(dq1, e0, e1, cols[1], plane[1], length, 1)
+    _project(ddq0, e0, e1, cols[2], plane[2], length, 2)
+    _project(ddq1, e0, e1, cols[3], plane[3], length, 3)
     for i in range(2):
         # Columns U_i, V_i and right-hand side U_{1-i} of end i.
         cu, cv, cb = (0, 2, 1) if i == 0 else (1, 3, 0)
@@ -140,7 +140,7 @@ def parameters_into(d, p):
         p[2, i] = 6.0 * (m * d[i, 2] - 2.0 * sign * p[0, i] / 3.0 - p[1, i] * p[0, i] / 3.0)
 
 
-def g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1, index=None):
+def g2_cubic_ctrl(q0, q1, dq0, dq1, phi1, lam1, index=None):
     """
     Cubic control quaternions ``(K, 4, 4)`` from (22): ``B0 = Q0 ... B3 = Q1``.
 
@@ -152,17 +152,17 @@ def g2_cubic_ctrl(q0, q1, u0, u1, phi1, lam1, index=None):
     """
     index = np.arange(len(q0)) if index is None else index
     ctrl = np.empty((4, 4, len(index)))
-    _cubic_kernel(q0, q1, u0, u1, phi1, lam1, index, ctrl)
+    _cubic_kernel(q0, q1, dq0, dq1, phi1, lam1, index, ctrl)
     return ctrl.transpose(2, 1, 0)
 
 
 @kernel
-def _cubic_kernel(q0, q1, u0, u1, phi1, lam1, index, ctrl):
+def _cubic_kernel(q0, q1, dq0, dq1, phi1, lam1, index, ctrl):
     """``g2_cubic_ctrl`` into the planes ``ctrl (4, 4, K)``."""
     points = np.empty((4, 4))
     for i in range(index.shape[0]):
         s = index[i]
-        cubic_into(q0[s], q1[s], u0[s], u1[s], phi1[s, 0], phi1[s, 1], lam1[s, 0], lam1[s, 1],
+        cubic_into(q0[s], q1[s], dq0[s], dq1[s], phi1[s, 0], phi1[s, 1], lam1[s, 0], lam1[s, 1],
                    points)
         for j in range(4):
             for k in range(4):
@@ -170,10 +170,10 @@ def _cubic_kernel(q0, q1, u0, u1, phi1, lam1, index, ctrl):
 
 
 @inline
-def cubic_into(q0, q1, u0, u1, phi0, phi1, lam0, lam1, ctrl):
+def cubic_into(q0, q1, dq0, dq1, phi0, phi1, lam0, lam1, ctrl):
     """One segment's cubic control quaternions (22) into ``ctrl (4, 4)``, point by row."""
     for k in range(4):
         ctrl[0, k] = q0[k]
-        ctrl[1, k] = q0[k] + (lam0 * q0[k] + phi0 * u0[k]) / 3.0
-        ctrl[2, k] = q1[k] - (lam1 * q1[k] + phi1 * u1[k]) / 3.0
+        ctrl[1, k] = q0[k] + (lam0 * q0[k] + phi0 * dq0[k]) / 3.0
+        ctrl[2, k] = q1[k] - (lam1 * q1[k] + phi1 * dq1[k]) / 3.0
         ctrl[3, k] = q1[k]

@@ -74,22 +74,22 @@ def perturb_curvatures(knot_data, ratios, knots=None):
     Perturbations
 
     """
-    q, u, v = knot_data.q, knot_data.u, knot_data.v
+    q, dq, ddq = knot_data.q, knot_data.dq, knot_data.ddq
     checked = np.arange(len(q)) if knots is None else knots
-    v_new = v.copy()
+    ddq_new = ddq.copy()
     rule = np.zeros(len(checked), dtype=np.int8)
     ignored = ratios.degenerate | ~knot_data.active
-    _perturb_kernel(q, u, v, knot_data.h, ratios.normal, ignored, checked, v_new, rule)
+    _perturb_kernel(q, dq, ddq, knot_data.h, ratios.normal, ignored, checked, ddq_new, rule)
     changed = np.flatnonzero(rule)
     k = checked[changed]
-    return Perturbations(knots=k, rules=np.array(RULES)[rule[changed] - 1], v_old_wxyz=v[k],
-                         v_new_wxyz=v_new[k])
+    return Perturbations(knots=k, rules=np.array(RULES)[rule[changed] - 1], v_old_wxyz=ddq[k],
+                         v_new_wxyz=ddq_new[k])
 
 
 @kernel
-def _perturb_kernel(q, u, v, h, normal, ignored, knots, v_new, rule):
+def _perturb_kernel(q, dq, ddq, h, normal, ignored, knots, ddq_new, rule):
     """
-    Remark 6 at each of ``knots``: ``v_new`` and ``rule`` (1 + index in RULES, 0: unchanged).
+    Remark 6 at each of ``knots``: ``ddq_new`` and ``rule`` (1 + index in RULES, 0: unchanged).
 
     The left condition of knot k lives on end 1 of segment k - 1, the right one on end 0 of
     segment k (``condition_met``).
@@ -104,57 +104,57 @@ def _perturb_kernel(q, u, v, h, normal, ignored, knots, v_new, rule):
         # A side a knot does not have is not read: any row serves (no choice of views here,
         # which would cost every knot).
         left, right = max(k - 1, 0), min(k, n_seg - 1)
-        if (condition_met(need_left, normal[left, 1], u[left], v[k], True)
-                and condition_met(need_right, normal[right, 0], u[right + 1], v[k], False)):
+        if (condition_met(need_left, normal[left, 1], dq[left], ddq[k], True)
+                and condition_met(need_right, normal[right, 0], dq[right + 1], ddq[k], False)):
             continue
         n_left = normal[k - 1, 1] if k > 0 else zero
         n_right = normal[k, 0] if k < n_seg else zero
         # Knots without a side pass a row they do not read.
-        u_left, u_right = u[k - 1] if k > 0 else zero, u[k + 1] if k < n_seg else zero
-        ok_l = condition_met(need_left, n_left, u_left, v[k], True)
-        ok_r = condition_met(need_right, n_right, u_right, v[k], False)
+        u_left, u_right = dq[k - 1] if k > 0 else zero, dq[k + 1] if k < n_seg else zero
+        ok_l = condition_met(need_left, n_left, u_left, ddq[k], True)
+        ok_r = condition_met(need_right, n_right, u_right, ddq[k], False)
         if not ok_l and not ok_r and need_left and need_right:
             for c in range(4):
-                v_new[k, c] = -v[k, c]
+                ddq_new[k, c] = -ddq[k, c]
             rule[i] = 1
             continue
         # The C1 cubic's second derivative at the knot meets the condition of its own segment:
         # the left segment's end for a failing left condition, else the right segment's start.
         fix_left = not ok_l
-        c1_curvature(q, u, h, k - 1 if fix_left else k, 1 if fix_left else 0, candidate)
+        c1_curvature(q, dq, h, k - 1 if fix_left else k, 1 if fix_left else 0, candidate)
         if (condition_met(need_left, n_left, u_left, candidate, True)
                 and condition_met(need_right, n_right, u_right, candidate, False)):
             for c in range(4):
-                v_new[k, c] = candidate[c]
+                ddq_new[k, c] = candidate[c]
             rule[i] = 2 if fix_left else 3
             continue
         # V_Pi: the midpoint of where the segment v -> candidate crosses both hyperplanes.
         # Knots with one condition give 0 / 0 here, as they cannot need this rule.
-        gl0, gl1 = dot4(n_left, v[k]), dot4(n_left, candidate)
-        gr0, gr1 = dot4(n_right, v[k]), dot4(n_right, candidate)
+        gl0, gl1 = dot4(n_left, ddq[k]), dot4(n_left, candidate)
+        gr0, gr1 = dot4(n_right, ddq[k]), dot4(n_right, candidate)
         step = 0.5 * (gl0 / (gl0 - gl1) + gr0 / (gr0 - gr1))
         if not np.isfinite(step):
             # v -> candidate parallel to a hyperplane (nearly constant rotations): no
             # crossing. The candidate keeps the data finite; an unsolvable segment falls back.
             step = 1.0
         for c in range(4):
-            v_pi[c] = v[k, c] + step * (candidate[c] - v[k, c])
+            v_pi[c] = ddq[k, c] + step * (candidate[c] - ddq[k, c])
         flip = not (condition_met(need_left, n_left, u_left, v_pi, True)
                     and condition_met(need_right, n_right, u_right, v_pi, False))
         for c in range(4):
-            v_new[k, c] = -v_pi[c] if flip else v_pi[c]
+            ddq_new[k, c] = -v_pi[c] if flip else v_pi[c]
         rule[i] = 4
 
 
 @inline
-def condition_met(need, normal, u_other, v, left):
+def condition_met(need, normal, dq_other, ddq, left):
     """
-    Whether curvature ``v`` meets one side's condition at a knot (True if it has none).
+    Whether curvature ``ddq`` meets one side's condition at a knot (True if it has none).
 
-    ``normal``: the side segment's hyperplane normal at this knot; ``u_other``: ``U`` at
+    ``normal``: the side segment's hyperplane normal at this knot; ``dq_other``: ``U`` at
     that segment's other knot. Left: ``<n, U> <n, V> > 0``; right: ``< 0``.
     """
     if not need:
         return True
-    sign = dot4(normal, u_other) * dot4(normal, v)
+    sign = dot4(normal, dq_other) * dot4(normal, ddq)
     return sign > 0.0 if left else sign < 0.0

@@ -55,7 +55,7 @@ def stray_scratch():
 
 
 @inline
-def strays(seg, phi, lam, laws, law_row, q0, q1, u0, u1, v0, v1, c, t, f, arc, s, basis,
+def strays(seg, phi, lam, laws, law_row, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, arc, s, basis,
            bounds, scratch):
     """
     Whether segment ``seg``'s G2 curve strays from its quintic: both curves at the samples.
@@ -68,12 +68,12 @@ def strays(seg, phi, lam, laws, law_row, q0, q1, u0, u1, v0, v1, c, t, f, arc, s
     ``numerator_planes`` and ``quintic_group`` build them.
     """
     cubic_q, quintic_q, cubic_w, quintic_w, rd, offset, b_cubic, b_quintic = scratch
-    _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q, cubic_w,
+    _curves(seg, phi, lam, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, rd, offset, cubic_q, cubic_w,
             quintic_q, quintic_w)
     length = 0.0
     for e in range(2):
-        length = max(length, np.sqrt(t[seg, e, 0] ** 2 + t[seg, e, 1] ** 2
-                                     + t[seg, e, 2] ** 2))
+        length = max(length, np.sqrt(dc[seg, e, 0] ** 2 + dc[seg, e, 1] ** 2
+                                     + dc[seg, e, 2] ** 2))
     chord = np.sqrt((c[seg, 1, 0] - c[seg, 0, 0]) ** 2 + (c[seg, 1, 1] - c[seg, 0, 1]) ** 2
                     + (c[seg, 1, 2] - c[seg, 0, 2]) ** 2)
     length = max(length, chord)
@@ -105,28 +105,28 @@ def strays(seg, phi, lam, laws, law_row, q0, q1, u0, u1, v0, v1, c, t, f, arc, s
 
 
 @inline
-def _curves(seg, phi, lam, q0, q1, u0, u1, v0, v1, c, t, f, rd, offset, cubic_q, cubic_w,
+def _curves(seg, phi, lam, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, rd, offset, cubic_q, cubic_w,
             quintic_q, quintic_w):
     """Control points of segment ``seg``'s G2 cubic and C2 quintic and their numerators."""
-    q0s, q1s, u0s, u1s, v0s, v1s = q0[seg], q1[seg], u0[seg], u1[seg], v0[seg], v1[seg]
-    cubic_into(q0s, q1s, u0s, u1s, phi[seg, 0], phi[seg, 1], lam[seg, 0], lam[seg, 1],
+    q0s, q1s, dq0s, dq1s, ddq0s, ddq1s = q0[seg], q1[seg], dq0[seg], dq1[seg], ddq0[seg], ddq1[seg]
+    cubic_into(q0s, q1s, dq0s, dq1s, phi[seg, 0], phi[seg, 1], lam[seg, 0], lam[seg, 1],
                cubic_q)
-    quintic_into(q0s, q1s, u0s, u1s, v0s, v1s, quintic_q)
+    quintic_into(q0s, q1s, dq0s, dq1s, ddq0s, ddq1s, quintic_q)
     for d in range(3):
         # Relative to the segment's first keyframe, as the schemes build it.
         offset[0, d] = c[seg, 0, d] - c[seg, 0, d]
         offset[1, d] = c[seg, 1, d] - c[seg, 0, d]
-    weight_into(q0s, u0s, v0s, phi[seg, 0], lam[seg, 0], phi[seg, 2], lam[seg, 2], rd[0])
-    weight_into(q1s, u1s, v1s, phi[seg, 1], lam[seg, 1], phi[seg, 3], lam[seg, 3], rd[1])
+    weight_into(q0s, dq0s, ddq0s, phi[seg, 0], lam[seg, 0], phi[seg, 2], lam[seg, 2], rd[0])
+    weight_into(q1s, dq1s, ddq1s, phi[seg, 1], lam[seg, 1], phi[seg, 3], lam[seg, 3], rd[1])
     for e in range(2):
         translation_end_into(rd[e, 0], rd[e, 1], rd[e, 2], phi[seg, e], phi[seg, 2 + e],
-                             offset[e], t[seg, e], f[seg, e], e, cubic_w)
+                             offset[e], dc[seg, e], ddc[seg, e], e, cubic_w)
     # The quintic: phi' = 1, lambda' = lambda'' = phi'' = 0.
-    weight_into(q0s, u0s, v0s, 1.0, 0.0, 0.0, 0.0, rd[0])
-    weight_into(q1s, u1s, v1s, 1.0, 0.0, 0.0, 0.0, rd[1])
+    weight_into(q0s, dq0s, ddq0s, 1.0, 0.0, 0.0, 0.0, rd[0])
+    weight_into(q1s, dq1s, ddq1s, 1.0, 0.0, 0.0, 0.0, rd[1])
     for e in range(2):
-        translation_end_into(rd[e, 0], rd[e, 1], rd[e, 2], 1.0, 0.0, offset[e], t[seg, e],
-                             f[seg, e], e, quintic_w)
+        translation_end_into(rd[e, 0], rd[e, 1], rd[e, 2], 1.0, 0.0, offset[e], dc[seg, e],
+                             ddc[seg, e], e, quintic_w)
 
 
 @inline

@@ -64,7 +64,7 @@ class _Solved:
     def solve(self, local, active, index):
         """Solve the segments ``index`` on ``local`` (their rows are replaced)."""
         _segment_kernel(np.asarray(index, dtype=np.int64), active, local.q0, local.q1,
-                        local.u0, local.u1, local.v0, local.v1, local.c, local.t, local.f,
+                        local.dq0, local.dq1, local.ddq0, local.ddq1, local.c, local.dc, local.ddc,
                         sample_basis(3), *guard_arrays(), MAX_BISECTIONS, self.ratios.d,
                         self.ratios.degenerate, self.ratios.normal, self.phi, self.lam,
                         self.shape, self.code)
@@ -78,7 +78,7 @@ class _Solved:
 
 
 @kernel
-def _segment_kernel(index, active, q0, q1, u0, u1, v0, v1, c, t, f, shape_basis, samples,
+def _segment_kernel(index, active, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, shape_basis, samples,
                     quintic_basis, bounds, max_bisections, d, degenerate, normal, phi, lam,
                     shape, code):
     """
@@ -96,14 +96,14 @@ def _segment_kernel(index, active, q0, q1, u0, u1, v0, v1, c, t, f, shape_basis,
     law = np.empty((1, 6))
     for k in range(index.shape[0]):
         s = index[k]
-        degenerate[s] = cramer_into(q0[s], q1[s], u0[s], u1[s], v0[s], v1[s], cramer, d[s],
+        degenerate[s] = cramer_into(q0[s], q1[s], dq0[s], dq1[s], ddq0[s], ddq1[s], cramer, d[s],
                                     normal[s])
         # Every segment is solved as if solvable (the others give NaN and are masked out).
         parameters_into(d[s], p)
         for e in range(2):
             phi[s, e], phi[s, 2 + e] = p[0, e], p[2, e]
             lam[s, e], lam[s, 2 + e] = p[1, e], p[3, e]
-        cubic_into(q0[s], q1[s], u0[s], u1[s], p[0, 0], p[0, 1], p[1, 0], p[1, 1], ctrl)
+        cubic_into(q0[s], q1[s], dq0[s], dq1[s], p[0, 0], p[0, 1], p[1, 0], p[1, 1], ctrl)
         arc = shape_into(ctrl, shape_basis, result)
         for r in range(4):
             shape[r, s] = result[r]
@@ -117,8 +117,8 @@ def _segment_kernel(index, active, q0, q1, u0, u1, v0, v1, c, t, f, shape_basis,
             law_into(p[0, 0], p[0, 1], p[2, 0], p[2, 1], law[0])
             if not monotone(law[0], max_bisections, law_scratch):
                 code[s] = 4
-            elif strays(s, phi, lam, law, 0, q0, q1, u0, u1, v0, v1, c, t, f, arc, samples,
-                        quintic_basis, bounds, guard):
+            elif strays(s, phi, lam, law, 0, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, arc,
+                        samples, quintic_basis, bounds, guard):
                 code[s] = 3
             else:
                 code[s] = 0
@@ -147,7 +147,7 @@ def build_g2(knot_data):
         group.
 
     """
-    original_v = knot_data.v
+    original_ddq = knot_data.ddq
     active = knot_data.active
     local = knot_data.local()
     # Every segment in one pass; the few whose curvature data change are solved again.
@@ -161,14 +161,14 @@ def build_g2(knot_data):
         # (the mean of both sides) makes far fewer of them fail the guard (design notes).
         seg = np.flatnonzero(rejected)
         knots = np.unique(np.concatenate([seg, seg + 1]))
-        v = knot_data.v.copy()
-        v[knots] = _c1_mean_curvature(knot_data, knots)
+        ddq = knot_data.ddq.copy()
+        ddq[knots] = _c1_mean_curvature(knot_data, knots)
         steps.append(Perturbations(knots=knots, rules=np.full(len(knots), 'c1_cubic_mean'),
-                                   v_old_wxyz=knot_data.v[knots], v_new_wxyz=v[knots]))
-        knot_data = _with_curvature(knot_data, local, solved, v, knots)
+                                   v_old_wxyz=knot_data.ddq[knots], v_new_wxyz=ddq[knots]))
+        knot_data = _with_curvature(knot_data, local, solved, ddq, knots)
         knot_data, again = _perturb(knot_data, local, solved, knots)
         steps.append(again)
-    perturbations = _merge(steps, original_v, knot_data.v)
+    perturbations = _merge(steps, original_ddq, knot_data.ddq)
     code, phi, lam, shape = solved.code, solved.phi, solved.lam, solved.shape
     # The Cramer ratios go before the control points are made and the local data before the
     # table's columns: a lower peak of memory, which a fit of many keyframes pays for in
@@ -200,7 +200,7 @@ def _cubic_group(phi, lam, index, local):
     w_planes = numerator_planes(index, phi, lam, local)
     # The whole rows: the kernel reads phi' and lambda' from columns 0 and 1, and a strided
     # view would be copied to the one layout.
-    q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.u0, local.u1, phi, lam, index)
+    q_ctrl = g2_cubic_ctrl(local.q0, local.q1, local.dq0, local.dq1, phi, lam, index)
     return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_planes.transpose(2, 1, 0))
 
 
@@ -212,34 +212,34 @@ def _adjacent(knots, n_seg):
     return np.flatnonzero(touched[:-1] | touched[1:])
 
 
-def _with_curvature(knot_data, local, solved, v, knots):
+def _with_curvature(knot_data, local, solved, ddq, knots):
     """Take new curvature data at ``knots``: this build's local data and segments follow."""
-    seg = _adjacent(knots, len(local.v0))
-    local.set_curvature(seg, knot_data.h, v)
+    seg = _adjacent(knots, len(local.ddq0))
+    local.set_curvature(seg, knot_data.h, ddq)
     solved.solve(local, knot_data.active, seg)
-    return knot_data.with_curvature(v)
+    return knot_data.with_curvature(ddq)
 
 
 def _perturb(knot_data, local, solved, knots=None):
     """Remark 6 where the conditions fail (among ``knots``); local data and segments follow."""
     perturbations = perturb_curvatures(knot_data, solved.ratios, knots)
     if len(perturbations.knots):
-        v = knot_data.v.copy()
-        v[perturbations.knots] = perturbations.v_new_wxyz
-        knot_data = _with_curvature(knot_data, local, solved, v, perturbations.knots)
+        ddq = knot_data.ddq.copy()
+        ddq[perturbations.knots] = perturbations.v_new_wxyz
+        knot_data = _with_curvature(knot_data, local, solved, ddq, perturbations.knots)
     return knot_data, perturbations
 
 
 def _c1_mean_curvature(knot_data, knots):
     """Mean of the C1 cubics' second derivatives from both sides of each knot ``(K, 4)``."""
-    q, u, h, active = knot_data.q, knot_data.u, knot_data.h, knot_data.active
+    q, dq, h, active = knot_data.q, knot_data.dq, knot_data.h, knot_data.active
     n_seg = len(h)
     seg_l = np.maximum(knots - 1, 0)
     seg_r = np.minimum(knots, n_seg - 1)
     left = (knots >= 1) & active[seg_l]
     right = (knots < n_seg) & active[seg_r]
-    r_l = c1_curvatures(q, u, h, seg_l, 1)
-    r_r = c1_curvatures(q, u, h, seg_r, 0)
+    r_l = c1_curvatures(q, dq, h, seg_l, 1)
+    r_r = c1_curvatures(q, dq, h, seg_r, 0)
     weight = np.stack([left, right], axis=1).astype(float)
     weight /= weight.sum(axis=1, keepdims=True)
     return weight[:, :1] * r_l + weight[:, 1:] * r_r
