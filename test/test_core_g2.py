@@ -4,11 +4,12 @@ from math import comb
 
 from core_checks import assert_g2, assert_interpolates, g2_parameters, rotation_walk
 from core_checks import solved_segments
+from kernel_references import theorem5_holds
 import numpy as np
 import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion
 from ratmotion_ros.core import paper_example
-from ratmotion_ros.core.schemes.g2.cubic import g2_cubic_ctrl, solvable
+from ratmotion_ros.core.schemes.g2.cubic import g2_cubic_ctrl
 from ratmotion_ros.core.schemes.g2.perturbation import RULES
 from ratmotion_ros.tools.analysis import parametric_distance
 from scipy.optimize import root
@@ -63,7 +64,8 @@ def _random_solvable(rng, count):
         q0, q1 = q0 / np.linalg.norm(q0), q1 / np.linalg.norm(q1)
         u0, u1, v0, v1 = rng.normal(size=(4, 4))
         data = [x[None] for x in (q0, q1, u0, u1, v0, v1)]
-        if solvable(solved_segments(*data).ratios)[0]:
+        ratios = solved_segments(*data).ratios
+        if theorem5_holds(ratios.degenerate, ratios.d)[0]:
             found.append(data)
     return found
 

@@ -1,13 +1,14 @@
 """The time law psi of G2 segments: end conditions, exact identity, monotonicity, C2 in time."""
 
 from core_checks import g2_parameters, solved_segments
+from kernel_references import theorem5_holds
 import numpy as np
 import pytest
 from ratmotion_ros.core import paper_example
 from ratmotion_ros.core.knot_data import LocalData
 from ratmotion_ros.core.maths.bezier import bernstein_basis, derivative_ctrl
 from ratmotion_ros.core.maths.quaternion import unit_curve_derivatives, xyzw_to_wxyz
-from ratmotion_ros.core.schemes.g2.cubic import g2_cubic_ctrl, solvable
+from ratmotion_ros.core.schemes.g2.cubic import g2_cubic_ctrl
 from ratmotion_ros.core.schemes.g2.time_law import MAX_BISECTIONS, monotone, monotone_scratch
 from ratmotion_ros.core.schemes.g2.time_law import time_law_coefficients, time_law_values
 from ratmotion_ros.core.schemes.translation import numerator_planes
@@ -122,7 +123,7 @@ def test_g2_segments_through_psi_have_the_hermite_derivatives_in_the_knot_parame
     local = [x[:-1] for x in (Q, h * U, h ** 2 * V)] + [x[1:] for x in (Q, h * U, h ** 2 * V)]
     q0, u0, v0, q1, u1, v1 = local
     solved = solved_segments(q0, q1, u0, u1, v0, v1)
-    assert solvable(solved.ratios).all()
+    assert theorem5_holds(solved.ratios.degenerate, solved.ratios.d).all()
     phi1, lam1, phi2, lam2 = g2_parameters(solved)
     # Exact data that no cubic holds: the reparameterization is far from the identity.
     assert np.max(np.abs(phi1 - 1.0)) > 0.05 and np.max(np.abs(phi2)) > 0.05

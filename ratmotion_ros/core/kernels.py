@@ -22,9 +22,11 @@ class Kernel:
     A loop over segments or samples, called from Python, with one memory layout.
 
     numba compiles one variant per array layout (C, F or strided; writable or read-only), so
-    every array argument is passed C-contiguous and writable: arrays already so (all the
-    outputs the callers allocate) go through as they are, others are copied. One variant per
-    kernel is what ``warm_up.compile_kernels`` compiles once per install.
+    every array argument, and every array in a tuple argument, is passed C-contiguous and
+    writable: arrays already so (all the outputs the callers allocate) go through as they
+    are, others are copied. One variant per kernel is what ``warm_up.compile_kernels``
+    compiles once per install. Tuples of arrays group a kernel's arguments by what they hold
+    (a segment's local data, the guards' constants, the outputs).
     """
 
     def __init__(self, function):
@@ -40,6 +42,8 @@ def _one_layout(value):
     # ``carray``: C-contiguous, aligned and writeable, in one flags object.
     if isinstance(value, np.ndarray) and not value.flags.carray:
         return np.array(value, order='C')
+    if isinstance(value, tuple):
+        return tuple(map(_one_layout, value))
     return value
 
 

@@ -1,12 +1,12 @@
 """Hermite data at the knots in one parameter, and its segment-local form (doc/theory.md, 2)."""
 
 import dataclasses
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 import functools
 
 import numpy as np
 
-from .kernels import kernel
+from .kernels import inline, kernel
 
 
 @dataclass(frozen=True)
@@ -103,15 +103,37 @@ class LocalData:
     dc: np.ndarray
     ddc: np.ndarray
 
+    @property
+    def stacks(self):
+        """
+        Return the arrays as the kernels take them: ``(quaternions, positions)``.
+
+        ``quaternions``: ``(q0, q1, dq0, dq1, ddq0, ddq1)``; ``positions``: ``(c, dc, ddc)``.
+        """
+        return ((self.q0, self.q1, self.dq0, self.dq1, self.ddq0, self.ddq1),
+                (self.c, self.dc, self.ddc))
+
     def set_curvature(self, seg, h, ddq):
         """Take the curvature data ``ddq (N + 1, 4)`` (knot parameter) on segments ``seg``."""
         h2 = h[seg, None] ** 2
         self.ddq0[seg] = h2 * ddq[seg]
         self.ddq1[seg] = h2 * ddq[seg + 1]
 
-    def take(self, index):
-        """Return the data of the segments ``index``."""
-        return LocalData(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
+
+@inline
+def local_quaternions_into(h, dq, ddq, s, out):
+    """
+    Segment ``s``'s local quaternion derivatives into the rows of ``out (4, 4)``.
+
+    ``h U_s``, ``h U_{s+1}``, ``h^2 V_s``, ``h^2 V_{s+1}`` from the knot parameter's ``dq``,
+    ``ddq (N + 1, 4)``: the rows of ``LocalData`` ``dq0, dq1, ddq0, ddq1``.
+    """
+    h2 = h ** 2
+    for k in range(4):
+        out[0, k] = h * dq[s, k]
+        out[1, k] = h * dq[s + 1, k]
+        out[2, k] = h2 * ddq[s, k]
+        out[3, k] = h2 * ddq[s + 1, k]
 
 
 @kernel
@@ -119,11 +141,7 @@ def _local_kernel(h, c, dc, ddc, dq, ddq, quaternions, positions):
     """``KnotData.local`` into ``quaternions (4, S, 4)`` and ``positions (3, S, 2, 3)``."""
     for s in range(h.shape[0]):
         h1, h2 = h[s], h[s] ** 2
-        for k in range(4):
-            quaternions[0, s, k] = h1 * dq[s, k]
-            quaternions[1, s, k] = h1 * dq[s + 1, k]
-            quaternions[2, s, k] = h2 * ddq[s, k]
-            quaternions[3, s, k] = h2 * ddq[s + 1, k]
+        local_quaternions_into(h1, dq, ddq, s, quaternions[:, s])
         for e in range(2):
             for k in range(3):
                 positions[0, s, e, k] = c[s + e, k]

@@ -19,10 +19,10 @@ from .quartic import fit_rows, WINDOW
 from .stage import estimate_knot_data
 from ..constants import DEGENERATE_FALLBACK
 from ..hermite_data import GivenDerivatives
-from ..kernels import kernel
-from ..knot_data import KnotData
+from ..kernels import inline, kernel
+from ..knot_data import KnotData, local_quaternions_into
 from ..schemes.build import SchemeBuild
-from ..schemes.g2.cubic import cramer_into, cramer_scratch, parameters_into
+from ..schemes.g2.cubic import cramer_scratch, solvable, solve_into
 from ..schemes.g2.perturbation import condition_met
 from ..schemes.g2.scheme import build_g2
 
@@ -160,9 +160,8 @@ def inconsistent_knots(build):
     table, active = build.table, build.knot_data.active
     reason = table.fallback_reason
     g2 = active & (reason == '')
-    phi = table.phi
-    far = ((np.abs(phi[:, :2] - 1.0) > MAX_PHI1_OFFSET)
-           | (np.abs(phi[:, 2:]) > MAX_PHI2)).any(axis=1)
+    far = np.empty(len(reason), dtype=bool)
+    _far_kernel(table.phi, far)
     # Per knot, so that one reduction over every motion's knots covers its segments too:
     # segment s starts at knot s, and the inactive segment after a motion marks nothing.
     bad = np.zeros(n_knots, dtype=bool)
@@ -252,8 +251,7 @@ def _screened(keyframes, given):
         dq, ddq = knot_data.dq, knot_data.ddq
     passed = np.empty(len(keyframes.starts), dtype=bool)
     bounds = np.append(keyframes.starts, len(keyframes.knots)).astype(np.int64)
-    _screen_kernel(keyframes.knots, keyframes.q, dq, ddq, fit, bounds,
-                   np.array([MAX_PHI1_OFFSET, MAX_PHI2]), passed)
+    _screen_kernel(keyframes.knots, keyframes.q, (dq, ddq), fit, bounds, passed)
     return _Screen(passed=passed, knot_data=knot_data, dq=dq, ddq=ddq)
 
 
@@ -262,12 +260,14 @@ _FIT_CHUNK = 64
 
 
 @kernel
-def _screen_kernel(knots, q, dq, ddq, fit, bounds, limits, out):
+def _screen_kernel(knots, q, derivatives, fit, bounds, out):
     """
     ``_screened`` into ``out``: motion ``e`` spans knots ``bounds[e] .. bounds[e + 1] - 1``.
 
-    With ``fit``, the rows of ``dq`` and ``ddq`` are fitted from ``q`` as the screen reaches them.
+    ``derivatives``: ``dq, ddq (N + 1, 4)``; with ``fit``, their rows are fitted from ``q``
+    as the screen reaches them.
     """
+    dq, ddq = derivatives
     scratch = cramer_scratch()
     fit_scratch = np.empty((4, WINDOW))
     local = np.empty((4, 4))
@@ -286,29 +286,22 @@ def _screen_kernel(knots, q, dq, ddq, fit, bounds, limits, out):
                 fit_rows(knots, q, lo, hi, fitted, end, fit_scratch, dq, ddq)
                 fitted = end
             now, before = s % 2, 1 - s % 2
-            # As KnotData.local: h U and h^2 V at both ends (h as KnotData.h in a motion).
-            h1 = knots[s + 1] - knots[s]
-            h2 = h1 ** 2
-            for k in range(4):
-                local[0, k] = h1 * dq[s, k]
-                local[1, k] = h1 * dq[s + 1, k]
-                local[2, k] = h2 * ddq[s, k]
-                local[3, k] = h2 * ddq[s + 1, k]
-            degenerate = cramer_into(q[s], q[s + 1], local[0], local[1], local[2], local[3],
-                                     scratch, d[now], normal[now])
+            # As the G2 build: KnotData.local (h as KnotData.h in a motion), then Theorem 5.
+            local_quaternions_into(knots[s + 1] - knots[s], dq, ddq, s, local)
+            degenerate = solve_into((q[s], q[s + 1], local[0], local[1], local[2], local[3]),
+                                    scratch, d[now], normal[now], p)
             # Knot s, between segments s - 1 and s (Remark 6's conditions); the first knot
             # has no left one, and reads no row for it.
-            if not (condition_met(left_used, normal[before, 1], dq[max(s - 1, lo)], ddq[s], True)
-                    and condition_met(not degenerate, normal[now, 0], dq[s + 1], ddq[s], False)):
+            if not (condition_met(left_used, normal[before, 1], dq[max(s - 1, lo)], ddq[s],
+                                  True)
+                    and condition_met(not degenerate, normal[now, 0], dq[s + 1], ddq[s],
+                                      False)):
                 good = False
                 break
-            if not degenerate and d[now, 0, 3] < 0.0 and d[now, 1, 3] > 0.0:
-                parameters_into(d[now], p)
-                for i in range(2):
-                    if abs(p[0, i] - 1.0) > limits[0] or abs(p[2, i]) > limits[1]:
-                        good = False
-                if not good:
-                    break
+            if (solvable(degenerate, d[now, 0, 3], d[now, 1, 3])
+                    and far_from_identity(p[0, 0], p[0, 1], p[2, 0], p[2, 1])):
+                good = False
+                break
             left_used = not degenerate
         # The last knot has its left condition only.
         if good:
@@ -316,6 +309,24 @@ def _screen_kernel(knots, q, dq, ddq, fit, bounds, limits, out):
             good = condition_met(left_used, normal[1 - last % 2, 1], dq[last - 1], ddq[last],
                                  True)
         out[e] = good
+
+
+@kernel
+def _far_kernel(phi, out):
+    """``far_from_identity`` of every row ``(phi_0', phi_1', phi_0'', phi_1'')`` of ``phi``."""
+    for s in range(phi.shape[0]):
+        out[s] = far_from_identity(phi[s, 0], phi[s, 1], phi[s, 2], phi[s, 3])
+
+
+@inline
+def far_from_identity(phi1_0, phi1_1, phi2_0, phi2_1):
+    """
+    Whether a segment's reparameterization is far from the identity.
+
+    ``|phi' - 1| > MAX_PHI1_OFFSET`` or ``|phi''| > MAX_PHI2`` at either end; NaN is not far.
+    """
+    return (abs(phi1_0 - 1.0) > MAX_PHI1_OFFSET or abs(phi1_1 - 1.0) > MAX_PHI1_OFFSET
+            or abs(phi2_0) > MAX_PHI2 or abs(phi2_1) > MAX_PHI2)
 
 
 def _mixed(quartic, spline, keep):

@@ -278,6 +278,7 @@ def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accele
     # theta' at the end of each step, J(d_s)^-1 w_{s+1}: the nonlinear terms need them.
     slopes = np.empty((n_all, 3))
     tmp, work, second = np.empty((3, 3))
+    steps, rows = (delta, coefficients), (pivot_inv, two_h, fixed)
     for b in range(bounds.shape[0] - 1):
         lo, hi = bounds[b], bounds[b + 1]
         for s in range(lo, hi - 1):
@@ -301,12 +302,10 @@ def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accele
             rates[hi - 1, k] = ends[b, 1, k]
             for i in range(lo + 1, hi - 1):
                 rates[i, k] = 0.0
-        _factor_rows(knots, lo, hi, delta, coefficients, rates, pivot_inv, two_h, fixed,
-                     slopes, tmp)
+        _factor_rows(knots, lo, hi, steps, rows, rates, slopes, tmp)
         converged[b] = False
         for _ in range(RATE_ITERATIONS):
-            if _rate_sweep(lo, hi, delta, coefficients, pivot_inv, two_h, fixed, rates, rhs,
-                           slopes, tmp, work):
+            if _rate_sweep(lo, hi, steps, rows, rates, rhs, slopes, (tmp, work)):
                 converged[b] = True
                 break
         for s in range(lo, hi - 1):
@@ -332,10 +331,12 @@ def _rate_spline_kernel(knots, quat, bounds, chord, at_rest, ends, rates, accele
 
 
 @inline
-def _factor_rows(knots, lo, hi, delta, coefficients, rates, pivot_inv, two_h, fixed, slopes,
-                 tmp):
+def _factor_rows(knots, lo, hi, steps, rows, rates, slopes, tmp):
     """
     Block elimination of the interior rows ``lo + 1 .. hi - 2``: what no sweep changes.
+
+    ``steps``: every step's ``delta`` and Jacobian ``coefficients``; ``rows``: the factored
+    rows ``pivot_inv, two_h, fixed``, written here.
 
     Row of knot ``i``: ``2 J_{i-1} w_{i-1} / h_{i-1} + 4 (1 / h_{i-1} + 1 / h_i) w_i
     + 2 J_i^{-1} w_{i+1} / h_i = 6 (d_{i-1} / h_{i-1}^2 + d_i / h_i^2) - n_{i-1}``: the
@@ -351,6 +352,8 @@ def _factor_rows(knots, lo, hi, delta, coefficients, rates, pivot_inv, two_h, fi
     ``rates[lo]``, ``rates[hi - 1]`` moved to it; ``slopes[s]``: ``J(d_s)^-1 w_{s+1}`` of
     the rates before the first sweep (zero but at the last knot).
     """
+    delta, coefficients = steps
+    pivot_inv, two_h, fixed = rows
     for s in range(lo, hi - 1):
         two_h[s] = 2.0 / (knots[s + 1] - knots[s])
     for i in range(lo + 1, hi - 1):
@@ -373,13 +376,17 @@ def _factor_rows(knots, lo, hi, delta, coefficients, rates, pivot_inv, two_h, fi
 
 
 @inline
-def _rate_sweep(lo, hi, delta, coefficients, pivot_inv, two_h, fixed, rates, rhs, slopes,
-                tmp, work):
+def _rate_sweep(lo, hi, steps, rows, rates, rhs, slopes, scratch):
     """
     Solve the factored rows once with the nonlinear terms of ``rates``, ``slopes`` to match.
 
-    Return whether no rate changed by more than ``RATE_TOLERANCE`` relative (False for NaN).
+    ``steps``, ``rows``: as ``_factor_rows`` takes and leaves them; ``scratch``: two
+    3-vectors. Return whether no rate changed by more than ``RATE_TOLERANCE`` relative (False
+    for NaN).
     """
+    delta, coefficients = steps
+    pivot_inv, two_h, fixed = rows
+    tmp, work = scratch
     for i in range(lo + 1, hi - 1):
         _nonlinear_term(delta[i - 1], coefficients[i - 1], slopes[i - 1], work)
         for k in range(3):

@@ -43,6 +43,8 @@ class ShapeCheck:
         samples, or for certified segments an upper bound of it.
     bound : ndarray, shape (S,)
         ``max(MIN_EXCURSION_BOUND, angle between the end rotations)``.
+    passed : ndarray of bool, shape (S,)
+        Segments within the excursion bound and the norm range (``passes``).
 
     """
 
@@ -50,12 +52,7 @@ class ShapeCheck:
     max_norm: np.ndarray
     excursion: np.ndarray
     bound: np.ndarray
-
-    @property
-    def passed(self):
-        """Segments within the excursion bound and the norm range, ``(S,)`` bool."""
-        return ((self.excursion <= self.bound) & (self.max_norm <= NORM_RANGE)
-                & (self.min_norm >= 1.0 / NORM_RANGE))
+    passed: np.ndarray
 
 
 def check_shape(ctrl_wxyz):
@@ -73,13 +70,15 @@ def check_shape(ctrl_wxyz):
 
     """
     out = np.empty((4, len(ctrl_wxyz)))
-    _shape_kernel(planes(ctrl_wxyz), sample_basis(ctrl_wxyz.shape[1] - 1), out)
+    passed = np.empty(len(ctrl_wxyz), dtype=bool)
+    _shape_kernel(planes(ctrl_wxyz), sample_basis(ctrl_wxyz.shape[1] - 1), out, passed)
     min_norm, max_norm, excursion, bound = out
-    return ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion, bound=bound)
+    return ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion, bound=bound,
+                      passed=passed)
 
 
 @kernel
-def _shape_kernel(ctrl_planes, basis, out):
+def _shape_kernel(ctrl_planes, basis, out, passed):
     """``check_shape`` into the rows ``min_norm, max_norm, excursion, bound`` of ``out``."""
     last = ctrl_planes.shape[1] - 1
     # One segment's control points, gathered from the planes ``(4, n + 1, S)``.
@@ -92,6 +91,7 @@ def _shape_kernel(ctrl_planes, basis, out):
         shape_into(ctrl, basis, result)
         for r in range(4):
             out[r, s] = result[r]
+        passed[s] = passes(result)
 
 
 @inline
@@ -132,7 +132,7 @@ def shape_into(ctrl, basis, out):
 
 @inline
 def passes(out):
-    """``ShapeCheck.passed`` of one segment's ``min_norm, max_norm, excursion, bound``."""
+    """Whether one segment's ``min_norm, max_norm, excursion, bound`` pass the guard."""
     return out[2] <= out[3] and out[1] <= NORM_RANGE and out[0] >= 1.0 / NORM_RANGE
 
 

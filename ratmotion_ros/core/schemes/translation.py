@@ -22,32 +22,13 @@ def weight_end_derivatives(q_ctrl):
 
 
 @inline
-def weight_into(q, dq, ddq, p1, l1, p2, l2, out):
+def _weight_into(q, dq, ddq, p1, l1, p2, l2, out):
     """``r, r', r''`` at one end from its data and ``phi', lambda', phi'', lambda''``."""
     qu, uu, qv = dot4(q, dq), dot4(dq, dq), dot4(q, ddq)
     dq2 = l1 ** 2 + 2.0 * l1 * p1 * qu + p1 ** 2 * uu
     out[0] = 1.0
     out[1] = 2.0 * (l1 + p1 * qu)
     out[2] = 2.0 * (dq2 + l2 + (2.0 * l1 * p1 + p2) * qu + p1 ** 2 * qv)
-
-
-@inline
-def translation_end_into(r, dr, ddr, p1, p2, c, dc, ddc, e, ctrl):
-    """
-    Write the three control points ``ctrl (6, 3)`` (point by row) that end ``e`` of ``w`` fixes.
-
-    ``c, dc, ddc (3,)``: the end's position (relative to the segment's origin) and
-    derivatives.
-    """
-    # End e fixes the control points 0, 1, 2 (e = 0) or 5, 4, 3 (e = 1).
-    at, step = (0, 1) if e == 0 else (5, -1)
-    for k in range(3):
-        w = r * c[k]
-        dw = dr * c[k] + p1 * dc[k]
-        ddw = ddr * c[k] + (2.0 * dr * p1 + p2) * dc[k] + p1 ** 2 * ddc[k]
-        ctrl[at, k] = w
-        ctrl[at + step, k] = w + step * dw / 5.0
-        ctrl[at + 2 * step, k] = ddw / 20.0 + 2.0 * ctrl[at + step, k] - w
 
 
 def numerator_planes(index, phi, lam, local):
@@ -60,36 +41,66 @@ def numerator_planes(index, phi, lam, local):
     (doc/theory.md, section 8).
     """
     w_planes = np.empty((3, 6, len(index)))
-    _numerator_kernel(np.asarray(index, dtype=np.int64), phi, lam, local.q0, local.dq0,
-                      local.ddq0, local.q1, local.dq1, local.ddq1, local.c, local.dc, local.ddc,
-                      w_planes)
+    _numerator_kernel(np.asarray(index, dtype=np.int64), (phi, lam), local.stacks, w_planes)
     return w_planes
 
 
 @kernel
-def _numerator_kernel(index, phi, lam, q0, dq0, ddq0, q1, dq1, ddq1, c, dc, ddc, w_planes):
+def _numerator_kernel(index, parameters, local, w_planes):
     """``numerator_planes`` into ``w_planes (3, 6, K)``."""
+    phi, lam = parameters
     w_ctrl = np.empty((6, 3))
-    rd, offset = np.empty(3), np.empty(3)
+    scratch = numerator_scratch()
     shared = phi.shape[0] == 1
     for k in range(index.shape[0]):
         s = index[k]
         row = 0 if shared else s
-        # The two ends by their own calls: a view chosen per end would cost every segment.
-        _end_into(q0[s], dq0[s], ddq0[s], 0, s, phi[row], lam[row], c, dc, ddc, rd, offset,
-                  w_ctrl)
-        _end_into(q1[s], dq1[s], ddq1[s], 1, s, phi[row], lam[row], c, dc, ddc, rd, offset,
-                  w_ctrl)
+        numerator_into(s, phi[row], lam[row], local, scratch, w_ctrl)
         for j in range(6):
             for d in range(3):
                 w_planes[d, j, k] = w_ctrl[j, d]
 
 
 @inline
-def _end_into(q, dq, ddq, e, s, phi, lam, c, dc, ddc, rd, offset, w_ctrl):
-    """Write the control points of ``w_ctrl`` that end ``e`` of segment ``s`` fixes."""
-    weight_into(q, dq, ddq, phi[e], lam[e], phi[2 + e], lam[2 + e], rd)
-    for d in range(3):
-        offset[d] = c[s, e, d] - c[s, 0, d]
-    translation_end_into(rd[0], rd[1], rd[2], phi[e], phi[2 + e], offset, dc[s, e], ddc[s, e],
-                         e, w_ctrl)
+def numerator_scratch():
+    """Work array of ``numerator_into`` (``r, r', r''`` of an end), once per kernel call."""
+    return np.empty(3)
+
+
+@inline
+def numerator_into(seg, phi, lam, local, scratch, w_ctrl):
+    """
+    Segment ``seg``'s numerator ``w`` into ``w_ctrl (6, 3)``, control point by row.
+
+    ``phi, lam (4,)``: its ``(phi_0', phi_1', phi_0'', phi_1'')`` and the same of
+    ``lambda``; ``local``: ``LocalData.stacks``; ``scratch``: ``numerator_scratch()``.
+    """
+    (q0, q1, dq0, dq1, ddq0, ddq1), positions = local
+    # The two ends by their own calls: a view chosen per end would cost every segment.
+    _end_into(0, seg, (q0[seg], dq0[seg], ddq0[seg]), phi, lam, positions, scratch, w_ctrl)
+    _end_into(1, seg, (q1[seg], dq1[seg], ddq1[seg]), phi, lam, positions, scratch, w_ctrl)
+
+
+@inline
+def _end_into(e, seg, quaternion, phi, lam, positions, scratch, w_ctrl):
+    """
+    Write the three control points of ``w_ctrl`` that end ``e`` of segment ``seg`` fixes.
+
+    ``quaternion``: the end's ``q, dq, ddq (4,)``. The end's position is taken relative to
+    the segment's first keyframe.
+    """
+    q, dq, ddq = quaternion
+    c, dc, ddc = positions
+    p1, p2 = phi[e], phi[2 + e]
+    _weight_into(q, dq, ddq, p1, lam[e], p2, lam[2 + e], scratch)
+    r, dr, ddr = scratch[0], scratch[1], scratch[2]
+    # End e fixes the control points 0, 1, 2 (e = 0) or 5, 4, 3 (e = 1).
+    at, step = (0, 1) if e == 0 else (5, -1)
+    for k in range(3):
+        offset = c[seg, e, k] - c[seg, 0, k]
+        w = r * offset
+        dw = dr * offset + p1 * dc[seg, e, k]
+        ddw = ddr * offset + (2.0 * dr * p1 + p2) * dc[seg, e, k] + p1 ** 2 * ddc[seg, e, k]
+        w_ctrl[at, k] = w
+        w_ctrl[at + step, k] = w + step * dw / 5.0
+        w_ctrl[at + 2 * step, k] = ddw / 20.0 + 2.0 * w_ctrl[at + step, k] - w

@@ -54,13 +54,40 @@ def cramer_scratch():
 
 
 @inline
-def cramer_into(q0, q1, dq0, dq1, ddq0, ddq1, scratch, d, normal):
+def solve_into(ends, scratch, d, normal, p):
+    """
+    Theorem 5 on one segment: its ratios, and its cubic's parameters as if it were solvable.
+
+    ``ends``: the segment's local data ``(q0, q1, dq0, dq1, ddq0, ddq1)``, 4-vectors; into
+    ``d (2, 4)`` and ``normal (2, 4)`` (``cramer_into``) and ``p (4, 2)``
+    (``parameters_into``: NaN where the segment is degenerate). Return whether it is
+    degenerate; whether it is solvable is ``solvable(degenerate, d[0, 3], d[1, 3])``.
+    ``scratch``: ``cramer_scratch()``.
+    """
+    degenerate = cramer_into(ends, scratch, d, normal)
+    parameters_into(d, p)
+    return degenerate
+
+
+@inline
+def solvable(degenerate, d04, d14):
+    """
+    Theorem 5's condition ``D_{0,4} < 0 < D_{1,4}``, on a segment that is not degenerate.
+
+    It takes the two ratios, not the ratios' array: the segment loops that call it run faster
+    so (doc/design-notes.md, Fit speed).
+    """
+    return not degenerate and d04 < 0.0 and d14 > 0.0
+
+
+@inline
+def cramer_into(ends, scratch, d, normal):
     """
     Solve ``A_i x = U_{1-i}`` with ``A_i = (Q_i, Q_{1-i}, U_i, V_i)``, so ``x = D_{i,:}``.
 
-    For one segment's local data ``q0 ... ddq1 (4,)``, into its ``d (2, 4)`` and
-    ``normal (2, 4)`` (``CramerRatios``); return whether it is degenerate. ``scratch``:
-    ``cramer_scratch()``.
+    For one segment's local data ``ends = (q0, q1, dq0, dq1, ddq0, ddq1)``, 4-vectors, into
+    its ``d (2, 4)`` and ``normal (2, 4)`` (``CramerRatios``); return whether it is
+    degenerate. ``scratch``: ``cramer_scratch()``.
 
     Modified Gram-Schmidt in the column order of ``A_i``, with the right-hand side swept
     along (Björck's augmented form), which keeps the back-substitution as accurate as LU where
@@ -69,6 +96,7 @@ def cramer_into(q0, q1, dq0, dq1, ddq0, ddq1, scratch, d, normal):
     ``U_i, V_i`` in the complement. The same pass gives the conditioning and the normal of
     Remark 6.
     """
+    q0, q1, dq0, dq1, ddq0, ddq1 = ends
     # cols: U0, U1, V0, V1 with their in-plane coordinates and lengths.
     cols, plane, length, basis = scratch
     e0, e1, f0, f1, b = basis[0], basis[1], basis[2], basis[3], basis[4]
@@ -112,11 +140,6 @@ def cramer_into(q0, q1, dq0, dq1, ddq0, ddq1, scratch, d, normal):
             for j in range(4):
                 d[i, j] = np.nan
     return degenerate
-
-
-def solvable(ratios):
-    """Theorem 5's condition ``D_{0,4} < 0 < D_{1,4}`` on non-degenerate segments, ``(S,)``."""
-    return ~ratios.degenerate & (ratios.d[:, 0, 3] < 0.0) & (ratios.d[:, 1, 3] > 0.0)
 
 
 @inline

@@ -17,7 +17,8 @@ import numpy as np
 
 from .cubic import cubic_into
 from .time_law import law_at
-from ..translation import translation_end_into, weight_into
+from ..c2_quintic import UNIT_PHI
+from ..translation import numerator_into, numerator_scratch
 from ...kernels import inline
 from ...maths.bezier import bernstein_basis, quintic_into
 
@@ -50,26 +51,34 @@ def _guard_arrays(translation_bound, rotation_bound, min_arc):
 @inline
 def stray_scratch():
     """Work arrays of ``strays``, allocated once per kernel call."""
-    return (np.empty((4, 4)), np.empty((6, 4)), np.empty((6, 3)), np.empty((6, 3)),
-            np.empty((2, 3)), np.empty((2, 3)), np.empty(4), np.empty(6))
+    curves = np.empty((4, 4)), np.empty((6, 4)), np.empty((6, 3)), np.empty((6, 3))
+    # The quintic's parameters: phi' = 1, lambda' = lambda'' = phi'' = 0.
+    unit = UNIT_PHI, np.zeros(4)
+    return curves, unit, numerator_scratch(), np.empty(4), np.empty(6)
 
 
 @inline
-def strays(seg, phi, lam, laws, law_row, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, arc, s, basis,
-           bounds, scratch):
+def strays(seg, parameters, laws, law_row, local, arc, guard, scratch):
     """
     Whether segment ``seg``'s G2 curve strays from its quintic: both curves at the samples.
 
-    ``phi, lam (S, 4)``: every segment's ``(phi_0', phi_1', phi_0'', phi_1'')`` and the same
-    of ``lambda``; ``laws[law_row]``: the segment's time law; the other arrays: segment-local
-    data (``LocalData``); ``arc``: the rotation angle between the segment's unit end
-    quaternions (``shape_guard.shape_into``); ``s, basis, bounds``: ``guard_arrays()``. The
-    curves are built in the loop from the local data, as ``g2_cubic_ctrl``,
-    ``numerator_planes`` and ``quintic_group`` build them.
+    ``parameters``: every segment's ``phi, lam (S, 4)``, ``(phi_0', phi_1', phi_0'',
+    phi_1'')`` and the same of ``lambda``; ``laws[law_row]``: the segment's time law;
+    ``local``: ``LocalData.stacks``; ``arc``: the rotation angle between the segment's unit
+    end quaternions (``shape_guard.shape_into``); ``guard``: ``guard_arrays()``;
+    ``scratch``: ``stray_scratch()``. The curves are built in the loop from the local data,
+    as ``g2_cubic_ctrl``, ``numerator_planes`` and ``quintic_group`` build them.
     """
-    cubic_q, quintic_q, cubic_w, quintic_w, rd, offset, b_cubic, b_quintic = scratch
-    _curves(seg, phi, lam, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, rd, offset, cubic_q, cubic_w,
-            quintic_q, quintic_w)
+    s, basis, bounds = guard
+    curves, unit, numerator, b_cubic, b_quintic = scratch
+    cubic_q, quintic_q, cubic_w, quintic_w = curves
+    phi, lam = parameters
+    (q0, q1, dq0, dq1, ddq0, ddq1), (c, dc, ddc) = local
+    cubic_into(q0[seg], q1[seg], dq0[seg], dq1[seg], phi[seg, 0], phi[seg, 1], lam[seg, 0],
+               lam[seg, 1], cubic_q)
+    quintic_into(q0[seg], q1[seg], dq0[seg], dq1[seg], ddq0[seg], ddq1[seg], quintic_q)
+    numerator_into(seg, phi[seg], lam[seg], local, numerator, cubic_w)
+    numerator_into(seg, unit[0], unit[1], local, numerator, quintic_w)
     length = 0.0
     for e in range(2):
         length = max(length, np.sqrt(dc[seg, e, 0] ** 2 + dc[seg, e, 1] ** 2
@@ -102,31 +111,6 @@ def strays(seg, phi, lam, laws, law_row, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, dd
         if not (moved2 <= bound2 and turned2 <= chord2):
             return True
     return False
-
-
-@inline
-def _curves(seg, phi, lam, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, rd, offset, cubic_q, cubic_w,
-            quintic_q, quintic_w):
-    """Control points of segment ``seg``'s G2 cubic and C2 quintic and their numerators."""
-    q0s, q1s, dq0s, dq1s, ddq0s, ddq1s = q0[seg], q1[seg], dq0[seg], dq1[seg], ddq0[seg], ddq1[seg]
-    cubic_into(q0s, q1s, dq0s, dq1s, phi[seg, 0], phi[seg, 1], lam[seg, 0], lam[seg, 1],
-               cubic_q)
-    quintic_into(q0s, q1s, dq0s, dq1s, ddq0s, ddq1s, quintic_q)
-    for d in range(3):
-        # Relative to the segment's first keyframe, as the schemes build it.
-        offset[0, d] = c[seg, 0, d] - c[seg, 0, d]
-        offset[1, d] = c[seg, 1, d] - c[seg, 0, d]
-    weight_into(q0s, dq0s, ddq0s, phi[seg, 0], lam[seg, 0], phi[seg, 2], lam[seg, 2], rd[0])
-    weight_into(q1s, dq1s, ddq1s, phi[seg, 1], lam[seg, 1], phi[seg, 3], lam[seg, 3], rd[1])
-    for e in range(2):
-        translation_end_into(rd[e, 0], rd[e, 1], rd[e, 2], phi[seg, e], phi[seg, 2 + e],
-                             offset[e], dc[seg, e], ddc[seg, e], e, cubic_w)
-    # The quintic: phi' = 1, lambda' = lambda'' = phi'' = 0.
-    weight_into(q0s, dq0s, ddq0s, 1.0, 0.0, 0.0, 0.0, rd[0])
-    weight_into(q1s, dq1s, ddq1s, 1.0, 0.0, 0.0, 0.0, rd[1])
-    for e in range(2):
-        translation_end_into(rd[e, 0], rd[e, 1], rd[e, 2], 1.0, 0.0, offset[e], dc[seg, e],
-                             ddc[seg, e], e, quintic_w)
 
 
 @inline

@@ -4,24 +4,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cubic import cramer_into, cramer_scratch, CramerRatios, cubic_into, g2_cubic_ctrl
-from .cubic import parameters_into, solvable
+from .cubic import cramer_scratch, CramerRatios, cubic_into, g2_cubic_ctrl, solvable
+from .cubic import solve_into
 from .perturbation import perturb_curvatures, Perturbations
 from .quintic_guard import guard_arrays, stray_scratch, strays
 from .time_law import law_into, MAX_BISECTIONS, monotone, monotone_scratch
 from ..build import SchemeBuild
 from ..c2_quintic import quintic_group, UNIT_PHI
 from ..segments import SegmentGroup, SegmentTable
-from ..shape_guard import check_shape, passes, sample_basis, shape_into, ShapeCheck
+from ..shape_guard import check_shape, passes, sample_basis, shape_into
 from ..translation import numerator_planes
 from ...constants import DEGENERATE_FALLBACK, SHAPE_FALLBACK, TIME_LAW_FALLBACK
 from ...constants import UNSOLVABLE_FALLBACK
 from ...kernels import kernel
 from ...maths.c1_cubic import c1_curvatures
 
-# Segment table columns, indexed by code.
+# Why a segment's cubic does not serve, by code (0: it serves), in the order the kernel tests.
+_DEGENERATE, _UNSOLVABLE, _ROTATION_GUARD, _TIME_LAW, _QUINTIC_GUARD = range(1, 6)
+# Segment table columns, indexed by code: both guards are reported as 'shape'.
 _REASONS = np.array(['', DEGENERATE_FALLBACK, UNSOLVABLE_FALLBACK, SHAPE_FALLBACK,
-                     TIME_LAW_FALLBACK])
+                     TIME_LAW_FALLBACK, SHAPE_FALLBACK])
 _SCHEMES = np.array(['c2_fallback', 'g2'])
 
 
@@ -63,32 +65,34 @@ class _Solved:
 
     def solve(self, local, active, index):
         """Solve the segments ``index`` on ``local`` (their rows are replaced)."""
-        _segment_kernel(np.asarray(index, dtype=np.int64), active, local.q0, local.q1,
-                        local.dq0, local.dq1, local.ddq0, local.ddq1, local.c, local.dc, local.ddc,
-                        sample_basis(3), *guard_arrays(), MAX_BISECTIONS, self.ratios.d,
-                        self.ratios.degenerate, self.ratios.normal, self.phi, self.lam,
-                        self.shape, self.code)
+        ratios = self.ratios
+        _segment_kernel(np.asarray(index, dtype=np.int64), active, local.stacks,
+                        (sample_basis(3), guard_arrays(), MAX_BISECTIONS),
+                        (ratios.d, ratios.degenerate, ratios.normal, self.phi, self.lam,
+                         self.shape, self.code))
 
     @property
-    def shape_check(self):
-        """Return the ShapeCheck of the cubics."""
-        min_norm, max_norm, excursion, bound = self.shape
-        return ShapeCheck(min_norm=min_norm, max_norm=max_norm, excursion=excursion,
-                          bound=bound)
+    def shape_rejected(self):
+        """Segments whose solvable cubic the rotation guard rejects, ``(S,)`` bool."""
+        return self.code == _ROTATION_GUARD
 
 
 @kernel
-def _segment_kernel(index, active, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, shape_basis, samples,
-                    quintic_basis, bounds, max_bisections, d, degenerate, normal, phi, lam,
-                    shape, code):
+def _segment_kernel(index, active, local, guards, out):
     """
     ``_Solved.solve``: per segment, ratios, cubic, rotation guard, time law, quintic guard.
 
-    The tests in the order of the fallback reasons: degenerate, unsolvable, ``'shape'``
-    (rotation guard), ``'time_law'`` (monotone psi), ``'shape'`` (quintic guard).
+    ``local``: ``LocalData.stacks``; ``guards``: the rotation guard's sample basis, the
+    quintic guard's ``guard_arrays()`` and the time law's bisections; ``out``: the arrays of
+    ``_Solved``, ratios first. The tests in the order of the fallback reasons: degenerate,
+    unsolvable, ``'shape'`` (rotation guard), ``'time_law'`` (monotone psi), ``'shape'``
+    (quintic guard).
     """
+    q0, q1, dq0, dq1, ddq0, ddq1 = local[0]
+    shape_basis, guard, max_bisections = guards
+    d, degenerate, normal, phi, lam, shape, code = out
     cramer = cramer_scratch()
-    guard = stray_scratch()
+    stray = stray_scratch()
     law_scratch = monotone_scratch(max_bisections)
     p = np.empty((4, 2))
     ctrl = np.empty((4, 4))
@@ -96,10 +100,9 @@ def _segment_kernel(index, active, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, sha
     law = np.empty((1, 6))
     for k in range(index.shape[0]):
         s = index[k]
-        degenerate[s] = cramer_into(q0[s], q1[s], dq0[s], dq1[s], ddq0[s], ddq1[s], cramer, d[s],
-                                    normal[s])
         # Every segment is solved as if solvable (the others give NaN and are masked out).
-        parameters_into(d[s], p)
+        degenerate[s] = solve_into((q0[s], q1[s], dq0[s], dq1[s], ddq0[s], ddq1[s]),
+                                   cramer, d[s], normal[s], p)
         for e in range(2):
             phi[s, e], phi[s, 2 + e] = p[0, e], p[2, e]
             lam[s, e], lam[s, 2 + e] = p[1, e], p[3, e]
@@ -107,19 +110,17 @@ def _segment_kernel(index, active, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, sha
         arc = shape_into(ctrl, shape_basis, result)
         for r in range(4):
             shape[r, s] = result[r]
-        solvable = not degenerate[s] and d[s, 0, 3] < 0.0 and d[s, 1, 3] > 0.0
-        if not (solvable and active[s]):
-            code[s] = 1 if degenerate[s] else 2
+        if not (solvable(degenerate[s], d[s, 0, 3], d[s, 1, 3]) and active[s]):
+            code[s] = _DEGENERATE if degenerate[s] else _UNSOLVABLE
         elif not passes(result):
-            code[s] = 3
+            code[s] = _ROTATION_GUARD
         else:
             # A G2 segment is traversed through its time law, which must be monotone.
             law_into(p[0, 0], p[0, 1], p[2, 0], p[2, 1], law[0])
             if not monotone(law[0], max_bisections, law_scratch):
-                code[s] = 4
-            elif strays(s, phi, lam, law, 0, q0, q1, dq0, dq1, ddq0, ddq1, c, dc, ddc, arc,
-                        samples, quintic_basis, bounds, guard):
-                code[s] = 3
+                code[s] = _TIME_LAW
+            elif strays(s, (phi, lam), law, 0, local, arc, guard, stray):
+                code[s] = _QUINTIC_GUARD
             else:
                 code[s] = 0
 
@@ -153,7 +154,7 @@ def build_g2(knot_data):
     # Every segment in one pass; the few whose curvature data change are solved again.
     solved = solve_segments(local, active)
     knot_data, first = _perturb(knot_data, local, solved)
-    rejected = solvable(solved.ratios) & active & ~solved.shape_check.passed
+    rejected = solved.shape_rejected
     steps = [first]
     if rejected.any():
         # Shape remedy (doc/theory.md, section 6): curvature data estimated from rough
