@@ -112,7 +112,8 @@ ROSDEP_KEYS = {
 
 def _imports(folder):
     """Return the top-level names of every module imported by the Python files below ``folder``."""
-    own = {name.rsplit('.', 1)[0] for name in os.listdir(os.path.join(ROOT, 'test'))}
+    own = {name.rsplit('.', 1)[0] for _, _, files in os.walk(os.path.join(ROOT, 'test'))
+           for name in files}
     own |= {'ratmotion_ros', 'msg_adapters'}
     found = set()
     for base, _, files in os.walk(os.path.join(ROOT, folder)):

@@ -12,8 +12,8 @@ import sys
 from ratmotion_ros.bag_tool import cli
 from ratmotion_ros.core import warm_up
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
 
 
 WARM_UP = 'from ratmotion_ros.core.warm_up import compile_kernels; compile_kernels()'

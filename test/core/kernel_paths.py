@@ -5,7 +5,7 @@
 """
 Run every public path of the core on data unlike the warm-up's; print numba's cache record.
 
-``python test/kernel_paths.py`` prints one JSON object: per kernel of ``ratmotion_ros.core``,
+``python test/core/kernel_paths.py`` prints one JSON object: per kernel of ``ratmotion_ros.core``,
 the signatures this process loaded from numba's cache (``hits``) and those it had to compile
 (``misses``). After ``compile_kernels()``, ``misses`` must be empty (test_warm_up.py).
 """
