@@ -9,7 +9,10 @@ motions. For the short keyframe sequences of bag messages this is many times fas
 ``interpolate_motion`` call each, and the motions are the same.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -19,9 +22,13 @@ from .motion.report import MotionReport
 from .motion.sampling import sample_parameters, sample_poses
 from .motion.spline_motion import SplineMotion
 from .pipeline import Fit, fit, joined_keyframes
+from .schemes.build import SchemeBuild
 from .validation import estimation_checked, samples_allocated, samples_per_segment_checked
 from .validation import scheme_options
 from .validation import validate_entries
+
+# One motion's keyframes: ``(positions, quat_xyzw, times or None)``, as array-likes.
+Entry = tuple[Any, Any, Any]
 
 
 @dataclass(frozen=True)
@@ -44,7 +51,9 @@ class SampledMotion:
     report: MotionReport
 
 
-def interpolate_motions(keyframes, *, scheme='g2', estimation='auto', time_law=True):
+def interpolate_motions(keyframes: Sequence[Entry], *, scheme: str = 'g2',
+                        estimation: str = 'auto',
+                        time_law: bool = True) -> list[SplineMotion | MotionInputError]:
     """
     Many independent motions at once, from keyframes alone.
 
@@ -78,7 +87,7 @@ def interpolate_motions(keyframes, *, scheme='g2', estimation='auto', time_law=T
 
     """
     estimation = estimation_checked(estimation, time_law)
-    results = validate_entries(keyframes, scheme)
+    results: list[Any] = validate_entries(keyframes, scheme)
     joint = _joint_build(results, scheme, estimation)
     if joint is not None:
         reports = joint.reports()
@@ -87,8 +96,9 @@ def interpolate_motions(keyframes, *, scheme='g2', estimation='auto', time_law=T
     return results
 
 
-def sample_motions(keyframes, samples_per_segment, *, scheme='g2', estimation='auto',
-                   time_law=True):
+def sample_motions(keyframes: Sequence[Entry], samples_per_segment: int, *, scheme: str = 'g2',
+                   estimation: str = 'auto',
+                   time_law: bool = True) -> list[SampledMotion | MotionInputError]:
     """
     Dense samples of many independent motions, from keyframes alone.
 
@@ -124,7 +134,7 @@ def sample_motions(keyframes, samples_per_segment, *, scheme='g2', estimation='a
     """
     k = samples_per_segment_checked(samples_per_segment)
     estimation = estimation_checked(estimation, time_law)
-    results = validate_entries(keyframes, scheme)
+    results: list[Any] = validate_entries(keyframes, scheme)
     joint = _joint_build(results, scheme, estimation)
     if joint is None:
         return results
@@ -159,30 +169,30 @@ class _JointBuild:
 
     """
 
-    index: list
-    firsts: list
-    sizes: list
-    warnings: list
+    index: list[int]
+    firsts: list[int]
+    sizes: list[int]
+    warnings: list[tuple[str, ...]]
     fitted: Fit
 
     @property
-    def build(self):
+    def build(self) -> SchemeBuild:
         """Return the joint ``SchemeBuild``."""
         return self.fitted.build
 
-    def knot_range(self):
+    def knot_range(self) -> tuple[np.ndarray, np.ndarray]:
         """Return the first and last knot ``(E,)`` of every entry in the joint build."""
         firsts, sizes = np.array(self.firsts), np.array(self.sizes)
         return self.build.pieces * firsts, self.build.pieces * (firsts + sizes - 1)
 
-    def reports(self):
+    def reports(self) -> list[MotionReport]:
         """Return the ``MotionReport`` of every entry."""
         first, last = self.knot_range()
         return MotionReport.of(self.build, self.fitted.estimation).split(
             first, last, self.warnings, self.build.pieces)
 
 
-def _joint_build(results, scheme, estimation):
+def _joint_build(results: list, scheme: str, estimation: str) -> _JointBuild | None:
     """Build the entries that ``results`` holds ``Keyframes`` for, together; None if none."""
     index = [i for i, r in enumerate(results) if not isinstance(r, MotionInputError)]
     if not index:

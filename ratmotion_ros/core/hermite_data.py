@@ -1,9 +1,14 @@
 """User-supplied Hermite data: derivatives at the keyframes with respect to the knot parameter."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from .keyframes import Keyframes
 from .maths.quaternion import unit_curve_derivatives, xyzw_to_wxyz
 
 
@@ -23,10 +28,10 @@ class HermiteData:
 
     """
 
-    T: np.ndarray = None
-    F: np.ndarray = None
-    U: np.ndarray = None
-    V: np.ndarray = None
+    T: ArrayLike | None = None
+    F: ArrayLike | None = None
+    U: ArrayLike | None = None
+    V: ArrayLike | None = None
 
 
 @dataclass(frozen=True)
@@ -44,13 +49,13 @@ class GivenDerivatives:
 
     """
 
-    dc: np.ndarray = None
-    ddc: np.ndarray = None
-    dq: np.ndarray = None
-    ddq: np.ndarray = None
+    dc: np.ndarray | None = None
+    ddc: np.ndarray | None = None
+    dq: np.ndarray | None = None
+    ddq: np.ndarray | None = None
 
 
-def given_derivatives(hermite, keyframes):
+def given_derivatives(hermite: HermiteData, keyframes: Keyframes) -> GivenDerivatives:
     """
     Convert validated ``HermiteData`` to the derivatives of the aligned unit curve.
 
@@ -84,4 +89,6 @@ def given_derivatives(hermite, keyframes):
         ddq = None if hermite.V is None else ddq
     elif hermite.V is not None:
         ddq = xyzw_to_wxyz(hermite.V) * scale
-    return GivenDerivatives(dc=hermite.T, ddc=hermite.F, dq=dq, ddq=ddq)
+    # Validated: the position fields are None or float arrays.
+    dc, ddc = (cast('np.ndarray | None', x) for x in (hermite.T, hermite.F))
+    return GivenDerivatives(dc=dc, ddc=ddc, dq=dq, ddq=ddq)

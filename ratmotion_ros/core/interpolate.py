@@ -1,6 +1,11 @@
 """``interpolate_motion``: the pipeline for one motion, and ``sample_count``."""
 
+from __future__ import annotations
+
+from numpy.typing import ArrayLike
+
 from .constants import G1_INSERTED
+from .hermite_data import HermiteData
 from .motion.report import MotionReport
 from .motion.spline_motion import SplineMotion
 from .pipeline import fit
@@ -8,8 +13,11 @@ from .schemes.g1_quartic import pieces_per_interval
 from .validation import estimation_checked, validate_motion
 
 
-def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite=None,
-                       g1_phi=None, g1_inserted=None, estimation='auto', time_law=True):
+def interpolate_motion(positions: ArrayLike, quat_xyzw: ArrayLike, *,
+                       times: ArrayLike | None = None, scheme: str = 'g2',
+                       hermite: HermiteData | None = None, g1_phi: ArrayLike | None = None,
+                       g1_inserted: str | None = None, estimation: str = 'auto',
+                       time_law: bool = True) -> SplineMotion:
     """
     Rational spline motion through keyframe poses.
 
@@ -67,7 +75,7 @@ def interpolate_motion(positions, quat_xyzw, *, times=None, scheme='g2', hermite
                                                     valid.keyframes.warnings), time_law)
 
 
-def sample_count(n_keyframes, samples_per_segment, scheme='g2'):
+def sample_count(n_keyframes: int, samples_per_segment: int, scheme: str = 'g2') -> int:
     """
     Count the poses ``interpolate_motion(...).sample(samples_per_segment)`` returns.
 

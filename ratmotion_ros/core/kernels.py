@@ -9,7 +9,10 @@ masked afterwards, instead of raising) and is compiled once per machine (``cache
 to the sources, or in the user's cache directory where those are read-only).
 """
 
+from __future__ import annotations
+
 import functools
+from typing import Any, Callable
 
 import numba
 import numpy as np
@@ -29,17 +32,16 @@ class Kernel:
     (a segment's local data, the guards' constants, the outputs).
     """
 
-    def __init__(self, function):
+    def __init__(self, function: Callable[..., Any]) -> None:
         self.dispatcher = _compile(function)
         functools.update_wrapper(self, function)
 
-    def __call__(self, *args):
+    def __call__(self, *args: Any) -> Any:
         """Run the compiled loop on ``args``."""
         return self.dispatcher(*map(_one_layout, args))
 
 
-def _one_layout(value):
-    # ``carray``: C-contiguous, aligned and writeable, in one flags object.
+def _one_layout(value: Any) -> Any:
     if isinstance(value, np.ndarray) and not value.flags.carray:
         return np.array(value, order='C')
     if isinstance(value, tuple):
@@ -54,18 +56,18 @@ inline = numba.njit(cache=True, error_model='numpy', inline='always')
 
 
 @inline
-def dot4(a, b):
+def dot4(a: np.ndarray, b: np.ndarray) -> float:
     """Dot product of two 4-vectors (numba's ``np.dot`` calls BLAS, slow at this size)."""
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
 
 
 @inline
-def nan_min(a, b):
+def nan_min(a: float, b: float) -> float:
     """Smaller of two floats, NaN if either is NaN (as ``np.minimum``; Python's ``min`` is not)."""
     return a if a != a or a < b else b
 
 
 @inline
-def nan_max(a, b):
+def nan_max(a: float, b: float) -> float:
     """Larger of two floats, NaN if either is NaN (as ``np.maximum``)."""
     return a if a != a or a > b else b

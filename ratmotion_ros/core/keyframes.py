@@ -4,6 +4,8 @@ Validated keyframes: knots, positions and unit quaternions on one hemisphere (pa
 One motion, or several stored one after the other.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 import math
 
@@ -49,10 +51,10 @@ class Keyframes:
     norms: np.ndarray
     starts: np.ndarray
     pause: np.ndarray
-    warnings: tuple
+    warnings: tuple[str, ...]
 
     @property
-    def active(self):
+    def active(self) -> np.ndarray:
         """Segments within one motion, ``(M - 1,)`` bool: not the ones joining two motions."""
         active = np.ones(len(self.knots) - 1, dtype=bool)
         active[self.starts[1:] - 1] = False
@@ -79,7 +81,7 @@ class AlignedQuaternions:
     dots: np.ndarray
 
 
-def aligned_quaternions(quat_xyzw, starts):
+def aligned_quaternions(quat_xyzw: np.ndarray, starts: np.ndarray) -> AlignedQuaternions:
     """
     Normalise and align the keyframe rotations of motions stored one after the other.
 
@@ -105,7 +107,7 @@ def aligned_quaternions(quat_xyzw, starts):
     return AlignedQuaternions(q=q, signs=signs, norms=norms, dots=dots)
 
 
-def quaternion_norms(quat_xyzw):
+def quaternion_norms(quat_xyzw: np.ndarray) -> np.ndarray:
     """
     Return ``|quat_xyzw|`` of every row, without overflow or underflow.
 
@@ -127,7 +129,7 @@ def quaternion_norms(quat_xyzw):
 
 
 @inline
-def _scaled(x, y, z, w):
+def _scaled(x: float, y: float, z: float, w: float) -> tuple[float, float, float, float, int]:
     """
     Scale the components so that their squares neither overflow nor underflow.
 

@@ -1,5 +1,7 @@
 """Hermite data at the knots in one parameter, and its segment-local form (doc/theory.md, 2)."""
 
+from __future__ import annotations
+
 import dataclasses
 from dataclasses import dataclass
 import functools
@@ -40,22 +42,22 @@ class KnotData:
     active: np.ndarray
 
     @functools.cached_property
-    def h(self):
+    def h(self) -> np.ndarray:
         """Segment lengths ``(N,)``; 1 for inactive segments, so that their data stay finite."""
         # Cached: a G2 build reads them a dozen times.
         return np.where(self.active, np.diff(self.knots), 1.0)
 
-    def with_curvature(self, ddq):
+    def with_curvature(self, ddq: np.ndarray) -> KnotData:
         """Copy with the quaternion second derivatives replaced."""
         return dataclasses.replace(self, ddq=ddq)
 
-    def part(self, lo, hi):
+    def part(self, lo: int, hi: int) -> KnotData:
         """Return the data of knots ``lo .. hi - 1``."""
         return KnotData(knots=self.knots[lo:hi], c=self.c[lo:hi], dc=self.dc[lo:hi],
                         ddc=self.ddc[lo:hi], q=self.q[lo:hi], dq=self.dq[lo:hi],
                         ddq=self.ddq[lo:hi], active=self.active[lo:hi - 1])
 
-    def local(self):
+    def local(self) -> LocalData:
         """
         Segment-local data, ``t in [0, 1]``: ``h U``, ``h^2 V``, ``h T``, ``h^2 F``.
 
@@ -104,7 +106,7 @@ class LocalData:
     ddc: np.ndarray
 
     @property
-    def stacks(self):
+    def stacks(self) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
         """
         Return the arrays as the kernels take them: ``(quaternions, positions)``.
 
@@ -113,7 +115,7 @@ class LocalData:
         return ((self.q0, self.q1, self.dq0, self.dq1, self.ddq0, self.ddq1),
                 (self.c, self.dc, self.ddc))
 
-    def set_curvature(self, seg, h, ddq):
+    def set_curvature(self, seg: np.ndarray, h: np.ndarray, ddq: np.ndarray) -> None:
         """Take the curvature data ``ddq (N + 1, 4)`` (knot parameter) on segments ``seg``."""
         h2 = h[seg, None] ** 2
         self.ddq0[seg] = h2 * ddq[seg]
@@ -121,7 +123,8 @@ class LocalData:
 
 
 @inline
-def local_quaternions_into(h, dq, ddq, s, out):
+def local_quaternions_into(h: float, dq: np.ndarray, ddq: np.ndarray, s: int,
+                           out: np.ndarray) -> None:
     """
     Segment ``s``'s local quaternion derivatives into the rows of ``out (4, 4)``.
 

@@ -5,7 +5,10 @@ The paper's example motion (paper, Section 8), with exact derivatives.
 ``c(t) = (3 log(t + 1) cos t, 3 log(t + 1) sin t, 3 (t + 1))`` for ``t in [0, 8]``.
 """
 
+from __future__ import annotations
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .hermite_data import HermiteData
 from .maths.quaternion import wxyz_to_xyzw
@@ -16,7 +19,7 @@ TABLE1 = ((1.0, 4.19949e-3), (1 / 2, 1.41924e-4), (1 / 4, 3.51037e-6), (1 / 8, 7
           (1 / 16, 1.27319e-9), (1 / 32, 2.1373e-11))
 
 
-def quaternion(t):
+def quaternion(t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``q, q', q''`` of the (non-unit) example quaternion curve, each ``(M, 4)`` xyzw."""
     t = np.asarray(t, dtype=float)
     a, b = np.pi / 4.0, np.pi / 10.0
@@ -28,7 +31,7 @@ def quaternion(t):
     return wxyz_to_xyzw(q), wxyz_to_xyzw(dq), wxyz_to_xyzw(ddq)
 
 
-def position(t):
+def position(t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``c, c', c''`` of the example's origin trajectory, each ``(M, 3)``."""
     t = np.asarray(t, dtype=float)
     log, inv = np.log(t + 1.0), 1.0 / (t + 1.0)
@@ -42,13 +45,14 @@ def position(t):
     return c, dc, ddc
 
 
-def pose(t):
+def pose(t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Exact poses ``(positions (M, 3), unit quat_xyzw (M, 4))`` of the example at ``t``."""
     q = quaternion(t)[0]
     return position(t)[0], q / np.linalg.norm(q, axis=-1, keepdims=True)
 
 
-def keyframes(h, t_end=T_END):
+def keyframes(h: float,
+              t_end: float = T_END) -> tuple[np.ndarray, np.ndarray, np.ndarray, HermiteData]:
     """
     Knots ``t_i = i h`` on ``[0, t_end]`` with poses and exact Hermite data.
 

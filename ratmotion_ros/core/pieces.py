@@ -18,22 +18,32 @@ none), and every other step of a segment is computed from the data at its two en
 (``estimation.choice``).
 """
 
+from __future__ import annotations
+
 import dataclasses
 from dataclasses import dataclass
 import functools
+from typing import Any, Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from .batch import Entry
 from .constants import FALLBACK_REASONS, SHAPE_FALLBACK
 from .errors import MotionInputError
 from .estimation.choice import estimated_data, inconsistent_knots, motions_consistent
+from .estimation.choice import EstimatedData
 from .estimation.pauses import paused_keyframes, with_pause_reasons
 from .hermite_data import GivenDerivatives
+from .knot_data import KnotData
+from .motion.kinematics import Kinematics
 from .motion.report import MotionReport
 from .motion.spline_motion import SplineMotion
 from .pipeline import joined_keyframes
+from .schemes.build import SchemeBuild
 from .schemes.g2.scheme import build_g2
 from .schemes.stage import build_scheme
+from .schemes.stage import SchemeOptions
 from .validation import estimation_checked, parameters_checked, scheme_options
 from .validation import validate_entries
 
@@ -58,12 +68,12 @@ class FittedPieces:
 
     """
 
-    results: list
-    motion: object
+    results: list[MotionInputError | None]
+    motion: PiecewiseMotion | None
 
 
-def fit_pieces(keyframes, *, scheme='g2', estimation='auto', time_law=True,
-               piece_intervals=PIECE_INTERVALS):
+def fit_pieces(keyframes: Sequence[Entry], *, scheme: str = 'g2', estimation: str = 'auto',
+               time_law: bool = True, piece_intervals: int = PIECE_INTERVALS) -> FittedPieces:
     """
     Validate and estimate many motions at once, to be built piece by piece as evaluated.
 
@@ -107,14 +117,15 @@ def fit_pieces(keyframes, *, scheme='g2', estimation='auto', time_law=True,
         tuple(m.warnings for m in fitted), time_law, piece_intervals))
 
 
-def _bounds(n_intervals, piece, piece_intervals):
+def _bounds(n_intervals: int, piece: int, piece_intervals: int) -> tuple[int, int, int, int]:
     """Keyframe intervals ``[lo, hi)`` of a piece, and ``[a, b)`` of its data, halo included."""
     lo = piece * piece_intervals
     hi = min(lo + piece_intervals, n_intervals)
     return lo, hi, max(lo - HALO, 0), min(hi + HALO, n_intervals)
 
 
-def _piece_trial(knot_data, starts, piece_intervals):
+def _piece_trial(knot_data: KnotData, starts: np.ndarray,
+                 piece_intervals: int) -> tuple[np.ndarray, None]:
     """``estimation.choice.g2_trial`` piece by piece: the motions' verdicts, no build kept."""
     n_knots = len(knot_data.knots)
     bad, solved = np.empty(n_knots, dtype=bool), np.empty(n_knots, dtype=bool)
@@ -162,7 +173,9 @@ class PiecewiseMotion:
 
     """
 
-    def __init__(self, data, options, paused, starts, warnings, time_law, piece_intervals):
+    def __init__(self, data: EstimatedData, options: SchemeOptions, paused: np.ndarray,
+                 starts: np.ndarray, warnings: tuple[tuple[str, ...], ...], time_law: bool,
+                 piece_intervals: int) -> None:
         self.knots = data.knot_data.knots
         self.starts = starts
         self._data, self._options, self._paused = data, options, paused
@@ -170,17 +183,19 @@ class PiecewiseMotion:
         self._piece_intervals = piece_intervals
         self._ends = np.append(starts[1:], len(self.knots)) - 1
         # The piece built last: its index, its build and the motions made of it so far.
-        self._built = (None, None, {})
-        self._reports = {}
+        self._built: tuple[int | None, SchemeBuild | None, dict[int, SplineMotion]] = (
+            None, None, {})
+        self._reports: dict[int, _PieceReport] = {}
 
     @property
-    def _pieces(self):
+    def _pieces(self) -> int:
         return -(-(len(self.knots) - 1) // self._piece_intervals)
 
-    def _build(self, piece):
+    def _build(self, piece: int) -> SchemeBuild:
         """Return the ``SchemeBuild`` of one piece's keyframes, as the last one built or anew."""
-        if self._built[0] == piece:
-            return self._built[1]
+        built = self._built[1]
+        if self._built[0] == piece and built is not None:
+            return built
         lo, hi, a, b = _bounds(len(self.knots) - 1, piece, self._piece_intervals)
         options = self._options
         if options.g1_phi is not None:
@@ -192,7 +207,7 @@ class PiecewiseMotion:
         self._built = (piece, build, {})
         return build
 
-    def _motion(self, piece, motion):
+    def _motion(self, piece: int, motion: int) -> SplineMotion:
         """Return the ``SplineMotion`` of one motion's keyframes within one piece."""
         build = self._build(piece)
         made = self._built[2]
@@ -204,7 +219,7 @@ class PiecewiseMotion:
                                         self._time_law)
         return made[motion]
 
-    def _report(self, build, lo, hi):
+    def _report(self, build: SchemeBuild, lo: int, hi: int) -> _PieceReport:
         """Report the piece's changes in the whole's numbering, its last knot to the next."""
         pieces = build.pieces
         knots = build.perturbations.knots
@@ -219,7 +234,7 @@ class PiecewiseMotion:
                             fallback_segments=fallback + pieces * lo, fallback_codes=codes,
                             pieces=pieces)
 
-    def _groups(self, u):
+    def _groups(self, u: ArrayLike) -> tuple[np.ndarray, list[tuple[tuple[int, int], Any]]]:
         """
         Validate ``u``, and group its rows by the piece and motion they lie in, in order.
 
@@ -238,12 +253,12 @@ class PiecewiseMotion:
         key = (interval // self._piece_intervals) * len(self.starts) + motion
         if len(key) and (key == key[0]).all():
             # The usual chunk of samples: all in one motion and piece.
-            groups = [(int(key[0]), slice(None))]
+            groups: list[tuple[int, Any]] = [(int(key[0]), slice(None))]
         else:
             groups = [(k, np.flatnonzero(key == k)) for k in np.unique(key).tolist()]
         return u, [(divmod(k, len(self.starts)), rows) for k, rows in groups]
 
-    def evaluate(self, u):
+    def evaluate(self, u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """
         Pose of the body at parameters ``u``, as ``SplineMotion.evaluate``.
 
@@ -264,7 +279,7 @@ class PiecewiseMotion:
             poses[rows, :3], poses[rows, 3:] = self._motion(piece, motion).evaluate(u[rows])
         return poses[:, :3], poses[:, 3:]
 
-    def kinematics(self, u):
+    def kinematics(self, u: ArrayLike) -> Kinematics:
         """
         Velocities and accelerations at ``u``, as ``SplineMotion.kinematics``.
 
@@ -290,7 +305,7 @@ class PiecewiseMotion:
                 out[name][rows] = getattr(part, name)
         return type(parts[0][1])(**out)
 
-    def reports(self):
+    def reports(self) -> list[MotionReport]:
         """
         Return the ``MotionReport`` of every motion, as ``interpolate_motions`` gives them.
 

@@ -7,15 +7,19 @@ stored one after the other (``batch``), and ``fit_pieces`` on long ones built a 
 time (``pieces``), which runs its stages on parts of the knots.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
 from .estimation.choice import estimated_data
 from .estimation.pauses import paused_keyframes, with_pause_reasons
+from .hermite_data import GivenDerivatives
 from .keyframes import Keyframes
 from .schemes.build import SchemeBuild
-from .schemes.stage import build_scheme
+from .schemes.stage import build_scheme, SchemeOptions
 
 
 @dataclass(frozen=True)
@@ -37,7 +41,8 @@ class Fit:
     estimation: np.ndarray
 
 
-def fit(keyframes, given, estimation, options):
+def fit(keyframes: Keyframes, given: GivenDerivatives, estimation: str,
+        options: SchemeOptions) -> Fit:
     """
     Estimate the derivatives not given, build the scheme on the data, name the pauses.
 
@@ -66,7 +71,7 @@ def fit(keyframes, given, estimation, options):
                estimation=data.estimation)
 
 
-def joined_keyframes(motions):
+def joined_keyframes(motions: Sequence[Keyframes]) -> Keyframes:
     """
     Store the keyframes of independent motions one after the other, as one sequence.
 

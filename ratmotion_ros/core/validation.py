@@ -6,9 +6,12 @@ A motion's keyframes are checked by ``validate_motion``; many motions at once by
 the other and lets ``validate_motion`` word the error of any entry that breaks one.
 """
 
+from __future__ import annotations
+
 import contextlib
 from dataclasses import dataclass
 import numbers
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 
@@ -46,8 +49,9 @@ class ValidMotion:
     options: SchemeOptions
 
 
-def validate_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=None,
-                    g1_inserted=None):
+def validate_motion(positions: Any, quat_xyzw: Any, times: Any, scheme: Any,
+                    hermite: Any = None, g1_phi: Any = None,
+                    g1_inserted: Any = None) -> ValidMotion:
     """Validate one motion's input (every ``MotionInputError`` of ``interpolate_motion``)."""
     positions, position_peak = _real_array('positions', positions, 3)
     n_knots = len(positions)
@@ -72,7 +76,7 @@ def validate_motion(positions, quat_xyzw, times, scheme, hermite=None, g1_phi=No
                        options=options)
 
 
-def validate_entries(entries, scheme):
+def validate_entries(entries: Sequence[Any], scheme: str) -> list[Keyframes | MotionInputError]:
     """
     Validate many motions given by keyframes alone.
 
@@ -101,19 +105,20 @@ def validate_entries(entries, scheme):
         raise MotionInputError(f'keyframes must be a sequence of {_ENTRY} per motion, got '
                                f'{type(entries).__name__}') from None
     plain = [i for i, entry in enumerate(entries) if _plain(entry)]
-    results = [None] * len(entries)
+    results: list[Any] = [None] * len(entries)
     for i, keyframes in zip(plain, _plain_entries([entries[i] for i in plain])):
         results[i] = keyframes
     for i, entry in enumerate(entries):
         if results[i] is None:
             try:
-                results[i] = validate_motion(*_entry_checked(entry), scheme).keyframes
+                positions, quat_xyzw, times = _entry_checked(entry)
+                results[i] = validate_motion(positions, quat_xyzw, times, scheme).keyframes
             except MotionInputError as exc:
                 results[i] = exc
     return results
 
 
-def _entry_checked(entry):
+def _entry_checked(entry: Any) -> Sequence[Any]:
     """``entry`` if it is a tuple (or list) of three, or MotionInputError."""
     if isinstance(entry, (tuple, list)) and len(entry) == 3:
         return entry
@@ -200,7 +205,7 @@ def _broken_rows(positions, quat_xyzw, knots, norms, first, last):
 # The rules of keyframe rows, one mask function each: True where a row (or pair of rows)
 # breaks the rule. ``first_violation`` words the first one broken.
 
-def nonfinite_rows(array):
+def nonfinite_rows(array: np.ndarray) -> np.ndarray:
     """
     Rows holding NaN or inf.
 
@@ -221,7 +226,7 @@ def nonfinite_rows(array):
     return ~finite.all(axis=1)
 
 
-def large_rows(array, limit=MAX_POSITION):
+def large_rows(array: np.ndarray, limit: float = MAX_POSITION) -> np.ndarray:
     """
     Rows holding a value larger than ``limit`` in absolute value (NaN is not larger).
 
@@ -243,7 +248,7 @@ def large_rows(array, limit=MAX_POSITION):
     return large.any(axis=1)
 
 
-def zero_quaternions(norms):
+def zero_quaternions(norms: np.ndarray) -> np.ndarray:
     """
     Quaternions too short to give a rotation: ``|q| < MIN_QUAT_NORM``.
 
@@ -260,7 +265,7 @@ def zero_quaternions(norms):
     return norms < MIN_QUAT_NORM
 
 
-def falling_pairs(knots):
+def falling_pairs(knots: np.ndarray) -> np.ndarray:
     """
     Knot pairs that do not increase.
 
@@ -283,7 +288,7 @@ def _gaps(knots):
         return np.diff(knots)
 
 
-def short_gaps(knots, first, last):
+def short_gaps(knots: np.ndarray, first: np.ndarray, last: np.ndarray) -> np.ndarray:
     """
     Gaps between consecutive knots too short for the fits around them.
 
@@ -324,7 +329,7 @@ def _span(knots, first, last):
         return knots[last] - knots[first]
 
 
-def long_spans(spans):
+def long_spans(spans: np.ndarray) -> np.ndarray:
     """
     Motions whose knots span more than ``MAX_TIME_SPAN``.
 
@@ -352,7 +357,8 @@ def _times_pass(times, knots):
                 and not (falling_pairs(knots) | short_gaps(knots, first, last)).any())
 
 
-def first_violation(positions, quat_xyzw, knots):
+def first_violation(positions: np.ndarray, quat_xyzw: np.ndarray,
+                    knots: np.ndarray | None) -> str | None:
     """
     Word the first row rule that the keyframes of one motion break.
 
@@ -431,7 +437,7 @@ POSE_FAULT_REASONS = (
     f'its quaternion is zero (shorter than {MIN_QUAT_NORM:g})')
 
 
-def pose_faults(positions, quat_xyzw):
+def pose_faults(positions: np.ndarray, quat_xyzw: np.ndarray) -> np.ndarray:
     """
     Find the first rule of a single pose each row breaks, as ``validate_motion`` has them.
 
@@ -461,7 +467,7 @@ def pose_faults(positions, quat_xyzw):
     return faults
 
 
-def ambiguity_warnings(dots):
+def ambiguity_warnings(dots: np.ndarray) -> tuple[str, ...]:
     """
     Warn of neighbouring rotations at least ``AMBIGUOUS_ANGLE`` apart.
 
@@ -484,7 +490,8 @@ def ambiguity_warnings(dots):
                  'the direction of turn is ambiguous' for i, a in zip(idx, angles))
 
 
-def _real_array(name, value, width, length=None):
+def _real_array(name: str, value: Any, width: int,
+                length: int | None = None) -> tuple[np.ndarray, float]:
     """
     ``value`` as a float array ``(length, width)``, and its largest absolute value.
 
@@ -511,7 +518,7 @@ def _finite_peak(name, value, width, length):
     return array, peak
 
 
-def _numeric(name, value):
+def _numeric(name: str, value: Any) -> np.ndarray:
     """``value`` as a float array, or MotionInputError unless it holds real numbers."""
     try:
         array = np.asarray(value)
@@ -582,14 +589,14 @@ def _hermite_bounded(hermite, peaks, span, norms):
                 f'hermite.{name}[{large[0]}] = {field[large[0]].tolist()}')
 
 
-def scheme_checked(scheme):
+def scheme_checked(scheme: Any) -> str:
     """Return ``scheme`` if it is one of ``SCHEMES``, or raise MotionInputError."""
     if scheme not in SCHEMES:
         raise MotionInputError(f'scheme must be one of {SCHEMES}, got {scheme!r}')
     return scheme
 
 
-def estimation_checked(estimation, time_law):
+def estimation_checked(estimation: Any, time_law: Any) -> str:
     """Return ``estimation`` if it is one of ``ESTIMATIONS`` and ``time_law`` is a bool."""
     if not isinstance(estimation, str) or estimation not in ESTIMATIONS:
         raise MotionInputError(f'estimation must be one of {ESTIMATIONS}, got {estimation!r}')
@@ -598,7 +605,7 @@ def estimation_checked(estimation, time_law):
     return estimation
 
 
-def scheme_options(scheme, phi, inserted, n_knots):
+def scheme_options(scheme: Any, phi: Any, inserted: Any, n_knots: int) -> SchemeOptions:
     """Validate the scheme and its options for a motion of ``n_knots`` keyframes."""
     scheme_checked(scheme)
     if scheme != 'g1':
@@ -628,7 +635,7 @@ def scheme_options(scheme, phi, inserted, n_knots):
                          g1_inserted=inserted)
 
 
-def samples_per_segment_checked(samples_per_segment, n_segments=None):
+def samples_per_segment_checked(samples_per_segment: Any, n_segments: int | None = None) -> int:
     """
     Return ``samples_per_segment`` as an int ``>= 1``, or raise MotionInputError.
 
@@ -649,7 +656,7 @@ def samples_per_segment_checked(samples_per_segment, n_segments=None):
 
 
 @contextlib.contextmanager
-def samples_allocated(samples_per_segment, n_segments):
+def samples_allocated(samples_per_segment: int, n_segments: int) -> Iterator[None]:
     """Turn a failed allocation of ``n_segments * k + 1`` poses into MotionInputError."""
     try:
         yield
@@ -660,7 +667,7 @@ def samples_allocated(samples_per_segment, n_segments):
             f'{samples_per_segment}: {poses} poses ({poses * 7 * 8 / 2 ** 30:.3g} GiB)') from None
 
 
-def parameters_checked(u, lo, hi):
+def parameters_checked(u: Any, lo: float, hi: float) -> np.ndarray:
     """``u`` as a float array ``(M,)`` within ``[lo, hi]``, or MotionInputError."""
     u = _numeric('u', u)
     if u.ndim != 1:
@@ -674,7 +681,7 @@ def parameters_checked(u, lo, hi):
     return np.ascontiguousarray(u)
 
 
-def segments_checked(segment, t, n_seg):
+def segments_checked(segment: Any, t: Any, n_seg: int) -> tuple[np.ndarray, np.ndarray]:
     """Segment indices and local parameters, ``(M,)`` each, or MotionInputError."""
     try:
         segment = np.asarray(segment)
@@ -697,7 +704,7 @@ def segments_checked(segment, t, n_seg):
     return segment, t
 
 
-def body_point_checked(p_hat):
+def body_point_checked(p_hat: Any) -> np.ndarray:
     """``p_hat`` as a finite ``(3,)`` float vector, or MotionInputError."""
     p_hat = _numeric('p_hat', p_hat)
     if p_hat.shape != (3,) or not np.all(np.isfinite(p_hat)):
@@ -705,7 +712,7 @@ def body_point_checked(p_hat):
     return p_hat
 
 
-def body_points_checked(points):
+def body_points_checked(points: Any) -> np.ndarray:
     """``points`` as a finite ``(P, 3)`` float array, or MotionInputError."""
     points = _numeric('points', points)
     if points.ndim != 2 or points.shape[1] != 3 or not np.all(np.isfinite(points)):
@@ -713,7 +720,7 @@ def body_points_checked(points):
     return points
 
 
-def order_checked(order, orders=(0, 1, 2, 3)):
+def order_checked(order: Any, orders: tuple[int, ...] = (0, 1, 2, 3)) -> int:
     """Return the derivative order as an int if it is one of ``orders``, or MotionInputError."""
     if isinstance(order, bool) or not isinstance(order, numbers.Integral) or \
             order not in orders:

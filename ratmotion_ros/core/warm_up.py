@@ -8,8 +8,11 @@ combination, so that afterwards no public call compiles anything; :func:`warm_up
 node and the bag tool run at start-up.
 """
 
+from __future__ import annotations
+
 import importlib
 import pkgutil
+from typing import Any, Callable
 
 import numpy as np
 
@@ -19,6 +22,7 @@ from .errors import MotionInputError
 from .hermite_data import HermiteData
 from .interpolate import interpolate_motion
 from .kernels import Kernel
+from .motion.spline_motion import SplineMotion
 from .paper_example import keyframes
 from .validation import pose_faults
 
@@ -28,7 +32,7 @@ COMPILE_NOTICE = 'compiling numerical kernels (once per install, 20 to 60 s)'
 _POINT = (0.1, -0.2, 0.3)
 
 
-def kernel_dispatchers():
+def kernel_dispatchers() -> dict[str, Any]:
     """
     Return every kernel of the core that Python calls, by qualified name.
 
@@ -51,7 +55,7 @@ def kernel_dispatchers():
     return found
 
 
-def kernels_cached():
+def kernels_cached() -> bool:
     """
     Tell whether numba's cache holds machine code of every kernel for this machine.
 
@@ -65,15 +69,13 @@ def kernels_cached():
     return all(_cached(dispatcher) for dispatcher in kernel_dispatchers().values())
 
 
-def _cached(dispatcher):
-    # numba's cache index: {(signature, target machine, bytecode hash): data file}, empty
-    # when missing or older than the source file (numba.core.caching.IndexDataCacheFile).
+def _cached(dispatcher: Any) -> bool:
     index = dispatcher._cache._cache_file._load_index()
     machine = dispatcher.targetctx.codegen().magic_tuple()
     return any(key[1] == machine for key in index)
 
 
-def warm_up(log, preload=True):
+def warm_up(log: Callable[[str], object], preload: bool = True) -> bool:
     """
     Make the kernels ready to run, saying so through ``log`` first if they must be compiled.
 
@@ -99,7 +101,7 @@ def warm_up(log, preload=True):
     return compiling
 
 
-def compile_kernels():
+def compile_kernels() -> None:
     """
     Run every public path once, so that numba compiles (or loads) each kernel variant.
 
@@ -120,7 +122,8 @@ def compile_kernels():
                                 hermite=HermiteData(U=hermite.U)))
         for estimation in ESTIMATIONS:
             for time_law in (True, False):
-                options = {'scheme': scheme, 'estimation': estimation, 'time_law': time_law}
+                options: dict[str, Any] = {'scheme': scheme, 'estimation': estimation,
+                                           'time_law': time_law}
                 for entry in entries:
                     _use(interpolate_motion(entry[0], entry[1], times=entry[2], **options))
                 # With an invalid entry and a single one: the batch paths that skip or join
@@ -136,7 +139,7 @@ def compile_kernels():
     pose_faults(positions, quat_xyzw)
 
 
-def _keyframe_sets():
+def _keyframe_sets() -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
     """``(positions, quat_xyzw, times or None)`` of motions that reach every branch."""
     rng = np.random.default_rng(0)
     n = 12
@@ -151,13 +154,13 @@ def _keyframe_sets():
             (positions, mixed, times), (positions[:2], rough[:2], None)]
 
 
-def _quat_from_rotvec(rotvec):
+def _quat_from_rotvec(rotvec: np.ndarray) -> np.ndarray:
     """Return the unit ``quat_xyzw (N, 4)`` of rotation vectors ``(N, 3)``, none of them zero."""
     angle = np.linalg.norm(rotvec, axis=1, keepdims=True)
     return np.concatenate([rotvec / angle * np.sin(angle / 2), np.cos(angle / 2)], axis=1)
 
 
-def _use(motion):
+def _use(motion: SplineMotion) -> None:
     """Call every public method of a ``SplineMotion``."""
     u = np.linspace(motion.knots[0], motion.knots[-1], 7)
     motion.sample(2)

@@ -11,7 +11,10 @@ MAX_PHI2`` at both ends; its time law monotone). Every other motion gets the spl
 (``'spline'``) for all of its knots (design notes: Recorded data).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -20,6 +23,7 @@ from .stage import estimate_knot_data
 from ..constants import DEGENERATE_FALLBACK
 from ..hermite_data import GivenDerivatives
 from ..kernels import inline, kernel
+from ..keyframes import Keyframes
 from ..knot_data import KnotData, local_quaternions_into
 from ..schemes.build import SchemeBuild
 from ..schemes.g2.cubic import cramer_scratch, solvable, solve_into
@@ -28,6 +32,9 @@ from ..schemes.g2.scheme import build_g2
 
 MAX_PHI1_OFFSET = 0.25
 MAX_PHI2 = 1.0
+
+# ``trial(knot_data, starts) -> (consistent, build or None)`` (``estimated_data``).
+Trial = Callable[[KnotData, np.ndarray], tuple[np.ndarray, SchemeBuild | None]]
 
 
 @dataclass(frozen=True)
@@ -49,10 +56,11 @@ class EstimatedData:
 
     knot_data: KnotData
     estimation: np.ndarray
-    g2_build: SchemeBuild = None
+    g2_build: SchemeBuild | None = None
 
 
-def estimated_data(keyframes, given, estimation, trial=None):
+def estimated_data(keyframes: Keyframes, given: GivenDerivatives, estimation: str,
+                   trial: Trial | None = None) -> EstimatedData:
     """
     Estimate the derivatives not given.
 
@@ -84,15 +92,16 @@ def estimated_data(keyframes, given, estimation, trial=None):
     sizes = np.diff(np.append(keyframes.starts, n_knots))
     keep = np.repeat(passed, sizes)
     build = None
-    if keep.any():
+    # No motion passes the screen where it gives no quartic data.
+    if keep.any() and quartic is not None:
         consistent, build = (trial or g2_trial)(quartic, keyframes.starts)
         keep &= np.repeat(consistent, sizes)
-    if keep.all():
+    if keep.all() and quartic is not None:
         return EstimatedData(quartic, np.full(n_knots, 'quartic'), build)
     # The trial is not the motion's, and the quartic data serve no motion unless some keep
     # them: their memory goes before the spline data are estimated.
     del build
-    if not keep.any():
+    if quartic is None or not keep.any():
         del quartic
         return EstimatedData(estimate_knot_data(keyframes, given, 'spline'),
                              np.full(n_knots, 'spline'))
@@ -100,7 +109,7 @@ def estimated_data(keyframes, given, estimation, trial=None):
     return EstimatedData(mixed, np.where(keep, 'quartic', 'spline'))
 
 
-def g2_trial(knot_data, starts):
+def g2_trial(knot_data: KnotData, starts: np.ndarray) -> tuple[np.ndarray, SchemeBuild]:
     """
     Build the G2 scheme on ``knot_data`` and tell which motions it finds consistent.
 
@@ -123,7 +132,7 @@ def g2_trial(knot_data, starts):
     return consistent_motions(build, starts), build
 
 
-def consistent_motions(build, starts):
+def consistent_motions(build: SchemeBuild, starts: np.ndarray) -> np.ndarray:
     """
     Whether each motion's G2 build says its data are consistent, ``(E,)`` bool.
 
@@ -138,7 +147,7 @@ def consistent_motions(build, starts):
     return motions_consistent(*inconsistent_knots(build), starts)
 
 
-def inconsistent_knots(build):
+def inconsistent_knots(build: SchemeBuild) -> tuple[np.ndarray, np.ndarray]:
     """
     Tell what a G2 build says of each knot's data: inconsistent there, and solved there.
 
@@ -172,7 +181,7 @@ def inconsistent_knots(build):
     return bad, solved
 
 
-def motions_consistent(bad, solved, starts):
+def motions_consistent(bad: np.ndarray, solved: np.ndarray, starts: np.ndarray) -> np.ndarray:
     """
     Reduce ``inconsistent_knots`` to motions: no knot bad, at least one solved.
 
@@ -209,11 +218,11 @@ class _Screen:
     """
 
     passed: np.ndarray
-    knot_data: KnotData
+    knot_data: KnotData | None
     dq: np.ndarray
     ddq: np.ndarray
 
-    def quartic(self, keyframes, given):
+    def quartic(self, keyframes: Keyframes, given: GivenDerivatives) -> KnotData:
         """Return the quartic knot data, with the screen's rotation fits if it has them all."""
         if self.knot_data is not None:
             return self.knot_data
@@ -222,7 +231,8 @@ class _Screen:
         return estimate_knot_data(keyframes, given, 'quartic')
 
 
-def _screened_quartic(keyframes, given):
+def _screened_quartic(keyframes: Keyframes,
+                      given: GivenDerivatives) -> tuple[np.ndarray, KnotData | None]:
     """Motions ``(E,)`` that pass the screen, and the quartic data (None if none passes)."""
     # The screened derivatives are not kept: a motion that fails left them incomplete.
     screen = _screened(keyframes, given)
@@ -230,7 +240,7 @@ def _screened_quartic(keyframes, given):
     return passed, screen.quartic(keyframes, given) if passed.any() else None
 
 
-def _screened(keyframes, given):
+def _screened(keyframes: Keyframes, given: GivenDerivatives) -> _Screen:
     """
     Motions that pass the tests of ``consistent_motions`` that need no G2 build, ``_Screen``.
 
@@ -319,7 +329,7 @@ def _far_kernel(phi, out):
 
 
 @inline
-def far_from_identity(phi1_0, phi1_1, phi2_0, phi2_1):
+def far_from_identity(phi1_0: float, phi1_1: float, phi2_0: float, phi2_1: float) -> bool:
     """
     Whether a segment's reparameterization is far from the identity.
 
@@ -329,7 +339,7 @@ def far_from_identity(phi1_0, phi1_1, phi2_0, phi2_1):
             or abs(phi2_0) > MAX_PHI2 or abs(phi2_1) > MAX_PHI2)
 
 
-def _mixed(quartic, spline, keep):
+def _mixed(quartic: KnotData, spline: KnotData, keep: np.ndarray) -> KnotData:
     """Knot data of ``quartic`` where ``keep (N + 1,)``, of ``spline`` elsewhere."""
     column = keep[:, None]
     return KnotData(knots=quartic.knots, c=quartic.c, q=quartic.q, active=quartic.active,

@@ -14,12 +14,16 @@ quintic there, its fallback for degenerate segments, and such segments are repor
 reason ``'pause'``.
 """
 
+from __future__ import annotations
+
 import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..constants import DEGENERATE_FALLBACK, PAUSE_DOT, PAUSE_FALLBACK
+from ..keyframes import Keyframes
+from ..schemes.build import SchemeBuild
 
 # Next to a knot at rest, the motion strays from the chord between the keyframes by at most
 # this fraction of it (``without_overshoot``): room for a curved approach (the arc of a
@@ -31,7 +35,7 @@ H1 = 16.0 / 81.0
 H2 = 54.0 / 3125.0
 
 
-def same_poses(positions, dots):
+def same_poses(positions: np.ndarray, dots: np.ndarray) -> np.ndarray:
     """
     Neighbouring keyframes that are the same pose, ``(M - 1,)`` bool.
 
@@ -78,7 +82,7 @@ class MovingRuns:
     clamped: np.ndarray
 
 
-def moving_runs(keyframes):
+def moving_runs(keyframes: Keyframes) -> MovingRuns:
     """
     Split validated keyframes into their moving runs.
 
@@ -106,7 +110,7 @@ def moving_runs(keyframes):
                       if len(index) else np.zeros((0, 2), dtype=bool))
 
 
-def _sides(segments):
+def _sides(segments: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Knots ``(M,)`` whose segment before, and after, is marked in ``segments (M - 1,)``."""
     before = np.zeros(len(segments) + 1, dtype=bool)
     after = np.zeros(len(segments) + 1, dtype=bool)
@@ -115,7 +119,7 @@ def _sides(segments):
     return before, after
 
 
-def paused_keyframes(keyframes):
+def paused_keyframes(keyframes: Keyframes) -> np.ndarray:
     """
     Keyframes of the motions that pause somewhere, ``(M,)`` bool.
 
@@ -131,7 +135,7 @@ def paused_keyframes(keyframes):
     return np.repeat(paused, np.diff(np.append(keyframes.starts, len(keyframes.knots))))
 
 
-def with_pause_reasons(build, paused):
+def with_pause_reasons(build: SchemeBuild, paused: np.ndarray) -> SchemeBuild:
     """
     Report the degenerate segments of motions with pauses that touch a knot at rest.
 
@@ -170,7 +174,8 @@ def with_pause_reasons(build, paused):
     return dataclasses.replace(build, table=table)
 
 
-def without_overshoot(knots, values, first, second, rest, active):
+def without_overshoot(knots: np.ndarray, values: np.ndarray, first: np.ndarray,
+                      second: np.ndarray, rest: np.ndarray, active: np.ndarray) -> None:
     """
     Limit the derivatives next to knots at rest so that the quintics there do not overshoot.
 
@@ -238,7 +243,7 @@ def without_overshoot(knots, values, first, second, rest, active):
         rest |= changed
 
 
-def _monotone_scale(m, a):
+def _monotone_scale(m: np.ndarray, a: np.ndarray) -> np.ndarray:
     """
     Largest ``lambda`` in [0, 1] with ``g >= 0`` on [0, 1] for ``lambda m, lambda a``, ``(K,)``.
 

@@ -5,6 +5,8 @@ The quartic polynomial through five consecutive keyframes, centred at each knot 
 possible (doc/theory.md, section 7), differentiated there by Lagrange weights.
 """
 
+from __future__ import annotations
+
 import numpy as np
 
 from ..kernels import inline, kernel
@@ -12,7 +14,8 @@ from ..kernels import inline, kernel
 WINDOW = 5
 
 
-def local_polynomial_derivatives(knots, values, starts=None):
+def local_polynomial_derivatives(knots: np.ndarray, values: np.ndarray,
+                                 starts: np.ndarray | None = None) -> np.ndarray:
     """
     First and second derivatives of the local quartic through five consecutive keyframes.
 
@@ -54,7 +57,8 @@ def _derivatives_kernel(knots, values, bounds, first, second):
 
 
 @inline
-def fit_rows(knots, values, lo, hi, a, b, scratch, first, second):
+def fit_rows(knots: np.ndarray, values: np.ndarray, lo: int, hi: int, a: int, b: int,
+             scratch: np.ndarray, first: np.ndarray, second: np.ndarray) -> None:
     """
     ``local_polynomial_derivatives`` of knots ``a .. b - 1`` of the sequence ``lo .. hi - 1``.
 

@@ -21,6 +21,8 @@ neighbours and the rotation turns over it; a sequence whose iteration does not c
 takes the component spline instead (finite wherever the knots are strictly increasing).
 """
 
+from __future__ import annotations
+
 import numpy as np
 
 from ..kernels import inline, kernel
@@ -34,7 +36,8 @@ RATE_TOLERANCE = 1e-13
 SERIES_ANGLE = 0.5
 
 
-def spline_derivatives(knots, values, starts=None, clamped=None):
+def spline_derivatives(knots: np.ndarray, values: np.ndarray, starts: np.ndarray | None = None,
+                       clamped: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """
     First and second derivatives at the knots of the not-a-knot C2 cubic spline.
 
@@ -171,7 +174,11 @@ def _curvatures(knots, values, lo, hi, k, first, second):
     second[hi - 1, k] = (-6.0 * s + 2.0 * first[i, k] + 4.0 * first[i + 1, k]) / h
 
 
-def rotation_spline_derivatives(knots, quat_wxyz, starts=None, end_rates=None, clamped=None):
+def rotation_spline_derivatives(knots: np.ndarray, quat_wxyz: np.ndarray,
+                                starts: np.ndarray | None = None,
+                                end_rates: np.ndarray | None = None,
+                                clamped: np.ndarray | None = None
+                                ) -> tuple[np.ndarray, np.ndarray]:
     """
     First and second derivatives at the knots of the unit quaternion curve of a rotation spline.
 

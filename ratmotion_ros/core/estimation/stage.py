@@ -8,18 +8,24 @@ angular-rate rotation spline through the rotations (``spline``). Both: doc/theor
 pause get zero derivatives, and the splines end there with zero slope or rate (``pauses``).
 """
 
+from __future__ import annotations
+
+from typing import Any
+
 import numpy as np
 
 from .pauses import moving_runs, without_overshoot
 from .quartic import local_polynomial_derivatives
 from .spline import rotation_spline_derivatives, spline_derivatives
 from ..hermite_data import GivenDerivatives
+from ..keyframes import Keyframes
 from ..knot_data import KnotData
 
 _NOTHING_GIVEN = GivenDerivatives()
 
 
-def estimate_knot_data(keyframes, given=_NOTHING_GIVEN, estimation='quartic'):
+def estimate_knot_data(keyframes: Keyframes, given: GivenDerivatives = _NOTHING_GIVEN,
+                       estimation: str = 'quartic') -> KnotData:
     """
     Complete the Hermite data of validated keyframes.
 
@@ -41,6 +47,7 @@ def estimate_knot_data(keyframes, given=_NOTHING_GIVEN, estimation='quartic'):
     KnotData
 
     """
+    estimated: tuple[Any, ...]
     positions = given.dc is None or given.ddc is None
     rotations = given.dq is None or given.ddq is None
     if not keyframes.pause.any():
@@ -52,21 +59,23 @@ def estimate_knot_data(keyframes, given=_NOTHING_GIVEN, estimation='quartic'):
         in_runs = _estimated(keyframes.knots[index], keyframes.positions[index],
                              keyframes.q[index], runs.starts, runs.clamped, estimation,
                              positions, rotations)
-        dc, ddc, dq, ddq = (None if x is None else _at_rest_elsewhere(x, index, runs.rest)
-                            for x in in_runs)
-        for values, first, second in ((keyframes.positions, dc, ddc), (keyframes.q, dq, ddq)):
+        estimated = tuple(None if x is None else _at_rest_elsewhere(x, index, runs.rest)
+                          for x in in_runs)
+        for values, first, second in ((keyframes.positions, *estimated[:2]),
+                                      (keyframes.q, *estimated[2:])):
             if first is not None:
                 without_overshoot(keyframes.knots, values, first, second, runs.rest,
                                   keyframes.active)
-        estimated = dc, ddc, dq, ddq
-    given = given.dc, given.ddc, given.dq, given.ddq
-    dc, ddc, dq, ddq = (e if g is None else g for e, g in zip(estimated, given))
+    # Where a field is not given it is estimated: every field is an array.
+    supplied = given.dc, given.ddc, given.dq, given.ddq
+    dc, ddc, dq, ddq = (e if g is None else g for e, g in zip(estimated, supplied))
     return KnotData(knots=keyframes.knots, c=keyframes.positions, dc=dc, ddc=ddc,
                     q=keyframes.q, dq=dq, ddq=ddq, active=keyframes.active)
 
 
-def _estimated(knots, positions, q, starts, clamped, estimation, with_positions,
-               with_rotations):
+def _estimated(knots: np.ndarray, positions: np.ndarray, q: np.ndarray, starts: np.ndarray,
+               clamped: np.ndarray | None, estimation: str, with_positions: bool,
+               with_rotations: bool) -> tuple[np.ndarray | None, ...]:
     """
     Estimated ``(dc, ddc, dq, ddq)`` of keyframes stored as ``starts`` says; None where not asked.
 
@@ -93,7 +102,7 @@ def _estimated(knots, positions, q, starts, clamped, estimation, with_positions,
     return dc, ddc, dq, ddq
 
 
-def _at_rest_elsewhere(values, index, rest):
+def _at_rest_elsewhere(values: np.ndarray, index: np.ndarray, rest: np.ndarray) -> np.ndarray:
     """``values (K, d)`` of the knots ``index``, zero at the knots ``rest (M,)`` and the others."""
     out = np.zeros((len(rest), values.shape[1]))
     out[index] = values

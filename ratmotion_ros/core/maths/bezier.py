@@ -8,15 +8,18 @@ parameters, and the schemes' own evaluations), or from its monomial coefficients
 rule (``horner``: any parameters, with derivatives, once the coefficients are built).
 """
 
+from __future__ import annotations
+
 import functools
 from math import comb
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..kernels import inline, kernel
 
 
-def bernstein_basis(degree, t):
+def bernstein_basis(degree: int, t: ArrayLike) -> np.ndarray:
     """Bernstein basis ``(M, degree + 1)`` of the given degree at parameters ``t (M,)``."""
     t = np.asarray(t, dtype=float)[:, None]
     j = np.arange(degree + 1)
@@ -25,7 +28,7 @@ def bernstein_basis(degree, t):
 
 
 @inline
-def bezier_point(ctrl, weights, out):
+def bezier_point(ctrl: np.ndarray, weights: np.ndarray, out: np.ndarray) -> None:
     """
     Write ``sum_j weights[j] ctrl[j]`` of control points ``ctrl (n + 1, dim)`` to ``out``.
 
@@ -52,7 +55,7 @@ def bezier_point(ctrl, weights, out):
         out[3] = a3
 
 
-def bezier_at(ctrl, t):
+def bezier_at(ctrl: np.ndarray, t: np.ndarray) -> np.ndarray:
     """
     Evaluate every curve of a stack at its own parameter.
 
@@ -81,7 +84,7 @@ def _at_kernel(ctrl, basis, out):
         bezier_point(ctrl[s], basis[s], out[s])
 
 
-def bezier_on_grid(ctrl, t):
+def bezier_on_grid(ctrl: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Evaluate every curve of ``ctrl (S, n + 1, dim)`` at shared ``t (M,)``: ``(S, M, dim)``."""
     ctrl = np.ascontiguousarray(ctrl, dtype=float)
     out = np.empty((len(ctrl), len(t), ctrl.shape[2]))
@@ -98,7 +101,7 @@ def _grid_kernel(ctrl, basis, out):
 
 
 @inline
-def bernstein_at(t, out):
+def bernstein_at(t: float, out: np.ndarray) -> None:
     """Bernstein basis of degree ``len(out) - 1`` at ``t`` into ``out``, in numba code."""
     n = out.shape[0] - 1
     out[0] = 1.0
@@ -111,7 +114,7 @@ def bernstein_at(t, out):
 
 
 @inline
-def horner(mono, component, seg, t, order):
+def horner(mono: np.ndarray, component: int, seg: int, t: float, order: int) -> float:
     """
     Value or derivative at ``t`` of one component of one segment's monomial coefficients.
 
@@ -141,7 +144,7 @@ def _falling_factorial(k, order):
     return factor
 
 
-def derivative_ctrl(ctrl, order):
+def derivative_ctrl(ctrl: np.ndarray, order: int) -> np.ndarray:
     """Control points ``(S, n + 1 - order, dim)`` of the ``order``-th derivative."""
     degree = ctrl.shape[-2] - 1
     if order > degree:
@@ -150,7 +153,7 @@ def derivative_ctrl(ctrl, order):
     return factor * np.diff(ctrl, n=order, axis=-2)
 
 
-def end_derivatives(ctrl):
+def end_derivatives(ctrl: np.ndarray) -> np.ndarray:
     """
     Values, first and second derivatives at ``t = 0`` and ``t = 1``.
 
@@ -175,7 +178,8 @@ def end_derivatives(ctrl):
     return np.stack([start, end], axis=1)
 
 
-def quintic_hermite_ctrl(p0, p1, d0, d1, dd0, dd1, index):
+def quintic_hermite_ctrl(p0: np.ndarray, p1: np.ndarray, d0: np.ndarray, d1: np.ndarray,
+                         dd0: np.ndarray, dd1: np.ndarray, index: np.ndarray) -> np.ndarray:
     """
     Quintic control points ``(K, 6, dim)``, component-major, matching end data to order 2.
 
@@ -207,7 +211,8 @@ def _quintic_kernel(p0, p1, d0, d1, dd0, dd1, index, out):
 
 
 @inline
-def quintic_into(p0, p1, d0, d1, dd0, dd1, ctrl):
+def quintic_into(p0: np.ndarray, p1: np.ndarray, d0: np.ndarray, d1: np.ndarray,
+                 dd0: np.ndarray, dd1: np.ndarray, ctrl: np.ndarray) -> None:
     """One segment's quintic Hermite control points into ``ctrl (6, dim)``, point by row."""
     for k in range(ctrl.shape[1]):
         b1 = p0[k] + d0[k] / 5.0
@@ -220,7 +225,7 @@ def quintic_into(p0, p1, d0, d1, dd0, dd1, ctrl):
         ctrl[5, k] = p1[k]
 
 
-def elevation_matrix(degree, target):
+def elevation_matrix(degree: int, target: int) -> np.ndarray:
     """Matrix ``(target + 1, degree + 1)`` raising Bernstein coefficients to ``target``."""
     e = np.zeros((target + 1, degree + 1))
     for i in range(target + 1):
@@ -229,7 +234,7 @@ def elevation_matrix(degree, target):
     return e
 
 
-def elevate(ctrl, target):
+def elevate(ctrl: np.ndarray, target: int) -> np.ndarray:
     """Control points ``(S, target + 1, dim)`` of the same polynomials at a higher degree."""
     degree = ctrl.shape[-2] - 1
     if degree == target:
@@ -238,7 +243,7 @@ def elevate(ctrl, target):
 
 
 @functools.lru_cache(maxsize=None)
-def product_weights(degree):
+def product_weights(degree: int) -> np.ndarray:
     """
     Tensor ``(n + 1, n + 1, 2n + 1)`` mapping pairs of degree-n coefficients to products.
 
@@ -263,7 +268,7 @@ def _monomial_matrix(n):
     return m
 
 
-def monomial_planes_into(ctrl, index, out):
+def monomial_planes_into(ctrl: np.ndarray, index: np.ndarray, out: np.ndarray) -> None:
     """
     Write monomial coefficients, component-major: ``p_d(t) = sum_k out[d, k, s] t^k``.
 
@@ -295,7 +300,7 @@ def _monomial_kernel(ctrl_planes, index, matrix, out):
                 out[d, k, index[s]] = acc
 
 
-def planes(ctrl):
+def planes(ctrl: np.ndarray) -> np.ndarray:
     """
     Control points ``(S, n + 1, dim)`` as planes ``(dim, n + 1, S)``.
 

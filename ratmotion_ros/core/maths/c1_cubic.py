@@ -6,6 +6,8 @@ curvature data (Remark 6), the G1 scheme its points (Remark 4) and, with positio
 position cubic between two keyframes.
 """
 
+from __future__ import annotations
+
 import numpy as np
 
 from ..kernels import inline, kernel
@@ -17,7 +19,8 @@ def _inner(p0, p1, d0, d1):
     return p0 + d0 / 3.0, p1 - d1 / 3.0
 
 
-def c1_cubic_ctrl(p0, p1, d0, d1):
+def c1_cubic_ctrl(p0: np.ndarray, p1: np.ndarray, d0: np.ndarray,
+                  d1: np.ndarray) -> np.ndarray:
     """
     Cubic Bézier ``(S, 4, dim)`` with ``p(0) = p0, p(1) = p1, p'(0) = d0, p'(1) = d1``.
 
@@ -42,7 +45,8 @@ def _ctrl_kernel(p0, p1, d0, d1, ctrl):
             ctrl[s, 1, k], ctrl[s, 2, k] = _inner(p0[s, k], p1[s, k], d0[s, k], d1[s, k])
 
 
-def c1_curvatures(q, dq, h, seg, end):
+def c1_curvatures(q: np.ndarray, dq: np.ndarray, h: np.ndarray, seg: np.ndarray,
+                  end: int) -> np.ndarray:
     """
     Second derivatives of the C1 cubics (20) at one end of chosen segments.
 
@@ -77,7 +81,8 @@ def _curvatures_kernel(q, dq, h, seg, end, out):
 
 
 @inline
-def c1_curvature(q, dq, h, seg, end, out):
+def c1_curvature(q: np.ndarray, dq: np.ndarray, h: np.ndarray, seg: int, end: int,
+                 out: np.ndarray) -> None:
     """``r''`` at ``end`` of segment ``seg``'s C1 cubic (knot parameter) into 4-vector ``out``."""
     hs = h[seg]
     for k in range(4):

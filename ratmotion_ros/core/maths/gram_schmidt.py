@@ -8,6 +8,8 @@ relative to the column's length, measures this whatever the scale of the data; a
 degenerate where the smallest such ratio is below ``DEGENERATE_RATIO``.
 """
 
+from __future__ import annotations
+
 import numpy as np
 
 from ..constants import DEGENERATE_RATIO
@@ -15,14 +17,14 @@ from ..kernels import dot4, inline
 
 
 @inline
-def copy4(dst, src):
+def copy4(dst: np.ndarray, src: np.ndarray) -> None:
     """Copy a 4-vector (numba's slice assignment is slower at this size)."""
     for k in range(4):
         dst[k] = src[k]
 
 
 @inline
-def remove(x, e):
+def remove(x: np.ndarray, e: np.ndarray) -> float:
     """Remove from ``x`` (in place) its component along unit ``e``; return that component."""
     c = dot4(e, x)
     for k in range(4):
@@ -31,7 +33,7 @@ def remove(x, e):
 
 
 @inline
-def normalise(x):
+def normalise(x: np.ndarray) -> float:
     """Scale ``x`` to unit length in place; return its length."""
     length = np.sqrt(dot4(x, x))
     for k in range(4):
@@ -40,7 +42,7 @@ def normalise(x):
 
 
 @inline
-def worse(worst, part, length):
+def worse(worst: float, part: float, length: float) -> float:
     """Fold column ``part / length`` (0 for a zero column) into the smallest ratio so far."""
     ratio = part / length if length > 0.0 else 0.0
     # NaN (a zero column earlier) must win, as it marks the system degenerate.
@@ -48,6 +50,6 @@ def worse(worst, part, length):
 
 
 @inline
-def ill_conditioned(worst):
+def ill_conditioned(worst: float) -> bool:
     """Whether the smallest ratio (or NaN) marks the system as degenerate."""
     return not worst >= DEGENERATE_RATIO

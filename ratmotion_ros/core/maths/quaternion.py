@@ -5,7 +5,10 @@ Internally the core uses the paper's order ``quat_wxyz`` (scalar first); ROS mes
 scipy use ``quat_xyzw``. Every array is named by its order.
 """
 
+from __future__ import annotations
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..kernels import dot4, kernel
 
@@ -13,17 +16,17 @@ _XYZW_TO_WXYZ = [3, 0, 1, 2]
 _WXYZ_TO_XYZW = [1, 2, 3, 0]
 
 
-def xyzw_to_wxyz(quat_xyzw):
+def xyzw_to_wxyz(quat_xyzw: ArrayLike) -> np.ndarray:
     """Reorder ``(..., 4)`` quaternions from (x, y, z, w) to (w, x, y, z)."""
     return np.asarray(quat_xyzw)[..., _XYZW_TO_WXYZ]
 
 
-def wxyz_to_xyzw(quat_wxyz):
+def wxyz_to_xyzw(quat_wxyz: ArrayLike) -> np.ndarray:
     """Reorder ``(..., 4)`` quaternions from (w, x, y, z) to (x, y, z, w)."""
     return np.asarray(quat_wxyz)[..., _WXYZ_TO_XYZW]
 
 
-def _rotation_tensor():
+def _rotation_tensor() -> np.ndarray:
     """Symmetric ``G (3, 3, 4, 4)`` with ``M(q)[r, c] = q^T G[r, c] q`` (paper Section 2)."""
     g = np.zeros((3, 3, 4, 4))
 
@@ -52,7 +55,7 @@ def _rotation_tensor():
 ROTATION_TENSOR = _rotation_tensor()
 
 
-def kinematic_bilinear(a_wxyz, b_wxyz):
+def kinematic_bilinear(a_wxyz: np.ndarray, b_wxyz: np.ndarray) -> np.ndarray:
     """
     Symmetric bilinear form of the kinematic mapping, ``M(a, b)`` with ``M(q, q) = M(q)``.
 
@@ -70,7 +73,7 @@ def kinematic_bilinear(a_wxyz, b_wxyz):
     return np.einsum('rcab,...a,...b->...rc', ROTATION_TENSOR, a_wxyz, b_wxyz)
 
 
-def unit_curve_derivatives(q, dq, ddq):
+def unit_curve_derivatives(q: ArrayLike, dq: ArrayLike, ddq: ArrayLike) -> np.ndarray:
     """
     Differentiate ``q / |q|`` given the derivatives of a quaternion curve ``q``.
 

@@ -15,6 +15,8 @@ and, since ``q' conj(q')`` is real, ``alpha = omega' = 2 vec(q'' conj(q)) / r - 
 (``SplineMotion.kinematics``): the formulas in registers, no ``(M, 3)`` temporaries.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,7 +45,8 @@ class Kinematics:
 
 
 @inline
-def kinematics_into(q, w, d_psi, dd_psi, h, out, m):
+def kinematics_into(q: np.ndarray, w: np.ndarray, d_psi: float, dd_psi: float, h: float,
+                    out: np.ndarray, m: int) -> None:
     """
     One sample's velocities and accelerations in the knot parameter, into ``out[:, m]``.
 

@@ -5,11 +5,15 @@ What an interpolation changed or noticed: the report of a motion, and its split 
 other (``batch``, ``pieces``) is reported once and split into the motions' reports.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
 from ..constants import SHAPE_FALLBACK
+from ..schemes.build import SchemeBuild
 
 
 @dataclass(frozen=True)
@@ -40,11 +44,12 @@ class MotionReport:
     fallback_segments: np.ndarray
     fallback_reasons: np.ndarray
     shape_guard_segments: np.ndarray
-    warnings: tuple
+    warnings: tuple[str, ...]
     estimation: np.ndarray
 
     @classmethod
-    def of(cls, build, estimation, warnings=()):
+    def of(cls, build: SchemeBuild, estimation: np.ndarray,
+           warnings: Sequence[str] = ()) -> MotionReport:
         """
         Report a scheme build.
 
@@ -69,7 +74,8 @@ class MotionReport:
                    shape_guard_segments=np.flatnonzero(reason == SHAPE_FALLBACK),
                    warnings=tuple(warnings) + build.warnings, estimation=estimation)
 
-    def split(self, first_knots, last_knots, warnings, pieces=1):
+    def split(self, first_knots: np.ndarray, last_knots: np.ndarray,
+              warnings: Sequence[Sequence[str]], pieces: int = 1) -> list[MotionReport]:
         """
         Split the report of a joint build into those of its motions.
 
@@ -101,13 +107,13 @@ class MotionReport:
                                                  (last_knots // pieces).tolist())]
 
 
-def _slices(sorted_index, lo, hi):
+def _slices(sorted_index: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[slice]:
     """Per motion ``e``, the slice of ``sorted_index`` holding its values in ``[lo[e], hi[e])``."""
     a, b = np.searchsorted(sorted_index, lo), np.searchsorted(sorted_index, hi)
     return [slice(x, y) for x, y in zip(a.tolist(), b.tolist())]
 
 
-def _by_motion(sorted_index, lo, hi):
+def _by_motion(sorted_index: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:
     """Per motion ``e``, the values of ``sorted_index`` in ``[lo[e], hi[e])`` minus ``lo[e]``."""
     # Most motions have none: their empty slices need no arithmetic.
     return [sorted_index[part] - low if part.stop > part.start else sorted_index[part]

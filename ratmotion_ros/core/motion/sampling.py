@@ -7,20 +7,23 @@ sampled at their own ``psi(s)``. One build of many motions stored one after the 
 sampled in one pass (``batch.sample_motions``), one motion by ``SplineMotion.sample``.
 """
 
+from __future__ import annotations
+
 import numpy as np
 
 from ..kernels import inline, kernel
 from ..maths.bezier import bernstein_at, bernstein_basis, bezier_point, planes
 from ..maths.quaternion import wxyz_to_xyzw
+from ..schemes.build import SchemeBuild
 from ..schemes.g2.time_law import IDENTITY, law_at, segment_laws
 
 
-def segment_origins(build):
+def segment_origins(build: SchemeBuild) -> np.ndarray:
     """Origin ``c0 (S, 3)`` of every segment's numerator: its first knot's position."""
     return np.ascontiguousarray(build.knot_data.c[:-1])
 
 
-def sample_parameters(knots, samples_per_segment):
+def sample_parameters(knots: np.ndarray, samples_per_segment: int) -> np.ndarray:
     """
     Knot parameters of ``sample``: ``k`` uniform local parameters per segment, then the last knot.
 
@@ -53,7 +56,8 @@ def _parameters_kernel(knots, t, u):
     u[u.shape[0] - 1] = knots[knots.shape[0] - 1]
 
 
-def sample_poses(build, samples_per_segment, last_knots, time_law=True):
+def sample_poses(build: SchemeBuild, samples_per_segment: int, last_knots: np.ndarray,
+                 time_law: bool = True) -> np.ndarray:
     """
     Poses at ``k`` uniform local parameters of every segment, as ``sample`` returns them.
 
@@ -155,7 +159,8 @@ def _sample_law_kernel(q_planes, w_planes, rows, index, origin, laws, s, out):
 
 
 @inline
-def write_pose(out, m, w, x, y, z, wx, wy, wz, origin):
+def write_pose(out: np.ndarray, m: int, w: float, x: float, y: float, z: float, wx: float,
+               wy: float, wz: float, origin: np.ndarray) -> None:
     """
     Write the pose of ``q = (w, x, y, z)`` and ``(wx, wy, wz)`` into row ``m`` of ``out``.
 

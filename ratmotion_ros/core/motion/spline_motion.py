@@ -6,17 +6,24 @@ The result of an interpolation: a piecewise rational motion, evaluated at any pa
 and samples them from their control points (``sampling``); ``report`` says what was done.
 """
 
+from __future__ import annotations
+
 import functools
 from math import comb
+from typing import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .kinematics import Kinematics, kinematics_into
+from .report import MotionReport
 from .sampling import sample_parameters, sample_poses, segment_origins, write_pose
 from ..kernels import inline, kernel
 from ..maths.bezier import elevate, horner, monomial_planes_into, product_weights
 from ..maths.quaternion import ROTATION_TENSOR, wxyz_to_xyzw
+from ..schemes.build import SchemeBuild
 from ..schemes.g2.time_law import law_at, segment_laws, time_law_values
+from ..schemes.segments import SegmentGroup
 from ..validation import body_point_checked, order_checked, parameters_checked
 from ..validation import samples_allocated, samples_per_segment_checked, segments_checked
 
@@ -49,7 +56,8 @@ class SplineMotion:
 
     """
 
-    def __init__(self, build, report, time_law=True):
+    def __init__(self, build: SchemeBuild, report: MotionReport | None,
+                 time_law: bool = True) -> None:
         self.knots = build.knot_data.knots
         self.knot_data = build.knot_data
         self.segments = build.table
@@ -61,28 +69,28 @@ class SplineMotion:
         self._origin = segment_origins(build)
 
     @functools.cached_property
-    def _laws(self):
+    def _laws(self) -> np.ndarray:
         """Time law of every segment ``(S, 6)`` (first use; ``point_bezier`` needs none)."""
         return segment_laws(self._build.table, self.time_law)
 
     @functools.cached_property
-    def _monomials(self):
+    def _monomials(self) -> tuple[np.ndarray, np.ndarray]:
         """Monomial planes ``(q_mono, w_mono)`` for ``evaluate`` and ``point`` (first use)."""
         # Not built with the motion: sample() and point_bezier() use the control points.
         return segment_monomials(self._build.groups, len(self._h))
 
     @property
-    def perturbed_knots(self):
+    def perturbed_knots(self) -> np.ndarray:
         """Return the knots whose curvature data were changed, ``(K,)`` int."""
         return self.perturbations.knots
 
-    def _locate(self, u):
+    def _locate(self, u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Segment index and local parameter of each ``u (M,)``, validated."""
         u = parameters_checked(u, self.knots[0], self.knots[-1])
         seg = np.clip(np.searchsorted(self.knots, u, side='right') - 1, 0, len(self._h) - 1)
         return seg, (u - self.knots[seg]) / self._h[seg]
 
-    def evaluate(self, u):
+    def evaluate(self, u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """
         Pose of the body at parameters ``u``.
 
@@ -109,7 +117,7 @@ class SplineMotion:
         poses[last, 3:] = wxyz_to_xyzw(self.knot_data.q[-1])
         return poses[:, :3], poses[:, 3:]
 
-    def derivative(self, u, order):
+    def derivative(self, u: ArrayLike, order: int) -> tuple[np.ndarray, np.ndarray]:
         """
         Differentiate the body's motion at ``u``: its velocities (1) or accelerations (2).
 
@@ -137,15 +145,15 @@ class SplineMotion:
             return k.velocity, k.angular_velocity
         return k.acceleration, k.angular_acceleration
 
-    def velocity(self, u):
+    def velocity(self, u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Return ``v, omega (M, 3)`` at ``u``: ``derivative(u, 1)``."""
         return self.derivative(u, 1)
 
-    def acceleration(self, u):
+    def acceleration(self, u: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Return ``a, alpha (M, 3)`` at ``u``: ``derivative(u, 2)``."""
         return self.derivative(u, 2)
 
-    def kinematics(self, u):
+    def kinematics(self, u: ArrayLike) -> Kinematics:
         """
         Velocities and accelerations at ``u`` at once, as ``derivative`` gives them.
 
@@ -167,7 +175,8 @@ class SplineMotion:
         return Kinematics(velocity=out[0], angular_velocity=out[1], acceleration=out[2],
                           angular_acceleration=out[3])
 
-    def _curve_derivatives(self, seg, t, order):
+    def _curve_derivatives(self, seg: np.ndarray, t: np.ndarray,
+                           order: int) -> tuple[np.ndarray, np.ndarray]:
         """Return derivatives ``0 .. order`` of ``q (.., M, 4)`` and ``w (.., M, 3)`` in ``t``."""
         seg = np.ascontiguousarray(seg, dtype=np.int64)
         t = np.ascontiguousarray(t, dtype=float)
@@ -178,7 +187,7 @@ class SplineMotion:
         _derivatives_kernel(w_mono, seg, t, w)
         return q, w
 
-    def sample(self, samples_per_segment):
+    def sample(self, samples_per_segment: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """
         Dense samples, ``samples_per_segment`` per segment and every knot exactly once.
 
@@ -200,7 +209,7 @@ class SplineMotion:
             u = sample_parameters(self.knots, k)
         return u, poses[:, :3], poses[:, 3:]
 
-    def point(self, p_hat, u, order=0):
+    def point(self, p_hat: ArrayLike, u: ArrayLike, order: int = 0) -> np.ndarray:
         """
         Trajectory of a body point, or its derivative with respect to ``u``.
 
@@ -221,7 +230,8 @@ class SplineMotion:
         seg, s = self._locate(u)
         return self._point(p_hat, seg, s, order)
 
-    def point_on_segment(self, p_hat, segment, t, order=0):
+    def point_on_segment(self, p_hat: ArrayLike, segment: ArrayLike, t: ArrayLike,
+                         order: int = 0) -> np.ndarray:
         """
         Like ``point`` at local parameters ``t`` of chosen segments (ends included).
 
@@ -248,7 +258,7 @@ class SplineMotion:
         segment, t = segments_checked(segment, t, len(self._h))
         return self._point(p_hat, segment, t, order)
 
-    def _point(self, p_hat, seg, s, order):
+    def _point(self, p_hat: ArrayLike, seg: np.ndarray, s: np.ndarray, order: int) -> np.ndarray:
         p_hat = body_point_checked(p_hat)
         order = order_checked(order)
         g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
@@ -263,7 +273,8 @@ class SplineMotion:
 
         # Leibniz rule on r p = w + M(q) p_hat, r = |q|^2: the k-th derivative of p follows
         # from those of r and the numerator and the lower derivatives of p.
-        r, p = [], []
+        r: list[np.ndarray] = []
+        p: list[np.ndarray] = []
         for k in range(order + 1):
             r.append(sum(comb(k, j) * dot(q[j], q[k - j]) for j in range(k + 1)))
             num = w[k] + sum(comb(k, j) * rot(q[j], q[k - j]) for j in range(k + 1))
@@ -275,7 +286,7 @@ class SplineMotion:
                p[3] * d1 ** 3 + 3.0 * p[2] * d1 * d2 + p[1] * d3 if order > 2 else None)
         return p_s[order] / self._h[seg][:, None] ** order
 
-    def point_bezier(self, p_hat):
+    def point_bezier(self, p_hat: ArrayLike) -> list[np.ndarray]:
         """
         Exact rational Bézier form of a body point's trajectory, one array per segment.
 
@@ -294,7 +305,7 @@ class SplineMotion:
         """
         p_hat = body_point_checked(p_hat)
         g = np.einsum('rcab,c->rab', ROTATION_TENSOR, p_hat)
-        out = [None] * len(self._h)
+        out: list[np.ndarray] = [np.zeros((0, 4))] * len(self._h)
         for group in self._build.groups:
             q = group.q_ctrl
             n = q.shape[1] - 1
@@ -368,7 +379,8 @@ def _derivatives_kernel(mono, seg, t, out):
                 out[order, m, component] = horner(mono, component, seg[m], t[m], order)
 
 
-def segment_monomials(groups, n_seg):
+def segment_monomials(groups: Sequence[SegmentGroup],
+                      n_seg: int) -> tuple[np.ndarray, np.ndarray]:
     """
     Monomial coefficients of every segment, component-major, zero-padded to one degree.
 

@@ -1,9 +1,11 @@
 """What every scheme builds from knot data, in one type for all schemes."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 from .g2.perturbation import Perturbations
-from .segments import SegmentTable
+from .segments import SegmentGroup, SegmentTable
 from ..knot_data import KnotData
 
 
@@ -33,13 +35,13 @@ class SchemeBuild:
     """
 
     knot_data: KnotData
-    groups: tuple
+    groups: tuple[SegmentGroup, ...]
     table: SegmentTable
     perturbations: Perturbations
-    warnings: tuple
+    warnings: tuple[str, ...]
     pieces: int
 
-    def part(self, first, count):
+    def part(self, first: int, count: int) -> SchemeBuild:
         """
         Return the build of keyframes ``first .. first + count - 1``: one motion of several.
 

@@ -6,6 +6,8 @@ Each segment's quaternion is the quintic with ``q = Q, q' = U, q'' = V`` at both
 makes it the fallback of G2 segments that the cubic cannot serve (doc/theory.md, section 6).
 """
 
+from __future__ import annotations
+
 import numpy as np
 
 from .build import SchemeBuild
@@ -13,13 +15,14 @@ from .g2.perturbation import Perturbations
 from .segments import SegmentGroup, SegmentTable
 from .shape_guard import check_shape
 from .translation import numerator_planes
+from ..knot_data import KnotData, LocalData
 from ..maths.bezier import quintic_hermite_ctrl
 
 UNIT_PHI = np.array([1.0, 1.0, 0.0, 0.0])
 _NO_LAMBDA = np.zeros((1, 4))
 
 
-def quintic_group(local, index):
+def quintic_group(local: LocalData, index: np.ndarray) -> SegmentGroup:
     """
     Quintic segments for the selected ``index`` of the local data.
 
@@ -42,7 +45,7 @@ def quintic_group(local, index):
     return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_planes.transpose(2, 1, 0))
 
 
-def build_c2(knot_data):
+def build_c2(knot_data: KnotData) -> SchemeBuild:
     """
     C2 quintic quaternion segments through all knots, inactive ones included.
 

@@ -35,6 +35,8 @@ interval ends and, at the inserted point, ``c_0'(1) = phi_A' c_1'(0)`` along the
 the data's speed ``h_1 T_A`` when ``phi_A' = h_0 / h_1``.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,7 +62,7 @@ REMARK4_NEWTON_STEPS = 4
 MISSED_ANGLE = 1e-9
 
 
-def pieces_per_interval(inserted):
+def pieces_per_interval(inserted: str) -> int:
     """
     Segments per keyframe interval for the ``inserted`` option.
 
@@ -70,15 +72,15 @@ def pieces_per_interval(inserted):
     return 1 if inserted == 'keyframes' else 2
 
 
-def _dot(a, b):
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.einsum('sd,sd->s', a, b)
 
 
-def _unit(x):
+def _unit(x: np.ndarray) -> np.ndarray:
     return x / np.linalg.norm(x, axis=-1, keepdims=True)
 
 
-def remark4_parameter(r_ctrl, target):
+def remark4_parameter(r_ctrl: np.ndarray, target: np.ndarray) -> np.ndarray:
     """
     Find ``t*`` minimising ``|target - r(t)|`` (Remark 4) over the admissible range.
 
@@ -134,7 +136,8 @@ class Theorem2Ratios:
     degenerate: np.ndarray
 
 
-def theorem2_ratios(q0, qa, q1, dq0, dq1):
+def theorem2_ratios(q0: np.ndarray, qa: np.ndarray, q1: np.ndarray, dq0: np.ndarray,
+                    dq1: np.ndarray) -> Theorem2Ratios:
     """
     Solve ``A x = U_0`` with ``A = (Q_0, Q_A, Q_1, U_1)``: ``x_i = D_i`` of Section 5.
 
@@ -187,7 +190,9 @@ def _theorem2_kernel(columns, rhs, d, degenerate):
             d[s, j] = np.nan if degenerate[s] else x / r[j, j]
 
 
-def theorem2_pair(q0, qa, q1, dq0, dq1, phi, d):
+def theorem2_pair(q0: np.ndarray, qa: np.ndarray, q1: np.ndarray, dq0: np.ndarray,
+                  dq1: np.ndarray, phi: np.ndarray,
+                  d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     Build the parabola pair of Theorem 2 from (14), (15) and (17).
 
@@ -223,7 +228,8 @@ def theorem2_pair(q0, qa, q1, dq0, dq1, phi, d):
     return ctrl, phi_a, np.stack([lam0, lam_a, lam1], axis=1)
 
 
-def collinear_pair(q0, q1, dq0, dq1, phi, target):
+def collinear_pair(q0: np.ndarray, q1: np.ndarray, dq0: np.ndarray, dq1: np.ndarray,
+                   phi: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """
     Build a parabola pair joined on the segment ``B_0 B_1``, for degenerate intervals.
 
@@ -262,7 +268,8 @@ def collinear_pair(q0, q1, dq0, dq1, phi, target):
     return ctrl, s / (1.0 - s)
 
 
-def _inserted_points(kd, a, b, h, inserted, r_ctrl):
+def _inserted_points(kd: KnotData, a: np.ndarray, b: np.ndarray, h: np.ndarray, inserted: str,
+                     r_ctrl: np.ndarray) -> tuple[np.ndarray, ...]:
     """Rotation, knot, position and tangent of every inserted point."""
     if inserted == 'keyframes':
         m = a + 1
@@ -274,7 +281,7 @@ def _inserted_points(kd, a, b, h, inserted, r_ctrl):
             bezier_at(pos_ctrl, t_star), bezier_at(derivative_ctrl(pos_ctrl, 1), t_star) / h)
 
 
-def _w_ctrl(q_ctrl, c, vel):
+def _w_ctrl(q_ctrl: np.ndarray, c: np.ndarray, vel: np.ndarray) -> np.ndarray:
     """
     Cubic ``w (S, 4, 3)`` of ``c = c0 + w / r`` with end positions and velocities ``(S, 2, 3)``.
 
@@ -288,7 +295,7 @@ def _w_ctrl(q_ctrl, c, vel):
     return c1_cubic_ctrl(w[:, 0], w[:, 1], dw[:, 0], dw[:, 1])
 
 
-def build_g1(knot_data, phi, inserted):
+def build_g1(knot_data: KnotData, phi: np.ndarray, inserted: str) -> SchemeBuild:
     """
     Build the G1 rational motion of degree 4 through the keyframes (paper, Theorem 2).
 

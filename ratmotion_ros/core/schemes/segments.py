@@ -1,6 +1,9 @@
 """Per-segment records of a spline motion and the control points they carry."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass, fields
+from typing import Iterator
 
 import numpy as np
 
@@ -42,8 +45,8 @@ class Segment:
     index: int
     scheme: str
     degree: int
-    phi: tuple
-    lam: tuple
+    phi: tuple[float, ...]
+    lam: tuple[float, ...]
     fallback_reason: str
     min_norm: float
     max_norm: float
@@ -75,15 +78,15 @@ class SegmentTable:
     excursion: np.ndarray
     excursion_bound: np.ndarray
 
-    def take(self, index):
+    def take(self, index: slice | np.ndarray) -> SegmentTable:
         """Return the table of the segments selected by ``index`` (a slice or indices)."""
         return SegmentTable(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
 
-    def __len__(self):
+    def __len__(self) -> int:
         """Return the number of segments."""
         return len(self.scheme)
 
-    def __getitem__(self, index):
+    def __getitem__(self, index: int) -> Segment:
         """Return the record of segment ``index``."""
         i = range(len(self))[index]
         return Segment(index=i, scheme=str(self.scheme[i]), degree=int(self.degree[i]),
@@ -94,7 +97,7 @@ class SegmentTable:
                        excursion=float(self.excursion[i]),
                        excursion_bound=float(self.excursion_bound[i]))
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Segment]:
         """Iterate over the segment records."""
         return (self[i] for i in range(len(self)))
 
@@ -120,7 +123,7 @@ class SegmentGroup:
     q_ctrl: np.ndarray
     w_ctrl: np.ndarray
 
-    def part(self, lo, hi):
+    def part(self, lo: int, hi: int) -> SegmentGroup:
         """Return the segments ``lo .. hi - 1`` of this group, renumbered from ``lo``."""
         a, b = np.searchsorted(self.index, [lo, hi])
         return SegmentGroup(index=self.index[a:b] - lo, q_ctrl=self.q_ctrl[a:b],

@@ -11,6 +11,8 @@ Most segments of smooth motions are certified from their control polygon alone (
 a convex combination of its control points); only the others are sampled.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 import functools
 
@@ -55,7 +57,7 @@ class ShapeCheck:
     passed: np.ndarray
 
 
-def check_shape(ctrl_wxyz):
+def check_shape(ctrl_wxyz: np.ndarray) -> ShapeCheck:
     """
     Measure how far each segment strays from its shortest arc and from the unit sphere.
 
@@ -95,7 +97,7 @@ def _shape_kernel(ctrl_planes, basis, out, passed):
 
 
 @inline
-def shape_into(ctrl, basis, out):
+def shape_into(ctrl: np.ndarray, basis: np.ndarray, out: np.ndarray) -> float:
     """
     One segment's ``min_norm, max_norm, excursion, bound`` into ``out (4,)``.
 
@@ -131,13 +133,14 @@ def shape_into(ctrl, basis, out):
 
 
 @inline
-def passes(out):
+def passes(out: np.ndarray) -> bool:
     """Whether one segment's ``min_norm, max_norm, excursion, bound`` pass the guard."""
     return out[2] <= out[3] and out[1] <= NORM_RANGE and out[0] >= 1.0 / NORM_RANGE
 
 
 @inline
-def _sample_segment(ctrl, cos_arc, basis, out):
+def _sample_segment(ctrl: np.ndarray, cos_arc: float, basis: np.ndarray,
+                    out: np.ndarray) -> None:
     """Sample ``min |q|, max |q|`` and the excursion of one segment ``ctrl (n + 1, 4)``."""
     start, end = ctrl[0], ctrl[-1]
     sin_arc = np.sqrt(1.0 - cos_arc ** 2)
@@ -162,7 +165,7 @@ def _sample_segment(ctrl, cos_arc, basis, out):
 
 
 @functools.lru_cache(maxsize=None)
-def sample_basis(degree):
+def sample_basis(degree: int) -> np.ndarray:
     """Bernstein basis ``(SAMPLES - 1, degree + 1)`` at the guard's interior samples."""
     # Shared by every caller, and only read by the kernels; writeable, the one layout of
     # ``kernels.Kernel`` (a read-only array would be copied at every call).

@@ -1,12 +1,17 @@
 """The scheme stage: knot data in, one ``SchemeBuild`` out, whichever scheme is asked for."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
+from .build import SchemeBuild
 from .c2_quintic import build_c2
 from .g1_quartic import build_g1
 from .g2.scheme import build_g2
+from ..knot_data import KnotData
 
 
 @dataclass(frozen=True)
@@ -26,11 +31,11 @@ class SchemeOptions:
     """
 
     scheme: str
-    g1_phi: np.ndarray = None
-    g1_inserted: str = None
+    g1_phi: np.ndarray | None = None
+    g1_inserted: str | None = None
 
 
-def build_scheme(knot_data, options):
+def build_scheme(knot_data: KnotData, options: SchemeOptions) -> SchemeBuild:
     """
     Build the segments of the motion through ``knot_data`` with the scheme of ``options``.
 
@@ -50,4 +55,5 @@ def build_scheme(knot_data, options):
         return build_g2(knot_data)
     if options.scheme == 'c2':
         return build_c2(knot_data)
-    return build_g1(knot_data, options.g1_phi, options.g1_inserted)
+    # Validated: a 'g1' scheme has both options.
+    return build_g1(knot_data, cast(np.ndarray, options.g1_phi), cast(str, options.g1_inserted))

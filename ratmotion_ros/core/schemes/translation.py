@@ -5,13 +5,16 @@ The origin moves on ``c = w / r`` with ``r = |q|^2``; ``w`` is the quintic that 
 position data through the reparameterization ``phi`` found in the rotational part.
 """
 
+from __future__ import annotations
+
 import numpy as np
 
 from ..kernels import dot4, inline, kernel
+from ..knot_data import LocalData
 from ..maths.bezier import end_derivatives
 
 
-def weight_end_derivatives(q_ctrl):
+def weight_end_derivatives(q_ctrl: np.ndarray) -> np.ndarray:
     """``r, r', r''`` of ``r = |q|^2`` at both ends, ``(S, 2, 3)``."""
     e = end_derivatives(q_ctrl)
     q, dq, ddq = e[:, :, 0], e[:, :, 1], e[:, :, 2]
@@ -22,7 +25,8 @@ def weight_end_derivatives(q_ctrl):
 
 
 @inline
-def _weight_into(q, dq, ddq, p1, l1, p2, l2, out):
+def _weight_into(q: np.ndarray, dq: np.ndarray, ddq: np.ndarray, p1: float, l1: float,
+                 p2: float, l2: float, out: np.ndarray) -> None:
     """``r, r', r''`` at one end from its data and ``phi', lambda', phi'', lambda''``."""
     qu, uu, qv = dot4(q, dq), dot4(dq, dq), dot4(q, ddq)
     dq2 = l1 ** 2 + 2.0 * l1 * p1 * qu + p1 ** 2 * uu
@@ -31,7 +35,8 @@ def _weight_into(q, dq, ddq, p1, l1, p2, l2, out):
     out[2] = 2.0 * (dq2 + l2 + (2.0 * l1 * p1 + p2) * qu + p1 ** 2 * qv)
 
 
-def numerator_planes(index, phi, lam, local):
+def numerator_planes(index: np.ndarray, phi: np.ndarray, lam: np.ndarray,
+                     local: LocalData) -> np.ndarray:
     """
     Numerators ``w`` of the segments ``index`` of ``local``, as planes ``(3, 6, K)``.
 
@@ -62,13 +67,14 @@ def _numerator_kernel(index, parameters, local, w_planes):
 
 
 @inline
-def numerator_scratch():
+def numerator_scratch() -> np.ndarray:
     """Work array of ``numerator_into`` (``r, r', r''`` of an end), once per kernel call."""
     return np.empty(3)
 
 
 @inline
-def numerator_into(seg, phi, lam, local, scratch, w_ctrl):
+def numerator_into(seg: int, phi: np.ndarray, lam: np.ndarray, local: tuple,
+                   scratch: np.ndarray, w_ctrl: np.ndarray) -> None:
     """
     Segment ``seg``'s numerator ``w`` into ``w_ctrl (6, 3)``, control point by row.
 
@@ -82,7 +88,9 @@ def numerator_into(seg, phi, lam, local, scratch, w_ctrl):
 
 
 @inline
-def _end_into(e, seg, quaternion, phi, lam, positions, scratch, w_ctrl):
+def _end_into(e: int, seg: int, quaternion: tuple[np.ndarray, ...], phi: np.ndarray,
+              lam: np.ndarray, positions: tuple[np.ndarray, ...], scratch: np.ndarray,
+              w_ctrl: np.ndarray) -> None:
     """
     Write the three control points of ``w_ctrl`` that end ``e`` of segment ``seg`` fixes.
 

@@ -5,6 +5,8 @@ All functions take segment-local data (derivatives with respect to ``t in [0, 1]
 ``(S, 4)`` stacks of ``quat_wxyz`` and work on all S segments at once.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,13 +50,14 @@ def _project(x, e0, e1, out, coords, length, c):
 
 
 @inline
-def cramer_scratch():
+def cramer_scratch() -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Work arrays of ``cramer_into``, allocated once per kernel call."""
     return np.empty((4, 4)), np.empty((4, 2)), np.empty(4), np.empty((5, 4))
 
 
 @inline
-def solve_into(ends, scratch, d, normal, p):
+def solve_into(ends: tuple[np.ndarray, ...], scratch: tuple[np.ndarray, ...], d: np.ndarray,
+               normal: np.ndarray, p: np.ndarray) -> bool:
     """
     Theorem 5 on one segment: its ratios, and its cubic's parameters as if it were solvable.
 
@@ -70,7 +73,7 @@ def solve_into(ends, scratch, d, normal, p):
 
 
 @inline
-def solvable(degenerate, d04, d14):
+def solvable(degenerate: bool, d04: float, d14: float) -> bool:
     """
     Theorem 5's condition ``D_{0,4} < 0 < D_{1,4}``, on a segment that is not degenerate.
 
@@ -81,7 +84,8 @@ def solvable(degenerate, d04, d14):
 
 
 @inline
-def cramer_into(ends, scratch, d, normal):
+def cramer_into(ends: tuple[np.ndarray, ...], scratch: tuple[np.ndarray, ...], d: np.ndarray,
+                normal: np.ndarray) -> bool:
     """
     Solve ``A_i x = U_{1-i}`` with ``A_i = (Q_i, Q_{1-i}, U_i, V_i)``, so ``x = D_{i,:}``.
 
@@ -143,7 +147,7 @@ def cramer_into(ends, scratch, d, normal):
 
 
 @inline
-def parameters_into(d, p):
+def parameters_into(d: np.ndarray, p: np.ndarray) -> None:
     """
     Reparameterization and scaling derivatives of one segment's G2 cubic (Theorem 5, eq. (26)).
 
@@ -163,7 +167,9 @@ def parameters_into(d, p):
         p[2, i] = 6.0 * (m * d[i, 2] - 2.0 * sign * p[0, i] / 3.0 - p[1, i] * p[0, i] / 3.0)
 
 
-def g2_cubic_ctrl(q0, q1, dq0, dq1, phi1, lam1, index=None):
+def g2_cubic_ctrl(q0: np.ndarray, q1: np.ndarray, dq0: np.ndarray, dq1: np.ndarray,
+                  phi1: np.ndarray, lam1: np.ndarray,
+                  index: np.ndarray | None = None) -> np.ndarray:
     """
     Cubic control quaternions ``(K, 4, 4)`` from (22): ``B0 = Q0 ... B3 = Q1``.
 
@@ -193,7 +199,8 @@ def _cubic_kernel(q0, q1, dq0, dq1, phi1, lam1, index, ctrl):
 
 
 @inline
-def cubic_into(q0, q1, dq0, dq1, phi0, phi1, lam0, lam1, ctrl):
+def cubic_into(q0: np.ndarray, q1: np.ndarray, dq0: np.ndarray, dq1: np.ndarray, phi0: float,
+               phi1: float, lam0: float, lam1: float, ctrl: np.ndarray) -> None:
     """One segment's cubic control quaternions (22) into ``ctrl (4, 4)``, point by row."""
     for k in range(4):
         ctrl[0, k] = q0[k]

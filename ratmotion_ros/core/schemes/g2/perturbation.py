@@ -8,11 +8,15 @@ scale of the local parameter does not matter. End knots and knots next to a dege
 carry one condition only, and so do knots next to an inactive segment (``KnotData.active``).
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import numpy as np
 
+from .cubic import CramerRatios
 from ...kernels import dot4, inline, kernel
+from ...knot_data import KnotData
 from ...maths.c1_cubic import c1_curvature
 
 # The first four are Remark 6's; 'c1_cubic_mean' is the shape remedy of ``build_g2``.
@@ -41,19 +45,20 @@ class Perturbations:
     v_new_wxyz: np.ndarray
 
     @classmethod
-    def none(cls):
+    def none(cls) -> Perturbations:
         """Return the record of a motion whose curvature data were not changed."""
         return cls(knots=np.zeros(0, dtype=int), rules=np.zeros(0, str),
                    v_old_wxyz=np.zeros((0, 4)), v_new_wxyz=np.zeros((0, 4)))
 
-    def part(self, lo, hi):
+    def part(self, lo: int, hi: int) -> Perturbations:
         """Return the rows of knots ``lo .. hi - 1``, renumbered from ``lo``."""
         a, b = np.searchsorted(self.knots, [lo, hi])
         return Perturbations(knots=self.knots[a:b] - lo, rules=self.rules[a:b],
                              v_old_wxyz=self.v_old_wxyz[a:b], v_new_wxyz=self.v_new_wxyz[a:b])
 
 
-def perturb_curvatures(knot_data, ratios, knots=None):
+def perturb_curvatures(knot_data: KnotData, ratios: CramerRatios,
+                       knots: np.ndarray | None = None) -> Perturbations:
     """
     Change ``V`` where Theorem 5's conditions fail, locally per knot.
 
@@ -147,7 +152,8 @@ def _perturb_kernel(q, dq, ddq, h, normal, ignored, knots, ddq_new, rule):
 
 
 @inline
-def condition_met(need, normal, dq_other, ddq, left):
+def condition_met(need: bool, normal: np.ndarray, dq_other: np.ndarray, ddq: np.ndarray,
+                  left: bool) -> bool:
     """
     Whether curvature ``ddq`` meets one side's condition at a knot (True if it has none).
 

@@ -11,6 +11,8 @@ may stray ``TRANSLATION_BOUND`` times the segment's length ``L = max(|C1 - C0|, 
 ``ROTATION_BOUND`` times ``max(arc, MIN_ARC)`` (design notes: Recorded data in the core).
 """
 
+from __future__ import annotations
+
 import functools
 
 import numpy as np
@@ -31,13 +33,14 @@ MIN_ARC = 0.05
 SAMPLES = 4
 
 
-def guard_arrays():
+def guard_arrays() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Return the samples, the quintic basis at them and the bounds, for ``strays``."""
     return _guard_arrays(TRANSLATION_BOUND, ROTATION_BOUND, MIN_ARC)
 
 
 @functools.lru_cache(maxsize=None)
-def _guard_arrays(translation_bound, rotation_bound, min_arc):
+def _guard_arrays(translation_bound: float, rotation_bound: float,
+                  min_arc: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     ``guard_arrays`` for these bounds, built once.
 
@@ -49,7 +52,7 @@ def _guard_arrays(translation_bound, rotation_bound, min_arc):
 
 
 @inline
-def stray_scratch():
+def stray_scratch() -> tuple:
     """Work arrays of ``strays``, allocated once per kernel call."""
     curves = np.empty((4, 4)), np.empty((6, 4)), np.empty((6, 3)), np.empty((6, 3))
     # The quintic's parameters: phi' = 1, lambda' = lambda'' = phi'' = 0.
@@ -58,7 +61,9 @@ def stray_scratch():
 
 
 @inline
-def strays(seg, parameters, laws, law_row, local, arc, guard, scratch):
+def strays(seg: int, parameters: tuple[np.ndarray, np.ndarray], laws: np.ndarray,
+           law_row: int, local: tuple, arc: float, guard: tuple[np.ndarray, ...],
+           scratch: tuple) -> bool:
     """
     Whether segment ``seg``'s G2 curve strays from its quintic: both curves at the samples.
 

@@ -1,5 +1,7 @@
 """The G2 sextic scheme: perturb, solve every cubic at once, guard, fall back where needed."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +19,7 @@ from ..translation import numerator_planes
 from ...constants import DEGENERATE_FALLBACK, SHAPE_FALLBACK, TIME_LAW_FALLBACK
 from ...constants import UNSOLVABLE_FALLBACK
 from ...kernels import kernel
+from ...knot_data import KnotData, LocalData
 from ...maths.c1_cubic import c1_curvatures
 
 # Why a segment's cubic does not serve, by code (0: it serves), in the order the kernel tests.
@@ -55,7 +58,7 @@ class _Solved:
     code: np.ndarray
 
     @classmethod
-    def empty(cls, n_seg):
+    def empty(cls, n_seg: int) -> _Solved:
         """Return arrays for ``n_seg`` segments, to be solved."""
         return cls(ratios=CramerRatios(d=np.empty((n_seg, 2, 4)),
                                        degenerate=np.empty(n_seg, dtype=bool),
@@ -63,7 +66,7 @@ class _Solved:
                    phi=np.empty((n_seg, 4)), lam=np.empty((n_seg, 4)),
                    shape=np.empty((4, n_seg)), code=np.empty(n_seg, dtype=np.int8))
 
-    def solve(self, local, active, index):
+    def solve(self, local: LocalData, active: np.ndarray, index: np.ndarray) -> None:
         """Solve the segments ``index`` on ``local`` (their rows are replaced)."""
         ratios = self.ratios
         _segment_kernel(np.asarray(index, dtype=np.int64), active, local.stacks,
@@ -72,7 +75,7 @@ class _Solved:
                          self.shape, self.code))
 
     @property
-    def shape_rejected(self):
+    def shape_rejected(self) -> np.ndarray:
         """Segments whose solvable cubic the rotation guard rejects, ``(S,)`` bool."""
         return self.code == _ROTATION_GUARD
 
@@ -125,14 +128,14 @@ def _segment_kernel(index, active, local, guards, out):
                 code[s] = 0
 
 
-def solve_segments(local, active):
+def solve_segments(local: LocalData, active: np.ndarray) -> _Solved:
     """Solve every segment of ``local`` (``active (S,)``: the motions' own), ``_Solved``."""
     solved = _Solved.empty(len(active))
     solved.solve(local, active, np.arange(len(active)))
     return solved
 
 
-def build_g2(knot_data):
+def build_g2(knot_data: KnotData) -> SchemeBuild:
     """
     G2 rational motion of degree 6 through all knots (Theorem 5; doc/theory.md).
 
@@ -196,7 +199,8 @@ def build_g2(knot_data):
                        table=table, perturbations=perturbations, warnings=(), pieces=1)
 
 
-def _cubic_group(phi, lam, index, local):
+def _cubic_group(phi: np.ndarray, lam: np.ndarray, index: np.ndarray,
+                 local: LocalData) -> SegmentGroup:
     """Return the G2 cubics of the segments ``index`` as a group (``phi, lam``: ``_Solved``'s)."""
     w_planes = numerator_planes(index, phi, lam, local)
     # The whole rows: the kernel reads phi' and lambda' from columns 0 and 1, and a strided
@@ -205,7 +209,7 @@ def _cubic_group(phi, lam, index, local):
     return SegmentGroup(index=index, q_ctrl=q_ctrl, w_ctrl=w_planes.transpose(2, 1, 0))
 
 
-def _adjacent(knots, n_seg):
+def _adjacent(knots: np.ndarray, n_seg: int) -> np.ndarray:
     """Return the segments ``(K,)`` sharing one of the knots, whose curvature enters only them."""
     touched = np.zeros(n_seg + 1, dtype=bool)
     touched[knots] = True
@@ -213,7 +217,8 @@ def _adjacent(knots, n_seg):
     return np.flatnonzero(touched[:-1] | touched[1:])
 
 
-def _with_curvature(knot_data, local, solved, ddq, knots):
+def _with_curvature(knot_data: KnotData, local: LocalData, solved: _Solved, ddq: np.ndarray,
+                    knots: np.ndarray) -> KnotData:
     """Take new curvature data at ``knots``: this build's local data and segments follow."""
     seg = _adjacent(knots, len(local.ddq0))
     local.set_curvature(seg, knot_data.h, ddq)
@@ -221,7 +226,8 @@ def _with_curvature(knot_data, local, solved, ddq, knots):
     return knot_data.with_curvature(ddq)
 
 
-def _perturb(knot_data, local, solved, knots=None):
+def _perturb(knot_data: KnotData, local: LocalData, solved: _Solved,
+             knots: np.ndarray | None = None) -> tuple[KnotData, Perturbations]:
     """Remark 6 where the conditions fail (among ``knots``); local data and segments follow."""
     perturbations = perturb_curvatures(knot_data, solved.ratios, knots)
     if len(perturbations.knots):
@@ -231,7 +237,7 @@ def _perturb(knot_data, local, solved, knots=None):
     return knot_data, perturbations
 
 
-def _c1_mean_curvature(knot_data, knots):
+def _c1_mean_curvature(knot_data: KnotData, knots: np.ndarray) -> np.ndarray:
     """Mean of the C1 cubics' second derivatives from both sides of each knot ``(K, 4)``."""
     q, dq, h, active = knot_data.q, knot_data.dq, knot_data.h, knot_data.active
     n_seg = len(h)
@@ -246,7 +252,7 @@ def _c1_mean_curvature(knot_data, knots):
     return weight[:, :1] * r_l + weight[:, 1:] * r_r
 
 
-def _merge(steps, v_before, v_after):
+def _merge(steps: list[Perturbations], v_before: np.ndarray, v_after: np.ndarray) -> Perturbations:
     """One record per changed knot: the first old value, the final one, the last rule."""
     knots = np.unique(np.concatenate([p.knots for p in steps]))
     rules = np.empty(len(knots), dtype='<U16')

@@ -17,8 +17,12 @@ Coefficients are monomial, ``psi(s) = sum_k coeffs[:, k] s^k``: the identity
 without rounding.
 """
 
-import numpy as np
+from __future__ import annotations
 
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..segments import SegmentTable
 from ...kernels import inline, kernel
 
 # Bisections of [0, 1] before a quartic psi' that is neither certified positive by its
@@ -31,7 +35,7 @@ MAX_BISECTIONS = 40
 IDENTITY = np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0])
 
 
-def segment_laws(table, time_law=True):
+def segment_laws(table: SegmentTable, time_law: bool = True) -> np.ndarray:
     """
     Time law of every segment of a motion, ``(S, 6)``: G2 segments' own, the identity else.
 
@@ -55,7 +59,7 @@ def segment_laws(table, time_law=True):
     return laws
 
 
-def time_law_coefficients(phi1, phi2):
+def time_law_coefficients(phi1: ArrayLike, phi2: ArrayLike) -> np.ndarray:
     """
     Monomial coefficients ``(K, 6)`` of every segment's ``psi``.
 
@@ -84,7 +88,8 @@ def _coefficients_kernel(phi1, phi2, coeffs):
 
 
 @inline
-def law_into(phi1_0, phi1_1, phi2_0, phi2_1, coeffs):
+def law_into(phi1_0: float, phi1_1: float, phi2_0: float, phi2_1: float,
+             coeffs: np.ndarray) -> None:
     """One segment's ``psi`` coefficients ``(6,)`` from ``phi'`` and ``phi''`` at both ends."""
     d1_0, d1_1 = 1.0 / phi1_0, 1.0 / phi1_1
     d2_0 = -phi2_0 * (d1_0 * d1_0 * d1_0)
@@ -101,7 +106,8 @@ def law_into(phi1_0, phi1_1, phi2_0, phi2_1, coeffs):
     coeffs[5] = 6.0 * value - 3.0 * slope + curvature / 2.0
 
 
-def time_law_values(coeffs, segment, s):
+def time_law_values(coeffs: np.ndarray, segment: np.ndarray,
+                    s: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """
     ``psi`` and its first three derivatives for chosen segments at local parameters.
 
@@ -137,7 +143,7 @@ def _values_kernel(coeffs, segment, s, out):
 
 
 @inline
-def law_at(coeffs, seg, s, order=0):
+def law_at(coeffs: np.ndarray, seg: int, s: float, order: int = 0) -> float:
     """``psi`` (or its derivative of ``order``) at ``s`` of row ``seg`` of ``coeffs (K, 6)``."""
     acc = 0.0
     for k in range(5, order - 1, -1):
@@ -150,14 +156,14 @@ def law_at(coeffs, seg, s, order=0):
 
 
 @inline
-def monotone_scratch(max_bisections):
+def monotone_scratch(max_bisections: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Work arrays of ``monotone``, allocated once per kernel call."""
     return (np.empty((max_bisections + 2, 5)), np.empty(max_bisections + 2, dtype=np.int64),
             np.empty((5, 5)))
 
 
 @inline
-def monotone(coeffs, max_bisections, scratch):
+def monotone(coeffs: np.ndarray, max_bisections: int, scratch: tuple[np.ndarray, ...]) -> bool:
     """
     Whether ``psi' > 0`` on all of [0, 1] for one segment's law ``coeffs (6,)``.
 
@@ -203,7 +209,7 @@ def monotone(coeffs, max_bisections, scratch):
 
 
 @inline
-def _binomial(n, k):
+def _binomial(n: int, k: int) -> float:
     """``C(n, k)`` as a float, for the small sizes of a quartic."""
     value = 1.0
     for j in range(k):
