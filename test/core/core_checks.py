@@ -1,5 +1,7 @@
 """Shared checks for the core tests: geometric continuity measured from exact derivatives."""
 
+from math import comb
+
 import numpy as np
 import pytest
 from ratmotion_ros.core import MotionInputError
@@ -40,6 +42,17 @@ def assert_g2(motion, points=BODY_POINTS, tol=1e-7):
         tangent_jump, kappa_jump = frenet_jumps(motion, p_hat)
         assert tangent_jump < tol, (p_hat, tangent_jump)
         assert kappa_jump < tol, (p_hat, kappa_jump)
+
+
+def assert_point_bezier(motion, p_hat, degree, t, tol):
+    """Check the rational Bézier form of a body point's trajectory against ``point_on_segment``."""
+    basis = np.array([[comb(degree, j) * x ** j * (1 - x) ** (degree - j)
+                       for j in range(degree + 1)] for x in t])
+    for i, ctrl in enumerate(motion.point_bezier(p_hat)):
+        assert ctrl.shape == (degree + 1, 4)
+        hom = basis @ ctrl
+        expected = motion.point_on_segment(p_hat, np.full(len(t), i), t)
+        assert np.max(np.abs(hom[:, :3] / hom[:, 3:] - expected)) < tol
 
 
 def assert_interpolates(motion, positions, quat_xyzw, tol=1e-12):

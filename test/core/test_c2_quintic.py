@@ -1,8 +1,6 @@
 """The C2 Hermite motion of degree 10 (the paper's Fig. 6 baseline): continuity, degree, order."""
 
-from math import comb
-
-from core_checks import rotation_walk
+from core_checks import assert_point_bezier, rotation_walk
 import numpy as np
 from ratmotion_ros.core import interpolate_motion, paper_example
 from ratmotion_ros.core.knot_data import KnotData
@@ -71,14 +69,7 @@ def test_quaternion_is_c2_and_meets_the_data():
 def test_point_bezier_has_degree_10():
     times, c, q, herm = paper_example.keyframes(1.0)
     motion = interpolate_motion(c, q, times=times, hermite=herm, scheme='c2')
-    t = np.linspace(0.0, 1.0, 7)
-    basis = np.array([[comb(10, j) * x ** j * (1 - x) ** (10 - j) for j in range(11)]
-                      for x in t])
-    for i, ctrl in enumerate(motion.point_bezier(POINTS[4])):
-        assert ctrl.shape == (11, 4)
-        hom = basis @ ctrl
-        expected = motion.point_on_segment(POINTS[4], np.full(len(t), i), t)
-        assert np.max(np.abs(hom[:, :3] / hom[:, 3:] - expected)) < 1e-11
+    assert_point_bezier(motion, POINTS[4], 10, np.linspace(0.0, 1.0, 7), 1e-11)
 
 
 def test_order_six_on_derivatives_of_the_unit_curve():

@@ -1,8 +1,6 @@
 """The G1 quartic scheme: Theorem 2, Remark 4, inserted points, continuity, degree, options."""
 
-from math import comb
-
-from core_checks import rotation_walk
+from core_checks import assert_point_bezier, rotation_walk
 import numpy as np
 import pytest
 from ratmotion_ros.core import HermiteData, interpolate_motion, MotionInputError, paper_example
@@ -41,11 +39,16 @@ def _random_data(rng, count):
     return q0, q1, 0.5 * rng.normal(size=(count, 4)), 0.5 * rng.normal(size=(count, 4))
 
 
+def _random_intervals(rng, count):
+    """Random interval data with an inserted point near the middle, and their ratios."""
+    q0, q1, u0, u1 = _random_data(rng, count)
+    qa = _unit(q0 + q1 + 0.3 * rng.normal(size=q0.shape))
+    return q0, qa, q1, u0, u1, theorem2_ratios(q0, qa, q1, u0, u1)
+
+
 def test_theorem2_pair_meets_the_g1_conditions():
     rng = np.random.default_rng(1)
-    q0, q1, u0, u1 = _random_data(rng, 200)
-    qa = _unit(q0 + q1 + 0.3 * rng.normal(size=q0.shape))
-    ratios = theorem2_ratios(q0, qa, q1, u0, u1)
+    q0, qa, q1, u0, u1, ratios = _random_intervals(rng, 200)
     d, degenerate = ratios.d, ratios.degenerate
     keep = ~degenerate & (d[:, 3] > 0.0)
     assert 20 < keep.sum() < 200
@@ -63,10 +66,7 @@ def test_theorem2_pair_meets_the_g1_conditions():
 
 
 def test_each_shape_parameter_moves_only_its_own_parabola():
-    rng = np.random.default_rng(2)
-    q0, q1, u0, u1 = _random_data(rng, 50)
-    qa = _unit(q0 + q1 + 0.3 * rng.normal(size=q0.shape))
-    ratios = theorem2_ratios(q0, qa, q1, u0, u1)
+    q0, qa, q1, u0, u1, ratios = _random_intervals(np.random.default_rng(2), 50)
     d, degenerate = ratios.d, ratios.degenerate
     assert not degenerate.any()
     base = np.ones((50, 2))
@@ -142,13 +142,7 @@ def test_paper_example_interpolates_is_g1_and_has_degree_4(inserted):
     assert set(seg.scheme) == {'g1'} and set(seg.degree) == {4}
     assert np.all(seg.phi[::2, 0] == 1.0) and np.all(seg.phi[1::2, :2] == 1.0)
     assert np.all(seg.phi[::2, 1] > 0.0)
-    t = np.linspace(0.0, 1.0, 9)
-    basis = np.array([[comb(4, j) * x ** j * (1 - x) ** (4 - j) for j in range(5)] for x in t])
-    for i, ctrl in enumerate(motion.point_bezier(POINTS[1])):
-        assert ctrl.shape == (5, 4)
-        hom = basis @ ctrl
-        expected = motion.point_on_segment(POINTS[1], np.full(len(t), i), t)
-        assert np.max(np.abs(hom[:, :3] / hom[:, 3:] - expected)) < 1e-12
+    assert_point_bezier(motion, POINTS[1], 4, np.linspace(0.0, 1.0, 9), 1e-12)
 
 
 def test_auto_inserted_points_follow_remark4_with_the_geodesic_midpoint():

@@ -145,19 +145,13 @@ def test_motion_of_a_screw_has_its_constant_twist(scheme):
     u, c, q, herm = _screw_keyframes(9, H)
     motion = interpolate_motion(c, q, times=u, hermite=herm, scheme=scheme)
     # At the knots, exactly the data; inside, the interpolant's error.
-    v, omega = motion.velocity(u)
-    a, alpha = motion.acceleration(u)
-    assert np.allclose(v, VELOCITY, rtol=0.0, atol=1e-11)
-    assert np.allclose(omega, OMEGA, rtol=0.0, atol=1e-11)
-    assert np.allclose(a, 0.0, rtol=0.0, atol=1e-10)
-    assert np.allclose(alpha, 0.0, rtol=0.0, atol=1e-10)
-    inside = np.linspace(u[0], u[-1], 97)
-    v, omega = motion.velocity(inside)
-    a, alpha = motion.acceleration(inside)
-    assert np.allclose(v, VELOCITY, rtol=0.0, atol=1e-4)
-    assert np.allclose(omega, OMEGA, rtol=0.0, atol=1e-4)
-    assert np.allclose(a, 0.0, rtol=0.0, atol=1e-2)
-    assert np.allclose(alpha, 0.0, rtol=0.0, atol=1e-2)
+    for at, first, second in ((u, 1e-11, 1e-10), (np.linspace(u[0], u[-1], 97), 1e-4, 1e-2)):
+        v, omega = motion.velocity(at)
+        a, alpha = motion.acceleration(at)
+        assert np.allclose(v, VELOCITY, rtol=0.0, atol=first)
+        assert np.allclose(omega, OMEGA, rtol=0.0, atol=first)
+        assert np.allclose(a, 0.0, rtol=0.0, atol=second)
+        assert np.allclose(alpha, 0.0, rtol=0.0, atol=second)
 
 
 @pytest.mark.parametrize('time_law', [True, False])

@@ -235,24 +235,26 @@ def test_entries_as_lists_and_a_non_sequence():
         sample_motions(None, 2)
 
 
-@pytest.mark.parametrize('k', [float('inf'), float('nan'), None, '3', 2.5, True, 0, -1,
-                               np.float64(1.5), [3]])
-def test_samples_per_segment_must_be_an_integer(k):
-    match = rf'^samples_per_segment must be an integer >= 1, got {re.escape(repr(k))}$'
+def _assert_both_reject(k, match):
+    """Check that ``sample`` and ``sample_motions`` reject ``samples_per_segment=k`` alike."""
     with pytest.raises(MotionInputError, match=match):
         _call().sample(k)
     with pytest.raises(MotionInputError, match=match):
         sample_motions([(POS, QUAT, None)], k)
+
+
+@pytest.mark.parametrize('k', [float('inf'), float('nan'), None, '3', 2.5, True, 0, -1,
+                               np.float64(1.5), [3]])
+def test_samples_per_segment_must_be_an_integer(k):
+    match = rf'^samples_per_segment must be an integer >= 1, got {re.escape(repr(k))}$'
+    _assert_both_reject(k, match)
 
 
 @pytest.mark.parametrize('k', [10 ** 30, 1e30, MAX_SAMPLES // 3 + 1])
 def test_samples_per_segment_too_many_to_allocate(k):
     match = (rf'^samples_per_segment must give at most {MAX_SAMPLES} poses, got {int(k)}: '
              rf'3 segments x {int(k)} \+ 1 poses$')
-    with pytest.raises(MotionInputError, match=match):
-        _call().sample(k)
-    with pytest.raises(MotionInputError, match=match):
-        sample_motions([(POS, QUAT, None)], k)
+    _assert_both_reject(k, match)
 
 
 def test_samples_per_segment_beyond_memory():
@@ -261,10 +263,7 @@ def test_samples_per_segment_beyond_memory():
     k = 10 ** 15
     match = (rf'^samples_per_segment must give poses that fit in memory, got {k}: '
              rf'{3 * k + 1} poses \(1.56e\+08 GiB\)$')
-    with pytest.raises(MotionInputError, match=match):
-        _call().sample(k)
-    with pytest.raises(MotionInputError, match=match):
-        sample_motions([(POS, QUAT, None)], k)
+    _assert_both_reject(k, match)
 
 
 def test_integral_samples_per_segment_of_any_type_are_taken():
