@@ -1,10 +1,15 @@
 """User-supplied Hermite data: derivatives at the keyframes with respect to the knot parameter."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .quaternion import unit_curve_derivatives, xyzw_to_wxyz
+from .keyframes import Keyframes
+from .maths.quaternion import unit_curve_derivatives, xyzw_to_wxyz
 
 
 @dataclass(frozen=True)
@@ -23,10 +28,10 @@ class HermiteData:
 
     """
 
-    T: np.ndarray = None
-    F: np.ndarray = None
-    U: np.ndarray = None
-    V: np.ndarray = None
+    T: ArrayLike | None = None
+    F: ArrayLike | None = None
+    U: ArrayLike | None = None
+    V: ArrayLike | None = None
 
 
 @dataclass(frozen=True)
@@ -36,20 +41,21 @@ class GivenDerivatives:
 
     Attributes
     ----------
-    t, f : ndarray, shape (N + 1, 3) or None
-        ``dc/du``, ``d^2c/du^2``.
-    u, v : ndarray, shape (N + 1, 4) or None
-        ``dq/du``, ``d^2q/du^2`` of the unit, hemisphere-aligned curve (``quat_wxyz``).
+    dc, ddc : ndarray, shape (N + 1, 3) or None
+        ``dc/du``, ``d^2c/du^2`` (``T``, ``F``).
+    dq, ddq : ndarray, shape (N + 1, 4) or None
+        ``dq/du``, ``d^2q/du^2`` of the unit, hemisphere-aligned curve (``quat_wxyz``;
+        ``U``, ``V``).
 
     """
 
-    t: np.ndarray = None
-    f: np.ndarray = None
-    u: np.ndarray = None
-    v: np.ndarray = None
+    dc: np.ndarray | None = None
+    ddc: np.ndarray | None = None
+    dq: np.ndarray | None = None
+    ddq: np.ndarray | None = None
 
 
-def given_derivatives(hermite, keyframes):
+def given_derivatives(hermite: HermiteData, keyframes: Keyframes) -> GivenDerivatives:
     """
     Convert validated ``HermiteData`` to the derivatives of the aligned unit curve.
 
@@ -69,18 +75,20 @@ def given_derivatives(hermite, keyframes):
     GivenDerivatives
 
     """
-    u = v = None
+    dq = ddq = None
     # The curve scaled by sign / |q| at each keyframe has the same unit curve: it passes
     # through the aligned unit quaternions, and no square of a large |q| can overflow.
     scale = keyframes.signs[:, None] / keyframes.norms[:, None]
     if hermite.U is not None:
         # C order: the reordered view's layout would be copied again by the kernel.
-        du = np.multiply(xyzw_to_wxyz(hermite.U), scale, order='C')
+        first = np.multiply(xyzw_to_wxyz(hermite.U), scale, order='C')
         # Without V only the first derivative can be converted; V alone is just rescaled.
-        dv = (np.zeros_like(du) if hermite.V is None
-              else np.multiply(xyzw_to_wxyz(hermite.V), scale, order='C'))
-        _, u, v = unit_curve_derivatives(keyframes.q, du, dv)
-        v = None if hermite.V is None else v
+        second = (np.zeros_like(first) if hermite.V is None
+                  else np.multiply(xyzw_to_wxyz(hermite.V), scale, order='C'))
+        _, dq, ddq = unit_curve_derivatives(keyframes.q, first, second)
+        ddq = None if hermite.V is None else ddq
     elif hermite.V is not None:
-        v = xyzw_to_wxyz(hermite.V) * scale
-    return GivenDerivatives(t=hermite.T, f=hermite.F, u=u, v=v)
+        ddq = xyzw_to_wxyz(hermite.V) * scale
+    # Validated: the position fields are None or float arrays.
+    dc, ddc = (cast('np.ndarray | None', x) for x in (hermite.T, hermite.F))
+    return GivenDerivatives(dc=dc, ddc=ddc, dq=dq, ddq=ddq)
