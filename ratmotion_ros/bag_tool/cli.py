@@ -6,7 +6,7 @@
         [--samples-per-segment 20 | --rate HZ | --at-stamps TOPIC]
         [--output-type pose_array|path|pose_stamped|odometry|multi_dof|tf]
         [--stamps header|receive] [--frames PARENT CHILD] [--max-gap 0.5]
-        [--child-frame base_link] [--storage sqlite3|mcap]
+        [--child-frame base_link] [--lookahead K] [--storage sqlite3|mcap]
         [--max-output-bytes 268435456] [--copy-other-topics]
 
 The command-line half; the work is :func:`ratmotion_ros.bag_tool.processing.process_bag`, with
@@ -121,6 +121,10 @@ def _parser(schemes, estimations, storages, output_types, stamps, max_gap_s, chi
     parser.add_argument('--child-frame', metavar='FRAME',
                         help='PoseStamped or PoseWithCovarianceStamped stream: the moving '
                              f'frame for odometry, multi_dof and tf output ({child_frame})')
+    parser.add_argument('--lookahead', type=_positive_int, metavar='K',
+                        help='stream: fixed-lag resampling as the ratmotion node does it: the '
+                             'data of each keyframe from the K keyframes on either side, each '
+                             'segment built once (default: the whole motion at once)')
     parser.add_argument('--storage', default='sqlite3', choices=storages,
                         help='storage of the output bag (%(default)s)')
     parser.add_argument('--max-output-bytes', type=_positive_int, default=MAX_OUTPUT_BYTES,

@@ -26,12 +26,14 @@ from ..keyframe_messages import PATH
 from ..keyframe_messages import POSE_ARRAY
 from ..keyframe_messages import smallest_trajectory_bytes
 from ..limits import MAX_OUTPUT_BYTES
+from ..streams.live import LOOKAHEAD_RANGE
 from ..streams.outputs import Frames
 from ..streams.outputs import OUTPUTS
 from ..streams.poses import CHILDLESS_TYPES
 from ..streams.poses import FRAME_PAIR_TYPES
 from ..streams.poses import STAMPS
 from ..streams.poses import STREAM_TYPES
+from ..streams.poses import TF_MESSAGE
 from ..streams.resample import DEFAULT_CHILD_FRAME
 from ..streams.resample import DEFAULT_MAX_GAP_S
 from ..streams.resample import StreamOptions
@@ -116,6 +118,9 @@ class StreamArguments:
     rate : float or None
     at_stamps : str or None
     child_frame : str or None
+    lookahead : int or None
+        Fixed-lag resampling, as the node does (``streams.live``); None for the whole-motion
+        fit.
 
     """
 
@@ -126,11 +131,12 @@ class StreamArguments:
     rate: float = None
     at_stamps: str = None
     child_frame: str = None
+    lookahead: int = None
 
     def given(self):
         """Return the names of the options given, output type aside."""
         return [name.replace('_', ' ') for name in ('stamps', 'frames', 'max_gap', 'rate',
-                                                    'at_stamps', 'child_frame')
+                                                    'at_stamps', 'child_frame', 'lookahead')
                 if getattr(self, name) is not None]
 
 
@@ -172,6 +178,12 @@ def _check_stream_arguments(stream):
                            'topic name (like /camera/image_raw)')
     if stream.rate is not None and stream.at_stamps is not None:
         raise BagToolError('rate and at stamps exclude each other: give one of them')
+    if stream.lookahead is not None and not (_is_count(stream.lookahead) and
+                                             LOOKAHEAD_RANGE[0] <= stream.lookahead <=
+                                             LOOKAHEAD_RANGE[1]):
+        raise BagToolError(f'lookahead must be an integer number of keyframes in '
+                           f'[{LOOKAHEAD_RANGE[0]}, {LOOKAHEAD_RANGE[1]}], got '
+                           f'{stream.lookahead!r}')
     if stream.child_frame is not None and (not isinstance(stream.child_frame, str) or
                                            not stream.child_frame):
         raise BagToolError(f'child frame must be a non-empty frame id, got '
@@ -208,6 +220,10 @@ def stream_options(msgtype, topic, stream, options):
     if stream.child_frame is not None and msgtype not in CHILDLESS_TYPES:
         raise BagToolError(f'child frame names the moving frame of {" or ".join(CHILDLESS_TYPES)}'
                            f' topics; topic {topic} has type {msgtype}, which names its own')
+    if (stream.lookahead is not None and msgtype == TF_MESSAGE and stream.rate is None
+            and stream.at_stamps is None):
+        raise BagToolError(f'lookahead on a {TF_MESSAGE} topic needs --rate or --at-stamps: '
+                           'the keyframe stamps of a chain are not known as it is read')
     output_type = stream.output_type or 'pose_stamped'
     smallest = OUTPUTS[output_type].message_bytes(1, Frames('', ''))
     if smallest > options.max_output_bytes:
@@ -221,7 +237,7 @@ def stream_options(msgtype, topic, stream, options):
         rate_hz=None if stream.rate is None else float(stream.rate),
         child_frame=stream.child_frame or DEFAULT_CHILD_FRAME, scheme=options.scheme,
         estimation=options.estimation, samples_per_segment=options.samples_per_segment,
-        max_output_bytes=options.max_output_bytes)
+        max_output_bytes=options.max_output_bytes, lookahead=stream.lookahead)
 
 
 def _check_arguments(topic, output_topic, options, storage):
@@ -277,7 +293,8 @@ class BagOptions:
             Any of ``topic``, ``output_topic``, ``copy_other_topics`` (TopicOptions),
             ``scheme``, ``estimation``, ``samples_per_segment``, ``max_output_bytes``
             (FitOptions), ``output_type``, ``stamps``, ``frames``, ``max_gap``, ``rate``,
-            ``at_stamps``, ``child_frame`` (StreamArguments) and ``storage``; the others
+            ``at_stamps``, ``child_frame``, ``lookahead`` (StreamArguments) and ``storage``;
+            the others
             keep their defaults.
 
         Returns

@@ -26,6 +26,7 @@ from rosbags.rosbag2 import WriterError
 from .errors import BagToolError
 from .errors import NothingWrittenError
 from .keyframe_topics import write_keyframe_topic
+from .live_topics import write_live_stream_topic
 from .options import BagOptions
 from .options import check_options
 from .options import STORAGES
@@ -81,8 +82,10 @@ def _write_staged(reader, bag_dir, run):
     writer = Writer(bag_dir, version=BAG_VERSION, storage_plugin=STORAGES[run.options.storage])
     writer.open()
     try:
-        tally = (write_keyframe_topic if run.stream is None else write_stream_topic)(
-            reader, writer, run)
+        write = (write_keyframe_topic if run.stream is None else
+                 write_stream_topic if run.stream.lookahead is None else
+                 write_live_stream_topic)
+        tally = write(reader, writer, run)
         writer.close()
     except BaseException:
         # Closes the storage file, whatever the writer got through. The error that stopped

@@ -76,13 +76,22 @@ class _TopicBatches:
         return np.array(self.receive, np.int64)
 
 
-def _read_stream(reader, run):
+def read_stream_topics(reader, run, stream_topic=True):
     """
     Read the stream topic, the at stamps topic and the static topic, decoding as they come.
 
+    Parameters
+    ----------
+    reader : rosbags.rosbag2.Reader
+        The input bag, open.
+    run : Run
+        What to read.
+    stream_topic : bool
+        Whether to read the stream topic itself (else only the other two).
+
     Returns
     -------
-    _StreamRead
+    StreamRead
 
     """
     msgtype = run.inputs[0].msgtype
@@ -91,8 +100,8 @@ def _read_stream(reader, run):
     at = _TopicBatches(
         (lambda batch: header_stamps(run.at_stamps[0].msgtype, batch)) if at_header else None)
     static = _TopicBatches(lambda batch: decode_stream(TF_MESSAGE, batch))
-    topics = ((stream, {c.id for c in run.inputs}), (at, {c.id for c in run.at_stamps}),
-              (static, {c.id for c in run.static}))
+    topics = ((stream, {c.id for c in run.inputs} if stream_topic else set()),
+              (at, {c.id for c in run.at_stamps}), (static, {c.id for c in run.static}))
     selected = [c for c in reader.connections if any(c.id in ids for _, ids in topics)]
     for connection, timestamp, data in read_messages(reader, selected, run.input_bag):
         # The at stamps topic may be the stream topic itself.
@@ -106,21 +115,22 @@ def _read_stream(reader, run):
         header = join_header_stamps(at.parts, at.counts) if at_header else None
         requested, requested_skipped = requested_stamps(header, at.receive_ns,
                                                         run.stream.stamps)
-    return _StreamRead(
-        stream=join_streams(stream.parts, stream.counts), receive_ns=stream.receive_ns,
+    return StreamRead(
+        stream=join_streams(stream.parts, stream.counts) if stream_topic else None,
+        receive_ns=stream.receive_ns,
         requested=requested, requested_skipped=requested_skipped,
         static=join_streams(static.parts, static.counts) if run.static else None)
 
 
 @dataclass(frozen=True, eq=False)
-class _StreamRead:
+class StreamRead:
     """
     What a stream run reads of its bag.
 
     Attributes
     ----------
-    stream : PoseStream, OdometryStream or TransformStream
-        The stream topic, decoded.
+    stream : PoseStream, OdometryStream or TransformStream or None
+        The stream topic, decoded (None if it was not read).
     receive_ns : ndarray of int64, shape (messages,)
         Its receive stamps.
     requested : ndarray of int64 or None
@@ -155,14 +165,40 @@ def _tally_reports(tally, prepared, requested_skipped, at_topic):
     for label, report in stream_reports(prepared):
         tally.add_report(label, report.perturbed_knots, report.fallback_reasons,
                          report.warnings)
+    side_topic_warnings(tally, requested_skipped, prepared.static_skipped, at_topic)
+
+
+def side_topic_warnings(tally, requested_skipped, static_skipped, at_topic):
+    """Note in ``tally`` the messages of the at stamps and static topics left out."""
     tally.warnings.extend(f'{at_topic} message {row.index}: skipped, {row.reason}'
                           for row in requested_skipped)
     tally.warnings.extend(f'{STATIC_TOPIC} message {row.index}: skipped, {row.reason}'
-                          for row in prepared.static_skipped)
+                          for row in static_skipped)
 
 
-def _copied_items(reader, copies, input_bag, tally):
-    """Yield the messages to copy; count in ``tally`` those no bag can hold."""
+def copied_items(reader, copies, input_bag, tally):
+    """
+    Yield the messages to copy, in time order; count in ``tally`` those no bag can hold.
+
+    Parameters
+    ----------
+    reader : rosbags.rosbag2.Reader
+        The input bag, open.
+    copies : dict
+        The output connection of each input connection id to copy.
+    input_bag : Path
+        The input bag, for errors.
+    tally : Tally
+        Counts ``uncopied``.
+
+    Yields
+    ------
+    timestamp : int
+    connection : Connection
+        Of the output bag.
+    data : bytes
+
+    """
     selected = [c for c in reader.connections if c.id in copies]
     if not selected:
         return
@@ -173,16 +209,17 @@ def _copied_items(reader, copies, input_bag, tally):
         yield timestamp, copies[connection.id], data
 
 
-class _MergedWriter:
+class MergedWriter:
     """
-    The output's chunks and the copied messages written merged in time.
+    Write the output's chunks and the copied messages merged in time.
 
     The order is ``heapq.merge``'s of the output's messages before the copies (at equal
     stamps, the output's first), each input in time order; the output's messages between two
     copies are written with one ``write_messages`` call.
     """
 
-    def __init__(self, writer, output, copied, progress, total):
+    def __init__(self, writer, output, copied, progress=None, total=0):
+        """Write on ``writer``: ``output`` (a connection) and the ``copied`` items."""
         self.writer, self.output, self.progress, self.total = writer, output, progress, total
         self.copied = copied
         self.pending = next(copied, None)
@@ -262,7 +299,7 @@ def write_stream_topic(reader, writer, run):
         A stream that cannot be read as asked, or an output larger than the free space.
 
     """
-    read = _read_stream(reader, run)
+    read = read_stream_topics(reader, run)
     try:
         planned = plan_stream(run.inputs[0].msgtype, read.stream, read.receive_ns, run.stream,
                               read.requested, read.static)
@@ -281,8 +318,8 @@ def write_stream_topic(reader, writer, run):
                                    offered_qos_profiles=run.inputs[0].ext.offered_qos_profiles)
     copies = copy_connections(reader, writer, {c.id for c in run.inputs}, run)
     total = prepared.messages + sum(c.msgcount for c in reader.connections if c.id in copies)
-    merged = _MergedWriter(writer, output, _copied_items(reader, copies, run.input_bag, tally),
-                           run.progress, total)
+    merged = MergedWriter(writer, output, copied_items(reader, copies, run.input_bag, tally),
+                          run.progress, total)
     for chunk_ns, chunk in encoded_messages(prepared):
         merged.chunk(chunk_ns.tolist(), chunk)
     merged.finish()

@@ -7,10 +7,9 @@ chunk by chunk, in bounded memory):
 
 - :class:`KeyframePlan`: the keyframes' own stamps, each interval divided into
   ``samples_per_segment`` equal steps (rounded to the nanosecond); every keyframe stamp is kept.
-- :class:`RatePlan`: ``rate_hz`` samples a second on one grid for the whole stream,
-  ``anchor + round(k / rate_hz)``, anchored at the stream's first stamp, so that the motions
-  on either side of a gap share it. A motion holds the grid stamps within its first and last
-  keyframe stamps; its ends are not added.
+- :class:`RatePlan`: ``rate_hz`` samples a second on the absolute grid, the multiples of
+  the period in nanoseconds, the same for every stream and in the node. A motion holds the
+  grid stamps within its first and last keyframe stamps; its ends are not added.
 - :class:`RequestedPlan`: given stamps (another topic's); those outside every motion, before,
   after or inside a gap, are skipped and counted.
 """
@@ -19,6 +18,37 @@ from dataclasses import dataclass
 
 from msg_adapters.stamps import NS_PER_S
 import numpy as np
+
+
+def interval_steps(keyframe_ns, steps, closed):
+    """
+    Each interval between keyframe stamps divided into ``steps`` equal steps.
+
+    Parameters
+    ----------
+    keyframe_ns : ndarray of int64, shape (K + 1,)
+        Increasing keyframe stamps.
+    steps : int
+        Steps per interval.
+    closed : bool
+        Whether the last keyframe's stamp ends the stamps.
+
+    Returns
+    -------
+    ndarray of int64, shape (K * steps + closed,)
+        Rounded to the nanosecond; every keyframe stamp is one.
+
+    """
+    first = np.repeat(keyframe_ns[:-1], steps)
+    length = np.repeat(np.diff(keyframe_ns), steps)
+    stamps = first + step_offsets(np.tile(np.arange(steps), len(keyframe_ns) - 1), length,
+                                  steps)
+    return np.append(stamps, keyframe_ns[-1:]) if closed else stamps
+
+
+def step_offsets(step, length, steps):
+    """Nanoseconds from an interval's start to its step ``step`` of ``steps``, rounded."""
+    return np.rint(step * length / steps).astype(np.int64)
 
 
 def _ends(timeline):
@@ -69,19 +99,37 @@ class KeyframePlan:
         stamps = self.stamps_ns
         first = stamps[start + segment]
         length = stamps[start + segment + 1] - first
-        return first + np.rint(step * length / steps).astype(np.int64)
+        return first + step_offsets(step, length, steps)
+
+
+def grid_period_ns(rate_hz):
+    """
+    Return the period of the grid of ``rate_hz`` samples a second, in whole nanoseconds.
+
+    The grid is the multiples of the period: the same absolute stamps for every stream at
+    that rate, in the tool and the node. Its rate is ``1e9 / period`` exactly.
+
+    Parameters
+    ----------
+    rate_hz : float
+        At most 1e9 (a period of 1 ns).
+
+    Returns
+    -------
+    int
+
+    """
+    return max(int(round(NS_PER_S / rate_hz)), 1)
 
 
 @dataclass(frozen=True, eq=False)
 class RatePlan:
     """
-    A uniform grid, ``rate_hz`` samples a second from the stream's first stamp.
+    The grid of ``rate_hz``: the multiples of its period in nanoseconds (``grid_period_ns``).
 
     Attributes
     ----------
-    anchor_ns : int
-        The stream's first stamp: index 0 of the grid.
-    rate_hz : float
+    period_ns : int
     first_k : ndarray of int64, shape (P,)
         The first grid index within each motion.
     counts : ndarray of int64, shape (P,)
@@ -91,8 +139,7 @@ class RatePlan:
 
     """
 
-    anchor_ns: int
-    rate_hz: float
+    period_ns: int
     first_k: np.ndarray
     counts: np.ndarray
 
@@ -101,25 +148,14 @@ class RatePlan:
     @classmethod
     def of(cls, timeline, rate_hz):
         """Return the plan of ``timeline`` at ``rate_hz``."""
-        period = NS_PER_S / rate_hz
-        first, last = (end - timeline.anchor_ns for end in _ends(timeline))
-
-        def grid(k):
-            return np.rint(k * period).astype(np.int64)
-
-        # Float estimates of the first and last index, corrected on the integer grid.
-        lo = np.ceil(first / period).astype(np.int64)
-        lo = np.where(grid(lo - 1) >= first, lo - 1, lo)
-        lo = np.where(grid(lo) < first, lo + 1, lo)
-        hi = np.floor(last / period).astype(np.int64)
-        hi = np.where(grid(hi + 1) <= last, hi + 1, hi)
-        hi = np.where(grid(hi) > last, hi - 1, hi)
-        return cls(timeline.anchor_ns, rate_hz, lo, np.maximum(hi - lo + 1, 0))
+        period = grid_period_ns(rate_hz)
+        first, last = _ends(timeline)
+        lo = -(-first // period)
+        return cls(period, lo, np.maximum(last // period - lo + 1, 0))
 
     def stamps(self, motion, lo, hi):
         """Return the stamps of samples ``lo:hi`` of ``motion``, int64 nanoseconds."""
-        k = self.first_k[motion] + np.arange(lo, hi)
-        return self.anchor_ns + np.rint(k * (NS_PER_S / self.rate_hz)).astype(np.int64)
+        return (self.first_k[motion] + np.arange(lo, hi, dtype=np.int64)) * self.period_ns
 
 
 @dataclass(frozen=True, eq=False)

@@ -15,6 +15,7 @@ the two frames (:mod:`.tf_tree`) through its own transforms and those of the sta
 edge of the chain.
 """
 
+import dataclasses
 from dataclasses import dataclass
 
 from msg_adapters import stream_decoders
@@ -141,6 +142,56 @@ class ChainPoses:
     static_skipped: tuple
 
 
+def pair_rows(stream, frames):
+    """
+    Select the rows of one frame pair of a decoded stream.
+
+    Parameters
+    ----------
+    stream : PoseStream, OdometryStream or TransformStream
+        Decoded rows.
+    frames : tuple of str or None
+        ``(parent, child)``; None for the first row's pair (``('', '')`` if there is none).
+
+    Returns
+    -------
+    selected : ndarray of bool, shape (M,)
+    frames : tuple of str
+
+    """
+    parents = np.array(stream.frame_ids, dtype=object)
+    children = np.array(getattr(stream, 'child_frame_ids', ('',) * len(parents)), dtype=object)
+    if frames is None:
+        if not len(parents):
+            return np.zeros(0, bool), ('', '')
+        frames = (parents[0], children[0])
+    return (parents == frames[0]) & (children == frames[1]), tuple(frames)
+
+
+def frames_checked(msgtype, frames, present=''):
+    """
+    Refuse a TFMessage stream without a frame pair: it holds many.
+
+    Parameters
+    ----------
+    msgtype : str
+        The stream's type.
+    frames : tuple of str or None
+        The pair asked for.
+    present : str
+        The pairs of the topic, for the message, if known.
+
+    Raises
+    ------
+    StreamInputError
+
+    """
+    if frames is None and msgtype == TF_MESSAGE:
+        listed = f' (present: {present})' if present else ''
+        raise StreamInputError(f'a {TF_MESSAGE} topic holds many frame pairs; name one with '
+                               f'--frames PARENT CHILD{listed}')
+
+
 def _pair_rows(stream, msgtype, frames):
     """
     Select the rows of the stream's frame pair; return them (a mask) and the pair.
@@ -148,21 +199,16 @@ def _pair_rows(stream, msgtype, frames):
     A direct edge: the rows whose header frame and child frame are ``frames``. A TFMessage
     topic without them is read as a chain instead (:func:`_chain_poses`).
     """
-    parents = np.array(stream.frame_ids, dtype=object)
-    children = np.array(getattr(stream, 'child_frame_ids', ('',) * len(parents)), dtype=object)
-    if frames is None:
-        if msgtype == TF_MESSAGE:
-            raise StreamInputError(f'a {TF_MESSAGE} topic holds many frame pairs; name one with '
-                                   '--frames PARENT CHILD (present: '
-                                   f'{_present(parents, children)})')
-        if not len(parents):
-            return np.zeros(0, bool), ('', '')
-        frames = (parents[0], children[0])
-    selected = (parents == frames[0]) & (children == frames[1])
-    if msgtype == TRANSFORM_STAMPED and len(parents) and not selected.any():
+    if msgtype == TF_MESSAGE:
+        frames_checked(msgtype, frames, _present(np.array(stream.frame_ids, dtype=object),
+                                                 np.array(stream.child_frame_ids, object)))
+    selected, frames = pair_rows(stream, frames)
+    if msgtype == TRANSFORM_STAMPED and len(selected) and not selected.any():
+        parents = np.array(stream.frame_ids, dtype=object)
+        children = np.array(stream.child_frame_ids, dtype=object)
         raise StreamInputError(f'no transform from {frames[0]!r} to {frames[1]!r} in the topic; '
                                f'present: {_present(parents, children)}')
-    return selected, tuple(frames)
+    return selected, frames
 
 
 def _present(parents, children):
@@ -269,10 +315,44 @@ def stream_poses(msgtype, stream, receive_ns, stamps='header', frames=None, stat
     selected, (frame_id, child_frame_id) = _pair_rows(stream, msgtype, frames)
     if msgtype == TF_MESSAGE and len(selected) and not selected.any():
         return _chain_poses(stream, receive_ns, stamps, tuple(frames), static, skipped)
+    poses = selected_poses(stream, receive_ns, stamps, selected, (frame_id, child_frame_id),
+                           frames is None)
+    return dataclasses.replace(poses, skipped=tuple(sorted(skipped + list(poses.skipped),
+                                                           key=lambda row: row.index)))
+
+
+def selected_poses(stream, receive_ns, stamps, selected, frames, other_frames):
+    """
+    Return the valid poses of the selected rows of a decoded stream.
+
+    Parameters
+    ----------
+    stream : PoseStream, OdometryStream or TransformStream
+        Decoded rows.
+    receive_ns : ndarray of int64, shape (messages,)
+        The receive stamps of the stream's messages.
+    stamps : str
+        ``'header'`` or ``'receive'``.
+    selected : ndarray of bool, shape (M,)
+        The rows of the pair (``pair_rows``).
+    frames : tuple of str
+        The pair.
+    other_frames : bool
+        Whether the rows of other pairs are listed as skipped (a stream of one pair by type)
+        or silently left (a topic of many pairs).
+
+    Returns
+    -------
+    StreamPoses
+        Its ``skipped`` are the rows left out, in message order (not the malformed
+        messages).
+
+    """
     indices = stream.message_indices
-    if frames is None:
-        skipped += [SkippedRow(i, f"its frames differ from the stream's {frame_id!r} -> "
-                                  f'{child_frame_id!r}', OTHER_FRAMES)
+    skipped = []
+    if other_frames:
+        skipped += [SkippedRow(i, f"its frames differ from the stream's {frames[0]!r} -> "
+                                  f'{frames[1]!r}', OTHER_FRAMES)
                     for i in indices[~selected].tolist()]
     positions = stream.translations if isinstance(stream, TransformStream) else \
         stream.positions
@@ -281,7 +361,7 @@ def stream_poses(msgtype, stream, receive_ns, stamps='header', frames=None, stat
     skipped += bad
     return StreamPoses(stamps_ns=own[keep], positions=positions[keep],
                        quat_xyzw=stream.quat_xyzw[keep], message_indices=indices[keep],
-                       frame_id=frame_id, child_frame_id=child_frame_id,
+                       frame_id=frames[0], child_frame_id=frames[1],
                        skipped=tuple(sorted(skipped, key=lambda row: row.index)))
 
 

@@ -74,6 +74,9 @@ class StreamOptions:
         Steps per keyframe interval, when neither a rate nor requested stamps are given.
     max_output_bytes : int
         Largest message of one motion (path, multi_dof); larger ones are skipped.
+    lookahead : int or None
+        Keyframes either side of each keyframe for the fixed-lag fit of :mod:`.live`, as in
+        the node; None for the whole-motion fit.
 
     """
 
@@ -87,6 +90,7 @@ class StreamOptions:
     estimation: str
     samples_per_segment: int
     max_output_bytes: int
+    lookahead: int = None
 
 
 @dataclass(frozen=True)

@@ -191,7 +191,50 @@ def _dynamic_edges(stream):
     return edges
 
 
-def _static_edges(stream):
+def dynamic_edge(stream, row):
+    """
+    Return the dynamic edge of one transform of a stream: its pair, at one stamp.
+
+    Enough to find a chain before all of its transforms are known (a live stream).
+
+    Parameters
+    ----------
+    stream : TransformStream
+        Decoded transforms.
+    row : int
+        The transform.
+
+    Returns
+    -------
+    TfEdge
+
+    """
+    rows = slice(row, row + 1)
+    return TfEdge(stream.frame_ids[row], stream.child_frame_ids[row], False,
+                  stream.stamps_ns[rows], stream.translations[rows], stream.quat_xyzw[rows],
+                  stream.message_indices[rows])
+
+
+def static_edges(stream):
+    """
+    Return the static edges of ``/tf_static`` transforms: of every pair the last, normalised.
+
+    Parameters
+    ----------
+    stream : TransformStream
+        At least one transform.
+
+    Returns
+    -------
+    list of TfEdge
+        Sorted by (parent, child).
+
+    Raises
+    ------
+    TfTreeError
+        A kept transform with a non-finite value or a zero rotation.
+
+    """
     parents, children, group = _pairs(stream)
     order = np.argsort(group, kind='stable')
     # The last row of every pair: the transform recorded last.
@@ -237,7 +280,7 @@ def tf_edges(dynamic, static=None):
     """
     edges = _dynamic_edges(dynamic)
     if static is not None:
-        edges += _static_edges(static)
+        edges += static_edges(static)
     return tuple(edges)
 
 

@@ -66,20 +66,59 @@ class Timeline:
         return int(self.stamps_ns[0]) if len(self.stamps_ns) else 0
 
 
-def _same_pose(positions, quat_xyzw, first):
-    """Whether every row is the pose of row ``first`` of its stamp (``q`` and ``-q`` alike)."""
+def same_pose(positions, quat_xyzw, first):
+    """
+    Whether every row is the pose of row ``first[m]`` (``q`` and ``-q`` alike).
+
+    Parameters
+    ----------
+    positions : ndarray, shape (M, 3)
+        Positions.
+    quat_xyzw : ndarray, shape (M, 4)
+        Rotations.
+    first : ndarray of int, shape (M,)
+        The row each row is compared with.
+
+    Returns
+    -------
+    ndarray of bool, shape (M,)
+
+    """
     same_position = np.all(positions == positions[first], axis=1)
     q, q_first = quat_xyzw, quat_xyzw[first]
     return same_position & (np.all(q == q_first, axis=1) | np.all(q == -q_first, axis=1))
 
 
-def _inseparable(distinct_ns, max_gap_ns):
-    """Whether each of the strictly increasing stamps is too close to the one before it."""
-    # The core's rule, within the runs that the gaps leave.
+def inseparable(distinct_ns, max_gap_ns, anchor_ns):
+    """
+    Whether each of the strictly increasing stamps is too close to the one before it.
+
+    The core's rule (``validation.short_gaps``) within the runs that the gaps longer than
+    ``max_gap_ns`` leave. The rule for a stamp reads the ``GAP_NEIGHBOURS + 1`` stamps before
+    it and the ``GAP_NEIGHBOURS`` after it in its run.
+
+    Parameters
+    ----------
+    distinct_ns : ndarray of int64, shape (D,)
+        Strictly increasing stamps, at least one.
+    max_gap_ns : int
+        The longest interval inside a run.
+    anchor_ns : int
+        Second 0 of the rule's knots.
+
+    Returns
+    -------
+    too_close : ndarray of bool, shape (D - 1,)
+        For stamps ``1 .. D - 1``; False for the first stamp of a run.
+    run : ndarray of int, shape (D,)
+        The run of every stamp, from 0.
+
+    """
     run = np.concatenate([[0], np.cumsum(np.diff(distinct_ns) > max_gap_ns)])
     bounds = np.flatnonzero(np.diff(run, prepend=-1, append=run[-1] + 1))
     first, last = bounds[:-1][run], bounds[1:][run] - 1
-    return short_gaps(seconds_after(distinct_ns[0], distinct_ns), first, last)
+    too_close = short_gaps(seconds_after(anchor_ns, distinct_ns), first, last)
+    return too_close & (run[1:] == run[:-1]), run
 
 
 def timeline(stamps_ns, positions, quat_xyzw, message_indices, max_gap_ns):
@@ -111,10 +150,11 @@ def timeline(stamps_ns, positions, quat_xyzw, message_indices, max_gap_ns):
     starts_stamp = np.ones(count, bool)
     starts_stamp[1:] = stamps[1:] != stamps[:-1]
     if count:
-        starts_stamp[np.flatnonzero(starts_stamp)[1:]] = ~_inseparable(stamps[starts_stamp],
-                                                                       max_gap_ns)
+        distinct = stamps[starts_stamp]
+        starts_stamp[np.flatnonzero(starts_stamp)[1:]] = ~inseparable(distinct, max_gap_ns,
+                                                                      int(distinct[0]))[0]
     group_first = np.maximum.accumulate(np.where(starts_stamp, np.arange(count), 0))
-    same = _same_pose(positions, quat_xyzw, group_first)
+    same = same_pose(positions, quat_xyzw, group_first)
     group_starts = np.flatnonzero(starts_stamp)
     conflict = np.logical_or.reduceat(~same, group_starts) if count else np.zeros(0, bool)
     group_sizes = np.diff(np.append(group_starts, count))

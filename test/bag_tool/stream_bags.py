@@ -58,6 +58,13 @@ def stamp_grid(count, start=T0, step=STEP):
     return start + step * np.arange(count, dtype=np.int64)
 
 
+def rate_grid(first_ns, last_ns, rate_hz):
+    """Return the stamps of ``--rate`` within ``[first_ns, last_ns]``: multiples of the period."""
+    period = round(NS_PER_S / rate_hz)
+    return np.arange(-(-int(first_ns) // period), int(last_ns) // period + 1,
+                     dtype=np.int64) * period
+
+
 def ros_time(stamp):
     sec, nanosec = divmod(int(stamp), NS_PER_S)
     return TYPES['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec)

@@ -28,6 +28,7 @@ from ratmotion_ros.bag_tool.processing import process_bag
 from ratmotion_ros.streams import tf_tree
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer
+from stream_bags import rate_grid
 from stream_bags import run_tool
 from stream_bags import screw
 from stream_bags import seconds_of
@@ -65,7 +66,7 @@ def test_one_bad_pose_among_good_ones_costs_that_pose(tmp_path, capsys, bad):
     assert 'stream: 80 keyframes in 1 motions, 0 gaps' in out
     # One motion over the 4 s of the others: the grid of 100 Hz throughout.
     poses = stream_decoders.pose_stamped_batch_to_numpy(written(tmp_path / 'out')[2])
-    np.testing.assert_array_equal(poses.stamps_ns, T0 + 10_000_000 * np.arange(401))
+    np.testing.assert_array_equal(poses.stamps_ns, rate_grid(stamps[0], stamps[-1], 100))
     expected, _ = screw(seconds_of(poses.stamps_ns))
     assert np.abs(poses.positions - expected).max() < 1e-4
 
@@ -197,7 +198,7 @@ def test_the_cap_is_checked_against_the_output_written(tmp_path, capsys):
     # does not apply.
     status, out, _ = run_tool(capsys, source, tmp_path / 'out', '--topic', '/stream',
                               '--max-output-bytes', 1000, '--rate', 50)
-    assert status == 0 and 'written: 201' in out
+    assert status == 0 and f'written: {len(rate_grid(stamps[0], stamps[-1], 50))}' in out
     status, _, err = run_tool(capsys, source, tmp_path / 'small', '--topic', '/stream',
                               '--max-output-bytes', 50, '--output-type', 'odometry')
     assert status == 1

@@ -43,6 +43,7 @@ from stream_bags import circle
 from stream_bags import header_msg
 from stream_bags import MARGIN_NS
 from stream_bags import OMEGA
+from stream_bags import rate_grid
 from stream_bags import run_tool
 from stream_bags import screw
 from stream_bags import seconds_of
@@ -101,7 +102,7 @@ def test_odometry_twist_of_a_screw_is_its_constant_body_twist(tmp_path, capsys, 
     connection, receive, messages = written(tmp_path / 'out')
     assert connection.msgtype == ODOMETRY
     odometry = stream_decoders.odometry_batch_to_numpy(messages)
-    np.testing.assert_array_equal(odometry.stamps_ns, T0 + 5_000_000 * np.arange(401))
+    np.testing.assert_array_equal(odometry.stamps_ns, rate_grid(stamps[0], stamps[-1], 200))
     assert receive == odometry.stamps_ns.tolist()
     assert set(odometry.frame_ids) == {'odom'} and set(odometry.child_frame_ids) == {'base'}
     inside = (odometry.stamps_ns >= T0 + MARGIN_NS) & (odometry.stamps_ns <= stamps[-1] -
@@ -154,9 +155,8 @@ def test_path_output_is_one_path_per_motion(tmp_path, capsys):
     connection, receive, messages = written(tmp_path / 'out')
     assert connection.msgtype == PATH
     paths = [cdr.path_to_numpy(data) for data in messages]
-    np.testing.assert_array_equal(paths[0].stamps_ns, T0 + 25_000_000 * np.arange(21))
-    np.testing.assert_array_equal(paths[1].stamps_ns, T0 + 2 * NS_PER_S +
-                                  25_000_000 * np.arange(17))
+    np.testing.assert_array_equal(paths[0].stamps_ns, rate_grid(stamps[0], stamps[10], 40))
+    np.testing.assert_array_equal(paths[1].stamps_ns, rate_grid(stamps[11], stamps[-1], 40))
     assert receive == [int(p.stamps_ns[0]) for p in paths]
     for path in paths:
         assert path.header.stamp_ns == path.stamps_ns[0] and path.header.frame_id == 'odom'
@@ -171,16 +171,18 @@ def test_multi_dof_output_has_exact_velocities_and_accelerations(tmp_path, capsy
                             '--output-type', 'multi_dof', '--rate', 100)
     assert status == 0
     connection, receive, [data] = written(tmp_path / 'out')
-    assert connection.msgtype == MULTI_DOF and receive == [T0]
+    grid = rate_grid(stamps[0], stamps[-1], 100)
+    assert connection.msgtype == MULTI_DOF and receive == [grid[0]]
     message = TYPESTORE.deserialize_cdr(data, MULTI_DOF)
     assert message.joint_names == ['base'] and message.header.frame_id == 'odom'
-    assert (message.header.stamp.sec, message.header.stamp.nanosec) == divmod(T0, NS_PER_S)
+    assert (message.header.stamp.sec, message.header.stamp.nanosec) == divmod(int(grid[0]),
+                                                                              NS_PER_S)
     points = message.points
-    assert len(points) == 201
+    assert len(points) == len(grid)
     offsets = np.array([p.time_from_start.sec * NS_PER_S + p.time_from_start.nanosec
                         for p in points])
-    np.testing.assert_array_equal(offsets, 10_000_000 * np.arange(201))
-    t = offsets / NS_PER_S
+    np.testing.assert_array_equal(offsets, grid - grid[0])
+    t = seconds_of(grid)
     positions, quat_xyzw = screw(t)
     got = np.array([[p.transforms[0].translation.x, p.transforms[0].translation.y,
                      p.transforms[0].translation.z] for p in points])
@@ -260,9 +262,9 @@ def test_a_gap_splits_the_stream_and_a_single_pose_is_not_served(tmp_path, capsy
     assert ('stream: 23 keyframes in 2 motions, 2 gaps over 0.3 s, 1 single poses not '
             'interpolated') in out
     poses = stream_decoders.pose_stamped_batch_to_numpy(written(tmp_path / 'out')[2])
-    # The grid of the whole stream, only inside the motions.
-    np.testing.assert_array_equal(
-        poses.stamps_ns, T0 + 100_000_000 * np.array([0, 1, 2, 3, 4, 5, 25, 26, 27, 28, 29, 30]))
+    # The one grid of 10 Hz, only inside the motions.
+    np.testing.assert_array_equal(poses.stamps_ns, np.concatenate(
+        [rate_grid(stamps[0], stamps[10], 10), rate_grid(stamps[12], stamps[-1], 10)]))
 
 
 def test_the_default_max_gap_is_half_a_second(tmp_path, capsys):
@@ -273,14 +275,16 @@ def test_the_default_max_gap_is_half_a_second(tmp_path, capsys):
     assert summary.stream.max_gap_s == bag_tool_streams.DEFAULT_MAX_GAP_S == 0.5
 
 
-def test_the_rate_grid_is_anchored_at_the_first_stamp_with_fractional_periods(tmp_path):
+def test_the_rate_grid_is_the_multiples_of_the_period_in_nanoseconds(tmp_path):
     stamps = np.concatenate([stamp_grid(21), stamp_grid(21, start=T0 + 3 * NS_PER_S + 7)])
     source = stream_bag(tmp_path / 'in', POSE_STAMPED, stamps, *screw(seconds_of(stamps)))
     process_bag(source, tmp_path / 'out', BagOptions.of(topic='/stream', rate=300.0))
     poses = stream_decoders.pose_stamped_batch_to_numpy(written(tmp_path / 'out')[2])
-    k = np.concatenate([np.arange(301), np.arange(901, 1201)])
-    np.testing.assert_array_equal(poses.stamps_ns,
-                                  T0 + np.rint(k * NS_PER_S / 300.0).astype(np.int64))
+    # 1e9 / 300 rounded: every motion samples the same absolute grid, whatever its start.
+    period = 3_333_333
+    first, last = -(-stamps[[0, 21]] // period), stamps[[20, 41]] // period
+    k = np.concatenate([np.arange(first[0], last[0] + 1), np.arange(first[1], last[1] + 1)])
+    np.testing.assert_array_equal(poses.stamps_ns, k * period)
 
 
 def _camera_bag(path, stamps, camera, camera_receive=None, storage='sqlite3'):
@@ -454,13 +458,14 @@ def test_copied_topics_are_merged_in_time(tmp_path, capsys):
     summary = process_bag(source, tmp_path / 'out',
                           BagOptions.of(topic='/stream', rate=50.0, copy_other_topics=True),
                           progress=lambda done, total: progress.append((done, total)))
-    assert (summary.written, summary.copied) == (11, 2)
-    assert progress == [(done, 13) for done in range(1, 14)]
+    # The grid of 50 Hz from 16.5 ms after the first stamp: 10 samples.
+    assert (summary.written, summary.copied) == (10, 2)
+    assert progress == [(done, 12) for done in range(1, 13)]
     with Reader(tmp_path / 'out') as reader:
         order = [(c.topic, t) for c, t, _ in reader.messages()]
     assert [t for _, t in order] == sorted(t for _, t in order)
-    assert [topic for topic, _ in order][:4] == ['/trajectory', '/notes', '/trajectory',
-                                                 '/notes']
+    assert [topic for topic, _ in order][:4] == ['/notes', '/trajectory', '/notes',
+                                                 '/trajectory']
 
 
 @pytest.mark.parametrize('arguments, message', [
@@ -670,14 +675,15 @@ def test_copies_merge_with_the_output_chunks_as_heapq_merge(tmp_path, monkeypatc
     """Copies inside a chunk, at a chunk's ends and at an output stamp: the output's first."""
     monkeypatch.setattr(bag_tool_streams, 'CHUNK_SAMPLES', 4)
     stamps = stamp_grid(5)
-    # Output stamps every 20 ms from T0 to T0 + 200 ms: chunks of 4 end at 60, 140 and 200 ms.
+    # Output stamps every 20 ms from 16.5 ms to 196.5 ms after T0: chunks of 4 end at 76.5,
+    # 156.5 and 196.5 ms.
     notes = [(int(T0 + ms * 1_000_000), bags.string(str(ms)))
-             for ms in (-1, 10, 40, 60, 61, 140, 150, 200, 300)]
+             for ms in (-1, 10, 40, 76.543211, 77, 140, 156.543211, 160, 300)]
     source = stream_bag(tmp_path / 'in', ODOMETRY, stamps, *screw(seconds_of(stamps)),
                         extra=[('/notes', STRING, notes, [])], storage=storage)
     summary = process_bag(source, tmp_path / 'out', BagOptions.of(
         topic='/stream', rate=50.0, copy_other_topics=True, storage=storage))
-    assert (summary.written, summary.copied) == (11, len(notes))
+    assert (summary.written, summary.copied) == (10, len(notes))
     with Reader(tmp_path / 'out') as reader:
         written = [(c.topic, t) for c, t, _ in reader.messages()]
     output = [(t, '/trajectory') for topic, t in written if topic == '/trajectory']

@@ -322,8 +322,9 @@ def test_receive_stamps_of_a_chain_are_its_messages_receive_times(tmp_path, caps
     assert status == 0, out
     poses = stream_decoders.pose_stamped_batch_to_numpy(_written(tmp_path / 'out'))
     latency = sample_bags.LATENCY_NS
-    np.testing.assert_array_equal(poses.stamps_ns,
-                                  START + latency + 50_000_000 * np.arange(121))
+    grid = 50_000_000 * np.arange(-(-(START + latency) // 50_000_000),
+                                  (START + latency + 6 * NS_PER_S) // 50_000_000 + 1)
+    np.testing.assert_array_equal(poses.stamps_ns, grid)
     seconds = (poses.stamps_ns - START - latency) / NS_PER_S
     np.testing.assert_allclose(_matrices(poses.positions, poses.quat_xyzw),
                                _expected('map', 'camera', seconds), rtol=0, atol=2e-6)

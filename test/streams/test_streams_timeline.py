@@ -39,18 +39,17 @@ def test_an_empty_stream_has_no_motion():
     assert (len(line.stamps_ns), len(line.starts), line.duplicates) == (0, 0, 0)
 
 
-def test_the_rate_plan_on_the_integer_grid():
-    # Motions ending exactly on, or a nanosecond off, the grid of 3 Hz (period 1/3 s).
-    stamps = T0 + np.array([0, NS_PER_S, 2 * NS_PER_S - 1, 5 * NS_PER_S + 1,
-                            6 * NS_PER_S + 333_333_333])
+def test_the_rate_plan_is_the_multiples_of_the_period():
+    # Motions ending exactly on, or a nanosecond off, the grid of 3 Hz (period 333333333 ns).
+    period = 333_333_333
+    stamps = period * np.array([3, 6, 9, 15, 18]) + np.array([0, 0, -1, 1, 0])
     line = stream_timeline(stamps, np.eye(5, 3), np.tile([0, 0, 0, 1.0], (5, 1)),
                            np.arange(5), 3 * NS_PER_S // 2)
     plan = RatePlan.of(line, 3.0)
     assert line.starts.tolist() == [0, 3] and line.stops.tolist() == [3, 5]
-    assert plan.counts.tolist() == [6, 4]
-    np.testing.assert_array_equal(plan.stamps(0, 0, 6) - T0, np.rint(np.arange(6) * 1e9 / 3))
-    np.testing.assert_array_equal(plan.stamps(1, 0, 4) - T0,
-                                  np.rint(np.arange(16, 20) * 1e9 / 3))
+    assert plan.period_ns == period and plan.counts.tolist() == [6, 3]
+    np.testing.assert_array_equal(plan.stamps(0, 0, 6), period * np.arange(3, 9))
+    np.testing.assert_array_equal(plan.stamps(1, 1, 3), period * np.arange(17, 19))
 
 
 @pytest.mark.parametrize('steps', [1, 3])
