@@ -167,23 +167,19 @@ class _Source:
         self.fit = LiveFit(anchor_ns, options.max_gap_ns, options.lookahead, options.scheme,
                            options.estimation)
         self.history = SegmentHistory(anchor_ns, options.history_segments)
-        self.closed = False
 
     def push(self, poses):
         keyframes = self.timeline.push(poses.stamps_ns, poses.positions, poses.quat_xyzw,
                                        poses.message_indices)
         self.history.add(self.fit.push(keyframes, self.timeline.horizon_ns))
 
-    def close(self):
+    def end_motion(self):
         keyframes = self.timeline.close()
         self.history.add(self.fit.push(keyframes, None))
-        self.closed = True
 
     @property
     def decided_ns(self):
         """Return the stamp before which every stamp is decided."""
-        if self.closed:
-            return _EVERYTHING
         frontier = self.fit.frontier_ns
         if frontier is not None:
             return frontier
@@ -363,8 +359,25 @@ class LiveStream:
 
         """
         for source in self._sources:
-            source.close()
+            source.end_motion()
         self._closed = True
+        return self._samples()
+
+    def end_motions(self):
+        """
+        End the motions open, as at the end of the stream, and go on taking messages.
+
+        For a stream that has stopped (a node whose input went silent for longer than the
+        largest gap): what the motions held is served now. A pose that follows must be
+        later than every pose before; it starts a new motion.
+
+        Returns
+        -------
+        LiveSamples
+
+        """
+        for source in self._sources:
+            source.end_motion()
         return self._samples()
 
     def _note(self, rows):
@@ -445,8 +458,10 @@ class LiveStream:
 
     @property
     def _decided_ns(self):
+        if self._closed:
+            return _EVERYTHING
         if not self._sources:
-            return _EVERYTHING if self._closed else _NOTHING
+            return _NOTHING
         return min(source.decided_ns for source in self._sources)
 
     def _samples(self):

@@ -91,8 +91,8 @@ class LiveTimeline:
     ----------
     counts : TimelineCounts
     horizon_ns : int or None
-        No keyframe still to come is earlier: the first undecided stamp; None before any
-        pose and after :meth:`close`.
+        No keyframe still to come is earlier: the first undecided stamp (after
+        :meth:`close`, the stamp after the latest pose); None before any pose.
 
     """
 
@@ -100,6 +100,7 @@ class LiveTimeline:
         self._max_gap_ns = max_gap_ns
         self.counts = TimelineCounts()
         self._latest_ns = None
+        self._closed = False
         self._anchor_ns = None
         # Decided stamps just before the undecided ones, in the same run: what the rule reads.
         self._context = np.zeros(0, np.int64)
@@ -109,8 +110,10 @@ class LiveTimeline:
 
     @property
     def horizon_ns(self):
-        """Return the earliest stamp a keyframe still to come can have (None: none can)."""
-        return int(self._stamps[0]) if len(self._stamps) else None
+        """Return the earliest stamp a keyframe still to come can have (None: no pose yet)."""
+        if len(self._stamps):
+            return int(self._stamps[0])
+        return None if self._latest_ns is None else self._latest_ns + 1
 
     def push(self, stamps_ns, positions, quat_xyzw, message_indices):
         """
@@ -138,17 +141,24 @@ class LiveTimeline:
 
     def close(self):
         """
-        End the stream: decide every stamp left; return the keyframes this makes final.
+        Decide every stamp held, as at the end of the stream; return the keyframes final.
+
+        Poses may follow: each must be later than every pose before (an equal stamp goes
+        backwards, its group being decided).
 
         Returns
         -------
         Keyframes
 
         """
-        return self._decide(closed=True)
+        kept = self._decide(closed=True)
+        self._closed = True
+        return kept
 
     def _take(self, stamps_ns, positions, quat_xyzw, message_indices):
         latest = stamps_ns[0] if self._latest_ns is None else self._latest_ns
+        if self._closed:
+            latest += 1
         before = np.maximum.accumulate(np.concatenate([[latest], stamps_ns]))[:-1]
         forward = stamps_ns >= before
         self.counts.backwards += int(len(stamps_ns) - np.count_nonzero(forward))
@@ -157,6 +167,7 @@ class LiveTimeline:
         stamps, positions = stamps_ns[forward], positions[forward]
         quat, indices = quat_xyzw[forward], message_indices[forward]
         self._latest_ns = int(stamps[-1])
+        self._closed = False
         if self._anchor_ns is None:
             self._anchor_ns = int(stamps[0])
         # The rows of one stamp: each compared with the first, which stands for them.
