@@ -22,7 +22,7 @@ from msg_adapters import Header
 from msg_adapters import stream_encoders
 import numpy as np
 
-from .tf_tree import inverse_rotated
+from ..core.maths.quaternion import inverse_rotated
 from ..core.motion.kinematics import Kinematics
 
 

@@ -18,6 +18,9 @@ from msg_adapters.pose_data import set_checked
 import numpy as np
 
 from .errors import TfTreeError
+from ..core.maths.quaternion import components
+from ..core.maths.quaternion import product_components
+from ..core.maths.quaternion import rotate_components
 
 
 def _read_only(value, dtype, shape, name, owner):
@@ -386,69 +389,6 @@ def find_chain(edges, parent, child):
     return chain
 
 
-def _product(a, b):
-    """Hamilton product of quaternions given as components ``(x, y, z, w)``, broadcast."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz)
-
-
-def _rotate(quat, vector):
-    """Rotate ``vector (x, y, z)`` by the unit quaternion ``quat (x, y, z, w)``, components."""
-    x, y, z, w = quat
-    vx, vy, vz = vector
-    # v + w t + u x t with t = 2 u x v, u the vector part.
-    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
-    return (vx + w * tx + y * tz - z * ty, vy + w * ty + z * tx - x * tz,
-            vz + w * tz + x * ty - y * tx)
-
-
-def quat_product(a_xyzw, b_xyzw):
-    """
-    Return the Hamilton products ``a b``: the rotation ``b``, then ``a`` in the outer frame.
-
-    Parameters
-    ----------
-    a_xyzw, b_xyzw : array_like, shape (..., 4)
-        Quaternions, broadcast against each other.
-
-    Returns
-    -------
-    ndarray, shape (..., 4)
-
-    """
-    return np.stack(_product(np.moveaxis(np.asarray(a_xyzw, dtype=float), -1, 0),
-                             np.moveaxis(np.asarray(b_xyzw, dtype=float), -1, 0)), axis=-1)
-
-
-def inverse_rotated(quat_xyzw, vectors):
-    """
-    Return ``R^T x`` for every row: world-frame vectors expressed in the rotated frame.
-
-    Parameters
-    ----------
-    quat_xyzw : ndarray, shape (n, 4)
-        Unit quaternions of the rotations ``R``.
-    vectors : ndarray, shape (n, 3)
-        The vectors ``x``.
-
-    Returns
-    -------
-    ndarray, shape (n, 3)
-
-    """
-    x, y, z, w = _components(quat_xyzw)
-    return np.stack(_rotate((-x, -y, -z, w), _components(vectors)), axis=1)
-
-
-def _components(array):
-    """Rows ``(n, k)`` as k contiguous arrays ``(n,)``: elementwise arithmetic runs fastest."""
-    return tuple(np.ascontiguousarray(array.T))
-
-
 @dataclass(frozen=True, eq=False)
 class ChainKinematics:
     """
@@ -501,12 +441,12 @@ def _inverse_rates(quat, translation, rates):
     x, y, z, w = quat
     conjugate = (-x, -y, -z, w)
     omega_t = _cross(omega, translation)
-    return (_rotate(conjugate, _add(omega_t, _scale(-1.0, v))),
-            _scale(-1.0, _rotate(conjugate, omega)),
-            _rotate(conjugate, _add(_cross(alpha, translation),
-                                    _scale(-1.0, _cross(omega, omega_t)),
-                                    _scale(2.0, _cross(omega, v)), _scale(-1.0, a))),
-            _scale(-1.0, _rotate(conjugate, alpha)))
+    return (rotate_components(conjugate, _add(omega_t, _scale(-1.0, v))),
+            _scale(-1.0, rotate_components(conjugate, omega)),
+            rotate_components(conjugate, _add(_cross(alpha, translation),
+                                              _scale(-1.0, _cross(omega, omega_t)),
+                                              _scale(2.0, _cross(omega, v)), _scale(-1.0, a))),
+            _scale(-1.0, rotate_components(conjugate, alpha)))
 
 
 def _product_rates(quat_a, rates_a, translation_b, rates_b):
@@ -519,8 +459,8 @@ def _product_rates(quat_a, rates_a, translation_b, rates_b):
     R_a a_b``.
     """
     v_a, omega_a, a_a, alpha_a = rates_a
-    v_b, omega_b, a_b, alpha_b = (_rotate(quat_a, rate) for rate in rates_b)
-    p = _rotate(quat_a, translation_b)
+    v_b, omega_b, a_b, alpha_b = (rotate_components(quat_a, rate) for rate in rates_b)
+    p = rotate_components(quat_a, translation_b)
     omega_p = _cross(omega_a, p)
     return (_add(v_a, omega_p, v_b), _add(omega_a, omega_b),
             _add(a_a, _cross(alpha_a, p), _cross(omega_a, omega_p),
@@ -552,28 +492,29 @@ def _fold(chain, dynamic_poses, dynamic_rates=None):
     translation = quat = rates = None
     for step in chain.steps:
         transforms = step.edge if step.edge.static else next(pending)
-        step_translation = _components(transforms.translations)
-        step_quat = _components(transforms.quat_xyzw)
+        step_translation = components(transforms.translations)
+        step_quat = components(transforms.quat_xyzw)
         step_rates = None
         if dynamic_rates is not None:
             edge_rates = None if step.edge.static else next(pending_rates)
             step_rates = (zero,) * 4 if edge_rates is None else tuple(
-                _components(np.asarray(getattr(edge_rates, name), dtype=float))
+                components(np.asarray(getattr(edge_rates, name), dtype=float))
                 for name in _KINEMATICS)
         if step.inverted:
             if step_rates is not None:
                 step_rates = _inverse_rates(step_quat, step_translation, step_rates)
             x, y, z, w = step_quat
             step_quat = (-x, -y, -z, w)
-            step_translation = tuple(-value for value in _rotate(step_quat, step_translation))
+            step_translation = tuple(-value for value in
+                                     rotate_components(step_quat, step_translation))
         if quat is None:
             translation, quat, rates = step_translation, step_quat, step_rates
         else:
             if rates is not None:
                 rates = _product_rates(quat, rates, step_translation, step_rates)
-            translation = tuple(a + b for a, b in zip(translation, _rotate(quat,
-                                                                           step_translation)))
-            quat = _product(quat, step_quat)
+            translation = tuple(a + b for a, b in
+                                zip(translation, rotate_components(quat, step_translation)))
+            quat = product_components(quat, step_quat)
     norm = np.sqrt(sum(value * value for value in quat))
     count = counts[0] if counts else 1
     composed = Transforms(np.stack(np.broadcast_arrays(*translation, np.zeros(count)),

@@ -62,7 +62,7 @@ from ..bag_tool.processing import process_bag
 from ..bag_tool.processing import STORAGES
 from ..cli import print_report
 from ..core import paper_example
-from ..streams.tf_tree import quat_product
+from ..core.maths.quaternion import quat_product
 
 SOURCE_BAGS = Path(__file__).resolve().parents[2] / 'bags'
 INPUTS = {'sample_keyframes': 'sqlite3', 'sample_keyframes_mcap': 'mcap'}

@@ -18,8 +18,8 @@ from msg_adapters.stamps import NS_PER_S
 import numpy as np
 import pytest
 from ratmotion_ros.bag_tool import cli as bag_tool
+from ratmotion_ros.core.maths.quaternion import quat_product
 from ratmotion_ros.streams.tf_chain import chain_times
-from ratmotion_ros.streams.tf_tree import quat_product
 from ratmotion_ros.streams.timeline import timeline as stream_timeline
 from ratmotion_ros.tools import sample_bags
 from scipy.spatial.transform import Rotation

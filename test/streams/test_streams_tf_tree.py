@@ -10,6 +10,8 @@ from msg_adapters.stream_data import TransformStream
 import numpy as np
 import pytest
 from ratmotion_ros.core import interpolate_motion
+from ratmotion_ros.core.maths.quaternion import inverse_rotated
+from ratmotion_ros.core.maths.quaternion import quat_product
 from ratmotion_ros.streams import tf_tree
 from ratmotion_ros.streams.tf_tree import TfTreeError
 from ratmotion_ros.streams.tf_tree import Transforms
@@ -292,7 +294,7 @@ def _angular_velocity(quat_xyzw, h):
     """World angular velocity at the middle rows from quaternions at ``t - h, t, t + h``."""
     dq = (quat_xyzw[2] - quat_xyzw[0]) / (2.0 * h)
     conjugate = quat_xyzw[1] * np.array([-1.0, -1.0, -1.0, 1.0])
-    return 2.0 * tf_tree.quat_product(dq, conjugate)[:, :3]
+    return 2.0 * quat_product(dq, conjugate)[:, :3]
 
 
 @pytest.mark.parametrize('parent, child', [
@@ -447,15 +449,15 @@ def test_transforms_reject(translations, quat_xyzw, message):
 
 def test_quaternion_product_matches_scipy():
     a, b = Rotation.random(50, random_state=1), Rotation.random(50, random_state=2)
-    product = tf_tree.quat_product(a.as_quat(), b.as_quat())
+    product = quat_product(a.as_quat(), b.as_quat())
     np.testing.assert_allclose(Rotation.from_quat(product).as_matrix(), (a * b).as_matrix(),
                                rtol=0, atol=1e-14)
-    one = tf_tree.quat_product(a.as_quat()[0], b.as_quat()[0])
+    one = quat_product(a.as_quat()[0], b.as_quat()[0])
     np.testing.assert_array_equal(one, product[0])
 
 
 def test_inverse_rotated_is_the_transposed_rotation():
     rotations = Rotation.random(50, random_state=7)
     vectors = RNG.normal(size=(50, 3))
-    np.testing.assert_allclose(tf_tree.inverse_rotated(rotations.as_quat(), vectors),
+    np.testing.assert_allclose(inverse_rotated(rotations.as_quat(), vectors),
                                rotations.inv().apply(vectors), rtol=0, atol=1e-14)

@@ -7,6 +7,8 @@ scipy use ``quat_xyzw``. Every array is named by its order.
 
 from __future__ import annotations
 
+from typing import Any, Tuple
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -109,3 +111,70 @@ def _unit_kernel(q, dq, ddq, out):
             out[1, i, k] = dq[i, k] / norm - a * unit
             out[2, i, k] = (ddq[i, k] / norm - 2.0 * a * dq[i, k] / norm
                             - (b - 3.0 * a ** 2) * unit)
+
+
+Components = Tuple[np.ndarray, ...]
+
+
+def product_components(a: Any, b: Any) -> Components:
+    """Hamilton product of quaternions given as 4 components ``(x, y, z, w)``, broadcast."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz)
+
+
+def rotate_components(quat: Any, vector: Any) -> Components:
+    """Rotate ``vector (x, y, z)`` by the unit quaternion ``quat (x, y, z, w)``, components."""
+    x, y, z, w = quat
+    vx, vy, vz = vector
+    # v + w t + u x t with t = 2 u x v, u the vector part.
+    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
+    return (vx + w * tx + y * tz - z * ty, vy + w * ty + z * tx - x * tz,
+            vz + w * tz + x * ty - y * tx)
+
+
+def quat_product(a_xyzw: ArrayLike, b_xyzw: ArrayLike) -> np.ndarray:
+    """
+    Return the Hamilton products ``a b``: the rotation ``b``, then ``a`` in the outer frame.
+
+    Parameters
+    ----------
+    a_xyzw, b_xyzw : array_like, shape (..., 4)
+        Quaternions, broadcast against each other.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+
+    """
+    return np.stack(product_components(np.moveaxis(np.asarray(a_xyzw, dtype=float), -1, 0),
+                                       np.moveaxis(np.asarray(b_xyzw, dtype=float), -1, 0)),
+                    axis=-1)
+
+
+def inverse_rotated(quat_xyzw: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    """
+    Return ``R^T x`` for every row: world-frame vectors expressed in the rotated frame.
+
+    Parameters
+    ----------
+    quat_xyzw : ndarray, shape (n, 4)
+        Unit quaternions of the rotations ``R``.
+    vectors : ndarray, shape (n, 3)
+        The vectors ``x``.
+
+    Returns
+    -------
+    ndarray, shape (n, 3)
+
+    """
+    x, y, z, w = components(quat_xyzw)
+    return np.stack(rotate_components((-x, -y, -z, w), components(vectors)), axis=1)
+
+
+def components(array: np.ndarray) -> Components:
+    """Rows ``(n, k)`` as k contiguous arrays ``(n,)``: elementwise arithmetic runs fastest."""
+    return tuple(np.ascontiguousarray(array.T))
