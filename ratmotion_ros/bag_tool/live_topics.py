@@ -75,19 +75,19 @@ class _Motions:
         """Yield the message of the motion being collected, if it fits the cap."""
         if self.motion is None:
             return
-        parts, count = self.parts, self.count
+        parts, count, motion = self.parts, self.count, self.motion
         self.motion, self.parts, self.count = None, [], 0
         size = self.output.message_bytes(count, frames)
-        first = parts[0].stamps_ns
         if size > self.cap:
-            self.skipped.append((int(first[0]), int(parts[-1].stamps_ns[-1]), count, size))
+            self.skipped.append((motion, int(parts[0].stamps_ns[0]),
+                                 int(parts[-1].stamps_ns[-1]), count, size))
             return
         samples = Samples(np.concatenate([p.stamps_ns for p in parts]),
                           np.concatenate([p.positions for p in parts]),
                           np.concatenate([p.quat_xyzw for p in parts]),
                           _joined_kinematics([p.kinematics for p in parts]))
         self.samples += count
-        yield first[:1], [self.output.encode(samples, frames)]
+        yield samples.stamps_ns[:1], [self.output.encode(samples, frames)]
 
 
 def _part(samples, lo, hi):
@@ -136,7 +136,7 @@ def _chunks(live, read, output, motions, progress):
         yield from motions.finish(live.frames)
 
 
-def _report(live, options, requested, cap_skipped):
+def _report(live, options, requested, changes, cap_skipped):
     """Return the StreamReport of a live stream that has ended."""
     sources = live.sources
     timelines = [source.timeline.counts for source in sources]
@@ -148,6 +148,8 @@ def _report(live, options, requested, cap_skipped):
     requests = live.requests
     edges = ()
     motions = sum(f.motions for f in fits)
+    # The keyframes of each motion (a chain motion's are its edges': its samples' stamps).
+    ended = {c.motion: c for c in changes} if live.chain is None else {}
     if live.chain is not None:
         motions = live.chain_motions
         pending = iter(zip(timelines, fits))
@@ -174,10 +176,12 @@ def _report(live, options, requested, cap_skipped):
         requested_stamps=requests.requested if requested else None,
         skipped_stamps=requests.uncovered + requests.late + requests.overflow,
         skipped_motions=tuple(
-            SkippedMotion(index, first, last, count,
+            SkippedMotion(motion, ended[motion].first_ns if motion in ended else first,
+                          ended[motion].last_ns if motion in ended else last,
+                          ended[motion].keyframes if motion in ended else 0,
                           f'its message of {count} samples would take {size} bytes; the '
                           f'output cap is {options.max_output_bytes} bytes (max output bytes)')
-            for index, (first, last, count, size) in enumerate(cap_skipped)),
+            for motion, first, last, count, size in cap_skipped),
         frames=live.frames, edges=edges, stamps=options.stamps,
         dropped=tuple(sorted(dropped.items())))
 
@@ -252,15 +256,17 @@ def write_live_stream_topic(reader, writer, run):
                      for row in live.skipped]
     tally.output_poses = samples if motions is None else motions.samples
     tally.output_msgtype = output_type.msgtype
+    changes = [(label, change) for source, label in zip(live.sources, _labels(live))
+               for change in source.fit.take_changes()]
     tally.stream = _report(live, options, side.requested is not None,
+                           [change for _, change in changes],
                            [] if motions is None else motions.skipped)
     tally.written, tally.copied = merged.written, merged.copies
-    for source, label in zip(live.sources, _labels(live)):
-        for changes in source.fit.take_changes():
-            reasons = np.repeat([r for r, _ in changes.fallback_reasons],
-                                [c for _, c in changes.fallback_reasons])
-            tally.add_report(f'{label}motion {changes.motion}',
-                             np.zeros(changes.perturbed_knots, np.int64), reasons, ())
+    for label, change in changes:
+        reasons = np.repeat([r for r, _ in change.fallback_reasons],
+                            [c for _, c in change.fallback_reasons])
+        tally.add_report(f'{label}motion {change.motion}',
+                         np.zeros(change.perturbed_knots, np.int64), reasons, ())
     side_topic_warnings(tally, side.requested_skipped,
                         () if side.static is None else
                         side.static.skipped, run.options.stream.at_stamps)

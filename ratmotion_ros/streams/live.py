@@ -318,8 +318,10 @@ class LiveStream:
         """
         if messages:
             stream = decode_stream(self.options.msgtype, messages)
-            self._note(SkippedRow(m.index + self.messages, m.reason) for m in stream.skipped)
-            self._dispatch(stream, np.asarray(receive_ns, np.int64))
+            skipped = [SkippedRow(m.index, m.reason) for m in stream.skipped]
+            skipped += self._dispatch(stream, np.asarray(receive_ns, np.int64))
+            self._note(SkippedRow(row.index + self.messages, row.reason, row.cause)
+                       for row in sorted(skipped, key=lambda row: row.index))
             self.messages += len(messages)
         return self._samples()
 
@@ -387,34 +389,28 @@ class LiveStream:
                 self.skipped.append(row)
 
     def _dispatch(self, stream, receive_ns):
-        """Select the rows of the stream's pair (or chain) and push them."""
-        offset = self.messages
+        """Select the rows of the stream's pair (or chain) and push them; the rows left out."""
         if self._direct or self._pair_present(stream):
             self._direct = True
-            other = self.options.frames is None
             selected, pair = pair_rows(stream, self._pair)
             if self._pair is None and len(selected):
                 self._pair = pair
             poses = selected_poses(stream, receive_ns, self.options.stamps, selected,
-                                   self._pair, other)
-            self._note(SkippedRow(row.index + offset, row.reason, row.cause)
-                       for row in poses.skipped)
+                                   self._pair, self.options.frames is None)
             if self.frames is None and self._pair is not None:
                 self.frames = Frames(self._pair[0], self._pair[1] or self.options.child_frame)
-            self._push([poses], offset)
-            return
+            self._push([poses])
+            return list(poses.skipped)
         self._find_chain(stream)
         if self.chain is None:
-            return
+            return []
         parts = []
         for edge in self.chain.dynamic_edges:
             selected, _ = pair_rows(stream, (edge.parent, edge.child))
-            poses = selected_poses(stream, receive_ns, self.options.stamps, selected,
-                                   (edge.parent, edge.child), False)
-            self._note(SkippedRow(row.index + offset, row.reason, row.cause)
-                       for row in poses.skipped)
-            parts.append(poses)
-        self._push(parts, offset)
+            parts.append(selected_poses(stream, receive_ns, self.options.stamps, selected,
+                                        (edge.parent, edge.child), False))
+        self._push(parts)
+        return [row for poses in parts for row in poses.skipped]
 
     def _pair_present(self, stream):
         if self.chain is not None:
@@ -444,7 +440,7 @@ class LiveStream:
         self.waiting = ''
         self.frames = Frames(*self._pair)
 
-    def _push(self, parts, offset):
+    def _push(self, parts):
         if self._anchor_ns is None:
             firsts = [int(p.stamps_ns[0]) for p in parts if len(p.stamps_ns)]
             if not firsts:

@@ -98,6 +98,9 @@ class MotionChanges:
     Attributes
     ----------
     motion : int
+    first_ns, last_ns : int
+        Its first and last keyframe stamps.
+    keyframes : int
     perturbed_knots : int
         Knots whose curvature data the G2 scheme perturbed.
     fallback_reasons : tuple of (str, int)
@@ -106,6 +109,9 @@ class MotionChanges:
     """
 
     motion: int
+    first_ns: int
+    last_ns: int
+    keyframes: int
     perturbed_knots: int
     fallback_reasons: tuple
 
@@ -286,6 +292,8 @@ class LiveFit:
         self._raw = np.concatenate([self._raw, raw])
         self._q = np.concatenate([self._q, q])
         self._pause = np.concatenate([self._pause, same_poses(pairs, aligned.dots)])
+        if not self._count:
+            self._first_ns = int(keyframes.stamps_ns[begin])
         self._count += end - begin
 
     def _end(self):
@@ -297,8 +305,9 @@ class LiveFit:
             self.counts.single_poses += 1
         else:
             self.counts.motions += 1
-            self._changes.append(MotionChanges(self._motion, self._perturbed,
-                                               tuple(sorted(self._fallbacks.items()))))
+            self._changes.append(MotionChanges(
+                self._motion, self._first_ns, int(self._stamps[-1]), self._count,
+                self._perturbed, tuple(sorted(self._fallbacks.items()))))
         self._start_motion()
         return built
 
