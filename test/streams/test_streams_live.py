@@ -4,9 +4,6 @@
 
 """Live streams: messages in arrival order, samples on the grid or at stamps asked for."""
 
-from bag_tool.stream_bags import screw
-from bag_tool.stream_bags import serialize
-from bag_tool.stream_bags import transform_msg
 from message_types import ODOMETRY
 from message_types import POSE_STAMPED
 from message_types import TF_MESSAGE
@@ -23,6 +20,9 @@ from ratmotion_ros.streams.live import LiveStream
 from ratmotion_ros.streams.plans import interval_steps
 from ratmotion_ros.streams.tf_tree import compose
 from ratmotion_ros.streams.tf_tree import Transforms
+from stream_bags import screw
+from stream_bags import serialize
+from stream_bags import transform_msg
 
 T0 = 1_700_000_000 * NS_PER_S + 123_456_789
 STEP = 5_000_000

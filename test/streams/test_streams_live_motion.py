@@ -4,8 +4,6 @@
 
 """Fixed-lag motions: windowed data, segments built once, their history."""
 
-from core.recorded_data import held_out_errors
-from core.recorded_data import record
 from msg_adapters.stamps import NS_PER_S
 import numpy as np
 import pytest
@@ -14,6 +12,8 @@ from ratmotion_ros.streams.live_motion import LiveFit
 from ratmotion_ros.streams.live_motion import SegmentHistory
 from ratmotion_ros.streams.live_motion import window_bounds
 from ratmotion_ros.streams.live_timeline import Keyframes
+from recorded_data import held_out_errors
+from recorded_data import record
 from scipy.spatial.transform import Rotation
 
 T0 = 1_700_000_000 * NS_PER_S + 123_456_789
