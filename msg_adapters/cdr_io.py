@@ -14,7 +14,7 @@ equally laid out records, read or written in one numpy call.
 from dataclasses import dataclass
 from itertools import chain
 import struct
-from typing import Union
+from typing import cast, List, NoReturn, Optional, Sequence, SupportsIndex, Tuple, Union
 
 from msg_adapters.errors import AdapterError
 from msg_adapters.errors import CdrError
@@ -32,6 +32,8 @@ _SCALARS = {order + code: struct.Struct(order + code) for order in '<>' for code
 MAX_TRAILING = 3
 # What the decoders take: serialized messages as bytes, a bytearray or a memoryview.
 BytesLike = Union[bytes, bytearray, memoryview]
+# A field of a record dtype, as record_dtype takes it: name, type code or dtype, count.
+RecordField = Tuple[str, Union[str, np.dtype], Optional[int]]
 # sec, nanosec, frame id length: the fixed part of a header before the frame id bytes.
 HEADER_FIXED = 12
 # The smallest CDR string: its length field and the NUL terminator.
@@ -55,7 +57,7 @@ class StampedItem:
     """
 
     sequence: str
-    strings: tuple
+    strings: Tuple[str, ...]
     values: str
 
 
@@ -76,11 +78,11 @@ class StampedRows:
     """
 
     stamps_ns: np.ndarray
-    texts: tuple
+    texts: Tuple[Tuple[str, ...], ...]
     values: np.ndarray
 
 
-def pad(offset, alignment):
+def pad(offset: int, alignment: int) -> int:
     """Return the padding that brings ``offset`` (after the encapsulation) to ``alignment``."""
     return -offset % alignment
 
@@ -93,7 +95,7 @@ class Reader:
     them before anything of that length is allocated.
     """
 
-    def __init__(self, data, typename):
+    def __init__(self, data: BytesLike, typename: str) -> None:
         try:
             self.buffer = memoryview(data).cast('B')
         except TypeError:
@@ -110,20 +112,20 @@ class Reader:
         self.order = BYTE_ORDERS[kind[1]]
         self.pos = ENCAPSULATION_SIZE
 
-    def left(self):
+    def left(self) -> int:
         """Return the bytes after ``pos``, never negative (``pos`` may be aligned past the end)."""
         return max(len(self.buffer) - self.pos, 0)
 
-    def fail(self, what, size):
+    def fail(self, what: str, size: int) -> NoReturn:
         """Raise the error of a read of ``size`` bytes for ``what`` past the end of the data."""
         raise CdrError(f'{self.typename}: truncated at byte {self.pos}: expected {size} bytes of '
                        f'{what}, found {self.left()} (the data ends at byte {len(self.buffer)})')
 
-    def align(self, alignment):
+    def align(self, alignment: int) -> None:
         """Skip the padding before a field of ``alignment``."""
         self.pos += pad(self.pos - ENCAPSULATION_SIZE, alignment)
 
-    def scalar(self, code, what):
+    def scalar(self, code: str, what: str) -> int:
         """Read an int32 (``code`` ``'i'``) or uint32 (``'I'``)."""
         self.align(4)
         if self.pos + 4 > len(self.buffer):
@@ -132,7 +134,7 @@ class Reader:
         self.pos += 4
         return value
 
-    def sequence_length(self, what, element_size):
+    def sequence_length(self, what: str, element_size: int) -> int:
         """
         Read a sequence length and check that its elements can fit the bytes left.
 
@@ -148,7 +150,7 @@ class Reader:
                 f'of {count}')
         return count
 
-    def string(self, what):
+    def string(self, what: str) -> str:
         """Read a string: length (NUL included), UTF-8 bytes, NUL."""
         start = self.pos + pad(self.pos - ENCAPSULATION_SIZE, 4)
         length = self.scalar('I', what + ' length')
@@ -170,7 +172,7 @@ class Reader:
         self.pos += length
         return text
 
-    def stamp(self, what):
+    def stamp(self, what: str) -> Tuple[int, int]:
         """
         Read a ``builtin_interfaces/msg/Time`` as ``(sec, nanosec)``.
 
@@ -185,12 +187,12 @@ class Reader:
                            'builtin_interfaces/msg/Time holds fewer than 10^9 nanoseconds')
         return sec, nanosec
 
-    def header(self, what='header'):
+    def header(self, what: str = 'header') -> Header:
         """Read a ``std_msgs/msg/Header``."""
         sec, nanosec = self.stamp(what + '.stamp')
         return Header(sec, nanosec, self.string(what + '.frame_id'))
 
-    def values(self, count, width, what):
+    def values(self, count: int, width: int, what: str) -> np.ndarray:
         """Read ``count`` rows of ``width`` float64 as a ``(count, width)`` view of the data."""
         if count:
             self.align(8)
@@ -201,7 +203,7 @@ class Reader:
         self.pos += size
         return values.reshape(count, width)
 
-    def finish(self):
+    def finish(self) -> None:
         """Check that at most the DDS padding follows the last field."""
         trailing = len(self.buffer) - self.pos
         if trailing > MAX_TRAILING:
@@ -217,45 +219,46 @@ def _shortened(raw):
 class Writer:
     """Little-endian CDR serializer collecting byte blocks."""
 
-    def __init__(self):
-        self.parts = [ENCAPSULATION_LE]
+    def __init__(self) -> None:
+        self.parts: List[BytesLike] = [ENCAPSULATION_LE]
         self.size = 0
 
-    def raw(self, block):
+    def raw(self, block: BytesLike) -> None:
         """Append bytes as they are."""
         self.parts.append(block)
         self.size += len(block)
 
-    def align(self, alignment):
+    def align(self, alignment: int) -> None:
         """Write the zero padding before a field of ``alignment``."""
         padding = pad(self.size, alignment)
         if padding:
             self.raw(bytes(padding))
 
-    def scalar(self, code, value):
+    def scalar(self, code: str, value: SupportsIndex) -> None:
         """Write an int32 (``code`` ``'i'``) or uint32 (``'I'``)."""
         self.align(4)
         self.raw(_SCALARS['<' + code].pack(value))
 
-    def string(self, encoded):
+    def string(self, encoded: bytes) -> None:
         """Write a string from its UTF-8 bytes."""
         self.scalar('I', len(encoded) + 1)
         self.raw(encoded + b'\x00')
 
-    def header(self, header):
+    def header(self, header: Header) -> None:
         """Write a ``std_msgs/msg/Header``."""
         self.scalar('i', header.sec)
         self.scalar('I', header.nanosec)
         self.string(encoded_text(header.frame_id, 'header.frame_id'))
 
-    def values(self, values):
+    def values(self, values: np.ndarray) -> None:
         """Write rows of float64 as one block."""
         if len(values):
             self.align(8)
-        # A view: getvalue's join is the only copy of the (large) block.
-        self.raw(np.ascontiguousarray(values, '<f8').reshape(-1).view(np.uint8))
+        # A view (``data``, the array's memoryview): getvalue's join is the only copy of the
+        # (large) block.
+        self.raw(np.ascontiguousarray(values, '<f8').reshape(-1).view(np.uint8).data)
 
-    def getvalue(self):
+    def getvalue(self) -> bytes:
         """Return the message."""
         return b''.join(self.parts)
 
@@ -265,7 +268,8 @@ _SIZES = {'u1': 1, 'i4': 4, 'u4': 4, 'f8': 8}
 _DTYPES = {(order, code): np.dtype(order + code) for order in '<>' for code in _SIZES}
 
 
-def record_dtype(fields, start, order='<', itemsize=None):
+def record_dtype(fields: Sequence[RecordField], start: int, order: str = '<',
+                 itemsize: Optional[int] = None) -> np.dtype:
     """
     Return the numpy record dtype of CDR fields laid out from offset ``start``.
 
@@ -305,7 +309,7 @@ def record_dtype(fields, start, order='<', itemsize=None):
                      'itemsize': offset if itemsize is None else itemsize})
 
 
-def stamped_fields(string_lengths, width):
+def stamped_fields(string_lengths: Sequence[int], width: int) -> List[RecordField]:
     """
     List the fields of a header, more strings and ``width`` float64, for :func:`record_dtype`.
 
@@ -313,13 +317,13 @@ def stamped_fields(string_lengths, width):
     the strings after it; the fields are ``sec``, ``nanosec``, ``length<i>``, ``text<i>`` and
     ``values``.
     """
-    fields = [('sec', 'i4', None), ('nanosec', 'u4', None)]
+    fields: List[RecordField] = [('sec', 'i4', None), ('nanosec', 'u4', None)]
     for index, length in enumerate(string_lengths):
         fields += [(f'length{index}', 'u4', None), (f'text{index}', 'u1', length)]
     return fields + [('values', 'f8', width)]
 
 
-def decode_texts(rows):
+def decode_texts(rows: np.ndarray) -> Tuple[Tuple[Optional[str], ...], np.ndarray]:
     """
     Decode ``(N, L)`` NUL-stripped UTF-8 rows, each distinct value once.
 
@@ -357,7 +361,7 @@ def _utf8_or_none(raw):
         return None
 
 
-def encoded_text(text, name):
+def encoded_text(text: object, name: str) -> bytes:
     """
     Encode a frame id or name given to an encoder as UTF-8.
 
@@ -376,12 +380,13 @@ def encoded_text(text, name):
                            f'character {exc.start})') from None
 
 
-def stamped_record_size(string_count, width):
+def stamped_record_size(string_count: int, width: int) -> int:
     """Return the least bytes of a header, ``string_count - 1`` more strings and ``width`` f8."""
     return 8 + string_count * MIN_STRING_SIZE + 8 * width
 
 
-def read_stamped_records(reader, count, first, item, width):
+def read_stamped_records(reader: Reader, count: int, first: int, item: StampedItem,
+                         width: int) -> StampedRows:
     """
     Read ``count`` records of a header, more strings and ``width`` float64, one by one.
 
@@ -406,7 +411,7 @@ def read_stamped_records(reader, count, first, item, width):
     """
     sec = np.empty(count, np.int64)
     nanosec = np.empty(count, np.int64)
-    texts = tuple([] for _ in item.strings)
+    texts: Tuple[List[str], ...] = tuple([] for _ in item.strings)
     values = np.empty((count, width))
     for index in range(count):
         name = f'{item.sequence}[{first + index}].'
@@ -417,7 +422,8 @@ def read_stamped_records(reader, count, first, item, width):
     return StampedRows(joined_stamps(sec, nanosec), tuple(map(tuple, texts)), values)
 
 
-def read_stamped_block(reader, count, string_count, width):
+def read_stamped_block(reader: Reader, count: int, string_count: int,
+                       width: int) -> Optional[StampedRows]:
     """
     Read ``count`` records like ``read_stamped_records`` in one block, or return None.
 
@@ -446,7 +452,7 @@ def read_stamped_block(reader, count, string_count, width):
     # A stamp past its nanoseconds is a fault the record-by-record reader names.
     if np.any(records['nanosec'] >= NS_PER_S):
         return None
-    texts = []
+    texts: List[Tuple[str, ...]] = []
     for index, length in enumerate(lengths):
         rows = records[f'text{index}']
         if np.any(records[f'length{index}'] != length) or np.any(rows[:, -1] != 0):
@@ -454,13 +460,15 @@ def read_stamped_block(reader, count, string_count, width):
         column, invalid = decode_texts(rows[:, :-1])
         if len(invalid):
             return None
-        texts.append(column)
+        # No row is invalid: every text is a str.
+        texts.append(cast(Tuple[str, ...], column))
     reader.pos = start + count * record.itemsize
     return StampedRows(joined_stamps(records['sec'], records['nanosec']), tuple(texts),
                        records['values'])
 
 
-def read_stamped_sequence(reader, count, item, width):
+def read_stamped_sequence(reader: Reader, count: int, item: StampedItem,
+                          width: int) -> StampedRows:
     """
     Read a sequence of ``count`` records like ``read_stamped_records``, in blocks where possible.
 
@@ -482,7 +490,8 @@ def read_stamped_sequence(reader, count, item, width):
                        tuple(a + b for a, b in zip(first.texts, rest.texts)), values)
 
 
-def record_block(prefix, count, fields):
+def record_block(prefix: bytes, count: int, fields: Sequence[RecordField]
+                 ) -> Tuple[np.ndarray, Tuple[Tuple[np.ndarray, slice], ...]]:
     """
     Allocate a zeroed message: ``prefix`` then ``count >= 1`` records of ``fields``.
 
@@ -520,11 +529,11 @@ def record_block(prefix, count, fields):
 _SPLIT_GROUP = 16
 
 
-def split_records(records):
+def split_records(records: np.ndarray) -> List[bytes]:
     """Return the bytes of every record of a record array, as separate messages."""
     # A struct of _SPLIT_GROUP fields of the record's size copies each message once, straight
     # into its bytes, with one unpack per group instead of one slice per message.
-    data = memoryview(np.ascontiguousarray(records).view(np.uint8))
+    data = np.ascontiguousarray(records).view(np.uint8).data
     size = records.dtype.itemsize
     grouped = len(records) // _SPLIT_GROUP * _SPLIT_GROUP * size
     return list(chain.from_iterable(chain(

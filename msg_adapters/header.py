@@ -45,7 +45,7 @@ class Header:
     nanosec: int = 0
     frame_id: str = ''
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Check the field ranges and store plain Python ints."""
         # The dataclass is frozen; normalising numpy integers needs object.__setattr__.
         object.__setattr__(self, 'sec', _as_int(self.sec, 'sec', INT32_MIN, INT32_MAX))

@@ -9,6 +9,7 @@ PoseArray and Path only read the arrays: they run the same validation through
 """
 
 from dataclasses import dataclass
+from typing import Optional, Sequence, Tuple, Union
 
 from msg_adapters.errors import AdapterError
 from msg_adapters.header import check_header
@@ -18,12 +19,13 @@ from msg_adapters.stamps import INT32_MAX
 from msg_adapters.stamps import INT32_MIN
 from msg_adapters.stamps import NS_PER_S
 import numpy as np
+from numpy.typing import ArrayLike
 
 # x y z qx qy qz qw, as geometry_msgs/Pose stores them.
 _POSE_VALUES = 7
 
 
-def float_array(value, name, shape, copy):
+def float_array(value: ArrayLike, name: str, shape: Tuple[int, ...], copy: bool) -> np.ndarray:
     """
     Check ``value`` as a float64 array of ``shape`` (``-1``: any length, first axis only).
 
@@ -50,7 +52,8 @@ def float_array(value, name, shape, copy):
     return array
 
 
-def checked_rows(value, name, count, width, copy=False):
+def checked_rows(value: ArrayLike, name: str, count: int, width: int,
+                 copy: bool = False) -> np.ndarray:
     """
     Check ``value`` as a ``(count, width)`` float64 array, e.g. positions or velocities.
 
@@ -68,7 +71,7 @@ def checked_rows(value, name, count, width, copy=False):
     return array
 
 
-def set_checked(instance, name, value):
+def set_checked(instance: object, name: str, value: object) -> None:
     """
     Store the validated copy of a field in a frozen dataclass, in its ``__post_init__``.
 
@@ -78,7 +81,8 @@ def set_checked(instance, name, value):
     object.__setattr__(instance, name, value)
 
 
-def checked_poses(positions, quat_xyzw, copy=False):
+def checked_poses(positions: ArrayLike, quat_xyzw: ArrayLike,
+                  copy: bool = False) -> Tuple[np.ndarray, np.ndarray]:
     """
     Validate the pose arrays of a PoseArray or Path.
 
@@ -112,7 +116,9 @@ def checked_poses(positions, quat_xyzw, copy=False):
     return positions, quat_xyzw
 
 
-def checked_path(positions, quat_xyzw, stamps_ns, frame_ids, copy=False):
+def checked_path(positions: ArrayLike, quat_xyzw: ArrayLike, stamps_ns: ArrayLike,
+                 frame_ids: Union[str, Sequence[str]], copy: bool = False
+                 ) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Tuple[str, ...]]:
     """
     Validate the per-pose fields of a Path.
 
@@ -154,7 +160,8 @@ def checked_path(positions, quat_xyzw, stamps_ns, frame_ids, copy=False):
     return positions, quat_xyzw, stamps, checked_frame_ids(frame_ids, count)
 
 
-def checked_stamps(stamps_ns, count, copy=False, int32_seconds=True, name='stamps_ns'):
+def checked_stamps(stamps_ns: ArrayLike, count: int, copy: bool = False,
+                   int32_seconds: bool = True, name: str = 'stamps_ns') -> np.ndarray:
     """
     Validate nanosecond stamps.
 
@@ -199,7 +206,8 @@ def checked_stamps(stamps_ns, count, copy=False, int32_seconds=True, name='stamp
     return stamps
 
 
-def checked_frame_ids(frame_ids, count, name='frame_ids'):
+def checked_frame_ids(frame_ids: Union[str, Sequence[str]], count: int,
+                      name: str = 'frame_ids') -> Tuple[str, ...]:
     """
     Validate one frame id per message or pose, or one str for all.
 
@@ -229,7 +237,7 @@ def checked_frame_ids(frame_ids, count, name='frame_ids'):
     return checked
 
 
-def split_stamps(stamps_ns):
+def split_stamps(stamps_ns: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """
     Split nanosecond stamps as the messages store them.
 
@@ -249,7 +257,7 @@ def split_stamps(stamps_ns):
     return np.divmod(stamps_ns, NS_PER_S)
 
 
-def joined_stamps(sec, nanosec):
+def joined_stamps(sec: np.ndarray, nanosec: np.ndarray) -> np.ndarray:
     """
     Join stamps as the messages store them into nanoseconds; the inverse of ``split_stamps``.
 
@@ -269,7 +277,7 @@ def joined_stamps(sec, nanosec):
     return sec.astype(np.int64, copy=False) * NS_PER_S + nanosec
 
 
-def pose_rows(positions, quat_xyzw):
+def pose_rows(positions: np.ndarray, quat_xyzw: np.ndarray) -> np.ndarray:
     """
     Join positions and orientations into the 7 values a pose message stores.
 
@@ -309,7 +317,7 @@ def _shared_rows(positions, quat_xyzw):
     return rows
 
 
-def split_pose_rows(values):
+def split_pose_rows(values: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """
     Split the 7 values of every pose into position and orientation; the inverse of ``pose_rows``.
 
@@ -329,7 +337,10 @@ def split_pose_rows(values):
     return values[..., :3], values[..., 3:]
 
 
-def checked_path_message(positions, quat_xyzw, stamps_ns, header, frame_ids):
+def checked_path_message(
+        positions: ArrayLike, quat_xyzw: ArrayLike, stamps_ns: ArrayLike,
+        header: Optional[Header], frame_ids: Union[str, Sequence[str], None]
+) -> Tuple[Header, np.ndarray, np.ndarray, np.ndarray, Tuple[str, ...]]:
     """
     Validate the arguments of a Path encoder or builder, applying their defaults.
 
@@ -384,7 +395,7 @@ class PoseStampedData:
     position: np.ndarray
     quat_xyzw: np.ndarray
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Validate the header and copy the arrays read-only."""
         check_header(self.header)
         set_checked(self, 'position', float_array(self.position, 'position', (3,), True))
@@ -411,7 +422,7 @@ class PoseArrayData:
     positions: np.ndarray
     quat_xyzw: np.ndarray
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Validate the header and copy the arrays read-only."""
         check_header(self.header)
         positions, quat_xyzw = checked_poses(self.positions, self.quat_xyzw, copy=True)
@@ -419,7 +430,7 @@ class PoseArrayData:
         set_checked(self, 'quat_xyzw', quat_xyzw)
 
     @classmethod
-    def from_rows(cls, header, rows):
+    def from_rows(cls, header: Header, rows: np.ndarray) -> 'PoseArrayData':
         """
         Build from the 7 values of every pose, copied once: a decoder's fast path.
 
@@ -473,9 +484,9 @@ class PathData:
     positions: np.ndarray
     quat_xyzw: np.ndarray
     stamps_ns: np.ndarray
-    frame_ids: tuple
+    frame_ids: Tuple[str, ...]
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Validate every field and copy the arrays read-only."""
         check_header(self.header)
         fields = checked_path(self.positions, self.quat_xyzw, self.stamps_ns, self.frame_ids,
@@ -484,6 +495,6 @@ class PathData:
             set_checked(self, name, value)
 
     @property
-    def stamps_sec_nanosec(self):
+    def stamps_sec_nanosec(self) -> Tuple[np.ndarray, np.ndarray]:
         """Stamps split as the messages store them: ``(sec int64 (N,), nanosec int64 (N,))``."""
         return split_stamps(self.stamps_ns)

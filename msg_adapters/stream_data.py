@@ -11,7 +11,7 @@ Arrays are validated and read-only, as in :mod:`msg_adapters.pose_data`.
 import dataclasses
 from dataclasses import dataclass
 from itertools import chain
-from typing import Any, Dict, Optional, Sequence, Union
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
 
 from msg_adapters.errors import AdapterError
 from msg_adapters.header import check_header
@@ -98,13 +98,13 @@ class PoseStream:
     """
 
     stamps_ns: np.ndarray
-    frame_ids: tuple
+    frame_ids: Tuple[str, ...]
     positions: np.ndarray
     quat_xyzw: np.ndarray
     message_indices: Optional[np.ndarray] = None
-    skipped: tuple = ()
+    skipped: Tuple[MalformedMessage, ...] = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Validate every field and copy the arrays read-only."""
         _check_stream(self, (('positions', 3), ('quat_xyzw', 4)))
 
@@ -138,16 +138,16 @@ class OdometryStream:
     """
 
     stamps_ns: np.ndarray
-    frame_ids: tuple
-    child_frame_ids: tuple
+    frame_ids: Tuple[str, ...]
+    child_frame_ids: Tuple[str, ...]
     positions: np.ndarray
     quat_xyzw: np.ndarray
     linear: np.ndarray
     angular: np.ndarray
     message_indices: Optional[np.ndarray] = None
-    skipped: tuple = ()
+    skipped: Tuple[MalformedMessage, ...] = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Validate every field and copy the arrays read-only."""
         _check_stream(self, (('positions', 3), ('quat_xyzw', 4), ('linear', 3), ('angular', 3)))
         set_checked(self, 'child_frame_ids', checked_frame_ids(
@@ -180,14 +180,14 @@ class TransformStream:
     """
 
     stamps_ns: np.ndarray
-    frame_ids: tuple
-    child_frame_ids: tuple
+    frame_ids: Tuple[str, ...]
+    child_frame_ids: Tuple[str, ...]
     translations: np.ndarray
     quat_xyzw: np.ndarray
     message_indices: Optional[np.ndarray] = None
-    skipped: tuple = ()
+    skipped: Tuple[MalformedMessage, ...] = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Validate every field and copy the arrays read-only."""
         _check_stream(self, (('translations', 3), ('quat_xyzw', 4)))
         set_checked(self, 'child_frame_ids', checked_frame_ids(
@@ -223,7 +223,7 @@ class OdometryData:
     linear: np.ndarray
     angular: np.ndarray
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Validate every field and copy the arrays read-only."""
         check_header(self.header)
         _check_str(self.child_frame_id, 'child_frame_id')
@@ -254,7 +254,7 @@ class TransformStampedData:
     translation: np.ndarray
     quat_xyzw: np.ndarray
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Validate every field and copy the arrays read-only."""
         check_header(self.header)
         _check_str(self.child_frame_id, 'child_frame_id')

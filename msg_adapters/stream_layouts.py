@@ -7,6 +7,7 @@ and ``TransformStamped``; a ``TFMessage`` is a sequence of ``TransformStamped`` 
 """
 
 from dataclasses import dataclass
+from typing import Tuple
 
 from msg_adapters.cdr_io import StampedItem
 
@@ -16,11 +17,11 @@ class FlatLayout:
     """A message type that is a header, more strings and a block of float64."""
 
     typename: str
-    strings: tuple
+    strings: Tuple[str, ...]
     width: int
     values: str
     # Indices of the float64 values kept, e.g. not the covariances.
-    kept: tuple
+    kept: Tuple[int, ...]
 
 
 POSE = 7
