@@ -28,8 +28,8 @@ from msg_adapters.cdr_io import Writer
 from msg_adapters.header import Header
 from msg_adapters.header import header_or_default
 from msg_adapters.pose_data import checked_path_message
+from msg_adapters.pose_data import checked_pose
 from msg_adapters.pose_data import checked_poses
-from msg_adapters.pose_data import float_array
 from msg_adapters.pose_data import PathData
 from msg_adapters.pose_data import pose_rows
 from msg_adapters.pose_data import PoseArrayData
@@ -187,7 +187,7 @@ def numpy_to_pose(position: ArrayLike, quat_xyzw: ArrayLike) -> bytes:
 
     """
     writer = Writer()
-    writer.values(_pose_row(position, quat_xyzw))
+    writer.values(checked_pose(position, quat_xyzw)[None])
     return writer.getvalue()
 
 
@@ -219,14 +219,8 @@ def numpy_to_pose_stamped(position: ArrayLike, quat_xyzw: ArrayLike,
     checked_header = header_or_default(header)
     writer = Writer()
     writer.header(checked_header)
-    writer.values(_pose_row(position, quat_xyzw))
+    writer.values(checked_pose(position, quat_xyzw)[None])
     return writer.getvalue()
-
-
-def _pose_row(position, quat_xyzw):
-    """Return the 7 values of one pose, checked as ``PoseStampedData`` does, ``(1, 7)``."""
-    return pose_rows(float_array(position, 'position', (3,), False),
-                     float_array(quat_xyzw, 'quat_xyzw', (4,), False))[None]
 
 
 def numpy_to_pose_array(positions: ArrayLike, quat_xyzw: ArrayLike,

@@ -8,13 +8,14 @@ field access goes through ``operator.attrgetter`` mapped in C rather than Python
 """
 
 from operator import attrgetter
-from typing import NamedTuple
+from typing import NamedTuple, Optional, Sequence, Tuple, Union
 
 from msg_adapters.errors import AdapterError
 from msg_adapters.header import check_header
 from msg_adapters.header import Header
 from msg_adapters.header import header_or_default
 from msg_adapters.pose_data import checked_path_message
+from msg_adapters.pose_data import checked_pose
 from msg_adapters.pose_data import checked_poses
 from msg_adapters.pose_data import joined_stamps
 from msg_adapters.pose_data import PathData
@@ -24,6 +25,7 @@ from msg_adapters.pose_data import PoseStampedData
 from msg_adapters.pose_data import split_pose_rows
 from msg_adapters.pose_data import split_stamps
 import numpy as np
+from numpy.typing import ArrayLike
 
 _POSE_FIELDS = ('position.x', 'position.y', 'position.z',
                 'orientation.x', 'orientation.y', 'orientation.z', 'orientation.w')
@@ -49,7 +51,7 @@ def _pose_rows(poses, getter):
     return np.array(list(map(getter, poses)), dtype=np.float64).reshape(len(poses), 7)
 
 
-def msg_to_header(msg):
+def msg_to_header(msg: object) -> Header:
     """
     Read a ``std_msgs/msg/Header`` message object.
 
@@ -72,7 +74,7 @@ def msg_to_header(msg):
     return _read(msg, 'std_msgs/msg/Header', _header)
 
 
-def pose_to_numpy(msg):
+def pose_to_numpy(msg: object) -> Tuple[np.ndarray, np.ndarray]:
     """
     Read a ``geometry_msgs/msg/Pose`` message object.
 
@@ -98,7 +100,7 @@ def pose_to_numpy(msg):
     return split_pose_rows(values)
 
 
-def pose_stamped_to_numpy(msg):
+def pose_stamped_to_numpy(msg: object) -> PoseStampedData:
     """
     Read a ``geometry_msgs/msg/PoseStamped`` message object.
 
@@ -125,7 +127,7 @@ def pose_stamped_to_numpy(msg):
     return _read(msg, 'geometry_msgs/msg/PoseStamped', extract)
 
 
-def pose_array_to_numpy(msg):
+def pose_array_to_numpy(msg: object) -> PoseArrayData:
     """
     Read a ``geometry_msgs/msg/PoseArray`` message object.
 
@@ -152,7 +154,7 @@ def pose_array_to_numpy(msg):
     return _read(msg, 'geometry_msgs/msg/PoseArray', extract)
 
 
-def path_to_numpy(msg):
+def path_to_numpy(msg: object) -> PathData:
     """
     Read a ``nav_msgs/msg/Path`` message object.
 
@@ -208,10 +210,10 @@ class MessageBuilder:
 
     """
 
-    def __init__(self, classes):
+    def __init__(self, classes: MessageClasses) -> None:
         self._classes = classes
 
-    def header_to_msg(self, header):
+    def header_to_msg(self, header: Header) -> object:
         """
         Build a ``std_msgs/msg/Header`` message object.
 
@@ -248,7 +250,7 @@ class MessageBuilder:
         # tolist() hands the constructors Python floats, which rclpy's setters require.
         return [self._pose(row) for row in pose_rows(positions, quat_xyzw).tolist()]
 
-    def numpy_to_pose(self, position, quat_xyzw):
+    def numpy_to_pose(self, position: ArrayLike, quat_xyzw: ArrayLike) -> object:
         """
         Build a ``geometry_msgs/msg/Pose`` message object.
 
@@ -270,10 +272,10 @@ class MessageBuilder:
             Arrays of the wrong shape or not numeric.
 
         """
-        pose = PoseStampedData(Header(), position, quat_xyzw)
-        return self._pose(pose_rows(pose.position, pose.quat_xyzw).tolist())
+        return self._pose(checked_pose(position, quat_xyzw).tolist())
 
-    def numpy_to_pose_stamped(self, position, quat_xyzw, header=None):
+    def numpy_to_pose_stamped(self, position: ArrayLike, quat_xyzw: ArrayLike,
+                              header: Optional[Header] = None) -> object:
         """
         Build a ``geometry_msgs/msg/PoseStamped`` message object.
 
@@ -297,12 +299,13 @@ class MessageBuilder:
             Arrays of the wrong shape or not numeric, or a header that is not a Header.
 
         """
-        pose = PoseStampedData(header_or_default(header), position, quat_xyzw)
+        header = header_or_default(header)
         return self._classes.pose_stamped(
-            header=self.header_to_msg(pose.header),
-            pose=self._pose(pose_rows(pose.position, pose.quat_xyzw).tolist()))
+            header=self.header_to_msg(header),
+            pose=self._pose(checked_pose(position, quat_xyzw).tolist()))
 
-    def numpy_to_pose_array(self, positions, quat_xyzw, header=None):
+    def numpy_to_pose_array(self, positions: ArrayLike, quat_xyzw: ArrayLike,
+                            header: Optional[Header] = None) -> object:
         """
         Build a ``geometry_msgs/msg/PoseArray`` message object.
 
@@ -333,7 +336,9 @@ class MessageBuilder:
         return self._classes.pose_array(header=self.header_to_msg(header),
                                         poses=self._pose_list(positions, quat_xyzw))
 
-    def numpy_to_path(self, positions, quat_xyzw, stamps_ns, header=None, frame_ids=None):
+    def numpy_to_path(self, positions: ArrayLike, quat_xyzw: ArrayLike, stamps_ns: ArrayLike,
+                      header: Optional[Header] = None,
+                      frame_ids: Union[str, Sequence[str], None] = None) -> object:
         """
         Build a ``nav_msgs/msg/Path`` message object.
 

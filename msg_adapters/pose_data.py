@@ -299,6 +299,32 @@ def pose_rows(positions: np.ndarray, quat_xyzw: np.ndarray) -> np.ndarray:
     return np.concatenate((positions, quat_xyzw), axis=-1) if rows is None else rows
 
 
+def checked_pose(position: ArrayLike, quat_xyzw: ArrayLike) -> np.ndarray:
+    """
+    Validate one pose as ``PoseStampedData`` does and join it into the 7 values a Pose stores.
+
+    Parameters
+    ----------
+    position : array_like, shape (3,)
+        Position (x, y, z).
+    quat_xyzw : array_like, shape (4,)
+        Orientation (x, y, z, w).
+
+    Returns
+    -------
+    ndarray of float64, shape (7,)
+        ``x, y, z, qx, qy, qz, qw``.
+
+    Raises
+    ------
+    AdapterError
+        Arrays of the wrong shape or not numeric.
+
+    """
+    return pose_rows(float_array(position, 'position', (3,), False),
+                     float_array(quat_xyzw, 'quat_xyzw', (4,), False))
+
+
 def _shared_rows(positions, quat_xyzw):
     """Return the ``(N, 7)`` float64 rows that ``positions`` and ``quat_xyzw`` are columns of."""
     base = getattr(positions, 'base', None)
