@@ -13,7 +13,7 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # The packages whose public functions, methods and dataclasses are annotated.
-TYPED = ('ratmotion_ros/core',)
+TYPED = ('ratmotion_ros/core', 'msg_adapters')
 
 
 @pytest.mark.linter
