@@ -38,6 +38,9 @@ RATIO_LINES = {
         (rf'^rosbags objects / ratmotion_bag = {NUMBER} \(floor: >= 5\)$', 1),
         (rf'^\| (io baseline|ratmotion_bag|rosbags objects) \| {NUMBER} \| {NUMBER} \| '
          rf'{NUMBER} \|$', 3)],
+    'bench_live.py': [
+        (rf'^\| (1000|3000) \| {NUMBER} \|$', 2),
+        (rf'^per message at 3000 / at 1000 = {NUMBER} \(floor: <= 1.2\)$', 1)],
     'bench_stream_memory.py': [
         (rf'^\| 2000 \| {NUMBER} \| {NUMBER} \| -?{NUMBER} \| {NUMBER} \|$', 1),
         (rf'^ratmotion_bag peak / program = {NUMBER}$', 1)],
