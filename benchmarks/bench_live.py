@@ -37,7 +37,7 @@ OPTIONS = LiveOptions(ODOMETRY, period_ns=1_000_000, kinematics=True)
 
 
 def messages(first, count, rng):
-    """Encoded Odometry messages ``first .. first + count - 1`` of the stream, and stamps."""
+    """Encode Odometry messages ``first .. first + count - 1`` of the stream; and stamps."""
     index = np.arange(first, first + count)
     t = index * 1e-3
     positions = np.stack([np.cos(0.2 * t), np.sin(0.2 * t), 0.01 * t], axis=1)

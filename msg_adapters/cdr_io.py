@@ -12,6 +12,7 @@ equally laid out records, read or written in one numpy call.
 """
 
 from dataclasses import dataclass
+import functools
 from itertools import chain
 import struct
 from typing import cast, List, NoReturn, Optional, Sequence, SupportsIndex, Tuple, Union
@@ -292,6 +293,13 @@ def record_dtype(fields: Sequence[RecordField], start: int, order: str = '<',
     numpy.dtype
 
     """
+    return _record_dtype(tuple(fields), start, order, itemsize)
+
+
+@functools.lru_cache(maxsize=256)
+def _record_dtype(fields: Tuple[RecordField, ...], start: int, order: str,
+                  itemsize: Optional[int]) -> np.dtype:
+    """``record_dtype``, made once per layout: a stream's batches share a few layouts."""
     names, formats, offsets = [], [], []
     offset = 0
     for name, code, count in fields:

@@ -369,8 +369,11 @@ class LiveFit:
         knots = build.perturbations.knots
         self._perturbed += int(np.count_nonzero(knots < build.pieces * (segments - first))
                                if not closed else len(knots))
-        reasons, counts = np.unique(build.table.fallback_reason, return_counts=True)
-        self._fallbacks.update({r: c for r, c in zip(reasons.tolist(), counts.tolist()) if r})
+        fallback = build.table.fallback_reason
+        fallback = fallback[fallback != '']
+        if len(fallback):
+            reasons, counts = np.unique(fallback, return_counts=True)
+            self._fallbacks.update(dict(zip(reasons.tolist(), counts.tolist())))
         self.counts.segments += segments - first
         self.counts.pauses += int(np.count_nonzero(self._pause[first - self._offset:
                                                                segments - self._offset]))

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 from msg_adapters.stamps import seconds_after
 import numpy as np
 
+from ..core.constants import MIN_GAP_RATIO
+from ..core.constants import MIN_TIME_GAP
 from ..core.validation import short_gaps
 
 
@@ -114,10 +116,17 @@ def inseparable(distinct_ns, max_gap_ns, anchor_ns):
         The run of every stamp, from 0.
 
     """
-    run = np.concatenate([[0], np.cumsum(np.diff(distinct_ns) > max_gap_ns)])
+    gaps = np.diff(distinct_ns)
+    run = np.concatenate([[0], np.cumsum(gaps > max_gap_ns)])
+    knots = seconds_after(anchor_ns, distinct_ns)
+    if len(gaps) and np.diff(knots).min() >= max(MIN_TIME_GAP,
+                                                 MIN_GAP_RATIO * (knots[-1] - knots[0])):
+        # No gap is shorter than the rule's bound on any span of the stamps: none is too
+        # close (the usual case, decided without the spans).
+        return np.zeros(len(gaps), bool), run
     bounds = np.flatnonzero(np.diff(run, prepend=-1, append=run[-1] + 1))
     first, last = bounds[:-1][run], bounds[1:][run] - 1
-    too_close = short_gaps(seconds_after(anchor_ns, distinct_ns), first, last)
+    too_close = short_gaps(knots, first, last)
     return too_close & (run[1:] == run[:-1]), run
 
 
